@@ -19,6 +19,7 @@ from studio.paper import paper_comparison
 from studio.control import Models, design_controllers
 from studio.control.results import control_results
 from studio.plant import Plant, analyse_hom, build_plant, zoh
+from studio.plant.discretise import zoh_dc_check
 from studio.plant.analysis import HomAnalysis
 from studio.problem import Problem
 from studio.problem.semantics import check_against_plant
@@ -38,6 +39,7 @@ def solve(problem: Problem, source: str = "<problem>", progress: Progress = lamb
         progress("building and analysing the high-order model")
         plant, hom = prepare_plant(problem, source)
     results["hom"] = _hom_results(plant.hom, hom)
+    checks = [{"stage": "plant", **c} for c in hom.checks]
     if plant.chain is not None:
         results["physical"] = {
             signal: _tf(getattr(plant.chain, signal))
@@ -54,6 +56,7 @@ def solve(problem: Problem, source: str = "<problem>", progress: Progress = lamb
         with _timed(timings, "reduction"):
             reduction = reduce_model(plant.hom, hom.hankel_singular_values, spec)
         results["reduction"] = reduction_results(reduction)
+        checks += [{"stage": "reduction", **c} for c in reduction.checks]
 
     if problem.control is not None:
         ts = problem.control.sampling_time
@@ -63,6 +66,9 @@ def solve(problem: Problem, source: str = "<problem>", progress: Progress = lamb
             rom_d = zoh(reduction.rom, ts) if reduction is not None else None
             published_d = {k: zoh(reduction.baselines[k].tf, ts) for k in reduction.published} if reduction else {}
         results["discrete"] = _discrete_results(problem, hom_d, rom_d, published_d, reduction)
+        checks.append({"stage": "discretise", "model": "hom", **zoh_dc_check(plant.hom, hom_d)})
+        if rom_d is not None:
+            checks.append({"stage": "discretise", "model": "rom", **zoh_dc_check(reduction.rom, rom_d)})
 
         if problem.control.designs:
             progress(f"RST designs: {', '.join(problem.control.designs)}")
@@ -82,6 +88,10 @@ def solve(problem: Problem, source: str = "<problem>", progress: Progress = lamb
                 control = design_controllers(problem.control, models, problem.simulation, np.random.default_rng(seed))
             results["control"] = control_results(control)
 
+    results["checks"] = checks
+    failed = [c for c in checks if c.get("passed") is False]
+    if failed:
+        progress(f"warning: {len(failed)} failed check(s): " + "; ".join(f"{c['name']} ({c.get('model', c['stage'])})" for c in failed[:5]))
     comparison = paper_comparison(problem, results)
     if comparison:
         results["paper_comparison"] = comparison
@@ -135,6 +145,8 @@ def _hom_results(tf, hom: HomAnalysis) -> dict:
         ],
         "hankel_singular_values": hom.hankel_singular_values,
         "realisation": hom.realisation.form,
+        "realisation_condition": hom.realisation_condition,
+        "unstable_order": hom.unstable_order,
         "minimality": {
             "minimal": m.minimal,
             "verdict": m.verdict,

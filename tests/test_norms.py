@@ -8,7 +8,7 @@ import scipy.optimize
 import scipy.signal
 
 from studio.plant import TransferFunction, analyse_hom
-from studio.reduce.norms import ErrorSignal, automatic_horizon, error_norms, ise_closed_form, l1_norm
+from studio.reduce.norms import ErrorSignal, automatic_horizon, error_norms, ise_gramian, l1_norm
 from tests.conftest import EQ5_DEN, EQ5_NUM
 
 PAPER_ROM = ([-1.848, 21.17], [1, 1.293, 0.3648])  # paper eq. (9)
@@ -92,10 +92,11 @@ def test_automatic_horizon_tail_is_negligible(eq5):
     assert e.tail_bound(horizon) <= 1e-12 * e.scale()
 
 
-def test_ise_closed_form_matches_gramian(eq5):
+def test_ise_quadrature_matches_gramian(eq5):
     n = error_norms(eq5, tf(*PAPER_ROM))
-    assert n.ise == pytest.approx(n.h2**2, rel=1e-9)
-    assert ise_closed_form(ErrorSignal.between(eq5, tf(*PAPER_ROM))) == pytest.approx(n.ise)
+    assert n.ise == pytest.approx(n.h2**2, rel=1e-12)
+    # the Gramian value is computed in the user's units here, independently of the normalisation
+    assert ise_gramian(ErrorSignal.between(eq5, tf(*PAPER_ROM))) == pytest.approx(n.ise, rel=1e-8)
 
 
 def test_steady_state_error(eq5):
@@ -106,3 +107,7 @@ def test_steady_state_error(eq5):
 def test_unstable_rom_gets_no_time_domain_norms(eq5):
     n = error_norms(eq5, tf([1.0], [1.0, -1.0]))
     assert n.l1 is None and n.h2 is None and n.ise is None
+    # its L-infinity norm is still defined: |G(jw) - 1/(jw - 1)| peaks where slycot says
+    err = control.tf(EQ5_NUM, EQ5_DEN) - control.tf([1.0], [1.0, -1.0])
+    w = np.logspace(-3, 4, 20001)
+    assert n.hinf >= np.max(np.abs(err(1j * w))) * (1 - 1e-9)

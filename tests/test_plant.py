@@ -65,10 +65,10 @@ def test_modal_realisation_handles_feedthrough_and_real_poles():
     np.testing.assert_allclose(response, g(s), rtol=1e-12)
 
 
-def test_repeated_poles_fall_back_to_balanced_companion():
+def test_repeated_poles_stay_one_dense_block():
     g = TransferFunction.from_coefficients([1.0], [1.0, 2.0, 1.0])  # (s + 1)^2
     ss = modal_realisation(g)
-    assert ss.form == "balanced companion"
+    assert ss.form.startswith("block-diagonal")
     s = np.array([0.5j, 3j])
     response = [(ss.C @ np.linalg.solve(x * np.eye(2) - ss.A, ss.B))[0, 0] for x in s]
     np.testing.assert_allclose(response, g(s), rtol=1e-12)

@@ -149,9 +149,14 @@ def test_published_routh_model_keeps_the_steady_state():
     assert np.all(np.roots(routh.den).real < 0)
 
 
-def test_repeated_hom_poles_are_a_clear_numerical_error():
-    from studio.errors import NumericalError
+def test_repeated_hom_poles_reduce():
+    # (s + 1)^-3 to first order: the hybrid's L1 against an independent scipy quad of
+    # t^2 exp(-t)/2 - b exp(-a t)
+    g = TransferFunction.from_coefficients([1.0], [1.0, 3.0, 3.0, 1.0])
+    r = reduce_model(g, None, ReductionSpec(order=1, ga=SMALL_GA))
+    b, a = r.hybrid.tf.num[-1], r.hybrid.tf.den[-1]
+    import scipy.integrate
 
-    g = TransferFunction.from_coefficients([1.0], [1.0, 3.0, 3.0, 1.0])  # (s + 1)^3
-    with pytest.raises(NumericalError, match="repeated poles"):
-        reduce_model(g, None, ReductionSpec(order=1, ga=SMALL_GA))
+    reference = scipy.integrate.quad(lambda t: abs(t * t * np.exp(-t) / 2 - b * np.exp(-a * t)), 0, 200, limit=400, points=[0.5, 1, 2, 4, 8])[0]
+    assert r.hybrid.error == pytest.approx(reference, rel=1e-7)
+    assert r.hybrid.error <= r.baselines["balanced_truncation"].error * (1 + 1e-9)

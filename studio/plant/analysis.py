@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from studio.plant.gramians import gramians, hankel_singular_values
-from studio.plant.realisation import StateSpace, companion_realisation, modal_realisation
+from studio.plant.gramians import gramians, hankel_singular_values, hsv_check, hsv_second_method
+from studio.plant.realisation import StateSpace, block_realisation, companion_realisation, modal_realisation, stable_split
 from studio.plant.transfer import TransferFunction
 
 NEAR_CANCELLATION = 1e-6  # relative pole-zero distance that counts as a cancellation
@@ -44,6 +44,9 @@ class HomAnalysis:
     hankel_singular_values: np.ndarray | None
     realisation: StateSpace
     minimality: Minimality
+    unstable_order: int = 0  # unstable or marginal poles (integrators), kept exactly by every ROM
+    realisation_condition: float = 1.0  # bound on the condition number of the block-diagonalising transform
+    checks: tuple[dict, ...] = ()
 
 
 def analyse_hom(tf: TransferFunction) -> HomAnalysis:
@@ -60,11 +63,19 @@ def analyse_hom(tf: TransferFunction) -> HomAnalysis:
     zeros = _sorted(tf.zeros())
     stable = bool(np.all(poles.real < 0))
     realisation = modal_realisation(tf)
+    split = stable_split(tf)
+    bm = block_realisation(tf)
     modes = tuple(
         Mode(pole=complex(p), natural_frequency=float(abs(p)), damping=float(-p.real / abs(p)) if p != 0 else float("nan"))
         for p in poles
     )
-    hsv = hankel_singular_values(realisation) if stable and tf.order else None
+    hsv, checks = None, []
+    if split.stable.order:
+        # of the stable part (all of it for a stable plant), as MATLAB's hsvd reports the stable ones
+        A, B, C, D = split.stable.state_space()
+        hsv = hankel_singular_values(StateSpace(A, B, C, D, realisation.form))
+        if stable:
+            checks.append({**hsv_check(hsv, hsv_second_method(bm))})
     return HomAnalysis(
         poles=poles,
         zeros=zeros,
@@ -74,6 +85,9 @@ def analyse_hom(tf: TransferFunction) -> HomAnalysis:
         hankel_singular_values=hsv,
         realisation=realisation,
         minimality=_minimality(tf, poles, zeros, realisation, hsv),
+        unstable_order=split.unstable_order,
+        realisation_condition=bm.condition,
+        checks=tuple(checks),
     )
 
 
@@ -83,14 +97,14 @@ def _minimality(tf, poles, zeros, realisation, hsv) -> Minimality:
     else:
         distance = np.full(poles.size, np.inf)
     naive = companion_realisation(tf)
-    ctrb = np.hstack([np.linalg.matrix_power(naive.A, k) @ naive.B for k in range(tf.order)]) if tf.order else np.zeros((0, 0))
+    ctrb = _krylov(naive.A, naive.B, tf.order)
     ctrb_sv = np.linalg.svd(ctrb, compute_uv=False) if tf.order else np.ones(1)
     naive_rank = int(np.linalg.matrix_rank(ctrb)) if tf.order else 0
     naive_cond = float(ctrb_sv[0] / ctrb_sv[-1]) if ctrb_sv[-1] > 0 else float("inf")
 
     hsv_ratio = float(hsv[-1] / hsv[0]) if hsv is not None and hsv[0] > 0 else None
     gram_cond = None
-    if hsv is not None:
+    if hsv is not None and np.all(realisation.A.size == 0 or np.linalg.eigvals(realisation.A).real < 0):
         P, Q = gramians(realisation)
         gram_cond = float(max(np.linalg.cond(P), np.linalg.cond(Q)))
 
@@ -110,7 +124,7 @@ def _minimality(tf, poles, zeros, realisation, hsv) -> Minimality:
         span = f"span {1 / hsv_ratio:.3g}" if hsv_ratio > 0 else "include an exact zero"
         parts.append(f"Hankel singular values {span} (sigma_min/sigma_max = {hsv_ratio:.3g})")
     else:
-        parts.append("Hankel singular values undefined (unstable plant)")
+        parts.append("Hankel singular values undefined (no stable part)")
     parts.append(
         f"the companion realisation's controllability matrix has condition number {naive_cond:.3g}, "
         f"hence a numerical rank of {naive_rank} of {tf.order}: an artefact of that realisation"
@@ -127,6 +141,23 @@ def _minimality(tf, poles, zeros, realisation, hsv) -> Minimality:
         naive_ctrb_rank=naive_rank,
         naive_ctrb_condition=naive_cond,
     )
+
+
+def _krylov(A, B, n) -> np.ndarray:
+    """MATLAB's ctrb(A, B) = [B, AB, ..., A^(n-1) B]; where that overflows (high orders), each
+    column scaled to unit norm instead (the rank is unchanged)."""
+    if n == 0:
+        return np.zeros((0, 0))
+    with np.errstate(over="ignore", invalid="ignore"):
+        raw = np.hstack([np.linalg.matrix_power(A, k) @ B for k in range(n)])
+    if np.all(np.isfinite(raw)):
+        return raw
+    cols, v = [], B[:, 0] / max(np.linalg.norm(B), 1e-300)
+    for _ in range(n):
+        cols.append(v)
+        v = A @ v
+        v = v / max(np.linalg.norm(v), 1e-300)
+    return np.column_stack(cols)
 
 
 def _sorted(values: np.ndarray) -> np.ndarray:

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.signal
 
-from studio.plant.realisation import StateSpace, modal_realisation
+from studio.plant.realisation import StateSpace, block_realisation
 from studio.plant.transfer import TransferFunction
 
 
@@ -22,6 +22,7 @@ class DiscreteTransferFunction:
     num: np.ndarray
     den: np.ndarray
     sampling_time: float
+    ss: StateSpace | None = field(default=None, compare=False, repr=False)  # the block-diagonal ZOH realisation
 
     def poles(self) -> np.ndarray:
         return np.roots(self.den).astype(complex)
@@ -37,10 +38,12 @@ class DiscreteTransferFunction:
 def zoh(tf: TransferFunction, sampling_time: float) -> DiscreteTransferFunction:
     """ZOH-discretise ``tf`` at ``sampling_time`` seconds.
 
-    The state-space step runs on the modal realisation. The denominator is built from the
-    exact discrete poles exp(p·Ts); the numerator from N(z) = D(z)·G(z) sampled at n+1 points
-    of the unit circle and inverted by FFT, a unitary (perfectly conditioned) map, rather
-    than by the ill-conditioned ss-to-tf formulas.
+    Each diagonal block of the block-modal realisation (modes and dense clusters) is
+    discretised exactly by the matrix exponential of its augmented matrix [[A, B], [0, 0]] Ts,
+    never from residues of nearly equal poles. The denominator is built from the exact discrete
+    poles exp(p·Ts); the numerator from N(z) = D(z)·G(z) sampled at n+1 points of the unit
+    circle and inverted by FFT, a unitary (perfectly conditioned) map, rather than by the
+    ill-conditioned ss-to-tf formulas.
 
     Examples
     --------
@@ -49,20 +52,59 @@ def zoh(tf: TransferFunction, sampling_time: float) -> DiscreteTransferFunction:
     >>> [round(float(c), 6) for c in gd.den]
     [1.0, -0.904837]
     """
-    ss = modal_realisation(tf)
-    n = tf.order
-    Ad, Bd, Cd, Dd, _ = scipy.signal.cont2discrete(ss.as_tuple(), sampling_time, method="zoh")
-    den = np.real(np.poly(np.exp(tf.poles() * sampling_time))) if n else np.ones(1)
-    num = _numerator_by_fft(StateSpace(Ad, Bd, Cd, float(Dd[0, 0]), ss.form), den)
-    return DiscreteTransferFunction(num=num, den=den, sampling_time=sampling_time)
+    bm = block_realisation(tf)
+    A, B, C, D = bm.state_space()
+    n = A.shape[0]
+    Ad, Bd = np.zeros_like(A), np.zeros_like(B)
+    start = 0
+    for size in _block_sizes(bm):
+        sl = slice(start, start + size)
+        M = np.zeros((size + 1, size + 1))
+        M[:size, :size], M[:size, size] = A[sl, sl], B[sl, 0]
+        E = scipy.linalg.expm(M * sampling_time)
+        Ad[sl, sl], Bd[sl, 0] = E[:size, :size], E[:size, size]
+        start += size
+    den = np.real(np.poly(np.exp(bm.eigenvalues * sampling_time))) if n else np.ones(1)
+    ss = StateSpace(Ad, Bd, C, float(D), "block-diagonal ZOH")
+    num = _numerator_by_fft(ss, den, _block_sizes(bm))
+    return DiscreteTransferFunction(num=num, den=den, sampling_time=sampling_time, ss=ss)
 
 
-def _numerator_by_fft(ss: StateSpace, den: np.ndarray) -> np.ndarray:
+def zoh_dc_check(tf: TransferFunction, gd: DiscreteTransferFunction) -> dict:
+    """The ZOH preserves the DC gain: G_d(1) = G(0) (for a plant without poles at s = 0)."""
+    g0 = tf.dc_gain
+    if not np.isfinite(g0):
+        return {"name": "zoh_dc_gain", "passed": None, "detail": "the plant has a pole at s = 0: no DC gain to compare"}
+    gd1 = float(np.real(np.polyval(gd.num, 1.0) / np.polyval(gd.den, 1.0)))
+    gap = abs(gd1 - g0) / max(abs(g0), 1e-300)
+    return {
+        "name": "zoh_dc_gain",
+        "passed": bool(gap <= 1e-6),
+        "value": gap,
+        "limit": 1e-6,
+        "detail": f"G_d(1) = {gd1:.10g} from the discrete coefficients against G(0) = {g0:.10g}",
+    }
+
+
+def _block_sizes(bm) -> list[int]:
+    real = int(np.sum(bm.poles.imag == 0))
+    pairs = int(np.sum(bm.poles.imag > 0))
+    return [1] * real + [2] * pairs + [b.A.shape[0] for b in bm.blocks]
+
+
+def _numerator_by_fft(ss: StateSpace, den: np.ndarray, sizes: list[int]) -> np.ndarray:
     m = den.size
     theta = 2 * np.pi * (np.arange(m) + 0.5) / m  # half-step offset keeps z = 1 (integrators) off the grid
     z = np.exp(1j * theta)
-    eye = np.eye(ss.A.shape[0])
-    g = np.array([(ss.C @ np.linalg.solve(zk * eye - ss.A, ss.B))[0, 0] for zk in z]) + ss.D
+    g = np.full(m, ss.D, dtype=complex)
+    start = 0
+    for size in sizes:  # block-diagonal: one small solve per block and point
+        sl = slice(start, start + size)
+        Ak, bk, ck = ss.A[sl, sl], ss.B[sl, 0], ss.C[0, sl]
+        M = z[:, None, None] * np.eye(size)[None] - Ak[None]
+        x = np.linalg.solve(M, np.broadcast_to(bk.astype(complex), (m, size))[..., None])[..., 0]
+        g += x @ ck
+        start += size
     values = np.polyval(den, z) * g
     ascending = np.fft.fft(values) / m * np.exp(-1j * np.pi * np.arange(m) / m)
     num = np.real(ascending[::-1])

@@ -1,11 +1,14 @@
-"""Gramians and Hankel singular values by the square-root method."""
+"""Gramians and Hankel singular values by the square-root method, with a second method."""
 
 from __future__ import annotations
 
 import numpy as np
 import scipy.linalg
 
+from studio.plant.blocks import BlockModal
 from studio.plant.realisation import StateSpace
+
+HSV_AGREEMENT = 1e-6  # |sigma_i - sigma_i'| / sigma_1 allowed between the two methods
 
 
 def gramians(ss: StateSpace) -> tuple[np.ndarray, np.ndarray]:
@@ -31,6 +34,37 @@ def hankel_singular_values(ss: StateSpace) -> np.ndarray:
     """
     P, Q = gramians(ss)
     return scipy.linalg.svdvals(_square_root(Q).T @ _square_root(P))
+
+
+def hsv_second_method(bm: BlockModal) -> np.ndarray | None:
+    """HSV of the orthogonal Schur form (before any decoupling), by sqrt(eig(P Q)).
+
+    A different realisation and a different formula: agreement with
+    :func:`hankel_singular_values` on the block-diagonal form checks both.
+    """
+    if bm.schur is None:
+        return None
+    T, b, c = bm.schur
+    P = scipy.linalg.solve_continuous_lyapunov(T, -np.outer(b, b))
+    Q = scipy.linalg.solve_continuous_lyapunov(T.T, -np.outer(c, c))
+    values = np.sqrt(np.abs(np.linalg.eigvals(P @ Q)))
+    return np.sort(values)[::-1]
+
+
+def hsv_check(first: np.ndarray, second: np.ndarray | None) -> dict:
+    """The agreement of the two HSV computations, as a ``checks`` entry."""
+    if second is None or first.size == 0:
+        return {"name": "hsv_two_methods", "passed": None, "detail": "second method not available"}
+    n = min(first.size, second.size)
+    gap = float(np.max(np.abs(first[:n] - second[:n])) / first[0]) if first[0] > 0 else 0.0
+    return {
+        "name": "hsv_two_methods",
+        "passed": bool(gap <= HSV_AGREEMENT),
+        "value": gap,
+        "limit": HSV_AGREEMENT,
+        "detail": "max |sigma_i - sigma_i'| / sigma_1 between the square-root method on the block-diagonal "
+        "realisation and sqrt(eig(PQ)) on the Schur form",
+    }
 
 
 def _square_root(M: np.ndarray) -> np.ndarray:

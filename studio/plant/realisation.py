@@ -1,10 +1,13 @@
-"""Well-conditioned state-space realisations.
+"""Well-conditioned state-space realisations of a transfer function.
 
 A companion (``tf2ss``) realisation of a plant whose coefficients span twelve decades, as
 eq. (5) does, has a controllability matrix with condition number ~1e31: its ranks and
-Gramians are numerical noise. The modal realisation built here from poles and residues is
-block-diagonal and scaled so that each mode's input and output weights are equal; its
-Gramians are well defined.
+Gramians are numerical noise. And partial fractions of nearly equal poles lose every digit
+(np.roots splits an n-fold root by about eps^(1/n)). Studio therefore starts from a balanced
+companion form (or, for a plant given by zeros and poles, a cascade of first- and
+second-order sections), reduces it to real Schur form and splits it into modes and dense
+clusters by Sylvester decoupling (:mod:`studio.plant.blocks`). Only well-separated poles are
+treated as modes; a Jordan-like cluster stays one block.
 """
 
 from __future__ import annotations
@@ -15,10 +18,10 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
+from studio.plant.blocks import BlockModal, block_modal
 from studio.plant.transfer import TransferFunction
 
-_REPEATED = 1e-4  # relative pole separation under which partial fractions are not trusted
-# (np.roots splits a triple root by about eps^(1/3) ~ 1e-5, so a tighter threshold misses it)
+UNSTABLE_TOLERANCE = 1e-9  # Re p > -tol·max|p| counts as unstable or marginal (integrators)
 
 
 @dataclass(frozen=True)
@@ -35,13 +38,38 @@ class StateSpace:
         return self.A, self.B, self.C, np.array([[self.D]])
 
 
-def modal_realisation(tf: TransferFunction) -> StateSpace:
-    """Real block-diagonal realisation of ``tf`` from its poles and residues.
+def block_realisation(tf: TransferFunction) -> BlockModal:
+    """The block-modal realisation of ``tf`` (cached on the transfer function).
 
-    Each real pole p with residue r gives the 1x1 block (p, sqrt|r|, sign(r) sqrt|r|); each
-    complex pair p = σ + jω with residue r gives the 2x2 block [[σ, -ω], [ω, σ]], scaled so
-    that its B and C columns have equal norms. Repeated poles (relative separation below
-    1e-4) fall back to a diagonally balanced companion form.
+    Examples
+    --------
+    >>> g = TransferFunction.from_coefficients([1.0], [1.0, 2.0, 1.0])  # 1/(s+1)^2
+    >>> bm = block_realisation(g)
+    >>> [b.A.shape for b in bm.blocks], bm.poles.size
+    ([(2, 2)], 0)
+    """
+    cached = tf.__dict__.get("_block_realisation")
+    if cached is None:
+        A, B, C, D = source_realisation(tf)
+        cached = block_modal(A, B, C, D)
+        object.__setattr__(tf, "_block_realisation", cached)
+    return cached
+
+
+def source_realisation(tf: TransferFunction):
+    """The realisation the decomposition starts from: zpk cascade if known, else companion."""
+    if tf.order == 0:
+        return np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), float(tf.num[-1])
+    if tf.zpk is not None:
+        return _cascade(*tf.zpk)
+    A, B, C, D = scipy.signal.tf2ss(tf.num, tf.den)
+    return A, B, C, float(D[0, 0])
+
+
+def modal_realisation(tf: TransferFunction) -> StateSpace:
+    """Real block-diagonal realisation of ``tf``: 1x1 and 2x2 modal blocks, dense clusters.
+
+    Each block's input and output weights have equal norms, so the Gramians are well scaled.
 
     Examples
     --------
@@ -49,66 +77,49 @@ def modal_realisation(tf: TransferFunction) -> StateSpace:
     >>> modal_realisation(g).A.shape
     (2, 2)
     """
-    n = tf.order
-    if n == 0:
-        return StateSpace(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), float(tf.num[-1]), "static")
-    D = float(tf.num[0]) if tf.relative_degree == 0 else 0.0
-    strict_num = np.polysub(tf.num, D * tf.den) if D else tf.num
-    poles = tf.poles()
-    if _min_relative_separation(poles) < _REPEATED:
-        return _balanced_companion(tf)
-
-    upper, real = _split_poles(poles)
-    residues = dict(zip(*poles_residues(strict_num, np.concatenate([real, upper, upper.conj()]))))
-
-    blocks, b_parts, c_parts = [], [], []
-    for p in real:
-        r = residues[p].real
-        w = np.sqrt(abs(r)) or 1.0
-        blocks.append(np.array([[p.real]]))
-        b_parts.append([w])
-        c_parts.append([r / w])
-    for p in upper:
-        r = residues[p]
-        b = np.array([1.0, 0.0])
-        c = np.array([2 * r.real, -2 * r.imag])
-        scale = np.sqrt(np.linalg.norm(c)) or 1.0
-        blocks.append(np.array([[p.real, -p.imag], [p.imag, p.real]]))
-        b_parts.append(b * scale)
-        c_parts.append(c / scale)
-    A = scipy.linalg.block_diag(*blocks)
-    B = np.concatenate(b_parts).reshape(-1, 1)
-    C = np.concatenate(c_parts).reshape(1, -1)
-    return StateSpace(A, B, C, D, "modal")
+    bm = block_realisation(tf)
+    A, B, C, D = bm.state_space()
+    form = "block-diagonal (Schur + Sylvester)" if bm.blocks else "modal (Schur + Sylvester)"
+    return StateSpace(A, B, C, D, form if tf.order else "static")
 
 
-def poles_residues(num: np.ndarray, poles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Residues of the strictly proper N(s)/prod(s - p_i) at distinct poles ``poles``.
+@dataclass(frozen=True)
+class StableSplit:
+    """G = G_stable + G_unstable: the stable part is reduced, the unstable part kept exactly."""
 
-    r_i = N(p_i) / prod_{j != i} (p_i - p_j), from the pole differences rather than from the
-    expanded denominator's derivative, which loses digits for high orders.
+    stable: BlockModal
+    unstable: TransferFunction  # strictly proper; 0 when the plant is stable
+    unstable_poles: np.ndarray
+
+    @property
+    def unstable_order(self) -> int:
+        return self.unstable.order if self.unstable_poles.size else 0
+
+
+def stable_split(tf: TransferFunction) -> StableSplit:
+    """Split ``tf`` into its stable part and its unstable (or marginal: integrators) part.
+
+    Examples
+    --------
+    >>> g = TransferFunction.from_coefficients([1.0], [1.0, 1.0, 0.0])  # 1/(s(s+1)) = 1/s - 1/(s+1)
+    >>> split = stable_split(g)
+    >>> split.unstable_order, [round(float(c), 12) for c in split.unstable.num]
+    (1, [1.0])
     """
-    diff = poles[:, None] - poles[None, :]
-    np.fill_diagonal(diff, 1.0)
-    return poles, np.polyval(num, poles) / np.prod(diff, axis=1)
-
-
-def partial_fractions(tf: TransferFunction) -> tuple[np.ndarray, np.ndarray, float]:
-    """Poles, residues and feedthrough: G(s) = D + sum_i r_i/(s - p_i), distinct poles assumed.
-
-    Raises
-    ------
-    ValueError
-        If poles repeat (relative separation below 1e-4): partial fractions are then unsound.
-    """
-    D = float(tf.num[0]) if tf.relative_degree == 0 else 0.0
-    strict_num = np.polysub(tf.num, D * tf.den) if D else tf.num
-    poles = tf.poles()
-    if _min_relative_separation(poles) < _REPEATED:
-        raise ValueError("repeated poles: partial fractions are not defined in this form")
-    upper, real = _split_poles(poles)
-    poles, residues = poles_residues(strict_num, np.concatenate([real, upper, upper.conj()]))
-    return poles, residues, D
+    bm = block_realisation(tf)
+    lam = bm.eigenvalues
+    tol = UNSTABLE_TOLERANCE * max(float(np.max(np.abs(lam))) if lam.size else 1.0, 1e-300)
+    keep = bm.poles.real < -tol
+    blocks_stable = tuple(b for b in bm.blocks if np.all(b.eigenvalues.real < -tol))
+    blocks_unstable = tuple(b for b in bm.blocks if not np.all(b.eigenvalues.real < -tol))
+    stable = BlockModal(bm.poles[keep], bm.residues[keep], blocks_stable, bm.D, bm.decoupling_norm, bm.condition)
+    unstable_bm = BlockModal(bm.poles[~keep], bm.residues[~keep], blocks_unstable, 0.0)
+    if unstable_bm.order == 0:
+        return StableSplit(stable, TransferFunction.from_coefficients([0.0], [1.0]), np.empty(0, complex))
+    A, B, C, _ = unstable_bm.state_space()
+    num, den = scipy.signal.ss2tf(A, B, C, np.zeros((1, 1)))
+    unstable = TransferFunction.from_coefficients(np.real(num[0]), np.real(den))
+    return StableSplit(stable, unstable, unstable_bm.eigenvalues)
 
 
 def companion_realisation(tf: TransferFunction) -> StateSpace:
@@ -117,28 +128,55 @@ def companion_realisation(tf: TransferFunction) -> StateSpace:
     return StateSpace(A, B, C, float(D[0, 0]), "companion")
 
 
-def _balanced_companion(tf: TransferFunction) -> StateSpace:
-    ss = companion_realisation(tf)
-    A, (scale, _) = scipy.linalg.matrix_balance(ss.A, permute=False, separate=True)
-    B = ss.B / scale[:, None]
-    C = ss.C * scale[None, :]
-    return StateSpace(A, B, C, ss.D, "balanced companion")
+def _cascade(zeros: np.ndarray, poles: np.ndarray, gain: float):
+    """Series connection of real first/second-order sections: no polynomial ever expanded."""
+    A = np.zeros((0, 0))
+    B = np.zeros((0, 1))
+    C = np.zeros((1, 0))
+    D = np.array([[gain]])
+    for num, den in _sections(zeros, poles):
+        a, b, c, d = scipy.signal.tf2ss(num, den)
+        n0, n1 = A.shape[0], a.shape[0]
+        A_new = np.zeros((n0 + n1, n0 + n1))
+        A_new[:n0, :n0] = A
+        A_new[n0:, :n0] = b @ C
+        A_new[n0:, n0:] = a
+        B = np.vstack([B, b @ D])
+        C = np.hstack([d @ C, c])
+        D = d @ D
+        A = A_new
+    return A, B, C, float(D[0, 0])
 
 
-def _split_poles(poles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Poles with positive imaginary part (one per pair) and real poles, each sorted."""
-    tol = 1e-10 * np.maximum(np.abs(poles), 1.0)
-    is_real = np.abs(poles.imag) <= tol
-    upper = np.sort_complex(poles[~is_real & (poles.imag > 0)])
-    real = np.sort(poles[is_real].real).astype(complex)
-    if 2 * upper.size + real.size != poles.size:
-        raise ValueError("complex poles do not come in conjugate pairs")
-    return upper, real
+def _sections(zeros, poles) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Pair real zero factors with real pole factors so that every section is proper."""
+    dens = _real_factors(poles)
+    nums = _real_factors(zeros)
+    quad_nums = [z for z in nums if z.size == 3]
+    lin_nums = [z for z in nums if z.size == 2]
+    # a quadratic zero needs a quadratic pole factor: merge linear pole factors if short of them
+    while sum(d.size == 3 for d in dens) < len(quad_nums):
+        lin = [i for i, d in enumerate(dens) if d.size == 2]
+        i, j = lin[0], lin[1]
+        merged = np.polymul(dens[i], dens[j])
+        dens = [d for k, d in enumerate(dens) if k not in (i, j)] + [merged]
+    assigned = [np.ones(1) for _ in dens]
+    for z in quad_nums:
+        k = next(i for i, d in enumerate(dens) if d.size == 3 and assigned[i].size == 1)
+        assigned[k] = z
+    for z in lin_nums:
+        k = next(i for i, d in enumerate(dens) if assigned[i].size < d.size)
+        assigned[k] = np.polymul(assigned[k], z)
+    return list(zip(assigned, dens))
 
 
-def _min_relative_separation(poles: np.ndarray) -> float:
-    if poles.size < 2:
-        return np.inf
-    gaps = np.abs(poles[:, None] - poles[None, :]) / np.maximum(np.abs(poles[:, None]), 1e-12)
-    np.fill_diagonal(gaps, np.inf)
-    return float(gaps.min())
+def _real_factors(roots: np.ndarray) -> list[np.ndarray]:
+    """Monic real factors (s - p) and (s^2 - 2 Re p s + |p|^2), slowest first."""
+    roots = np.asarray(roots, dtype=complex)
+    factors = []
+    for r in sorted(roots, key=abs):
+        if r.imag > 0:
+            factors.append(np.array([1.0, -2 * r.real, abs(r) ** 2]))
+        elif r.imag == 0:
+            factors.append(np.array([1.0, -r.real]))
+    return factors

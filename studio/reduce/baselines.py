@@ -5,23 +5,24 @@ from __future__ import annotations
 import control
 import numpy as np
 
-from studio.plant.realisation import modal_realisation
+from studio.plant.blocks import BlockModal
 from studio.plant.transfer import TransferFunction
 
 
-def balanced_truncation(hom: TransferFunction, order: int) -> TransferFunction:
-    """Balanced truncation (python-control ``balred``, slycot AB09AD) from the modal realisation.
+def balanced_truncation(system: BlockModal, order: int) -> TransferFunction:
+    """Balanced truncation (python-control ``balred``, slycot AB09AD) of a stable block-modal system.
 
-    The HOM's feedthrough is kept; the ROM is strictly proper otherwise.
+    The ROM is strictly proper (the feedthrough is carried separately by the caller).
 
     Examples
     --------
+    >>> from studio.plant.realisation import block_realisation
     >>> g = TransferFunction.from_coefficients([1.0, 5.0], [1.0, 6.0, 11.0, 6.0])
-    >>> balanced_truncation(g, 1).order
+    >>> balanced_truncation(block_realisation(g), 1).order
     1
     """
-    ss = modal_realisation(hom)
-    reduced = control.balred(control.ss(*ss.as_tuple()), order, method="truncate")
+    A, B, C, _ = system.state_space()
+    reduced = control.balred(control.ss(A, B, C, np.zeros((1, 1))), order, method="truncate")
     tf = control.ss2tf(reduced)
     return TransferFunction.from_coefficients(np.ravel(tf.num[0][0]), np.ravel(tf.den[0][0]))
 

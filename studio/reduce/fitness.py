@@ -1,12 +1,14 @@
 """The GA's internal fitness: cheap, vectorised over the population.
 
 It may be coarser than :mod:`studio.reduce.norms` (the GA only ranks individuals); the
-reported ``error`` is always re-evaluated accurately.
+reported ``error`` is always re-evaluated accurately. The HOM enters through its block-modal
+realisation (exact for clustered poles); the ROMs through the GA's partial fractions.
 
 * ``l1``: trapezoid on a uniform grid over the HOM's automatic horizon, plus a bound on each
   ROM's tail beyond it (so a ROM slower than the horizon is not rewarded for leaving it);
-* ``ise``/``h2``: closed form, as in the accurate evaluator;
-* ``hinf``: the maximum over a fixed logarithmic frequency grid.
+* ``ise``/``h2``: closed form, the HOM-ROM cross term as sum_j r_j G(-p_j) (the Laplace
+  transform of the HOM's impulse response at the ROM's mirrored poles: no HOM residues);
+* ``hinf``: the maximum over a logarithmic frequency grid packed around every resonance.
 
 Individuals with a pole more than four decades outside the HOM's pole magnitudes score inf:
 such ROMs are never good, and their sums of exponentials lose every digit.
@@ -18,16 +20,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from studio.plant.realisation import partial_fractions
-from studio.plant.transfer import TransferFunction
-from studio.reduce.norms import ErrorSignal, automatic_horizon
+from studio.plant.blocks import BlockModal
+from studio.reduce.norms import ErrorSignal, automatic_horizon, ise_gramian
 from studio.reduce.rom import RomParametrisation
 
 GA_TAIL_TOLERANCE = 1e-8
 GA_SAMPLES_PER_TIMESCALE = 10
 GA_MAX_SAMPLES = 1200
-SIGNIFICANT = 1e-6
-POLE_RANGE = 1e4  # ROM poles beyond this factor outside the HOM's pole magnitudes are refused  # a HOM mode whose L1 share is below this does not set the GA's step
+SIGNIFICANT = 1e-6  # a HOM mode whose L1 share is below this does not set the GA's step
+POLE_RANGE = 1e4  # ROM poles beyond this factor outside the HOM's pole magnitudes are refused
 
 
 @dataclass(frozen=True)
@@ -36,30 +37,29 @@ class BatchFitness:
 
     criterion: str
     rom: RomParametrisation
-    hom_poles: np.ndarray
-    hom_residues: np.ndarray
+    hom: BlockModal
     t: np.ndarray | None = None
     weights: np.ndarray | None = None
     g_hom: np.ndarray | None = None
     w: np.ndarray | None = None
     G_hom_jw: np.ndarray | None = None
+    hom_ise: float = 0.0
     pole_range: tuple[float, float] = (0.0, np.inf)
 
     @classmethod
-    def build(cls, hom: TransferFunction, rom: RomParametrisation, criterion: str) -> BatchFitness:
-        p, r, _ = partial_fractions(hom)
-        mags = np.abs(p)
+    def build(cls, hom: BlockModal, rom: RomParametrisation, criterion: str) -> BatchFitness:
+        """``hom``: the (normalised, stable) block-modal system the ROM is fitted to."""
+        mags = np.abs(hom.eigenvalues)
         common = {"pole_range": (mags.min() / POLE_RANGE, mags.max() * POLE_RANGE)}
         if criterion == "l1":
-            t = ga_time_grid(p, r)
+            t = ga_time_grid(hom)
             weights = np.full(t.size, t[1] - t[0])
             weights[[0, -1]] /= 2
-            g = ErrorSignal(p, r)(t)
-            return cls(criterion, rom, p, r, t=t, weights=weights, g_hom=g, **common)
+            return cls(criterion, rom, hom, t=t, weights=weights, g_hom=hom.impulse(t), **common)
         if criterion == "hinf":
-            w = np.logspace(np.log10(mags.min() / 100), np.log10(mags.max() * 10), 400)
-            return cls(criterion, rom, p, r, w=w, G_hom_jw=hom(1j * w), **common)
-        return cls(criterion, rom, p, r, **common)
+            w = hinf_grid(hom.eigenvalues, 400)
+            return cls(criterion, rom, hom, w=w, G_hom_jw=hom(1j * w), **common)
+        return cls(criterion, rom, hom, hom_ise=ise_gramian(ErrorSignal.of(hom)), **common)
 
     def __call__(self, genes: np.ndarray) -> np.ndarray:
         with np.errstate(all="ignore"):
@@ -91,25 +91,33 @@ class BatchFitness:
         return body + tail
 
     def _ise(self, poles, residues):
-        ph, rh = self.hom_poles, self.hom_residues
-        hh = -np.sum(np.outer(rh, rh.conj()) / (ph[:, None] + ph.conj()[None, :])).real
         rr = -np.sum(
             residues[:, :, None] * residues.conj()[:, None, :] / (poles[:, :, None] + poles.conj()[:, None, :]),
             axis=(1, 2),
         ).real
-        hr = -np.sum(
-            rh[None, :, None] * residues.conj()[:, None, :] / (ph[None, :, None] + poles.conj()[:, None, :]),
-            axis=(1, 2),
-        ).real
-        return hh + rr - 2 * hr
+        laplace = self.hom(-poles.ravel()).reshape(poles.shape)
+        hr = np.sum(residues * laplace, axis=1).real
+        return self.hom_ise + rr - 2 * hr
 
 
-def ga_time_grid(poles: np.ndarray, residues: np.ndarray) -> np.ndarray:
+def ga_time_grid(hom: BlockModal) -> np.ndarray:
     """Uniform grid over the HOM's horizon, the step set by its significant modes."""
-    decay = -poles.real
-    share = np.abs(residues) / decay
-    significant = share >= SIGNIFICANT * share.sum()
-    timescale = np.minimum(1 / decay, np.where(poles.imag != 0, 2 * np.pi / np.maximum(np.abs(poles.imag), 1e-300), np.inf))
-    horizon = automatic_horizon(ErrorSignal(poles[significant], residues[significant]), GA_TAIL_TOLERANCE)
-    step = max(np.min(timescale[significant]) / GA_SAMPLES_PER_TIMESCALE, horizon / GA_MAX_SAMPLES)
+    e = ErrorSignal.of(hom)
+    decay = -e.poles.real
+    share = np.abs(e.residues) / decay
+    keep = share >= SIGNIFICANT * max(e.scale(), 1e-300) if e.poles.size else np.zeros(0, bool)
+    significant = ErrorSignal(BlockModal(e.poles[keep], e.residues[keep], e.blocks))
+    timescale = significant.timescales() if significant.system.order else e.timescales()
+    horizon = automatic_horizon(significant if significant.system.order else e, GA_TAIL_TOLERANCE)
+    step = max(np.min(timescale) / GA_SAMPLES_PER_TIMESCALE, horizon / GA_MAX_SAMPLES)
     return np.linspace(0.0, horizon, int(np.ceil(horizon / step)) + 1)
+
+
+def hinf_grid(eigenvalues: np.ndarray, points: int) -> np.ndarray:
+    """Log grid from two decades below to one above the poles, packed around each resonance."""
+    mags = np.abs(eigenvalues[eigenvalues != 0])
+    lo, hi = (mags.min() / 100, mags.max() * 10) if mags.size else (1e-3, 1e3)
+    resonant = eigenvalues[eigenvalues.imag > 0]
+    around = [abs(p.imag) + abs(p.real) * np.linspace(-3, 3, 13) for p in resonant]
+    extra = np.concatenate(around) if around else np.empty(0)
+    return np.unique(np.concatenate([[0.0], np.logspace(np.log10(lo), np.log10(hi), points), extra[extra > 0]]))

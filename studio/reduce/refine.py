@@ -33,11 +33,12 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from studio.plant.transfer import TransferFunction
-from studio.reduce.norms import ErrorSignal, _adaptive_grid, automatic_horizon, frequency_grid, zero_crossings
+from studio.plant.blocks import BlockModal
+from studio.plant.realisation import block_realisation
+from studio.reduce.fitness import hinf_grid
+from studio.reduce.norms import ErrorSignal, adaptive_grid, automatic_horizon, gauss_panels, zero_crossings
 from studio.reduce.rom import RomParametrisation
 
-GAUSS_NODES = 8
 MAX_ROUNDS = 40
 HINF_ROUNDS = 8
 LOG_C_BOUND = 60.0  # |log c| bound: keeps exp() finite, far beyond any physical timescale
@@ -58,7 +59,7 @@ class RefineResult:
 
 
 def refine(
-    hom: TransferFunction,
+    hom: BlockModal,
     rom: RomParametrisation,
     start: np.ndarray,
     criterion: str,
@@ -68,6 +69,8 @@ def refine(
     horizon: float | None = None,
 ) -> RefineResult:
     """Refine ``start`` genes; ``accurate_error(genes)`` gives the accurate criterion value.
+
+    ``hom`` is the (normalised, stable) block-modal system the ROM is fitted to.
 
     Never worse than the start: a step is kept only if it lowers the accurate error, and an
     IPOPT failure keeps the best point so far (``success`` False, ``status`` IPOPT's word).
@@ -146,13 +149,13 @@ class _L1Model:
 
 
 def _l1_model(hom, rom, genes, horizon, impulse_fn, d_impulse) -> _L1Model:
-    e = ErrorSignal.between(hom, rom.transfer_function(genes))
+    e = _error(hom, rom, genes)
     T = automatic_horizon(e) if horizon is None else horizon
-    crossings = zero_crossings(e, _adaptive_grid(e, T))
+    crossings = zero_crossings(e, adaptive_grid(e, T))
     edges = np.concatenate([[0.0], crossings, [T]])
     mid = (edges[:-1] + edges[1:]) / 2
     signs = np.sign(e(mid))
-    hom_step = ErrorSignal.between(hom, TransferFunction.from_coefficients([0.0], [1.0, 1.0])).integral(edges)
+    hom_step = hom.integral(edges)
 
     x = ca.MX.sym("x", rom.genes)
     E = ca.DM(hom_step) - _step(rom, x, ca.DM(edges))
@@ -176,6 +179,10 @@ def _l1_model(hom, rom, genes, horizon, impulse_fn, d_impulse) -> _L1Model:
         lbx=-bound,
         ubx=bound,
     )
+
+
+def _error(hom: BlockModal, rom: RomParametrisation, genes) -> ErrorSignal:
+    return ErrorSignal.of(hom - block_realisation(rom.transfer_function(genes)))
 
 
 def _error_sensitivity(d_impulse, genes, times) -> np.ndarray:
@@ -215,8 +222,13 @@ def _refine_by_rounds(hom, rom, x0, criterion, accurate_error, max_iterations, t
     return current, status, iterations, rounds, None
 
 
+def _grid(hom: BlockModal, rom_tf, points: int) -> np.ndarray:
+    lam = np.concatenate([hom.eigenvalues, rom_tf.poles()])
+    return hinf_grid(lam[np.isfinite(lam)], points)
+
+
 def _peak_neighbourhood(hom, rom_tf) -> np.ndarray:
-    w = frequency_grid(hom, rom_tf, points=2000)
+    w = _grid(hom, rom_tf, 2000)
     k = int(np.argmax(np.abs(hom(1j * w) - rom_tf(1j * w))))
     return np.linspace(w[max(k - 2, 0)], w[min(k + 2, w.size - 1)], 50)
 
@@ -228,10 +240,11 @@ def _bounds(rom):
 
 
 def _ise_problem(hom, rom, genes, horizon):
-    e = ErrorSignal.between(hom, rom.transfer_function(genes))
+    e = _error(hom, rom, genes)
     T = automatic_horizon(e) if horizon is None else horizon
-    nodes, weights = _gauss_panels(_adaptive_grid(e, T)[::12])
-    g_hom = ErrorSignal.between(hom, TransferFunction.from_coefficients([0.0], [1.0, 1.0]))(nodes)
+    grid = adaptive_grid(e, T)
+    nodes, weights = gauss_panels(np.unique(np.concatenate([grid[::12], grid[-1:]])))
+    g_hom = hom.impulse(nodes)
     x = ca.MX.sym("x", rom.genes)
     err = ca.DM(g_hom) - _impulse(rom, x, ca.DM(nodes))
     bound = _bounds(rom)
@@ -240,7 +253,7 @@ def _ise_problem(hom, rom, genes, horizon):
 
 def _hinf_problem(hom, rom, genes, extra):
     rom_tf = rom.transfer_function(genes)
-    w = np.unique(np.concatenate([frequency_grid(hom, rom_tf, points=600), _peak_neighbourhood(hom, rom_tf), extra]))
+    w = np.unique(np.concatenate([_grid(hom, rom_tf, 600), _peak_neighbourhood(hom, rom_tf), extra]))
     G = hom(1j * w)
     x = ca.MX.sym("x", rom.genes)
     gamma2 = ca.MX.sym("gamma2")
@@ -256,12 +269,6 @@ def _hinf_problem(hom, rom, genes, extra):
         np.full(w.size, np.inf),
         start,
     )
-
-
-def _gauss_panels(edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    x, w = np.polynomial.legendre.leggauss(GAUSS_NODES)
-    a, b = edges[:-1, None], edges[1:, None]
-    return ((a + b) / 2 + (b - a) / 2 * x[None, :]).ravel(), ((b - a) / 2 * w[None, :]).ravel()
 
 
 def _split(rom: RomParametrisation, x):
@@ -287,10 +294,16 @@ def _factor_terms(rom: RomParametrisation, x):
 
 
 def _mode(c0, sigma, q, d, alpha, beta, t):
-    """exp(-sigma t)(alpha cos(q t) + beta sin(q t)/q), continued analytically to real poles (d < 0)."""
+    """exp(-sigma t)(alpha cos(q t) + beta sin(q t)/q), continued analytically to real poles (d < 0).
+
+    For real poles, exp(-sigma t)(alpha cosh(q t) + beta sinh(q t)/q) written as
+    exp((q - sigma) t) (alpha (1 + exp(-2qt))/2 - beta expm1(-2qt)/(2q)): no overflow, and no
+    cancellation as the two poles merge (q -> 0), where the residues of partial fractions blow up.
+    """
     oscillating = ca.exp(-sigma * t) * (alpha * ca.cos(q * t) + beta * ca.sin(q * t) / q)
     slow = -c0 / (sigma + q)  # = q - sigma, without the cancellation when the poles are far apart
-    two_real = 0.5 * ((alpha + beta / q) * ca.exp(slow * t) + (alpha - beta / q) * ca.exp((-q - sigma) * t))
+    m = ca.expm1(-2 * q * t)
+    two_real = ca.exp(slow * t) * (alpha * (2 + m) / 2 - beta * m / (2 * q))
     return ca.if_else(d > 0, oscillating, two_real)
 
 

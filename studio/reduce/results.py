@@ -23,6 +23,9 @@ def reduction_results(r: Reduction) -> dict:
         "gap": r.gap,
         "norms": {name: _norms(n) for name, n in r.norms.items()},
         "notes": list(r.notes),
+        "checks": list(r.checks),
+        "unstable_order": r.unstable_order,
+        "normalisation": {"time_scale": r.time_scale, "gain_scale": r.gain_scale},
     }
     if r.hybrid is not None:
         ref = r.refinement
@@ -66,4 +69,6 @@ def _norms(n) -> dict:
         "l1_tail_bound": n.l1_tail_bound,
         "horizon": n.horizon,
         "zero_crossings": n.zero_crossings,
+        "ise_gramian": n.ise_gramian,
+        "hinf_sweep": n.hinf_sweep,
     }

@@ -96,9 +96,12 @@ class RomParametrisation:
 
     def from_transfer_function(self, tf: TransferFunction) -> np.ndarray:
         """Genes of a stable, strictly proper ROM with distinct poles (inverse of the above)."""
-        from studio.plant.realisation import partial_fractions
+        from studio.plant.realisation import block_realisation
 
-        poles, residues, _ = partial_fractions(tf)
+        bm = block_realisation(tf)
+        if bm.blocks:
+            raise ValueError("the ROM has clustered poles: not representable by distinct partial fractions")
+        poles, residues = bm.poles, bm.residues
         if np.any(poles.real >= 0):
             raise ValueError("the ROM is not stable, so it has no genes")
         upper = [i for i in range(poles.size) if poles[i].imag > 0]

@@ -1,4 +1,9 @@
-"""The reduction stage: GA, then IPOPT refinement (the hybrid), baselines and bounds."""
+"""The reduction stage: GA, then IPOPT refinement (the hybrid), baselines, bounds and checks.
+
+The optimisers work on :class:`~studio.reduce.target.Target`: the HOM's stable part in
+normalised units (its unstable part is kept exactly, its feedthrough carried unchanged);
+every model and number is converted back to the user's units at the end.
+"""
 
 from __future__ import annotations
 
@@ -8,15 +13,18 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from studio.errors import NumericalError
-from studio.plant.realisation import partial_fractions
+from studio.plant.blocks import BlockModal
+from studio.plant.realisation import block_realisation
 from studio.plant.transfer import TransferFunction
 from studio.problem.schema import ReductionSpec
 from studio.reduce.baselines import balanced_truncation, hankel_lower_bound
+from studio.reduce.checks import reduction_checks
 from studio.reduce.fitness import BatchFitness
 from studio.reduce.ga import GAResult, run_ga
-from studio.reduce.norms import Norms, error_norms
+from studio.reduce.norms import Norms, error_norms_between
 from studio.reduce.refine import RefineResult, refine
 from studio.reduce.rom import RomParametrisation
+from studio.reduce.target import Target, build_target
 
 BOUNDED_BY_HSV = ("l1", "hinf")
 
@@ -44,6 +52,10 @@ class Reduction:
     rom_name: str
     hybrid_start: str | None = None
     notes: tuple[str, ...] = field(default=())
+    checks: tuple[dict, ...] = field(default=())
+    unstable_order: int = 0
+    time_scale: float = 1.0
+    gain_scale: float = 1.0
 
     @property
     def rom(self) -> TransferFunction:
@@ -56,7 +68,8 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
 
     IPOPT starts from the GA's best and, where it is representable, from balanced truncation;
     the better refinement is the hybrid (``hybrid_start`` says which). Every ``error`` is the
-    accurate value of the criterion.
+    accurate value of the criterion, in the user's units. ``hsv`` are the Hankel singular
+    values of the HOM's stable part (for the lower bound).
 
     Examples
     --------
@@ -67,70 +80,108 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
     >>> bool(r.hybrid.error <= r.ga.error)
     True
     """
-    try:
-        partial_fractions(hom)
-    except ValueError as exc:
-        raise NumericalError(f"reduction: the HOM has {exc}") from None
+    target = build_target(hom)
     notes: list[str] = []
-    feedthrough = float(hom.num[0]) if hom.relative_degree == 0 else 0.0
-    if feedthrough:
-        notes.append(f"the HOM's feedthrough D = {feedthrough:.6g} is carried by every ROM unchanged")
-    param = RomParametrisation(spec.order, hom.dc_gain if spec.match_dc_gain else None)
+    if target.feedthrough:
+        notes.append(f"the HOM's feedthrough D = {target.feedthrough:.6g} is carried by every ROM unchanged")
+    n_u = target.unstable_order
+    order = spec.order - n_u
+    if order < 1:
+        raise NumericalError(
+            f"reduction: order {spec.order} leaves no state for the stable part after the {n_u} unstable or marginal poles"
+        )
+    if n_u:
+        shown = ", ".join(f"{p.real:.4g}{p.imag:+.4g}j" for p in target.unstable_poles[:4])
+        notes.append(
+            f"the HOM has {n_u} unstable or marginal pole(s) ({shown}): kept exactly in every ROM; the stable part is "
+            f"reduced to order {order} and the reported errors are those of the stable part"
+        )
+    stable = target.stable
+    dc = None
+    if spec.match_dc_gain:
+        dc = float(stable(np.zeros(1))[0].real)
+    param = RomParametrisation(order, dc)
     criterion = spec.criterion
-
-    def as_rom(genes) -> TransferFunction:
-        tf = param.transfer_function(genes)
-        return _with_feedthrough(tf, feedthrough)
+    horizon = spec.horizon * target.time_scale if spec.horizon is not None else None
 
     def accurate(genes) -> float:
-        value = error_norms(hom, as_rom(genes), spec.horizon).value(criterion)
-        return float(value) if value is not None else np.inf
+        try:
+            value = error_norms_between(stable, block_realisation(param.transfer_function(genes)), horizon, only=criterion)
+        except NumericalError:
+            return np.inf
+        v = value.value(criterion)
+        return float(v) if v is not None and np.isfinite(v) else np.inf
 
     rng = np.random.default_rng(spec.ga.seed)
     t0 = time.perf_counter()
-    ga_run = run_ga(BatchFitness.build(hom, param, criterion), _initial_range(hom, param), spec.ga, rng)
+    ga_run = run_ga(BatchFitness.build(stable, param, criterion), _initial_range(stable, param), spec.ga, rng)
     ga_seconds = time.perf_counter() - t0
-    ga_model = ReducedModel(as_rom(ga_run.best), accurate(ga_run.best), ga_seconds)
+    ga_stable = param.transfer_function(ga_run.best)
 
-    bt_tf = balanced_truncation(hom, spec.order)
-    hybrid, refinement, rom_name, start = None, None, "ga", None
+    bt_stable = balanced_truncation(stable, order)
+    hybrid_stable, refinement, rom_name, start = None, None, "ga", None
+    hybrid_seconds = None
     if spec.refine.enabled:
         # IPOPT from the GA's best and from balanced truncation; the better is the hybrid
         starts = {"ga": ga_run.best}
         try:
-            starts["balanced_truncation"] = param.from_transfer_function(bt_tf)
+            starts["balanced_truncation"] = param.from_transfer_function(bt_stable)
         except ValueError:
             pass
-        runs = {
-            name: refine(hom, param, genes, criterion, accurate, spec.refine.max_iterations, spec.refine.tolerance, spec.horizon)
-            for name, genes in starts.items()
-        }
-        start = min(runs, key=lambda name: runs[name].error)
-        refinement = runs[start]
-        seconds = ga_seconds + sum(run.seconds for run in runs.values())
-        hybrid = ReducedModel(as_rom(refinement.genes), refinement.error, seconds)
-        rom_name = "hybrid"
-        if not refinement.success:
-            notes.append(f"IPOPT returned {refinement.status}: the hybrid keeps the best point found before it")
-        if start != "ga":
-            notes.append(
-                f"the refinement from balanced truncation ({runs[start].error:.6g}) beat the one from the GA's best "
-                f"({runs['ga'].error:.6g})"
-            )
+        runs = {}
+        for name, genes in starts.items():
+            try:
+                runs[name] = refine(stable, param, genes, criterion, accurate, spec.refine.max_iterations, spec.refine.tolerance, horizon)
+            except NumericalError as exc:
+                notes.append(f"the refinement from {name} failed: {exc}")
+        if runs:
+            start = min(runs, key=lambda name: runs[name].error)
+            refinement = runs[start]
+            hybrid_seconds = ga_seconds + sum(run.seconds for run in runs.values())
+            hybrid_stable = param.transfer_function(refinement.genes)
+            rom_name = "hybrid"
+            if not refinement.success:
+                notes.append(f"IPOPT returned {refinement.status}: the hybrid keeps the best point found before it")
+            if start != "ga":
+                notes.append(
+                    f"the refinement from balanced truncation ({target.error_to_user(criterion, runs[start].error):.6g}) "
+                    f"beat the one from the GA's best ({target.error_to_user(criterion, runs['ga'].error):.6g})"
+                    if "ga" in runs else "the refinement from the GA's best failed; the hybrid starts from balanced truncation"
+                )
 
-    baseline_tfs = {"balanced_truncation": bt_tf}
+    stable_models: dict[str, BlockModal | None] = {
+        "ga": block_realisation(ga_stable),
+        **({"hybrid": block_realisation(hybrid_stable)} if hybrid_stable is not None else {}),
+        "balanced_truncation": block_realisation(bt_stable),
+    }
+    user_models = {
+        "ga": target.to_user(ga_stable),
+        **({"hybrid": target.to_user(hybrid_stable)} if hybrid_stable is not None else {}),
+        "balanced_truncation": target.to_user(bt_stable),
+    }
     published = {}
     for name, model in spec.published.items():
-        baseline_tfs[name] = TransferFunction.from_coefficients(model.num, model.den)
+        tf = TransferFunction.from_coefficients(model.num, model.den)
+        user_models[name] = tf
+        stable_models[name] = target.normalised_stable_part(tf)
+        if stable_models[name] is None:
+            notes.append(f"the published model {name!r} does not keep the HOM's unstable part: time-domain errors undefined")
         published[name] = {"source": model.source, "error": model.error, "criterion": model.criterion or criterion}
 
-    # every norm of every model, once; a baseline's error is its criterion among them
-    models = {"ga": ga_model.tf, **({"hybrid": hybrid.tf} if hybrid else {}), **baseline_tfs}
-    norms = {name: error_norms(hom, tf, spec.horizon) for name, tf in models.items()}
-    baselines = {name: ReducedModel(tf, norms[name].value(criterion)) for name, tf in baseline_tfs.items()}
+    # every norm of every model, once, in normalised units, then in the user's
+    norms = {}
+    for name, system in stable_models.items():
+        if system is None:
+            norms[name] = _unmatched_norms(hom, user_models[name])
+        else:
+            norms[name] = target.norms_to_user(error_norms_between(stable, system, horizon))
+    ga_model = ReducedModel(user_models["ga"], norms["ga"].value(criterion), ga_seconds)
+    hybrid = ReducedModel(user_models["hybrid"], norms["hybrid"].value(criterion), hybrid_seconds) if hybrid_stable is not None else None
+    baselines = {name: ReducedModel(user_models[name], norms[name].value(criterion)) for name in ["balanced_truncation", *spec.published]}
     best = (hybrid or ga_model).error
-    bound = hankel_lower_bound(hsv, spec.order) if hsv is not None and criterion in BOUNDED_BY_HSV else None
-    gap = (best - bound) / bound if bound else None
+    bound = hankel_lower_bound(hsv, order) if hsv is not None and criterion in BOUNDED_BY_HSV else None
+    gap = (best - bound) / bound if bound and best is not None else None
+    checks = reduction_checks(norms, hsv, {k: user_models[k] for k in norms}, hom, criterion, n_u)
     return Reduction(
         criterion=criterion,
         order=spec.order,
@@ -146,22 +197,32 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
         rom_name=rom_name,
         hybrid_start=start,
         notes=tuple(notes),
+        checks=tuple(checks),
+        unstable_order=n_u,
+        time_scale=target.time_scale,
+        gain_scale=target.gain_scale,
     )
 
 
-def _with_feedthrough(tf: TransferFunction, d: float) -> TransferFunction:
-    if not d:
-        return tf
-    return TransferFunction.from_coefficients(np.polyadd(tf.num, d * tf.den), tf.den)
+def _unmatched_norms(hom: TransferFunction, rom: TransferFunction) -> Norms:
+    """A ROM that does not keep the HOM's unstable part: only the L-infinity norm, if finite."""
+    from studio.reduce.norms import hinf_norm
+
+    system = block_realisation(hom) - block_realisation(rom)
+    lam = system.eigenvalues
+    on_axis = np.any(np.abs(lam.real) <= 1e-12 * max(float(np.max(np.abs(lam))), 1.0)) if lam.size else False
+    hinf, w = (float("inf"), 0.0) if on_axis else hinf_norm(system)
+    return Norms(None, None, None, None, None, None, hinf, w, float("nan"))
 
 
-def _initial_range(hom: TransferFunction, param: RomParametrisation) -> tuple[np.ndarray, np.ndarray]:
+def _initial_range(hom: BlockModal, param: RomParametrisation) -> tuple[np.ndarray, np.ndarray]:
     """Initial population range, scaled to the HOM: a decade either side of its r-th slowest pole."""
-    mags = np.sort(np.abs(hom.poles()))
+    mags = np.sort(np.abs(hom.eigenvalues))
     w = mags[min(param.order, mags.size) - 1]
     lo_w, hi_w = w / 10, w * 10
     grid = np.logspace(np.log10(mags[0] / 100), np.log10(mags[-1] * 10), 400)
-    gain = max(float(np.max(np.abs(hom(1j * grid)))), abs(hom.dc_gain) if np.isfinite(hom.dc_gain) else 0.0, 1e-300)
+    dc = abs(float(hom(np.zeros(1))[0].real))
+    gain = max(float(np.max(np.abs(hom(1j * grid)))), dc, 1e-300)
     lower, upper = [], []
     for _ in range(param.quadratics):
         lower += [np.log(0.2 * lo_w), 2 * np.log(lo_w)]

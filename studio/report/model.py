@@ -193,6 +193,15 @@ def _summary(results: dict, targets) -> Section:
     s.tables.append(Table(["headline", "value"], rows, caption=f"Problem '{p['name']}'"))
     s.tables.append(Table(["target", "result", "detail"], [[t, "pass" if ok else "fail", d] for t, ok, d in targets],
                           status=["pass" if ok else "fail" for _, ok, _ in targets], caption="Targets"))
+    checks = results.get("checks", [])
+    failed = [c for c in checks if c.get("passed") is False]
+    rows = [[c["stage"], c.get("model", ""), c["name"], "FAIL", c["detail"]] for c in failed]
+    s.tables.append(Table(
+        ["stage", "model", "check", "result", "detail"],
+        rows or [["all", "", f"{sum(c.get('passed') is True for c in checks)} checks", "pass", "every number's second method or inequality holds"]],
+        status=["fail"] * len(rows) if rows else ["pass"],
+        caption=f"Self-checks: {len(failed)} failed of {len(checks)} (failed ones listed; a failed check marks a number not to trust)",
+    ))
     return s
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from studio.plant.realisation import partial_fractions
+from studio.plant.realisation import block_realisation
 from studio.plant.transfer import TransferFunction
 
 
@@ -13,14 +13,12 @@ def tf_of(entry: dict) -> TransferFunction:
 
 
 def impulse(tf: TransferFunction, t: np.ndarray) -> np.ndarray:
-    p, r, _ = partial_fractions(tf)
-    return np.real(np.exp(np.outer(t, p)) @ r)
+    return block_realisation(tf).impulse(t)
 
 
 def step(tf: TransferFunction, t: np.ndarray) -> np.ndarray:
-    p, r, d = partial_fractions(tf)
-    w = r / p
-    return np.real(np.exp(np.outer(t, p)) @ w - np.sum(w)) + d
+    bm = block_realisation(tf)
+    return bm.integral(t) + bm.D
 
 
 def bode(tf: TransferFunction, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,67 @@
+"""Checks on every reduction number: inequalities and second methods that must agree.
+
+A failed check is not an exception: it is written to results.json (``checks``) and shown in
+the report's summary, so a reviewer sees which number not to trust.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from studio.reduce.baselines import hankel_lower_bound
+from studio.reduce.norms import ISE_AGREEMENT, Norms
+
+SLACK = 1e-6  # relative slack of an inequality between two independently computed norms
+TAIL_SHARE = 1e-6  # L1 tail beyond the horizon, relative to L1, above which the horizon is too short
+
+
+def check(name: str, passed: bool | None, detail: str, model: str | None = None, value=None, limit=None) -> dict:
+    """One ``checks`` entry."""
+    entry = {"name": name, "passed": passed, "detail": detail}
+    if model is not None:
+        entry["model"] = model
+    if value is not None:
+        entry["value"] = float(value)
+    if limit is not None:
+        entry["limit"] = float(limit)
+    return entry
+
+
+def reduction_checks(norms: dict[str, Norms], hsv: np.ndarray | None, models: dict, hom, criterion: str, n_u: int = 0) -> list[dict]:
+    """sigma_{k+1} <= ||E||_inf <= ||e||_1, sweep <= AB13DD, ISE by two methods, L1 tail."""
+    out = []
+    for name, n in norms.items():
+        hinf = n.hinf if n.hinf is not None and np.isfinite(n.hinf) else None
+        if hsv is not None and hinf is not None:
+            k = models[name].order - n_u
+            bound = hankel_lower_bound(hsv, k)
+            out.append(check(
+                "hankel_bound", bool(bound <= hinf * (1 + SLACK)),
+                f"sigma_{k + 1} = {bound:.6g} <= ||G - G_r||_inf = {hinf:.6g} (Glover)", name, hinf, bound,
+            ))
+        if hinf is not None and n.l1 is not None:
+            out.append(check(
+                "hinf_below_l1", bool(hinf <= n.l1 * (1 + SLACK) + n.l1_tail_bound),
+                f"||G - G_r||_inf = {hinf:.6g} <= ||g - g_r||_1 = {n.l1:.6g}", name, hinf, n.l1,
+            ))
+        if hinf is not None and n.hinf_sweep is not None:
+            out.append(check(
+                "hinf_two_methods", bool(n.hinf_sweep <= hinf * (1 + SLACK)),
+                f"frequency sweep {n.hinf_sweep:.6g} <= AB13DD {hinf:.6g}", name, n.hinf_sweep, hinf,
+            ))
+        if n.ise is not None and n.ise_gramian is not None:
+            gap = abs(n.ise - n.ise_gramian)
+            scale = max(abs(n.ise), abs(n.ise_gramian), 1e-300)
+            out.append(check(
+                "ise_two_methods", bool(gap <= ISE_AGREEMENT * scale),
+                f"ISE by Gauss-Legendre quadrature {n.ise:.6g} against the Gramian c P c' {n.ise_gramian:.6g}",
+                name, gap / scale, ISE_AGREEMENT,
+            ))
+        if n.l1 is not None and n.l1_tail_bound is not None:
+            share = n.l1_tail_bound / n.l1 if n.l1 > 0 else (0.0 if n.l1_tail_bound == 0 else np.inf)
+            out.append(check(
+                "l1_horizon", bool(share <= TAIL_SHARE),
+                f"L1 tail beyond the horizon {n.horizon:.4g} s is at most {n.l1_tail_bound:.3g} ({share:.2g} of L1)",
+                name, share, TAIL_SHARE,
+            ))
+    return out
