@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
+import traceback
 from pathlib import Path
 
 import numpy as np
@@ -11,12 +13,15 @@ from rich.console import Console
 
 from studio import __version__
 from studio.errors import NumericalError, ProblemError
+from studio.output import OutputFolder
 from studio.pipeline import prepare_plant, solve
 from studio.problem import load_problem
+from studio.problem.load import read_text_file
 from studio.report import write_report
-from studio.results import dump_results, to_jsonable, write_atomic
+from studio.results import dump_results, to_jsonable, validate_results, write_atomic
 
 EXIT_OK, EXIT_NUMERICAL, EXIT_BAD_INPUT = 0, 1, 2
+MAX_RESULTS_BYTES = 256 * 1024 * 1024
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -27,16 +32,31 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.run(args, console)
     except ProblemError as exc:
-        console.print(f"[bold red]error:[/] {exc}", soft_wrap=True)
+        console.print(f"[bold red]error:[/] {_escape(exc)}", soft_wrap=True)
         return EXIT_BAD_INPUT
     except (NumericalError, np.linalg.LinAlgError, FloatingPointError) as exc:
-        console.print(f"[bold red]numerical failure:[/] {exc}", soft_wrap=True)
+        console.print(f"[bold red]numerical failure:[/] {_escape(exc)}", soft_wrap=True)
         return EXIT_NUMERICAL
+    except KeyboardInterrupt:
+        console.print("[bold red]interrupted[/]")
+        return 130
+    except Exception as exc:  # the top-level guard: one line, never a traceback unless asked
+        if args.debug:
+            traceback.print_exc()
+        message = " ".join(str(exc).split())[:300]
+        kind = "out of memory" if isinstance(exc, MemoryError) else f"{exc.__class__.__name__}: {message}"
+        console.print(f"[bold red]internal error:[/] {_escape(kind)}; rerun with --debug for the traceback", soft_wrap=True)
+        return EXIT_NUMERICAL
+
+
+def _escape(value) -> str:
+    return str(value).replace("[", "\\[")
 
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="studio", description="Model reduction and digital RST control studio.")
     parser.add_argument("--version", action="version", version=f"studio {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show the traceback of an internal error")
     commands = parser.add_subparsers(required=True, metavar="COMMAND")
 
     solve_cmd = commands.add_parser("solve", help="solve a problem file and write its report folder")
@@ -51,45 +71,63 @@ def _parser() -> argparse.ArgumentParser:
     check_cmd = commands.add_parser("check", help="validate a problem file without solving it")
     check_cmd.add_argument("file", type=Path, help="YAML problem file")
     check_cmd.set_defaults(run=_check)
+    for sub in (solve_cmd, report_cmd, check_cmd):
+        sub.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS)
     return parser
 
 
 def _solve(args, console: Console) -> int:
     problem = load_problem(args.file)
+    text = read_text_file(args.file, 4 * 1024 * 1024)
     out = args.out if args.out is not None else Path("reports") / problem.name
-    with console.status(f"solving {args.file}"):
-        results = solve(problem, source=str(args.file), progress=lambda msg: console.print(f"  {msg}"))
-    results = to_jsonable(results)  # plain JSON values: what results.json holds and the report reads
-    results["provenance"]["problem_file"] = args.file.read_text(encoding="utf-8")
-    formats = problem.report.formats if problem.report is not None else ["html", "pdf"]
-    if formats:
-        console.print(f"  rendering the report ({', '.join(formats)})")
-        results["provenance"]["seconds"].update(write_report(results, out, formats))
-    write_atomic(out / "results.json", dump_results(results))
+    folder = OutputFolder(out)  # checked (and staged) before the solve starts
+    try:
+        with console.status(f"solving {args.file}"):
+            results = solve(problem, source=str(args.file), progress=lambda msg: console.print(f"  {_escape(msg)}"))
+        results = to_jsonable(results)  # plain JSON values: what results.json holds and the report reads
+        results["provenance"]["problem_file"] = text
+        formats = problem.report.formats if problem.report is not None else ["html", "pdf"]
+        if formats:
+            console.print(f"  rendering the report ({', '.join(formats)})")
+            results["provenance"]["seconds"].update(write_report(results, folder.staging, formats))
+        write_atomic(folder.staging / "results.json", dump_results(results))
+        folder.commit()
+    except BaseException:
+        folder.abort()
+        raise
     for name in ["results.json"] + [f"report.{f}" for f in formats]:
-        console.print(f"[green]wrote[/] {out / name}", soft_wrap=True)
+        console.print(f"[green]wrote[/] {_escape(out / name)}", soft_wrap=True)
     return EXIT_OK
 
 
 def _report(args, console: Console) -> int:
     path = args.path / "results.json" if args.path.is_dir() else args.path
+    text = read_text_file(path, MAX_RESULTS_BYTES)
     try:
-        results = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ProblemError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        results = json.loads(text)
+    except (json.JSONDecodeError, RecursionError) as exc:
         raise ProblemError(f"{path}: not a readable results.json: {exc.__class__.__name__}") from None
-    if not isinstance(results, dict) or not {"problem", "hom", "provenance"} <= set(results):
-        raise ProblemError(f"{path}: not a studio results.json (keys problem, hom, provenance missing)")
-    formats = (results["problem"].get("report") or {}).get("formats", ["html", "pdf"])
-    write_report(results, path.parent, formats)
+    formats = validate_results(results, str(path))
+    folder = OutputFolder(path.parent, keep=("results.json",))
+    try:
+        write_report(results, folder.staging, formats)
+        if path.name != "results.json":  # a results file under another name: keep the folder's own set
+            write_atomic(folder.staging / path.name, text)
+        folder.commit()
+    except BaseException:
+        folder.abort()
+        raise
     for name in [f"report.{f}" for f in formats]:
-        console.print(f"[green]wrote[/] {path.parent / name}", soft_wrap=True)
+        console.print(f"[green]wrote[/] {_escape(path.parent / name)}", soft_wrap=True)
     return EXIT_OK
 
 
 def _check(args, console: Console) -> int:
     problem = load_problem(args.file)
     prepare_plant(problem, source=str(args.file))
-    console.print(f"[green]ok[/] {args.file}: problem {problem.name!r}", soft_wrap=True)
+    console.print(f"[green]ok[/] {_escape(args.file)}: problem {_escape(repr(problem.name))}", soft_wrap=True)
     return EXIT_OK
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

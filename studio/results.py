@@ -63,3 +63,52 @@ def write_atomic(path: str | Path, data: str | bytes) -> None:
 def dump_results(results: dict) -> str:
     """The results as JSON text (strict JSON: no NaN)."""
     return json.dumps(to_jsonable(results), indent=2, allow_nan=False) + "\n"
+
+
+# the keys the report reads, by section: a results.json without them cannot be rendered
+_REQUIRED = {
+    "": ("problem", "hom", "provenance"),
+    "hom": ("num", "den", "order", "poles", "zeros", "dc_gain", "stable", "modes", "hankel_singular_values",
+            "realisation", "minimality"),
+    "hom.minimality": ("minimal", "verdict", "pole_zero_distance", "gramian_condition"),
+    "reduction": ("criterion", "order", "ga", "baselines", "lower_bound", "gap", "norms", "notes"),
+    "reduction.ga": ("num", "den", "error", "seconds", "history"),
+    "discrete": ("sampling_time", "hom"),
+    "control": ("sampling_time", "designs"),
+}
+
+
+def validate_results(results, source: str) -> list[str]:
+    """Check a results.json mapping before rendering it; returns the report formats.
+
+    Raises
+    ------
+    ProblemError
+        Naming the first missing or malformed key.
+    """
+    from pydantic import ValidationError
+
+    from studio.errors import ProblemError
+    from studio.problem.load import _describe
+    from studio.problem.schema import Problem
+
+    if not isinstance(results, dict):
+        raise ProblemError(f"{source}: not a studio results.json (the top level is not a mapping)")
+    for section, keys in _REQUIRED.items():
+        node = results
+        for part in filter(None, section.split(".")):
+            node = node.get(part) if isinstance(node, dict) else None
+        if node is None and section:
+            if "." in section or section in ("hom",):
+                raise ProblemError(f"{source}: {section}: required key is missing")
+            continue  # an optional stage not run
+        if not isinstance(node, dict):
+            raise ProblemError(f"{source}: {section or '<top level>'}: must be a mapping")
+        for key in keys:
+            if key not in node:
+                raise ProblemError(f"{source}: {section + '.' if section else ''}{key}: required key is missing")
+    try:
+        problem = Problem.model_validate(results["problem"])
+    except ValidationError as exc:
+        raise ProblemError(f"{source}: problem.{_describe(exc)}") from None
+    return list(problem.report.formats) if problem.report is not None else ["html", "pdf"]

@@ -18,9 +18,9 @@ def _run(argv, capsys):
 
 
 def test_solve_antiroll_bar_writes_results(tmp_path, capsys):
-    code, _ = _run(["solve", str(fast_copy(tmp_path)), "--out", str(tmp_path)], capsys)
+    code, _ = _run(["solve", str(fast_copy(tmp_path)), "--out", str(tmp_path / "out")], capsys)
     assert code == 0
-    results = json.loads((tmp_path / "results.json").read_text())
+    results = json.loads((tmp_path / "out" / "results.json").read_text())
     for key in ("problem", "hom", "discrete"):
         assert key in results
     hom = results["hom"]
@@ -67,9 +67,9 @@ def test_default_output_folder_is_reports_name(tmp_path, capsys, monkeypatch):
 
 
 def test_physical_problem_records_intermediate_signals(tmp_path, capsys):
-    code, _ = _run(["solve", str(fast_copy(tmp_path, "antiroll_bar_physical")), "--out", str(tmp_path)], capsys)
+    code, _ = _run(["solve", str(fast_copy(tmp_path, "antiroll_bar_physical")), "--out", str(tmp_path / "out")], capsys)
     assert code == 0
-    physical = json.loads((tmp_path / "results.json").read_text())["physical"]
+    physical = json.loads((tmp_path / "out" / "results.json").read_text())["physical"]
     assert set(physical) == {"spool_displacement", "actuator_extension", "output"}
 
 
@@ -94,9 +94,10 @@ reduction: {order: 1, criterion: CRIT}
         (MINIMAL + "bogus: 1\n", r"p\.yaml: bogus: unknown key"),
         ("a: [\n", r"p\.yaml: not valid YAML"),
         (MINIMAL + "reduction: {order: 2}\n", r"reduction\.order: must be below the HOM order 2 \(got 2\)"),
-        (UNSTABLE.replace("CRIT", "l1"), r"reduction\.criterion: L1 is undefined for an unstable HOM .*\(got 'l1'\)"),
-        (UNSTABLE.replace("CRIT", "h2"), r"H2 is undefined for an unstable HOM"),
-        (UNSTABLE.replace("CRIT", "ise"), r"ISE is undefined for an unstable HOM"),
+        # an unstable pole is kept exactly by every ROM, so order 1 leaves nothing to reduce
+        (UNSTABLE.replace("CRIT", "l1"), r"reduction\.order: must exceed the 1 unstable or marginal pole\(s\).*\(got 1\)"),
+        (MINIMAL.replace("num: [1.0]", "num: [1.0, 0.0]") + "reduction: {order: 1, match_dc_gain: true}\n",
+         r"reduction\.match_dc_gain: the HOM has a zero at the origin"),
         (MINIMAL + "control: {sampling_time: -1}\n", r"control\.sampling_time"),
         (
             MINIMAL + "control:\n  sampling_time: 0.1\n  designs:\n    a: {type: pole_placement, model: paper, closed_loop: {}}\n",

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from studio.plant.antiroll_bar import ActuatorChain, antiroll_bar_actuator
 from studio.plant.transfer import TransferFunction
-from studio.problem.schema import PlantSpec
+from studio.problem.schema import PlantSpec, expand_roots
 
 
 @dataclass(frozen=True)
@@ -20,11 +20,14 @@ def build_plant(spec: PlantSpec) -> Plant:
 
     Examples
     --------
-    >>> from studio.problem.schema import PlantSpec
+    >>> from studio.problem.schema import PlantSpec, expand_roots
     >>> build_plant(PlantSpec(transfer_function={"num": [1.0], "den": [1.0, 1.0]})).hom.order
     1
     """
     if spec.transfer_function is not None:
         return Plant(hom=TransferFunction.from_coefficients(spec.transfer_function.num, spec.transfer_function.den))
+    if spec.zpk is not None:
+        z, p = expand_roots(spec.zpk.zeros), expand_roots(spec.zpk.poles)
+        return Plant(hom=TransferFunction.from_zpk(z, p, spec.zpk.gain))
     chain = antiroll_bar_actuator(spec.physical.parameters)
     return Plant(hom=chain.output, chain=chain)

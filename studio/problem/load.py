@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
+import os
 import re
+import stat
+from pathlib import Path
 
 import yaml
 from pydantic import ValidationError
@@ -13,14 +14,44 @@ from studio.errors import ProblemError
 from studio.problem.schema import Problem
 
 _MAX_SHOWN = 60
+MAX_FILE_BYTES = 4 * 1024 * 1024  # a problem file is text of a few kB; 4 MB leaves room for long coefficient lists
+MAX_ALIASES = 50  # YAML aliases (*name) per file: enough for shared settings, far too few for an alias bomb
 
 
 class _Loader(yaml.SafeLoader):
-    """PyYAML's safe loader, reading floats as YAML 1.2 does.
+    """PyYAML's safe loader, reading floats as YAML 1.2 does, refusing duplicate keys and
+    more than ``MAX_ALIASES`` aliases.
 
     YAML 1.1 (PyYAML's default) reads ``1.135e4`` and ``1e-6`` as strings; engineers write
-    them as numbers. Only the float resolver changes; no tags or constructors are added.
+    them as numbers. No tags are added.
     """
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._aliases = 0
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            self._aliases += 1
+            if self._aliases > MAX_ALIASES:
+                mark = self.peek_event().start_mark
+                raise yaml.YAMLError(f"more than {MAX_ALIASES} aliases (line {mark.line + 1}): refused")
+        return super().compose_node(parent, index)
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            try:
+                duplicate = key in seen
+            except TypeError:
+                continue  # an unhashable key: the base constructor reports it
+            if duplicate:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {_shown(key)}", key_node.start_mark
+                )
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
 
 
 _Loader.yaml_implicit_resolvers = {k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
@@ -57,34 +88,67 @@ def load_problem(path: str | Path) -> Problem:
         One line naming the file, the key path and the bad value.
     """
     path = Path(path)
+    return parse_problem(read_text_file(path, MAX_FILE_BYTES), source=_shown_path(path))
+
+
+def read_text_file(path: Path, limit: int) -> str:
+    """UTF-8 text of a regular file of at most ``limit`` bytes, or a one-line ProblemError.
+
+    FIFOs, devices and folders are refused before anything is read (a FIFO would block and
+    /dev/zero never ends).
+    """
+    where = _shown_path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        info = os.stat(path)
     except FileNotFoundError:
-        raise ProblemError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ProblemError(f"{path}: cannot read: {exc.__class__.__name__}: {_one_line(str(exc))}") from None
-    return parse_problem(text, source=str(path))
+        raise ProblemError(f"{where}: no such file") from None
+    except OSError as exc:
+        raise ProblemError(f"{where}: cannot read: {exc.__class__.__name__}: {_one_line(exc.strerror or str(exc))}") from None
+    if stat.S_ISDIR(info.st_mode):
+        raise ProblemError(f"{where}: is a folder, not a file")
+    if not stat.S_ISREG(info.st_mode):
+        raise ProblemError(f"{where}: not a regular file (a device, FIFO or socket)")
+    if info.st_size > limit:
+        raise ProblemError(f"{where}: file of {info.st_size} bytes is above the {limit}-byte limit")
+    try:
+        with open(path, "rb") as handle:
+            data = handle.read(limit + 1)
+    except OSError as exc:
+        raise ProblemError(f"{where}: cannot read: {exc.__class__.__name__}: {_one_line(exc.strerror or str(exc))}") from None
+    if len(data) > limit:
+        raise ProblemError(f"{where}: file above the {limit}-byte limit")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ProblemError(f"{where}: cannot read: not UTF-8 text") from None
+
+
+def _shown_path(path) -> str:
+    text = str(path)
+    return text if len(text) <= 120 else text[:117] + "..."
 
 
 def parse_problem(text: str, source: str = "<string>") -> Problem:
     """Validate problem-file text; see :func:`load_problem`."""
+    if len(text) > MAX_FILE_BYTES:
+        raise ProblemError(f"{source}: text of {len(text)} characters is above the {MAX_FILE_BYTES}-character limit")
     try:
         data = yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as exc:
         where = getattr(exc, "problem_mark", None)
         at = f" at line {where.line + 1}, column {where.column + 1}" if where is not None else ""
-        what = getattr(exc, "problem", None) or exc.__class__.__name__
+        what = getattr(exc, "problem", None) or str(exc) or exc.__class__.__name__
         raise ProblemError(f"{source}: not valid YAML{at}: {_one_line(str(what))}") from None
-    except RecursionError:
-        raise ProblemError(f"{source}: not valid YAML: nesting too deep") from None
+    except (RecursionError, MemoryError):
+        raise ProblemError(f"{source}: not valid YAML: nesting too deep or too large") from None
     if not isinstance(data, dict):
         raise ProblemError(f"{source}: the top level must be a mapping of keys, got {_shown(data)}")
     try:
         return Problem.model_validate(data)
     except ValidationError as exc:
         raise ProblemError(f"{source}: {_describe(exc)}") from None
-    except RecursionError:
-        raise ProblemError(f"{source}: structure nested too deep (recursive YAML aliases?)") from None
+    except (RecursionError, MemoryError):
+        raise ProblemError(f"{source}: structure nested too deep or too large (recursive YAML aliases?)") from None
 
 
 def _describe(exc: ValidationError) -> str:

@@ -10,7 +10,10 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+COEFFICIENT_LIMIT = 1e150  # |coefficient| bound: products of two stay finite in double precision
 Finite = Annotated[float, Field(allow_inf_nan=False)]
+Coefficient = Annotated[float, Field(allow_inf_nan=False, ge=-COEFFICIENT_LIMIT, le=COEFFICIENT_LIMIT)]
+Seed = Annotated[int, Field(ge=0, le=2**63 - 1)]
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 Fraction = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
@@ -25,8 +28,8 @@ class Strict(BaseModel):
 class Polynomials(Strict):
     """A rational transfer function, coefficients in descending powers of s."""
 
-    num: list[Finite] = Field(min_length=1)
-    den: list[Finite] = Field(min_length=1)
+    num: list[Coefficient] = Field(min_length=1, max_length=101)
+    den: list[Coefficient] = Field(min_length=1, max_length=101)
 
     @model_validator(mode="after")
     def _proper(self) -> Polynomials:
@@ -40,6 +43,47 @@ class Polynomials(Strict):
                 f"improper transfer function: numerator degree {num_degree} > denominator degree {len(self.den) - 1}"
             )
         return self
+
+
+Root = Coefficient | Annotated[list[Coefficient], Field(min_length=2, max_length=2)]
+
+
+class ZerosPolesGain(Strict):
+    """G(s) = gain · prod(s - zeros) / prod(s - poles); a pair ``[re, im]`` is a complex root
+    whose conjugate is added. For high orders this is the well-conditioned way to give a plant:
+    the expanded polynomial of 1/(s+1)^12 has already lost its poles."""
+
+    zeros: list[Root] = Field([], max_length=100)
+    poles: list[Root] = Field(min_length=1, max_length=100)
+    gain: Coefficient
+
+    @model_validator(mode="after")
+    def _proper(self) -> ZerosPolesGain:
+        if self.gain == 0:
+            raise ValueError("gain must be non-zero")
+        nz, np_ = _root_count(self.zeros), _root_count(self.poles)
+        if nz > np_:
+            raise ValueError(f"improper: {nz} zeros > {np_} poles")
+        for key in ("zeros", "poles"):
+            for i, r in enumerate(getattr(self, key)):
+                if isinstance(r, list) and r[1] == 0:
+                    raise ValueError(f"{key}[{i}] = {r} has a zero imaginary part: give a real root as a number")
+        return self
+
+
+def _root_count(roots) -> int:
+    return sum(2 if isinstance(r, list) else 1 for r in roots)
+
+
+def expand_roots(roots) -> list[complex]:
+    """Numbers and [re, im] pairs (with their conjugates) as complex roots."""
+    out: list[complex] = []
+    for r in roots:
+        if isinstance(r, list):
+            out += [complex(r[0], r[1]), complex(r[0], -r[1])]
+        else:
+            out.append(complex(r))
+    return out
 
 
 class AntirollBarParameters(Strict):
@@ -83,37 +127,48 @@ class PhysicalPlant(Strict):
     parameters: AntirollBarParameters = AntirollBarParameters()
 
 
+MAX_ORDER = 100
+
+
 class PlantSpec(Strict):
-    """Exactly one of ``transfer_function`` or ``physical``."""
+    """Exactly one of ``transfer_function``, ``zpk`` or ``physical``."""
 
     transfer_function: Polynomials | None = None
+    zpk: ZerosPolesGain | None = None
     physical: PhysicalPlant | None = None
 
     @model_validator(mode="after")
     def _exactly_one(self) -> PlantSpec:
-        given = [k for k in ("transfer_function", "physical") if getattr(self, k) is not None]
+        given = [k for k in ("transfer_function", "zpk", "physical") if getattr(self, k) is not None]
         if len(given) != 1:
-            raise ValueError(f"give exactly one of transfer_function or physical, got {given or 'none'}")
+            raise ValueError(f"give exactly one of transfer_function, zpk or physical, got {given or 'none'}")
+        order = None
+        if self.transfer_function is not None:
+            order = len(self.transfer_function.den) - 1
+        elif self.zpk is not None:
+            order = _root_count(self.zpk.poles)
+        if order is not None and order > MAX_ORDER:
+            raise ValueError(f"plant order {order} is above the supported {MAX_ORDER}")
         return self
 
 
 class GASettings(Strict):
     """MATLAB ``ga`` options; the defaults are the paper's Table 1."""
 
-    population: int = Field(150, ge=4)
-    generations: int = Field(1500, ge=1)
+    population: int = Field(150, ge=4, le=10_000)  # memory: population x modes x 1200 samples of complex
+    generations: int = Field(1500, ge=1, le=1_000_000)
     elite: int = Field(10, ge=0)
     crossover_fraction: Fraction = 0.8
     mutation_rate: Fraction = 0.02
     mutation_scale: Positive = 1.0
     mutation_shrink: Fraction = 1.0
     selection: Literal["roulette", "stochastic_uniform", "tournament"] = "roulette"
-    tournament_size: int = Field(4, ge=2)
+    tournament_size: int = Field(4, ge=2, le=10_000)
     crossover: Literal["scattered"] = "scattered"
     mutation: Literal["gaussian"] = "gaussian"
-    stall_generations: int = Field(1500, ge=1)
+    stall_generations: int = Field(1500, ge=1, le=1_000_000)
     function_tolerance: NonNegative = 1e-6
-    seed: int = 0
+    seed: Seed = 0
 
     @model_validator(mode="after")
     def _elite_fits(self) -> GASettings:
@@ -124,22 +179,22 @@ class GASettings(Strict):
 
 class RefineSettings(Strict):
     enabled: bool = True
-    max_iterations: int = Field(500, ge=1)
+    max_iterations: int = Field(500, ge=1, le=100_000)
     tolerance: Positive = 1e-10
 
 
 class PublishedModel(Strict):
     """A reduced model printed in the literature, evaluated like any other."""
 
-    num: list[Finite] = Field(min_length=1)
-    den: list[Finite] = Field(min_length=1)
+    num: list[Coefficient] = Field(min_length=1, max_length=101)
+    den: list[Coefficient] = Field(min_length=1, max_length=101)
     error: Finite | None = None
     criterion: Literal["l1", "ise", "h2", "hinf"] | None = None
     source: str = ""
 
 
 class ReductionSpec(Strict):
-    order: int = Field(ge=1)
+    order: int = Field(ge=1, le=99)
     criterion: Literal["l1", "ise", "h2", "hinf"] = "l1"
     horizon: Positive | None = None
     match_dc_gain: bool = False
@@ -163,9 +218,9 @@ class ClosedLoopPoles(Strict):
     """
 
     plant_poles: bool = False
-    continuous: list[ContinuousPair] = []
-    poles: list[Finite | Annotated[list[Finite], Field(min_length=2, max_length=2)]] = []
-    auxiliary: list[Finite] = []
+    continuous: list[ContinuousPair] = Field([], max_length=100)
+    poles: list[Finite | Annotated[list[Finite], Field(min_length=2, max_length=2)]] = Field([], max_length=100)
+    auxiliary: list[Finite] = Field([], max_length=100)
 
     @model_validator(mode="after")
     def _inside_unit_circle(self) -> ClosedLoopPoles:
@@ -185,7 +240,7 @@ class Tracking(Strict):
     """
 
     reference_model: ClosedLoopPoles | None = None
-    notch_frequencies: list[Positive] = []
+    notch_frequencies: list[Positive] = Field([], max_length=20)
 
 
 class PolePlacementDesign(Strict):
@@ -195,10 +250,10 @@ class PolePlacementDesign(Strict):
     model: str = "rom"
     closed_loop: ClosedLoopPoles
     integrator: bool = True
-    fixed_S: list[Finite] = Field([1.0], min_length=1)
+    fixed_S: list[Coefficient] = Field([1.0], min_length=1, max_length=101)
     open_at_nyquist: bool = False
-    notch_frequencies: list[Positive] = []
-    fixed_R: list[Finite] = Field([1.0], min_length=1)
+    notch_frequencies: list[Positive] = Field([], max_length=20)
+    fixed_R: list[Coefficient] = Field([1.0], min_length=1, max_length=101)
     tracking: Tracking = Tracking()
 
 
@@ -207,9 +262,9 @@ class GivenDesign(Strict):
 
     type: Literal["given"]
     model: str = "rom"  # the model on which its achieved P is computed
-    R: list[Finite] = Field(min_length=1)
-    S: list[Finite] = Field(min_length=1)
-    T: list[Finite] | None = None
+    R: list[Coefficient] = Field(min_length=1, max_length=201)
+    S: list[Coefficient] = Field(min_length=1, max_length=201)
+    T: list[Coefficient] | None = Field(None, max_length=201)
     tracking: Tracking = Tracking()
     source: str = ""
     bezout_against: str | None = None  # a pole_placement design whose P these R, S should achieve
@@ -235,7 +290,7 @@ Design = Annotated[PolePlacementDesign | GivenDesign | RobustDesign, Field(discr
 class ControlSpec(Strict):
     sampling_time: Positive
     delay: int = Field(0, ge=0, le=100)  # d, samples
-    designs: dict[str, Design] = {}
+    designs: dict[str, Design] = Field({}, max_length=50)
 
     @model_validator(mode="after")
     def _central_designs_exist(self) -> ControlSpec:
@@ -257,7 +312,7 @@ class SimulationSpec(Strict):
     reference: Finite = 1.0
     disturbance: DisturbanceSpec | None = DisturbanceSpec()
     noise_std: NonNegative = 0.0
-    seed: int = 0
+    seed: Seed = 0
 
 
 class ReportSpec(Strict):
@@ -284,7 +339,7 @@ class PaperValues(Strict):
 class Problem(Strict):
     """A whole problem file."""
 
-    name: str = Field(min_length=1, max_length=200)
+    name: str = Field(min_length=1, max_length=200)  # and at most 200 bytes in UTF-8: a folder name
     description: str | None = None
     plant: PlantSpec
     reduction: ReductionSpec | None = None
@@ -298,4 +353,8 @@ class Problem(Strict):
     def _usable_as_folder(cls, name: str) -> str:
         if "/" in name or "\\" in name or "\0" in name or name.strip() in {"", ".", ".."}:
             raise ValueError(f"name must be usable as a folder name (no '/', '\\', NUL, '.' or '..'), got {name!r}")
+        if len(name.encode("utf-8")) > 200:
+            raise ValueError(f"name is {len(name.encode('utf-8'))} bytes in UTF-8, above the 200 a folder name allows")
+        if any(ord(ch) < 32 for ch in name):
+            raise ValueError("name must not hold control characters")
         return name

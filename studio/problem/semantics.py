@@ -2,27 +2,42 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from studio.errors import ProblemError
 from studio.plant.analysis import HomAnalysis
 from studio.problem.schema import Problem
 
-_NEEDS_STABLE = {"l1": "L1", "ise": "ISE", "h2": "H2"}
+
+MAX_SIMULATION_SAMPLES = 200_000
 
 
 def check_against_plant(problem: Problem, hom: HomAnalysis, order: int, source: str) -> None:
     """Raise :class:`ProblemError` where the problem asks what this plant cannot give."""
     _check_design_models(problem, source)
+    if not (np.all(np.isfinite(hom.poles)) and np.all(np.isfinite(hom.zeros)) and np.isfinite(hom.dc_gain) | (hom.unstable_order > 0)):
+        raise ProblemError(f"{source}: plant: coefficients too extreme to analyse in double precision (non-finite poles or zeros)")
+    if problem.control is not None and problem.simulation is not None:
+        samples = problem.simulation.duration / problem.control.sampling_time
+        if samples > MAX_SIMULATION_SAMPLES:
+            raise ProblemError(
+                f"{source}: simulation.duration: {samples:.3g} sampling periods, above the {MAX_SIMULATION_SAMPLES} limit "
+                f"(got {problem.simulation.duration:g})"
+            )
     spec = problem.reduction
     if spec is None:
         return
     if spec.order >= order:
         raise ProblemError(f"{source}: reduction.order: must be below the HOM order {order} (got {spec.order})")
-    if spec.criterion in _NEEDS_STABLE and not hom.stable:
-        unstable = [p for p in hom.poles if p.real >= 0]
-        shown = ", ".join(f"{p.real:.4g}{p.imag:+.4g}j" for p in unstable[:3])
+    if hom.unstable_order and spec.order <= hom.unstable_order:
         raise ProblemError(
-            f"{source}: reduction.criterion: {_NEEDS_STABLE[spec.criterion]} is undefined for an unstable HOM "
-            f"(poles {shown}) (got {spec.criterion!r})"
+            f"{source}: reduction.order: must exceed the {hom.unstable_order} unstable or marginal pole(s), which every ROM "
+            f"keeps exactly (got {spec.order})"
+        )
+    if spec.match_dc_gain and hom.unstable_order == 0 and hom.dc_gain == 0:
+        raise ProblemError(
+            f"{source}: reduction.match_dc_gain: the HOM has a zero at the origin (DC gain 0), so there is no DC gain to "
+            "match (got true)"
         )
 
 
