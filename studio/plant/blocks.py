@@ -21,6 +21,7 @@ import scipy.linalg
 import scipy.linalg.lapack as lapack
 
 SEPARATION = 100.0  # largest ‖X‖ of an accepted decoupling: the split costs at most ~4 digits
+MAX_CONDITION = 1e6  # bound on the product of the splits' condition numbers: beyond it the rest stays one block
 PAIR_CONDITION = 100.0  # a 2x2 block whose eigenvectors are worse conditioned stays dense
 
 
@@ -206,7 +207,11 @@ def block_modal(A, B, C, D: float = 0.0) -> BlockModal:
     schur = (T.copy(), b.copy(), c.copy())
     groups, worst, condition = [], 0.0, 1.0
     while T.shape[0]:
-        T, b, c, size, x_norm = _split_leading_group(T, b, c)
+        T_new, b_new, c_new, size, x_norm = _split_leading_group(T, b, c)
+        if condition * (1 + x_norm) ** 2 > MAX_CONDITION:
+            # many splits compound: keep what is left as one dense block rather than lose digits
+            T_new, b_new, c_new, size, x_norm = T, b, c, T.shape[0], 0.0
+        T, b, c = T_new, b_new, c_new
         groups.append((T[:size, :size].copy(), b[:size].copy(), c[:size].copy()))
         worst = max(worst, x_norm)
         condition *= (1 + x_norm) ** 2

@@ -130,12 +130,22 @@ def companion_realisation(tf: TransferFunction) -> StateSpace:
 
 def _cascade(zeros: np.ndarray, poles: np.ndarray, gain: float):
     """Series connection of real first/second-order sections: no polynomial ever expanded."""
+    sections = _sections(zeros, poles)
+    # each section scaled to unit gain at its own natural frequency, the rest of the gain spread
+    # evenly: no state carries 60 decades of gain that the next must undo
+    scaled, rest = [], abs(gain)
+    for num, den in sections:
+        w = abs(den[-1]) ** (1 / (den.size - 1)) if den[-1] != 0 else 1.0
+        level = abs(np.polyval(num, 1j * w) / np.polyval(den, 1j * w)) or 1.0
+        scaled.append((num / level, den))
+        rest *= level
+    share = rest ** (1 / max(len(sections), 1))
     A = np.zeros((0, 0))
     B = np.zeros((0, 1))
     C = np.zeros((1, 0))
-    D = np.array([[gain]])
-    for num, den in _sections(zeros, poles):
-        a, b, c, d = scipy.signal.tf2ss(num, den)
+    D = np.array([[np.sign(gain)]])
+    for num, den in scaled:
+        a, b, c, d = scipy.signal.tf2ss(num * share, den)
         n0, n1 = A.shape[0], a.shape[0]
         A_new = np.zeros((n0 + n1, n0 + n1))
         A_new[:n0, :n0] = A

@@ -1,0 +1,140 @@
+"""Hostile input: every case exits 0, 1 or 2 with one line and no traceback."""
+
+import os
+import re
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from studio import cli
+from tests.conftest import MINIMAL, write_problem
+
+
+def _run(argv, capsys):
+    code = cli.main(argv)
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    return code, err
+
+
+@pytest.mark.parametrize(
+    "text, pattern",
+    [
+        (MINIMAL.replace("name: tiny", "name: tiny\nname: again"), r"duplicate key 'name'"),
+        (MINIMAL + "reduction: {order: 1, ga: {seed: -1}}\n", r"reduction\.ga\.seed"),
+        (MINIMAL + "reduction: {order: 1, ga: {population: 10000000}}\n", r"reduction\.ga\.population"),
+        (MINIMAL.replace("num: [1.0]", "num: [1.0e308]"), r"plant\.transfer_function\.num\[0\]"),
+        (MINIMAL + "control: {sampling_time: 0.1}\nsimulation: {duration: 1.0e9}\n", r"simulation\.duration: .* above the 200000 limit"),
+        (MINIMAL.replace("name: tiny", "name: " + "é" * 200), r"name: name is 400 bytes"),
+        (MINIMAL + "report: {formats: [exe]}\n", r"report\.formats\[0\]"),
+        ("a: &a [1, 2]\n" + "".join(f"b{i}: &b{i} [*a, *a]\n" for i in range(60)), r"more than 50 aliases"),
+    ],
+)
+def test_bad_problem_files(tmp_path, capsys, text, pattern):
+    code, err = _run(["check", str(write_problem(tmp_path, text))], capsys)
+    assert code == 2 and re.search(pattern, " ".join(err.split())), err
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_special_files_are_refused(tmp_path, capsys):
+    fifo = tmp_path / "fifo.yaml"
+    os.mkfifo(fifo)
+    for path, pattern in ((fifo, "not a regular file"), ("/dev/zero", "not a regular file"), (tmp_path, "is a folder")):
+        code, err = _run(["check", str(path)], capsys)
+        assert code == 2 and pattern in err
+
+
+def test_oversized_file_is_refused(tmp_path, capsys):
+    big = tmp_path / "big.yaml"
+    big.write_text(MINIMAL + "#" * (5 * 1024 * 1024))
+    code, err = _run(["check", str(big)], capsys)
+    assert code == 2 and "limit" in err
+
+
+@pytest.mark.parametrize("kind", ["file", "under_file", "proc", "empty", "foreign", "long"])
+def test_bad_output_folders_fail_before_the_solve(tmp_path, capsys, kind, monkeypatch):
+    problem = write_problem(tmp_path, MINIMAL + "report: {formats: []}\n")
+    (tmp_path / "afile").write_text("x")
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "notes.txt").write_text("keep me")
+    out = {
+        "file": tmp_path / "afile",
+        "under_file": tmp_path / "afile" / "out",
+        "proc": "/proc/studio-out",
+        "empty": "",
+        "foreign": tmp_path / "mine",
+        "long": tmp_path / ("x" * 300),
+    }[kind]
+    called = []
+    monkeypatch.setattr(cli, "solve", lambda *a, **k: called.append(1))
+    code, err = _run(["solve", str(problem), "--out", str(out)], capsys)
+    assert code == 2 and "--out" in err and not called
+    assert (tmp_path / "mine" / "notes.txt").read_text() == "keep me"
+
+
+def test_report_on_incomplete_results_names_the_key(tmp_path, capsys):
+    assert cli.main(["solve", str(write_problem(tmp_path, MINIMAL + "report: {formats: []}\n")), "--out", str(tmp_path / "o")]) == 0
+    import json
+
+    data = json.loads((tmp_path / "o" / "results.json").read_text())
+    del data["hom"]["modes"]
+    (tmp_path / "o" / "results.json").write_text(json.dumps(data))
+    code, err = _run(["report", str(tmp_path / "o")], capsys)
+    assert code == 2 and "hom.modes: required key is missing" in err
+
+
+def test_internal_error_is_one_line_and_debug_shows_it(tmp_path, capsys, monkeypatch):
+    def boom(*a, **k):
+        raise KeyError("surprise")
+
+    monkeypatch.setattr(cli, "prepare_plant", boom)
+    problem = str(write_problem(tmp_path, MINIMAL))
+    code, err = _run(["check", problem], capsys)
+    assert code == 1 and "internal error: KeyError" in err and "--debug" in err
+    code = cli.main(["--debug", "check", problem])
+    assert code == 1 and "Traceback" in capsys.readouterr().err
+
+
+def test_an_interrupted_solve_leaves_the_previous_set_whole(tmp_path, capsys, monkeypatch):
+    problem = write_problem(tmp_path, MINIMAL + "report: {formats: []}\n")
+    out = tmp_path / "out"
+    assert cli.main(["solve", str(problem), "--out", str(out)]) == 0
+    before = (out / "results.json").read_text()
+
+    def killed(*a, **k):
+        raise MemoryError
+
+    monkeypatch.setattr(cli, "dump_results", killed)
+    code, err = _run(["solve", str(problem), "--out", str(out)], capsys)
+    assert code == 1 and "out of memory" in err
+    assert (out / "results.json").read_text() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out", "p.yaml"]  # no staging folder left
+
+
+_values = st.one_of(
+    st.none(), st.booleans(), st.integers(-10**12, 10**12), st.floats(allow_nan=True), st.text(max_size=20),
+    st.lists(st.floats(-1e3, 1e3), max_size=6),
+)
+_keys = st.sampled_from(["name", "plant", "reduction", "control", "simulation", "report", "paper", "order", "ga",
+                         "population", "transfer_function", "num", "den", "zpk", "poles", "gain", "sampling_time",
+                         "designs", "criterion", "horizon", "x"])
+_tree = st.recursive(_values, lambda inner: st.dictionaries(_keys, inner, max_size=4), max_leaves=12)
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(tree=st.dictionaries(_keys, _tree, max_size=5))
+def test_fuzz_problem_structures(tmp_path, capsys, tree):
+    import yaml
+
+    path = tmp_path / "fuzz.yaml"
+    path.write_text(yaml.safe_dump({"name": "f", "plant": {"transfer_function": {"num": [1.0], "den": [1.0, 1.0]}}, **tree}))
+    code, _ = _run(["check", str(path)], capsys)
+    assert code in (0, 1, 2)
+
+
+@pytest.mark.fuzz_long
+@settings(max_examples=10_000, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(tree=st.dictionaries(_keys, _tree, max_size=5))
+def test_fuzz_problem_structures_long(tmp_path, capsys, tree):
+    test_fuzz_problem_structures.hypothesis.inner_test(tmp_path, capsys, tree)
