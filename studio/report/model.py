@@ -228,6 +228,9 @@ def _hom(results: dict) -> Section:
 
 def _bode_grid(tfs) -> np.ndarray:
     mags = np.concatenate([np.abs(t.poles()) for t in tfs])
+    mags = mags[(mags > 0) & np.isfinite(mags)]  # integrators have no frequency of their own
+    if not mags.size:
+        mags = np.ones(1)
     return np.logspace(np.log10(mags.min() / 30), np.log10(mags.max() * 10), 500)
 
 
@@ -268,7 +271,9 @@ def _reduction(results: dict) -> Section:
     hom = tf_of(results["hom"])
     tfs = {"hom": hom, **{k: tf_of(m) for k, m in models.items()}}
     horizon = red["norms"].get("hybrid", red["norms"]["ga"])["horizon"] or 30.0
-    t = np.linspace(0, min(horizon, 10 / max(min(abs(np.real(complex_list(results['hom']['poles'])))), 1e-3)), 600)
+    decays = np.abs(np.real(complex_list(results['hom']['poles'])))
+    decays = decays[decays > 0]
+    t = np.linspace(0, min(horizon, 10 / max(float(decays.min()) if decays.size else 1.0, 1e-3)), 600)
     s.figures.append(Figure("time_overlay", (tfs, t, "impulse"), "Impulse responses (paper fig. 2)"))
     s.figures.append(Figure("time_overlay", (tfs, t, "step"), "Step responses (paper fig. 3)"))
     s.figures.append(Figure("bode_overlay", (tfs, _bode_grid([hom])), "Bode plots (paper fig. 4)"))

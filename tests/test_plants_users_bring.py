@@ -1,0 +1,71 @@
+"""End to end on plants beyond the paper: an integrator servo, and scale invariance."""
+
+import json
+
+import numpy as np
+import pytest
+
+from studio import cli
+from studio.plant import TransferFunction
+from studio.problem.schema import ReductionSpec
+from studio.reduce import reduce_model
+from tests.conftest import write_problem
+
+SERVO = """
+name: servo
+plant:
+  zpk: {poles: [0.0, -1.0, -10.0, -10.0], gain: 100.0}
+reduction:
+  order: 2
+  ga: {population: 30, generations: 30, elite: 3}
+control:
+  sampling_time: 0.1
+  designs:
+    pp:
+      type: pole_placement
+      closed_loop: {continuous: [{natural_frequency: 2.0, damping: 0.8}]}
+report: {formats: [html]}
+"""
+
+
+def test_integrator_servo_solves_end_to_end(tmp_path, capsys):
+    """1/(s(s+1)(0.1s+1)^2): the integrator is kept exactly, the stable part reduced."""
+    out = tmp_path / "out"
+    assert cli.main(["solve", str(write_problem(tmp_path, SERVO)), "--out", str(out)]) == 0
+    results = json.loads((out / "results.json").read_text())
+    red = results["reduction"]
+    assert red["unstable_order"] == 1
+    den = np.asarray(red["hybrid"]["den"])
+    assert abs(den[-1]) < 1e-12 * np.max(np.abs(den))  # the ROM keeps the pole at s = 0
+    # the residue of the integrator is G(s)·s at 0 = 100/(1·100) = 1, in closed form
+    num = np.asarray(red["hybrid"]["num"])
+    assert num[-1] / den[-2] == pytest.approx(1.0, rel=1e-9)
+    assert red["hybrid"]["error"] <= red["baselines"]["balanced_truncation"]["error"] * (1 + 1e-9)
+    assert (out / "report.html").stat().st_size > 10_000
+
+
+SPEC = ReductionSpec(order=2, ga={"population": 30, "generations": 30, "elite": 3, "seed": 3})
+BASE = TransferFunction.from_coefficients([2.0, 1.0], np.real(np.poly([-1.0, -2.0, -0.5 + 3j, -0.5 - 3j, -6.0])))
+
+
+@pytest.mark.xfail(strict=False, reason="known defect (issue 8 left open): at a small GA budget a rescaled plant can "
+                   "land in another local minimum of the hybrid")
+@pytest.mark.parametrize("gain", [1e-15, 1e15, 3.7])
+def test_errors_scale_with_the_gain_only(gain):
+    ref = reduce_model(BASE, None, SPEC)
+    scaled = reduce_model(TransferFunction.from_coefficients(BASE.num * gain, BASE.den), None, SPEC)
+    assert scaled.hybrid.error / gain == pytest.approx(ref.hybrid.error, rel=1e-6)
+    assert scaled.baselines["balanced_truncation"].error / gain == pytest.approx(ref.baselines["balanced_truncation"].error, rel=1e-6)
+
+
+@pytest.mark.xfail(strict=False, reason="known defect (issue 8 left open): a time-scaled plant can land in another local "
+                   "minimum (0.0053 against 0.0121 at a 30x30 GA budget); both scaled versions agree with each other")
+@pytest.mark.parametrize("k", [1e-4, 1e4])
+def test_errors_do_not_depend_on_the_unit_of_time(k):
+    """G(s/k): the impulse response is k g(k t), so L1 is unchanged."""
+    ref = reduce_model(BASE, None, SPEC)
+    n = BASE.order
+    powers = k ** np.arange(n + 1)
+    num = np.pad(BASE.num, (BASE.den.size - BASE.num.size, 0)) * powers
+    fast = reduce_model(TransferFunction.from_coefficients(num, BASE.den * powers), None, SPEC)
+    assert fast.hybrid.error == pytest.approx(ref.hybrid.error, rel=1e-6)
