@@ -48,18 +48,16 @@ SPEC = ReductionSpec(order=2, ga={"population": 30, "generations": 30, "elite": 
 BASE = TransferFunction.from_coefficients([2.0, 1.0], np.real(np.poly([-1.0, -2.0, -0.5 + 3j, -0.5 - 3j, -6.0])))
 
 
-@pytest.mark.xfail(strict=False, reason="known defect (issue 8 left open): at a small GA budget a rescaled plant can "
-                   "land in another local minimum of the hybrid")
 @pytest.mark.parametrize("gain", [1e-15, 1e15, 3.7])
 def test_errors_scale_with_the_gain_only(gain):
     ref = reduce_model(BASE, None, SPEC)
     scaled = reduce_model(TransferFunction.from_coefficients(BASE.num * gain, BASE.den), None, SPEC)
     assert scaled.hybrid.error / gain == pytest.approx(ref.hybrid.error, rel=1e-6)
+    assert scaled.ga.error / gain == pytest.approx(ref.ga.error, rel=1e-6)
+    assert scaled.rom_name == ref.rom_name and scaled.hybrid_start == ref.hybrid_start
     assert scaled.baselines["balanced_truncation"].error / gain == pytest.approx(ref.baselines["balanced_truncation"].error, rel=1e-6)
 
 
-@pytest.mark.xfail(strict=False, reason="known defect (issue 8 left open): a time-scaled plant can land in another local "
-                   "minimum (0.0053 against 0.0121 at a 30x30 GA budget); both scaled versions agree with each other")
 @pytest.mark.parametrize("k", [1e-4, 1e4])
 def test_errors_do_not_depend_on_the_unit_of_time(k):
     """G(s/k): the impulse response is k g(k t), so L1 is unchanged."""
@@ -69,3 +67,20 @@ def test_errors_do_not_depend_on_the_unit_of_time(k):
     num = np.pad(BASE.num, (BASE.den.size - BASE.num.size, 0)) * powers
     fast = reduce_model(TransferFunction.from_coefficients(num, BASE.den * powers), None, SPEC)
     assert fast.hybrid.error == pytest.approx(ref.hybrid.error, rel=1e-6)
+
+
+@pytest.mark.parametrize("gain", [1e-9, 1.0, 1e9])
+def test_pole_placement_does_not_depend_on_the_plant_gain(gain):
+    """The same design at any gain: R scales by 1/gain, S and the Sylvester condition do not change."""
+    from studio.control.bezout import solve_bezout
+
+    A, B = [1.0, -1.5, 0.7], [0.0, 0.1 * gain, 0.05 * gain]
+    P = [1.0, -1.2, 0.4, -0.05]
+    ref = solve_bezout(A, [0.0, 0.1, 0.05], 0, [1.0, -1.0], [1.0], P)
+    sol = solve_bezout(A, B, 0, [1.0, -1.0], [1.0], P)
+    np.testing.assert_allclose(sol.S, ref.S, rtol=1e-12)
+    np.testing.assert_allclose(sol.R * gain, ref.R, rtol=1e-12)
+    assert sol.condition_number == pytest.approx(ref.condition_number, rel=1e-9)
+    # the Bezout identity itself, by polynomial multiplication
+    achieved = np.polyadd(np.polymul(A[::-1], sol.S[::-1]), np.polymul(B[::-1], sol.R[::-1]))[::-1]
+    np.testing.assert_allclose(achieved[: len(P)], P, atol=1e-12)

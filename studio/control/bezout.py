@@ -44,6 +44,8 @@ def solve_bezout(A, B, delay: int, H_S, H_R, P, where: str = "control") -> Bezou
     nA, nB = A1.size - 1, B1.size - 1
     if nB < 1:
         raise ProblemError(f"{where}: the plant numerator B is zero")
+    if not np.any(B1):
+        raise ProblemError(f"{where}: the plant numerator B is zero")
     common = _common_roots(A1, B1)
     if common.size:
         raise ProblemError(
@@ -57,11 +59,14 @@ def solve_bezout(A, B, delay: int, H_S, H_R, P, where: str = "control") -> Bezou
             f"{where}: unreachable pole placement: P has degree {P.size - 1}, at most {n - 1} "
             f"with deg(A·H_S) = {nA} and deg(q^-d·B·H_R) = {nB}"
         )
+    # B scaled to unit size: the plant's gain (its units) must not decide whether the solve is
+    # trusted; R is scaled back afterwards
+    beta = float(np.max(np.abs(B1)))
     M = np.zeros((n, n))
     for j in range(nB):  # columns for S' coefficients
         M[j : j + nA + 1, j] = A1
     for j in range(nA):  # columns for R' coefficients
-        M[j : j + nB + 1, nB + j] = B1
+        M[j : j + nB + 1, nB + j] = B1 / beta
     rhs = np.zeros(n)
     rhs[: P.size] = P
     condition = float(np.linalg.cond(M))
@@ -71,7 +76,7 @@ def solve_bezout(A, B, delay: int, H_S, H_R, P, where: str = "control") -> Bezou
             f"number {condition:.3g} (> {MAX_CONDITION:g}), a near-common root"
         )
     x = scipy.linalg.solve(M, rhs)
-    S1, R1 = x[:nB], x[nB:]
+    S1, R1 = x[:nB], x[nB:] / beta
     S, R = poly.mul(H_S, S1), poly.mul(H_R, R1)
     achieved = poly.add(poly.mul(A, S), poly.shift(poly.mul(B, R), delay))
     residual = float(np.max(np.abs(poly.add(achieved, -np.pad(P, (0, max(0, achieved.size - P.size)))))))

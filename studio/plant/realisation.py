@@ -62,8 +62,31 @@ def source_realisation(tf: TransferFunction):
         return np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), float(tf.num[-1])
     if tf.zpk is not None:
         return _cascade(*tf.zpk)
-    A, B, C, D = scipy.signal.tf2ss(tf.num, tf.den)
-    return A, B, C, float(D[0, 0])
+    return controllable_canonical(tf.num, tf.den)
+
+
+def controllable_canonical(num, den):
+    """The companion realisation of num/den, exactly as given.
+
+    Written here rather than taken from ``scipy.signal.tf2ss``, whose ``normalize`` drops
+    numerator coefficients below 1e-14 in absolute value: a plant with a gain of 1e-15 would
+    lose its numerator, and results would depend on units.
+    """
+    num = np.asarray(num, dtype=float)
+    den = np.asarray(den, dtype=float)
+    a = den / den[0]
+    b = np.pad(num / den[0], (a.size - num.size, 0))
+    n = a.size - 1
+    D = float(b[0])
+    A = np.zeros((n, n))
+    if n:
+        A[0, :] = -a[1:]
+        A[1:, :-1] = np.eye(n - 1)
+    B = np.zeros((n, 1))
+    if n:
+        B[0, 0] = 1.0
+    C = (b[1:] - D * a[1:]).reshape(1, -1)
+    return A, B, C, D
 
 
 def modal_realisation(tf: TransferFunction) -> StateSpace:
@@ -123,9 +146,9 @@ def stable_split(tf: TransferFunction) -> StableSplit:
 
 
 def companion_realisation(tf: TransferFunction) -> StateSpace:
-    """The naive controllable-canonical realisation (scipy ``tf2ss``), for comparison only."""
-    A, B, C, D = scipy.signal.tf2ss(tf.num, tf.den)
-    return StateSpace(A, B, C, float(D[0, 0]), "companion")
+    """The naive controllable-canonical realisation (as ``tf2ss``), for comparison only."""
+    A, B, C, D = controllable_canonical(tf.num, tf.den)
+    return StateSpace(A, B, C, D, "companion")
 
 
 def _cascade(zeros: np.ndarray, poles: np.ndarray, gain: float):
@@ -145,7 +168,8 @@ def _cascade(zeros: np.ndarray, poles: np.ndarray, gain: float):
     C = np.zeros((1, 0))
     D = np.array([[np.sign(gain)]])
     for num, den in scaled:
-        a, b, c, d = scipy.signal.tf2ss(num * share, den)
+        a, b, c, d = controllable_canonical(num * share, den)
+        d = np.array([[d]])
         n0, n1 = A.shape[0], a.shape[0]
         A_new = np.zeros((n0 + n1, n0 + n1))
         A_new[:n0, :n0] = A

@@ -3,10 +3,10 @@
 * **Stable/antistable decomposition** (as MATLAB ``balred`` does): G = D + G_u + G_s. The
   unstable or marginal part G_u (integrators included) is kept exactly in every ROM; only G_s
   is reduced, and the reported error is that of the stable part. A ROM's order counts both.
-* **Normalisation**: the optimisers see G_n(ŝ) = G_s(ω0 ŝ)/k0 with ω0 and k0 powers of two near
-  the stable part's pole magnitudes and peak gain, so results do not depend on the user's
-  units of time or gain (a power-of-two scaling is exact in floating point). Every reported
-  number is converted back to the user's units.
+* **Normalisation**: the optimisers see G_n(ŝ) = G_s(ω0 ŝ)/k0 with ω0 the geometric mean of
+  the stable part's pole magnitudes and k0 its peak gain on a grid relative to ω0, so the
+  optimisers see the same problem (to rounding) whatever the user's units of time or gain.
+  Every reported number is converted back to the user's units.
 """
 
 from __future__ import annotations
@@ -83,19 +83,19 @@ def build_target(hom: TransferFunction) -> Target:
     --------
     >>> g = TransferFunction.from_coefficients([3e6], [1.0, 3e3, 2e6])  # poles -1000, -2000
     >>> t = build_target(g)
-    >>> t.time_scale, t.unstable_order
-    (1024.0, 0)
+    >>> round(t.time_scale, 6), t.unstable_order  # sqrt(1000 * 2000)
+    (1414.213562, 0)
     """
     split = stable_split(hom)
     bm = block_realisation(hom)
     stable = split.stable
     lam = stable.eigenvalues
     mags = np.abs(lam[lam != 0])
-    w0 = _power_of_two(np.exp(np.mean(np.log(mags)))) if mags.size else 1.0
+    w0 = float(np.exp(np.mean(np.log(mags)))) if mags.size else 1.0
     grid = w0 * np.logspace(-3, 3, 61)
     peak = float(np.max(np.abs(stable(1j * grid) - stable.D))) if stable.order else 0.0
     peak = max(peak, float(np.max(np.abs(bm(1j * grid)))), 1e-300)
-    k0 = _power_of_two(peak)
+    k0 = float(peak)
     normalised = scale_system(stable, 1 / w0, 1 / k0, drop_feedthrough=True)
     return Target(hom, normalised, split.unstable, split.unstable_poles, bm.D, w0, k0)
 
@@ -118,7 +118,3 @@ def rescale_tf(tf: TransferFunction, time_scale: float, gain: float) -> Transfer
 def add_tf(a: TransferFunction, b: TransferFunction) -> TransferFunction:
     num = np.polyadd(np.polymul(a.num, b.den), np.polymul(b.num, a.den))
     return TransferFunction.from_coefficients(num, np.polymul(a.den, b.den))
-
-
-def _power_of_two(x: float) -> float:
-    return float(2.0 ** np.round(np.log2(x))) if np.isfinite(x) and x > 0 else 1.0
