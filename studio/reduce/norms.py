@@ -40,6 +40,7 @@ MAX_GRID = 2_000_000  # points of the L1 grid: beyond it the error signal is too
 GAUSS_NODES = 8
 HINF_TOLERANCE = 1e-10
 ISE_AGREEMENT = 1e-6
+BLOCK_AMPLITUDE = 1e8  # bound on a dense block's modal amplitudes relative to ‖b‖‖c‖ (grid placement only)
 
 
 @dataclass(frozen=True)
@@ -187,13 +188,13 @@ def zero_crossings(e: ErrorSignal, t: np.ndarray, iterations: int = 30) -> np.nd
     for _ in range(iterations):
         if not x.size:
             break
-        fx = e(x)
+        fx, dfx = e.system.impulse_and_derivative(x)
         same = np.signbit(fx) == np.signbit(flo)
         lo = np.where(same, x, lo)
         hi = np.where(same, hi, x)
         flo = np.where(same, fx, flo)
         with np.errstate(divide="ignore", invalid="ignore"):
-            newton = x - fx / e.derivative(x)
+            newton = x - fx / dfx
         inside = (newton > lo) & (newton < hi)
         x_new = np.where(inside, newton, (lo + hi) / 2)
         if np.all(np.abs(x_new - x) <= 4 * np.finfo(float).eps * np.maximum(1.0, np.abs(x))):
@@ -218,13 +219,13 @@ def adaptive_grid(e: ErrorSignal, horizon: float, per_timescale: int = SAMPLES_P
     fade = list(np.log(np.maximum(np.abs(e.residues) / (1e-16 * peak), 1.0)) / decay) if e.poles.size else []
     scales = list(timescale_modes)
     for blk in e.blocks:
-        sub = ErrorSignal(BlockModal(np.empty(0, complex), np.empty(0, complex), (blk,)))
-        ts = float(np.min(sub.timescales()))
-        T = ts
-        while sub.tail_bound(T) > 1e-16 * peak * ts and T < horizon:
-            T *= 1.5
-        fade.append(T)
-        scales.append(ts)
+        # inside a dense block each eigenvalue still decays at its own rate; its (uncomputable)
+        # modal amplitude is bounded here by ‖b‖‖c‖ times a generous condition factor
+        lam = blk.eigenvalues
+        amp = np.linalg.norm(blk.b) * np.linalg.norm(blk.c) * BLOCK_AMPLITUDE
+        fade += list(np.log(np.maximum(amp / (1e-16 * peak), 1.0)) / (-lam.real))
+        period = np.where(lam.imag != 0, 2 * np.pi / np.maximum(np.abs(lam.imag), 1e-300), np.inf)
+        scales += list(np.minimum(1.0 / (-lam.real), period))
     fade, scales = np.asarray(fade, float), np.asarray(scales, float)
     breaks = np.unique(np.clip(np.concatenate([[0.0], fade, [horizon]]), 0.0, horizon))
     pieces, total = [], 0
@@ -255,8 +256,15 @@ def ise_quadrature(e: ErrorSignal, horizon: float, grid: np.ndarray | None = Non
     grid = adaptive_grid(e, horizon) if grid is None else grid
     edges = np.unique(np.concatenate([grid[::12], grid[-1:]])) if grid.size > 24 else grid
     nodes, weights = gauss_panels(edges)
-    value = float(weights @ e(nodes) ** 2)
+    value = float(weights @ on_nodes(e, nodes) ** 2)
     return value
+
+
+def on_nodes(f, nodes: np.ndarray) -> np.ndarray:
+    """f at Gauss-Legendre ``nodes`` (panel-major), one node index at a time: each column runs
+    uniformly over the panels of a uniform piece, which dense blocks propagate cheaply."""
+    grid = nodes.reshape(-1, GAUSS_NODES)
+    return np.column_stack([f(grid[:, i]) for i in range(GAUSS_NODES)]).ravel()
 
 
 def gauss_panels(edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -36,7 +36,7 @@ import numpy as np
 from studio.plant.blocks import BlockModal
 from studio.plant.realisation import block_realisation
 from studio.reduce.fitness import hinf_grid
-from studio.reduce.norms import ErrorSignal, adaptive_grid, automatic_horizon, gauss_panels, zero_crossings
+from studio.reduce.norms import ErrorSignal, adaptive_grid, automatic_horizon, gauss_panels, on_nodes, zero_crossings
 from studio.reduce.rom import RomParametrisation
 
 MAX_ROUNDS = 40
@@ -244,7 +244,7 @@ def _ise_problem(hom, rom, genes, horizon):
     T = automatic_horizon(e) if horizon is None else horizon
     grid = adaptive_grid(e, T)
     nodes, weights = gauss_panels(np.unique(np.concatenate([grid[::12], grid[-1:]])))
-    g_hom = hom.impulse(nodes)
+    g_hom = on_nodes(hom.impulse, nodes)
     x = ca.MX.sym("x", rom.genes)
     err = ca.DM(g_hom) - _impulse(rom, x, ca.DM(nodes))
     bound = _bounds(rom)
