@@ -84,3 +84,14 @@ def test_pole_placement_does_not_depend_on_the_plant_gain(gain):
     # the Bezout identity itself, by polynomial multiplication
     achieved = np.polyadd(np.polymul(A[::-1], sol.S[::-1]), np.polymul(B[::-1], sol.R[::-1]))[::-1]
     np.testing.assert_allclose(achieved[: len(P)], P, atol=1e-12)
+
+
+def test_hinf_rom_poles_stay_in_a_physical_range():
+    """100/((s+1)(s^2+0.02s+100)) to first order by H-infinity: the optimum runs off towards a
+    pole at infinity; studio keeps it within 100x the HOM's fastest pole and says so."""
+    g = TransferFunction.from_coefficients([100.0], np.polymul([1, 1], [1, 0.02, 100]))
+    r = reduce_model(g, None, ReductionSpec(order=1, criterion="hinf", ga={"population": 30, "generations": 30, "elite": 3}))
+    assert np.all(np.abs(r.rom.poles()) <= 100 * np.max(np.abs(g.poles())) * (1 + 1e-6))
+    assert any("edge of the allowed range" in n for n in r.notes)
+    # the peak of |G| itself (ROM = 0) is 27.44 near 9.99 rad/s; no ROM may do worse than BT here
+    assert r.hybrid.error <= r.baselines["balanced_truncation"].error

@@ -41,7 +41,8 @@ from studio.reduce.rom import RomParametrisation
 
 MAX_ROUNDS = 40
 HINF_ROUNDS = 8
-LOG_C_BOUND = 60.0  # |log c| bound: keeps exp() finite, far beyond any physical timescale
+POLE_SPAN = 1e2  # ROM pole magnitudes kept within this factor of the HOM's slowest and fastest poles
+MIN_DAMPING = 1e-6  # c1 = 2 zeta w of a quadratic factor kept above 2 MIN_DAMPING w_min
 _IPOPT = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes"}
 
 
@@ -107,7 +108,8 @@ def _refine_l1(hom, rom, x0, criterion, accurate_error, max_iterations, toleranc
     impulse_fn = ca.Function("g", [x, t], [_impulse(rom, x, t)])
     d_impulse = ca.Function("dg", [x, t], [ca.jacobian(_impulse(rom, x, t), x)])
 
-    current, err = x0, accurate_error(x0)
+    current = np.clip(x0, *_bounds(rom, hom))
+    err = accurate_error(current)
     radius, iterations, status, rounds = 0.5, 0, "Solve_Succeeded", 0
     for rounds in range(1, MAX_ROUNDS + 1):
         model = _l1_model(hom, rom, current, horizon, impulse_fn, d_impulse)
@@ -171,13 +173,13 @@ def _l1_model(hom, rom, genes, horizon, impulse_fn, d_impulse) -> _L1Model:
     f = l1 + 0.5 * ca.mtimes([dx.T, ca.DM(M), dx])
     value_fn = ca.Function("f", [x], [l1, ca.gradient(l1, x)])
     value, gradient = value_fn(genes)
-    bound = _bounds(rom)
+    lbx, ubx = _bounds(rom, hom)
     return _L1Model(
         nlp={"x": x, "f": f},
         value=float(value),
         gradient_norm=float(np.linalg.norm(np.asarray(gradient))),
-        lbx=-bound,
-        ubx=bound,
+        lbx=lbx,
+        ubx=ubx,
     )
 
 
@@ -192,7 +194,8 @@ def _error_sensitivity(d_impulse, genes, times) -> np.ndarray:
 
 
 def _refine_by_rounds(hom, rom, x0, criterion, accurate_error, max_iterations, tolerance, horizon):
-    current, err = x0, accurate_error(x0)
+    current = np.clip(x0, *_bounds(rom, hom))
+    err = accurate_error(current)
     iterations, status, rounds = 0, "not run", 0
     extra = np.zeros(0)  # H-infinity: peak frequencies of earlier candidates, kept in the grid
     for rounds in range(1, HINF_ROUNDS + 1 if criterion == "hinf" else 4):
@@ -233,10 +236,22 @@ def _peak_neighbourhood(hom, rom_tf) -> np.ndarray:
     return np.linspace(w[max(k - 2, 0)], w[min(k + 2, w.size - 1)], 50)
 
 
-def _bounds(rom):
-    bound = np.full(rom.genes, np.inf)
-    bound[: rom.order] = LOG_C_BOUND
-    return bound
+def _bounds(rom: RomParametrisation, hom: BlockModal) -> tuple[np.ndarray, np.ndarray]:
+    """Box bounds on the genes: ROM poles within POLE_SPAN of the HOM's own range.
+
+    Without them an H-infinity or L1 optimum can run off to a pole at 1e8 rad/s (a ROM that
+    mimics a feedthrough), which no engineer would accept as a model of the plant.
+    """
+    mags = np.abs(hom.eigenvalues)
+    lo_w, hi_w = float(mags.min()) / POLE_SPAN, float(mags.max()) * POLE_SPAN
+    lower = np.full(rom.genes, -np.inf)
+    upper = np.full(rom.genes, np.inf)
+    for k in range(rom.quadratics):
+        lower[2 * k], upper[2 * k] = np.log(2 * MIN_DAMPING * lo_w), np.log(2 * hi_w)  # c1
+        lower[2 * k + 1], upper[2 * k + 1] = 2 * np.log(lo_w), 2 * np.log(hi_w)  # c0
+    if rom.linear:
+        lower[rom.order - 1], upper[rom.order - 1] = np.log(lo_w), np.log(hi_w)
+    return lower, upper
 
 
 def _ise_problem(hom, rom, genes, horizon):
@@ -247,8 +262,8 @@ def _ise_problem(hom, rom, genes, horizon):
     g_hom = on_nodes(hom.impulse, nodes)
     x = ca.MX.sym("x", rom.genes)
     err = ca.DM(g_hom) - _impulse(rom, x, ca.DM(nodes))
-    bound = _bounds(rom)
-    return {"x": x, "f": ca.dot(ca.DM(weights), err**2)}, -bound, bound, [], [], genes
+    lbx, ubx = _bounds(rom, hom)
+    return {"x": x, "f": ca.dot(ca.DM(weights), err**2)}, lbx, ubx, [], [], np.clip(genes, lbx, ubx)
 
 
 def _hinf_problem(hom, rom, genes, extra):
@@ -259,12 +274,12 @@ def _hinf_problem(hom, rom, genes, extra):
     gamma2 = ca.MX.sym("gamma2")
     re, im = _frequency_response(rom, x, ca.DM(w))
     mag2 = (ca.DM(G.real) - re) ** 2 + (ca.DM(G.imag) - im) ** 2
-    bound = _bounds(rom)
-    start = np.concatenate([genes, [np.max(np.abs(G - rom_tf(1j * w))) ** 2]])
+    lbx, ubx = _bounds(rom, hom)
+    start = np.concatenate([np.clip(genes, lbx, ubx), [np.max(np.abs(G - rom_tf(1j * w))) ** 2]])
     return (
         {"x": ca.vertcat(x, gamma2), "f": gamma2, "g": gamma2 - mag2},
-        np.concatenate([-bound, [0.0]]),
-        np.concatenate([bound, [np.inf]]),
+        np.concatenate([lbx, [0.0]]),
+        np.concatenate([ubx, [np.inf]]),
         np.zeros(w.size),
         np.full(w.size, np.inf),
         start,

@@ -22,7 +22,7 @@ from studio.reduce.checks import reduction_checks
 from studio.reduce.fitness import BatchFitness
 from studio.reduce.ga import GAResult, run_ga
 from studio.reduce.norms import Norms, error_norms_between
-from studio.reduce.refine import RefineResult, refine
+from studio.reduce.refine import POLE_SPAN, RefineResult, refine
 from studio.reduce.rom import RomParametrisation
 from studio.reduce.target import Target, build_target
 
@@ -140,6 +140,13 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
             hybrid_seconds = ga_seconds + sum(run.seconds for run in runs.values())
             hybrid_stable = param.transfer_function(refinement.genes)
             rom_name = "hybrid"
+            mags = np.abs(stable.eigenvalues)
+            rom_mags = np.abs(hybrid_stable.poles())
+            if np.any(rom_mags >= 0.99 * POLE_SPAN * mags.max()) or np.any(rom_mags <= 1.01 * mags.min() / POLE_SPAN):
+                notes.append(
+                    f"a hybrid ROM pole sits at the edge of the allowed range (within {POLE_SPAN:g}x of the HOM's slowest "
+                    "and fastest poles): the criterion would push it further, towards a ROM that mimics a feedthrough"
+                )
             if not refinement.success:
                 notes.append(f"IPOPT returned {refinement.status}: the hybrid keeps the best point found before it")
             if start != "ga":
