@@ -38,7 +38,7 @@ def solve(problem: Problem, source: str = "<problem>", progress: Progress = lamb
     with _timed(timings, "plant"):
         progress("building and analysing the high-order model")
         plant, hom = prepare_plant(problem, source)
-    results["hom"] = _hom_results(plant.hom, hom)
+    results["hom"] = _hom_results(plant.hom, hom, plant.delay)
     checks = [{"stage": "plant", **c} for c in hom.checks]
     if plant.chain is not None:
         results["physical"] = {
@@ -56,15 +56,21 @@ def solve(problem: Problem, source: str = "<problem>", progress: Progress = lamb
         with _timed(timings, "reduction"):
             reduction = reduce_model(plant.hom, hom.hankel_singular_values, spec)
         results["reduction"] = reduction_results(reduction)
+        if plant.delay:
+            results["reduction"]["notes"].append(
+                f"the plant's input delay of {plant.delay:.6g} s is kept exactly by every ROM: a common delay shifts the "
+                "impulse-response error in time, so every norm is that of the rational parts"
+            )
         checks += [{"stage": "reduction", **c} for c in reduction.checks]
 
     if problem.control is not None:
         ts = problem.control.sampling_time
         with _timed(timings, "discretise"):
             progress(f"ZOH discretisation at Ts = {ts:g} s")
-            hom_d = zoh(plant.hom, ts)
-            rom_d = zoh(reduction.rom, ts) if reduction is not None else None
-            published_d = {k: zoh(reduction.baselines[k].tf, ts) for k in reduction.published} if reduction else {}
+            tau = plant.delay
+            hom_d = zoh(plant.hom, ts, tau)
+            rom_d = zoh(reduction.rom, ts, tau) if reduction is not None else None
+            published_d = {k: zoh(reduction.baselines[k].tf, ts, tau) for k in reduction.published} if reduction else {}
         results["discrete"] = _discrete_results(problem, hom_d, rom_d, published_d, reduction)
         checks.append({"stage": "discretise", "model": "hom", **zoh_dc_check(plant.hom, hom_d)})
         if rom_d is not None:
@@ -82,6 +88,7 @@ def solve(problem: Problem, source: str = "<problem>", progress: Progress = lamb
                 rom_d=rom_d,
                 outputs=outputs,
                 published=published_d,
+                plant_delay=plant.delay,
             )
             seed = problem.simulation.seed if problem.simulation is not None else 0
             with _timed(timings, "control"):
@@ -129,7 +136,7 @@ def _printed_against(printed, model) -> dict:
     return {"num": compare_coefficients(printed.num, model.num), "den": compare_coefficients(printed.den, model.den)}
 
 
-def _hom_results(tf, hom: HomAnalysis) -> dict:
+def _hom_results(tf, hom: HomAnalysis, problem_delay: float = 0.0) -> dict:
     m = hom.minimality
     return {
         "num": tf.num,
@@ -146,6 +153,7 @@ def _hom_results(tf, hom: HomAnalysis) -> dict:
         "hankel_singular_values": hom.hankel_singular_values,
         "realisation": hom.realisation.form,
         "realisation_condition": hom.realisation_condition,
+        "delay": problem_delay,
         "unstable_order": hom.unstable_order,
         "minimality": {
             "minimal": m.minimal,

@@ -46,6 +46,7 @@ class Models:
     rom_d: DiscreteTransferFunction | None
     outputs: dict[str, TransferFunction] = field(default_factory=dict)  # u -> other signals (HOM)
     published: dict[str, DiscreteTransferFunction] = field(default_factory=dict)  # design-only models
+    plant_delay: float = 0.0  # s, the plant's continuous input delay (in every discrete model already)
 
 
 def design_controllers(
@@ -129,7 +130,7 @@ def _simulations(ctl: RST, models: Models, sim: SimulationSpec, ts: float, delay
         for scenario, disturbance in scenarios.items():
             s = simulate(
                 ctl, plant, ts, sim.duration, sim.reference, disturbance, sim.noise_std, rng, delay,
-                outputs=models.outputs if model == "hom" else None,
+                outputs=models.outputs if model == "hom" else None, plant_delay=models.plant_delay,
             )
             runs[scenario] = (s, metrics(s, disturbance[0] if disturbance else None, ts))
         out[model] = runs

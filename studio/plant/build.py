@@ -11,8 +11,9 @@ from studio.problem.schema import PlantSpec, expand_roots
 
 @dataclass(frozen=True)
 class Plant:
-    hom: TransferFunction
+    hom: TransferFunction  # the rational part
     chain: ActuatorChain | None = None
+    delay: float = 0.0  # s, a continuous input delay e^{-s delay} in front of ``hom``
 
 
 def build_plant(spec: PlantSpec) -> Plant:
@@ -25,9 +26,10 @@ def build_plant(spec: PlantSpec) -> Plant:
     1
     """
     if spec.transfer_function is not None:
-        return Plant(hom=TransferFunction.from_coefficients(spec.transfer_function.num, spec.transfer_function.den))
+        hom = TransferFunction.from_coefficients(spec.transfer_function.num, spec.transfer_function.den)
+        return Plant(hom=hom, delay=spec.delay)
     if spec.zpk is not None:
         z, p = expand_roots(spec.zpk.zeros), expand_roots(spec.zpk.poles)
-        return Plant(hom=TransferFunction.from_zpk(z, p, spec.zpk.gain))
+        return Plant(hom=TransferFunction.from_zpk(z, p, spec.zpk.gain), delay=spec.delay)
     chain = antiroll_bar_actuator(spec.physical.parameters)
-    return Plant(hom=chain.output, chain=chain)
+    return Plant(hom=chain.output, chain=chain, delay=spec.delay)

@@ -136,6 +136,7 @@ class PlantSpec(Strict):
     transfer_function: Polynomials | None = None
     zpk: ZerosPolesGain | None = None
     physical: PhysicalPlant | None = None
+    delay: Annotated[float, Field(ge=0, le=1e9, allow_inf_nan=False)] = 0.0  # s, a continuous input delay
 
     @model_validator(mode="after")
     def _exactly_one(self) -> PlantSpec:

@@ -17,6 +17,11 @@ def check_against_plant(problem: Problem, hom: HomAnalysis, order: int, source: 
     _check_design_models(problem, source)
     if not (np.all(np.isfinite(hom.poles)) and np.all(np.isfinite(hom.zeros)) and np.isfinite(hom.dc_gain) | (hom.unstable_order > 0)):
         raise ProblemError(f"{source}: plant: coefficients too extreme to analyse in double precision (non-finite poles or zeros)")
+    if problem.control is not None and problem.plant.delay / problem.control.sampling_time + problem.control.delay > 100:
+        raise ProblemError(
+            f"{source}: plant.delay: {problem.plant.delay / problem.control.sampling_time:.3g} sampling periods "
+            f"(with control.delay, above the 100 supported) (got {problem.plant.delay:g})"
+        )
     if problem.control is not None and problem.simulation is not None:
         samples = problem.simulation.duration / problem.control.sampling_time
         if samples > MAX_SIMULATION_SAMPLES:

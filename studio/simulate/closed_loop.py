@@ -52,20 +52,44 @@ class Metrics:
 
 
 class _ZohPropagator:
-    """x(t_k + tau_j) for the sub-sample times tau_j, with u held."""
+    """x(t_k + tau_j) for the sub-sample times tau_j: x_j = Phi_j x + G_old_j u_old + G_new_j u_new.
 
-    def __init__(self, tf: TransferFunction, sampling_time: float, substeps: int):
+    ``theta`` is the fractional part of a plant input delay: over [t_k, t_k + theta) the plant
+    still sees the previous held value u_old, then u_new (exact, no interpolation).
+    """
+
+    def __init__(self, tf: TransferFunction, sampling_time: float, substeps: int, theta: float = 0.0):
         ss = modal_realisation(tf)
         n = ss.A.shape[0]
         self.C, self.D, self.n = ss.C, ss.D, n
-        self.phis, self.gammas = [], []
-        for j in range(1, substeps + 1):
-            tau = sampling_time * j / substeps
+        self.theta = theta
+        self.taus = [sampling_time * j / substeps for j in range(1, substeps + 1)]
+
+        def step(tau):
             M = np.zeros((n + 1, n + 1))
             M[:n, :n], M[:n, n:] = ss.A * tau, ss.B * tau
             E = scipy.linalg.expm(M)
-            self.phis.append(E[:n, :n])
-            self.gammas.append(E[:n, n])
+            return E[:n, :n], E[:n, n]
+
+        self.phis, self.g_old, self.g_new = [], [], []
+        phi_theta, gamma_theta = step(theta)
+        for tau in self.taus:
+            phi, gamma = step(tau)
+            self.phis.append(phi)
+            if tau <= theta:
+                self.g_old.append(gamma)
+                self.g_new.append(np.zeros(n))
+            else:
+                phi_rest, gamma_rest = step(tau - theta)
+                self.g_old.append(phi_rest @ gamma_theta)
+                self.g_new.append(gamma_rest)
+        self.gammas = self.g_new  # without a fractional delay, the usual ZOH input matrices
+
+    def states(self, x, u_old, u_new):
+        return [phi @ x + go * u_old + gn * u_new for phi, go, gn in zip(self.phis, self.g_old, self.g_new)]
+
+    def applied(self, j, u_old, u_new):
+        return u_old if self.taus[j] <= self.theta else u_new
 
 
 def simulate(
@@ -80,11 +104,21 @@ def simulate(
     delay: int = 0,
     outputs: dict[str, TransferFunction] | None = None,
     substeps: int = 10,
+    plant_delay: float = 0.0,
 ) -> Simulation:
-    """Simulate the loop; ``outputs`` are further transfer functions from u to show (e.g. y_a)."""
+    """Simulate the loop; ``outputs`` are further transfer functions from u to show (e.g. y_a).
+
+    ``delay`` is the controller's delay in samples (``control.delay``); ``plant_delay`` a
+    continuous input delay of the plant in seconds (``plant.delay``).
+    """
     n_samples = int(round(duration / sampling_time))
-    prop = _ZohPropagator(plant, sampling_time, substeps)
-    extras = {name: _ZohPropagator(tf, sampling_time, substeps) for name, tf in (outputs or {}).items()}
+    d_plant = int(np.floor(plant_delay / sampling_time + 1e-12))
+    theta = max(plant_delay - d_plant * sampling_time, 0.0)
+    if theta <= 1e-12 * sampling_time:
+        theta = 0.0
+    delay = delay + d_plant
+    prop = _ZohPropagator(plant, sampling_time, substeps, theta)
+    extras = {name: _ZohPropagator(tf, sampling_time, substeps, theta) for name, tf in (outputs or {}).items()}
     x = np.zeros(prop.n)
     x_extra = {name: np.zeros(p.n) for name, p in extras.items()}
     R, S, T = (np.asarray(p, float) for p in (controller.R, controller.S, controller.T))
@@ -112,17 +146,19 @@ def simulate(
         acc -= sum(S[i] * u_hist[k - i] for i in range(1, S.size) if k - i >= 0)
         u_hist[k] = acc / S[0]
         u_applied = u_hist[k - delay] if k - delay >= 0 else 0.0
-        for j, (phi, gamma) in enumerate(zip(prop.phis, prop.gammas)):
-            xj = phi @ x + gamma * u_applied
+        u_before = u_hist[k - delay - 1] if k - delay - 1 >= 0 else 0.0
+        for j, xj in enumerate(prop.states(x, u_before, u_applied)):
             tj = t_k[k] + sampling_time * (j + 1) / len(prop.phis)
+            u_now = prop.applied(j, u_before, u_applied)
             t_fine.append(tj)
-            y_fine.append(float((prop.C @ xj)[0]) + prop.D * u_applied)
-            u_fine.append(u_applied)
+            y_fine.append(float((prop.C @ xj)[0]) + prop.D * u_now)
+            u_fine.append(u_now)
         for name, p in extras.items():
-            for phi, gamma in zip(p.phis, p.gammas):
-                extra_fine[name].append(float((p.C @ (phi @ x_extra[name] + gamma * u_applied))[0]) + p.D * u_applied)
-            x_extra[name] = p.phis[-1] @ x_extra[name] + p.gammas[-1] * u_applied
-        x = prop.phis[-1] @ x + prop.gammas[-1] * u_applied
+            xs = p.states(x_extra[name], u_before, u_applied)
+            for j, xj in enumerate(xs):
+                extra_fine[name].append(float((p.C @ xj)[0]) + p.D * p.applied(j, u_before, u_applied))
+            x_extra[name] = xs[-1]
+        x = prop.states(x, u_before, u_applied)[-1]
         y_now = float((prop.C @ x)[0]) + prop.D * u_applied
     t_fine = np.concatenate([[0.0], np.array(t_fine)])
     y_fine = np.concatenate([[0.0], np.array(y_fine)]) + dist(t_fine)
