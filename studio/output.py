@@ -44,9 +44,11 @@ class OutputFolder:
         self.target = Path(target)
         self._check_target()
         parent = self.target.parent
+        self._prefix = f".{self.target.name[:40]}.{os.getpid()}."
         try:
             parent.mkdir(parents=True, exist_ok=True)
-            self.staging = Path(tempfile.mkdtemp(prefix=f".{self.target.name[:40]}.", suffix=".staging", dir=parent))
+            _remove_stale(parent, self.target.name[:40])
+            self.staging = Path(tempfile.mkdtemp(prefix=self._prefix, suffix=".staging", dir=parent))
         except OSError as exc:
             raise ProblemError(f"--out {_shown(self.target)}: cannot create the output folder: {exc.strerror or exc}") from None
         for name in keep:  # files of the previous set carried into the new one (``studio report``)
@@ -87,7 +89,7 @@ class OutputFolder:
             if _exchange(self.staging, self.target):
                 shutil.rmtree(self.staging, ignore_errors=True)  # now holds the previous set
                 return
-            old = Path(tempfile.mkdtemp(prefix=f".{self.target.name[:40]}.", suffix=".old", dir=self.target.parent))
+            old = Path(tempfile.mkdtemp(prefix=self._prefix, suffix=".old", dir=self.target.parent))
             os.rmdir(old)
             os.rename(self.target, old)
             os.rename(self.staging, self.target)
@@ -97,6 +99,24 @@ class OutputFolder:
 
     def abort(self) -> None:
         shutil.rmtree(self.staging, ignore_errors=True)
+
+
+def _remove_stale(parent: Path, name: str) -> None:
+    """Staging folders of runs that were killed (their process is gone) are removed."""
+    for path in parent.glob(f".{name}.*.staging"):
+        pid = path.name[len(name) + 2 :].split(".", 1)[0]
+        if pid.isdigit() and not _alive(int(pid)):
+            shutil.rmtree(path, ignore_errors=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 def _exchange(a: Path, b: Path) -> bool:

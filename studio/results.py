@@ -99,7 +99,7 @@ def validate_results(results, source: str) -> list[str]:
         for part in filter(None, section.split(".")):
             node = node.get(part) if isinstance(node, dict) else None
         if node is None and section:
-            if "." in section or section in ("hom",):
+            if section.split(".")[0] in results and "." in section:
                 raise ProblemError(f"{source}: {section}: required key is missing")
             continue  # an optional stage not run
         if not isinstance(node, dict):

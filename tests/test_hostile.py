@@ -138,3 +138,48 @@ def test_fuzz_problem_structures(tmp_path, capsys, tree):
 @given(tree=st.dictionaries(_keys, _tree, max_size=5))
 def test_fuzz_problem_structures_long(tmp_path, capsys, tree):
     test_fuzz_problem_structures.hypothesis.inner_test(tmp_path, capsys, tree)
+
+
+def test_dev_null_as_output_is_refused(tmp_path, capsys):
+    code, err = _run(["solve", str(write_problem(tmp_path, MINIMAL)), "--out", "/dev/null"], capsys)
+    assert code == 2 and "is not a folder" in err
+
+
+def test_report_refuses_an_unknown_format_in_results(tmp_path, capsys):
+    out = tmp_path / "o"
+    assert cli.main(["solve", str(write_problem(tmp_path, MINIMAL + "report: {formats: []}\n")), "--out", str(out)]) == 0
+    import json
+
+    data = json.loads((out / "results.json").read_text())
+    data["problem"]["report"] = {"formats": ["exe"]}
+    (out / "results.json").write_text(json.dumps(data))
+    code, err = _run(["report", str(out)], capsys)
+    assert code == 2 and "problem.report.formats[0]" in err
+    assert not (out / "report.exe").exists()
+
+
+_args = st.lists(
+    st.one_of(
+        st.sampled_from(["solve", "report", "check", "--out", "--debug", "--help", "-x", "", ".", "/dev/zero", "/proc",
+                         "/nonexistent/p.yaml", "é" * 300, "--version"]),
+        st.text(max_size=12),
+    ),
+    max_size=5,
+)
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(argv=_args)
+def test_fuzz_command_line_arguments(capsys, argv, tmp_path_factory):
+    import os
+
+    cwd = os.getcwd()
+    os.chdir(tmp_path_factory.mktemp("argv"))  # nothing written where the tests run
+    try:
+        code = cli.main(argv)
+    except SystemExit as exc:  # argparse: usage and one error line, exit 2 (0 for --help/--version)
+        code = exc.code
+    finally:
+        os.chdir(cwd)
+    err = capsys.readouterr().err
+    assert code in (0, 1, 2) and "Traceback" not in err

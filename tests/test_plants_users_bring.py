@@ -95,3 +95,19 @@ def test_hinf_rom_poles_stay_in_a_physical_range():
     assert any("edge of the allowed range" in n for n in r.notes)
     # the peak of |G| itself (ROM = 0) is 27.44 near 9.99 rad/s; no ROM may do worse than BT here
     assert r.hybrid.error <= r.baselines["balanced_truncation"].error
+
+
+@pytest.mark.parametrize("criterion", ["l1", "ise", "h2", "hinf"])
+def test_unstable_pole_is_kept_exactly_by_every_criterion(criterion):
+    """(s+2)/((s-1)(s+1)(s+2)(s+3)) = (1/8)/(s-1) + stable part: the ROM keeps the pole at +1 and
+    its residue 1/8 (closed form), whatever the criterion."""
+    g = TransferFunction.from_coefficients([1.0, 2.0], np.real(np.poly([1.0, -1.0, -2.0, -3.0])))
+    r = reduce_model(g, None, ReductionSpec(order=2, criterion=criterion, ga={"population": 20, "generations": 20, "elite": 2}))
+    assert r.unstable_order == 1
+    poles = r.rom.poles()
+    unstable = poles[poles.real > 0]
+    assert unstable.size == 1 and unstable[0] == pytest.approx(1.0, rel=1e-9)
+    residue = np.polyval(r.rom.num, 1.0) / np.polyval(np.polyder(r.rom.den), 1.0)
+    assert residue == pytest.approx(1 / 8, rel=1e-9)
+    assert r.hybrid.error is not None and np.isfinite(r.hybrid.error)
+    assert any("kept exactly" in n for n in r.notes)
