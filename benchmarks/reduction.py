@@ -34,6 +34,7 @@ from studio.reduce.ga import run_ga  # noqa: E402
 from studio.reduce.norms import error_norms  # noqa: E402
 from studio.reduce.rom import RomParametrisation  # noqa: E402
 from studio.reduce.stage import _initial_range  # noqa: E402
+from studio.reduce.target import build_target, rescale_tf  # noqa: E402
 
 
 def table(title, header, rows):
@@ -60,9 +61,10 @@ def main(argv=None):
     g = plant.hom
     spec = problem.reduction
     param = RomParametrisation(2)
-    fitness = BatchFitness.build(g, param, "l1")
-    accurate = lambda genes: error_norms(g, param.transfer_function(genes)).l1  # noqa: E731
-    lo, hi = _initial_range(g, param)
+    target = build_target(g)  # the stage's own normalised stable part: genes live in its units
+    fitness = BatchFitness.build(target.stable, param, "l1")
+    accurate = lambda genes: error_norms(g, target.to_user(param.transfer_function(genes)), only="l1").l1  # noqa: E731
+    lo, hi = _initial_range(target.stable, param)
 
     # --- GA at the full Table 1 budget -------------------------------------------------
     tracemalloc.start()
@@ -76,7 +78,7 @@ def main(argv=None):
     hybrid, hybrid_s = timed(reduce_model, g, hom.hankel_singular_values, short)
     full, full_s = timed(reduce_model, g, hom.hankel_singular_values, spec)
     # the best L1 we know: an independent Nelder-Mead polish of both hybrids
-    starts = [param.from_transfer_function(r.hybrid.tf) for r in (hybrid, full)]
+    starts = [param.from_transfer_function(rescale_tf(r.hybrid.tf, 1 / target.time_scale, 1 / target.gain_scale)) for r in (hybrid, full)]
     polished = [
         scipy.optimize.minimize(accurate, x, method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-13, "maxfev": 3000})
         for x in starts

@@ -217,3 +217,52 @@ def test_zpk_plant_of_order_60_keeps_its_hsv_inside_their_bounds(poles):
     hsv = a.hankel_singular_values
     assert hsv[0] <= 1.0 * (1 + 1e-9) <= 2 * hsv.sum()
     assert all(c["passed"] for c in a.checks)
+
+
+def test_zoh_of_a_60th_order_zpk_plant_against_expm_of_a_test_built_chain():
+    """The ZOH state space of a 60-pole chain against expm of a series realisation built here."""
+    poles = -np.linspace(1.0, 7.0, 60)
+    g = TransferFunction.from_zpk([], poles, float(np.prod(-poles)))
+    ts = 0.05
+    gd = zoh(g, ts)
+    n = poles.size
+    A = np.diag(poles) + np.diag(-poles[1:], -1)  # x_i' = p_i x_i + a_i x_{i-1}: a chain of a_i/(s + a_i)
+    B = np.zeros((n, 1))
+    B[0, 0] = -poles[0]
+    C = np.zeros((1, n))
+    C[0, -1] = 1.0
+    M = np.zeros((n + 1, n + 1))
+    M[:n, :n], M[:n, n:] = A, B
+    E = scipy.linalg.expm(M * ts)
+    z = np.exp(1j * np.array([0.01, 0.1, 0.5, 1.5, 3.0]))
+    ref = np.array([(C @ np.linalg.solve(zk * np.eye(n) - E[:n, :n], E[:n, n:]))[0, 0] for zk in z])
+    ss = gd.ss
+    ours = np.array([(ss.C @ np.linalg.solve(zk * np.eye(n) - ss.A, ss.B))[0, 0] + ss.D for zk in z])
+    np.testing.assert_allclose(ours, ref, rtol=0, atol=1e-9)
+    dc = (ss.C @ np.linalg.solve(np.eye(n) - ss.A, ss.B))[0, 0]
+    assert dc == pytest.approx(1.0, rel=1e-8)  # the ZOH keeps G(0) = 1
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_random_eight_pole_plants_reduce_without_failure(seed):
+    """Random 8-pole plants (the issue's 8-of-8 crash): every check passes and the hybrid beats BT."""
+    from studio.problem.schema import ReductionSpec
+    from studio.reduce import reduce_model
+
+    r2 = np.random.default_rng(seed)
+    p = -r2.uniform(0.1, 10, 8)
+    g = TransferFunction.from_zpk([], p, float(np.prod(-p)))
+    hsv = analyse_hom(g).hankel_singular_values
+    r = reduce_model(g, hsv, ReductionSpec(order=2, ga={"population": 20, "generations": 20, "elite": 2, "seed": seed}))
+    assert all(c["passed"] is not False for c in r.checks), [c for c in r.checks if c["passed"] is False]
+    assert r.hybrid.error <= r.baselines["balanced_truncation"].error * (1 + 1e-9)
+    assert r.lower_bound <= r.norms["hybrid"].hinf <= r.hybrid.error
+
+
+def test_a_too_short_horizon_is_flagged():
+    from studio.problem.schema import ReductionSpec
+    from studio.reduce import reduce_model
+
+    g = TransferFunction.from_coefficients([1.0], _poly([-1, -2, -3]))
+    r = reduce_model(g, None, ReductionSpec(order=1, horizon=1e-300, ga={"population": 10, "generations": 5, "elite": 1}))
+    assert any(c["name"] == "l1_horizon" and c["passed"] is False for c in r.checks)

@@ -183,3 +183,13 @@ def test_fuzz_command_line_arguments(capsys, argv, tmp_path_factory):
         os.chdir(cwd)
     err = capsys.readouterr().err
     assert code in (0, 1, 2) and "Traceback" not in err
+
+
+def test_ga_memory_budget_is_checked_before_work(tmp_path, capsys):
+    text = """name: big
+plant:
+  zpk: {poles: [%s], gain: 1.0}
+reduction: {order: 60, ga: {population: 10000}}
+""" % ", ".join(str(-1.0 - k) for k in range(80))
+    code, err = _run(["check", str(write_problem(tmp_path, text))], capsys)
+    assert code == 2 and "reduction.ga.population" in err and "GiB" in err

@@ -10,6 +10,7 @@ from studio.problem.schema import Problem
 
 
 MAX_SIMULATION_SAMPLES = 200_000
+MAX_GA_BYTES = 2 * 1024**3  # the L1 fitness holds population x order x 1200 complex samples at once
 
 
 def check_against_plant(problem: Problem, hom: HomAnalysis, order: int, source: str) -> None:
@@ -34,6 +35,12 @@ def check_against_plant(problem: Problem, hom: HomAnalysis, order: int, source: 
         return
     if spec.order >= order:
         raise ProblemError(f"{source}: reduction.order: must be below the HOM order {order} (got {spec.order})")
+    needed = spec.ga.population * spec.order * 1200 * 16 * 2
+    if needed > MAX_GA_BYTES:
+        raise ProblemError(
+            f"{source}: reduction.ga.population: {spec.ga.population} individuals of order {spec.order} need about "
+            f"{needed / 1024**3:.1f} GiB for the fitness, above the {MAX_GA_BYTES / 1024**3:.0f} GiB limit (got {spec.ga.population})"
+        )
     if hom.unstable_order and spec.order <= hom.unstable_order:
         raise ProblemError(
             f"{source}: reduction.order: must exceed the {hom.unstable_order} unstable or marginal pole(s), which every ROM "
