@@ -28,13 +28,13 @@ from studio.pipeline import prepare_plant  # noqa: E402
 from studio.plant import TransferFunction, analyse_hom  # noqa: E402
 from studio.problem import load_problem  # noqa: E402
 from studio.problem.schema import GASettings, ReductionSpec  # noqa: E402
-from studio.reduce import reduce_model  # noqa: E402
-from studio.reduce.fitness import BatchFitness  # noqa: E402
-from studio.reduce.ga import run_ga  # noqa: E402
-from studio.reduce.norms import error_norms  # noqa: E402
-from studio.reduce.rom import RomParametrisation  # noqa: E402
-from studio.reduce.stage import _initial_range  # noqa: E402
-from studio.reduce.target import build_target, rescale_tf  # noqa: E402
+from studio.reduction import reduce_model  # noqa: E402
+from studio.reduction.fitness import BatchFitness  # noqa: E402
+from studio.reduction.ga import run_ga  # noqa: E402
+from studio.reduction.norms import error_norms  # noqa: E402
+from studio.reduction.rom import RomParametrisation  # noqa: E402
+from studio.reduction.stage import _initial_range  # noqa: E402
+from studio.reduction.target import build_target, rescale_tf  # noqa: E402
 
 
 def table(title, header, rows):

@@ -61,7 +61,7 @@ def main():
 
 def reduced(problem):
     from studio.pipeline import prepare_plant
-    from studio.reduce import reduce_model
+    from studio.reduction import reduce_model
 
     plant, hom = prepare_plant(problem)
     spec = problem.reduction.model_copy(update={"ga": problem.reduction.ga.model_copy(update={"generations": 60})})

@@ -11,8 +11,49 @@ Conventions, written once and kept everywhere:
   numerator and denominator padded to the same length, which is the same list as ascending
   powers of q^-1 (Landau's RST convention) once the common factor z^n is taken out.
 * Units are SI unless a key says otherwise; times in seconds, frequencies in rad/s.
+
+The public API (see ``docs/api.md``)::
+
+    import control, studio
+    res = studio.solve("problems/antiroll_bar.yaml")
+    red = studio.reduce(control.tf(num, den), order=2)
 """
 
 __version__ = "0.1.0"
 
-__all__ = ["__version__"]
+from studio.api import (  # noqa: E402
+    Controller,
+    Design,
+    LoopInfo,
+    Margins,
+    ReducedModel,
+    Reduction,
+    Results,
+    analyse_loop,
+    load_problem,
+    parse_problem,
+    place_rst,
+    reduce,
+    solve,
+)
+from studio.errors import NumericalError, ProblemError, StudioError  # noqa: E402
+
+__all__ = [
+    "Controller",
+    "Design",
+    "LoopInfo",
+    "Margins",
+    "NumericalError",
+    "ProblemError",
+    "ReducedModel",
+    "Reduction",
+    "Results",
+    "StudioError",
+    "__version__",
+    "analyse_loop",
+    "load_problem",
+    "parse_problem",
+    "place_rst",
+    "reduce",
+    "solve",
+]

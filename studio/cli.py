@@ -11,14 +11,14 @@ from pathlib import Path
 import numpy as np
 from rich.console import Console
 
-from studio import __version__
+from studio import __version__, api
 from studio.errors import NumericalError, ProblemError
 from studio.output import OutputFolder
-from studio.pipeline import prepare_plant, solve
+from studio.pipeline import prepare_plant
 from studio.problem import load_problem
 from studio.problem.load import read_text_file
 from studio.report import write_report
-from studio.results import dump_results, to_jsonable, validate_results, write_atomic
+from studio.results import dump_results, validate_results, write_atomic
 
 EXIT_OK, EXIT_NUMERICAL, EXIT_BAD_INPUT = 0, 1, 2
 MAX_RESULTS_BYTES = 256 * 1024 * 1024
@@ -78,20 +78,12 @@ def _parser() -> argparse.ArgumentParser:
 
 def _solve(args, console: Console) -> int:
     problem = load_problem(args.file)
-    text = read_text_file(args.file, 4 * 1024 * 1024)
     out = args.out if args.out is not None else Path("reports") / problem.name
     folder = OutputFolder(out)  # checked (and staged) before the solve starts
+    formats = problem.report.formats if problem.report is not None else ["html", "pdf"]
     try:
-        with console.status(f"solving {args.file}"):
-            results = solve(problem, source=str(args.file), progress=lambda msg: console.print(f"  {_escape(msg)}"))
-        results = to_jsonable(results)  # plain JSON values: what results.json holds and the report reads
-        results["provenance"]["problem_file"] = text
-        formats = problem.report.formats if problem.report is not None else ["html", "pdf"]
-        if formats:
-            console.print(f"  rendering the report ({', '.join(formats)})")
-            results["provenance"]["seconds"].update(write_report(results, folder.staging, formats))
-        write_atomic(folder.staging / "results.json", dump_results(results))
-        folder.commit()
+        results = api.solve(args.file, progress=lambda msg: console.print(f"  {_escape(msg)}"), ga_bar=True)
+        results.write_into(folder, formats, on_report=lambda: console.print(f"  rendering the report ({', '.join(formats)})"))
     except BaseException:
         folder.abort()
         raise

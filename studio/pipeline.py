@@ -23,15 +23,18 @@ from studio.plant.discretise import zoh_dc_check
 from studio.plant.analysis import HomAnalysis
 from studio.problem import Problem
 from studio.problem.semantics import check_against_plant
-from studio.reduce import reduce_model
-from studio.reduce.results import reduction_results
+from studio.reduction import reduce_model
+from studio.reduction.results import reduction_results
 
 Progress = Callable[[str], None]
 _DEPENDENCIES = ("numpy", "scipy", "control", "slycot", "casadi", "cvxpy", "pydantic", "matplotlib")
 
 
-def solve(problem: Problem, source: str = "<problem>", progress: Progress = lambda _: None) -> dict:
-    """Run every stage the problem asks for and return the results mapping."""
+def solve(problem: Problem, source: str = "<problem>", progress: Progress = lambda _: None, on_generation=None) -> dict:
+    """Run every stage the problem asks for and return the results mapping.
+
+    ``on_generation(generation, generations, best)`` is called once per GA generation.
+    """
     timings: dict[str, float] = {}
     results: dict = {"problem": problem.model_dump(mode="json")}
 
@@ -54,7 +57,7 @@ def solve(problem: Problem, source: str = "<problem>", progress: Progress = lamb
             + (", then IPOPT" if spec.refine.enabled else "")
         )
         with _timed(timings, "reduction"):
-            reduction = reduce_model(plant.hom, hom.hankel_singular_values, spec)
+            reduction = reduce_model(plant.hom, hom.hankel_singular_values, spec, on_generation)
         results["reduction"] = reduction_results(reduction)
         if plant.delay:
             results["reduction"]["notes"].append(

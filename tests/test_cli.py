@@ -137,7 +137,7 @@ def test_numerical_failure_exits_1_and_writes_nothing(tmp_path, capsys, monkeypa
     def fail(*args, **kwargs):
         raise NumericalError("IPOPT said no", status="Infeasible_Problem_Detected")
 
-    monkeypatch.setattr(cli, "solve", fail)
+    monkeypatch.setattr(cli.api, "solve", fail)
     code, err = _run(["solve", str(PROBLEMS / "antiroll_bar.yaml"), "--out", str(tmp_path / "out")], capsys)
     assert code == 1 and "IPOPT said no" in err
     assert not (tmp_path / "out").exists()
@@ -152,7 +152,7 @@ def test_failed_write_leaves_old_results_whole(tmp_path, capsys, monkeypatch):
     def broken_dump(results):
         raise NumericalError("serialisation failed")
 
-    monkeypatch.setattr(cli, "dump_results", broken_dump)
+    monkeypatch.setattr(__import__("studio.results").results, "dump_results", broken_dump)
     assert cli.main(["solve", str(problem), "--out", str(out)]) == 1
     assert (out / "results.json").read_text() == before
     assert not [p.name for p in out.iterdir() if p.name.startswith(".")]  # no temporary left behind

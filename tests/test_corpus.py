@@ -19,7 +19,7 @@ import scipy.optimize
 import scipy.signal
 
 from studio.plant import TransferFunction, analyse_hom, zoh
-from studio.reduce.norms import error_norms
+from studio.reduction.norms import error_norms
 
 rng = np.random.default_rng(8)
 
@@ -247,7 +247,7 @@ def test_zoh_of_a_60th_order_zpk_plant_against_expm_of_a_test_built_chain():
 def test_random_eight_pole_plants_reduce_without_failure(seed):
     """Random 8-pole plants (the issue's 8-of-8 crash): every check passes and the hybrid beats BT."""
     from studio.problem.schema import ReductionSpec
-    from studio.reduce import reduce_model
+    from studio.reduction import reduce_model
 
     r2 = np.random.default_rng(seed)
     p = -r2.uniform(0.1, 10, 8)
@@ -261,7 +261,7 @@ def test_random_eight_pole_plants_reduce_without_failure(seed):
 
 def test_a_too_short_horizon_is_flagged():
     from studio.problem.schema import ReductionSpec
-    from studio.reduce import reduce_model
+    from studio.reduction import reduce_model
 
     g = TransferFunction.from_coefficients([1.0], _poly([-1, -2, -3]))
     r = reduce_model(g, None, ReductionSpec(order=1, horizon=1e-300, ga={"population": 10, "generations": 5, "elite": 1}))

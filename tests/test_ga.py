@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from studio.problem.schema import GASettings
-from studio.reduce.ga import _select, run_ga
+from studio.reduction.ga import _select, run_ga
 
 
 def sphere(x):

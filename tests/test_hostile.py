@@ -67,7 +67,7 @@ def test_bad_output_folders_fail_before_the_solve(tmp_path, capsys, kind, monkey
         "long": tmp_path / ("x" * 300),
     }[kind]
     called = []
-    monkeypatch.setattr(cli, "solve", lambda *a, **k: called.append(1))
+    monkeypatch.setattr(cli.api, "solve", lambda *a, **k: called.append(1))
     code, err = _run(["solve", str(problem), "--out", str(out)], capsys)
     assert code == 2 and "--out" in err and not called
     assert (tmp_path / "mine" / "notes.txt").read_text() == "keep me"
@@ -105,7 +105,7 @@ def test_an_interrupted_solve_leaves_the_previous_set_whole(tmp_path, capsys, mo
     def killed(*a, **k):
         raise MemoryError
 
-    monkeypatch.setattr(cli, "dump_results", killed)
+    monkeypatch.setattr(__import__("studio.results").results, "dump_results", killed)
     code, err = _run(["solve", str(problem), "--out", str(out)], capsys)
     assert code == 1 and "out of memory" in err
     assert (out / "results.json").read_text() == before

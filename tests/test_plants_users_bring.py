@@ -8,7 +8,7 @@ import pytest
 from studio import cli
 from studio.plant import TransferFunction
 from studio.problem.schema import ReductionSpec
-from studio.reduce import reduce_model
+from studio.reduction import reduce_model
 from tests.conftest import write_problem
 
 SERVO = """

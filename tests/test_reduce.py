@@ -8,9 +8,9 @@ from studio.plant import TransferFunction, analyse_hom
 from studio.pipeline import prepare_plant
 from studio.problem import load_problem
 from studio.problem.schema import ReductionSpec
-from studio.reduce import reduce_model
-from studio.reduce.norms import error_norms
-from studio.reduce.rom import RomParametrisation
+from studio.reduction import reduce_model
+from studio.reduction.norms import error_norms
+from studio.reduction.rom import RomParametrisation
 from tests.conftest import PROBLEMS
 
 SMALL_GA = {"population": 60, "generations": 80, "elite": 4, "stall_generations": 80}

@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from studio.reduce.rom import RomParametrisation
+from studio.reduction.rom import RomParametrisation
 
 
 @pytest.mark.parametrize("order", [1, 2, 3, 4])

@@ -29,7 +29,7 @@ def hankel_singular_values(ss: StateSpace) -> np.ndarray:
     >>> from studio.plant.transfer import TransferFunction
     >>> from studio.plant.realisation import modal_realisation
     >>> g = TransferFunction.from_coefficients([1.0], [1.0, 1.0])
-    >>> float(hankel_singular_values(modal_realisation(g))[0])
+    >>> round(float(hankel_singular_values(modal_realisation(g))[0]), 12)  # b/(2a) for 1/(s+1)
     0.5
     """
     P, Q = gramians(ss)

@@ -413,3 +413,23 @@ def _provenance(results: dict) -> Section:
     s.tables.append(Table(["item", "value"], srows, caption="Seeds, solver statuses, wall times"))
     s.text.append("__problem_file__")
     return s
+
+
+def build_summary(results: dict) -> str:
+    """The summary section alone as small, self-contained HTML (no figures): for notebooks."""
+    import html
+
+    s = _summary(results, _targets(results))
+    esc = lambda v: html.escape(str(v), quote=True)  # noqa: E731
+    colour = {"pass": "#1b7f3b", "fail": "#b00020"}
+    parts = [f"<div class='studio-summary'><h3>studio: {esc(results['problem']['name'])}</h3>"]
+    parts += [f"<p>{esc(t)}</p>" for t in s.text]
+    for table in s.tables:
+        parts.append(f"<table><caption>{esc(table.caption)}</caption><tr>" + "".join(f"<th>{esc(h)}</th>" for h in table.header) + "</tr>")
+        for i, row in enumerate(table.rows):
+            status = table.status[i] if i < len(table.status) else None
+            style = f" style='color:{colour[status]}'" if status in colour else ""
+            parts.append(f"<tr{style}>" + "".join(f"<td>{esc(c)}</td>" for c in row) + "</tr>")
+        parts.append("</table>")
+    parts.append("</div>")
+    return "".join(parts)

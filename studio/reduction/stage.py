@@ -1,6 +1,6 @@
 """The reduction stage: GA, then IPOPT refinement (the hybrid), baselines, bounds and checks.
 
-The optimisers work on :class:`~studio.reduce.target.Target`: the HOM's stable part in
+The optimisers work on :class:`~studio.reduction.target.Target`: the HOM's stable part in
 normalised units (its unstable part is kept exactly, its feedthrough carried unchanged);
 every model and number is converted back to the user's units at the end.
 """
@@ -17,14 +17,14 @@ from studio.plant.blocks import BlockModal
 from studio.plant.realisation import block_realisation
 from studio.plant.transfer import TransferFunction
 from studio.problem.schema import ReductionSpec
-from studio.reduce.baselines import balanced_truncation, hankel_lower_bound
-from studio.reduce.checks import reduction_checks
-from studio.reduce.fitness import BatchFitness
-from studio.reduce.ga import GAResult, run_ga
-from studio.reduce.norms import Norms, error_norms_between
-from studio.reduce.refine import POLE_SPAN, RefineResult, refine
-from studio.reduce.rom import RomParametrisation
-from studio.reduce.target import Target, build_target
+from studio.reduction.baselines import balanced_truncation, hankel_lower_bound
+from studio.reduction.checks import reduction_checks
+from studio.reduction.fitness import BatchFitness
+from studio.reduction.ga import GAResult, run_ga
+from studio.reduction.norms import Norms, error_norms_between
+from studio.reduction.refine import POLE_SPAN, RefineResult, refine
+from studio.reduction.rom import RomParametrisation
+from studio.reduction.target import Target, build_target
 
 BOUNDED_BY_HSV = ("l1", "hinf")
 
@@ -63,7 +63,7 @@ class Reduction:
         return (self.hybrid if self.rom_name == "hybrid" else self.ga).tf
 
 
-def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionSpec) -> Reduction:
+def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionSpec, on_generation=None) -> Reduction:
     """Reduce ``hom`` to ``spec.order`` by the GA, then refine it with IPOPT.
 
     IPOPT starts from the GA's best and, where it is representable, from balanced truncation;
@@ -114,7 +114,7 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
 
     rng = np.random.default_rng(spec.ga.seed)
     t0 = time.perf_counter()
-    ga_run = run_ga(BatchFitness.build(stable, param, criterion), _initial_range(stable, param), spec.ga, rng)
+    ga_run = run_ga(BatchFitness.build(stable, param, criterion), _initial_range(stable, param), spec.ga, rng, on_generation=on_generation)
     ga_seconds = time.perf_counter() - t0
     ga_stable = param.transfer_function(ga_run.best)
 
@@ -213,7 +213,7 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
 
 def _unmatched_norms(hom: TransferFunction, rom: TransferFunction) -> Norms:
     """A ROM that does not keep the HOM's unstable part: only the L-infinity norm, if finite."""
-    from studio.reduce.norms import hinf_norm
+    from studio.reduction.norms import hinf_norm
 
     system = block_realisation(hom) - block_realisation(rom)
     lam = system.eigenvalues

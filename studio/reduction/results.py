@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from studio.reduce.stage import Reduction
+from studio.reduction.stage import Reduction
 
 
 def reduction_results(r: Reduction) -> dict:

@@ -1,6 +1,6 @@
 """Gradient refinement of the GA's ROM with CasADi + IPOPT (the hybrid).
 
-The decision variables are the ROM genes of :mod:`studio.reduce.rom` (log factor
+The decision variables are the ROM genes of :mod:`studio.reduction.rom` (log factor
 coefficients and partial-fraction numerators), so every iterate is stable by construction:
 that is the stability constraint. The optional DC-gain constraint is structural too.
 
@@ -35,9 +35,9 @@ import numpy as np
 
 from studio.plant.blocks import BlockModal
 from studio.plant.realisation import block_realisation
-from studio.reduce.fitness import hinf_grid
-from studio.reduce.norms import ErrorSignal, adaptive_grid, automatic_horizon, gauss_panels, on_nodes, zero_crossings
-from studio.reduce.rom import RomParametrisation
+from studio.reduction.fitness import hinf_grid
+from studio.reduction.norms import ErrorSignal, adaptive_grid, automatic_horizon, gauss_panels, on_nodes, zero_crossings
+from studio.reduction.rom import RomParametrisation
 
 MAX_ROUNDS = 40
 HINF_ROUNDS = 8

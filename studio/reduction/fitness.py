@@ -1,6 +1,6 @@
 """The GA's internal fitness: cheap, vectorised over the population.
 
-It may be coarser than :mod:`studio.reduce.norms` (the GA only ranks individuals); the
+It may be coarser than :mod:`studio.reduction.norms` (the GA only ranks individuals); the
 reported ``error`` is always re-evaluated accurately. The HOM enters through its block-modal
 realisation (exact for clustered poles); the ROMs through the GA's partial fractions.
 
@@ -21,8 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from studio.plant.blocks import BlockModal
-from studio.reduce.norms import ErrorSignal, automatic_horizon, ise_gramian
-from studio.reduce.rom import RomParametrisation
+from studio.reduction.norms import ErrorSignal, automatic_horizon, ise_gramian
+from studio.reduction.rom import RomParametrisation
 
 GA_TAIL_TOLERANCE = 1e-8
 GA_SAMPLES_PER_TIMESCALE = 10

@@ -18,7 +18,7 @@ import numpy as np
 from studio.plant.blocks import Block, BlockModal
 from studio.plant.realisation import block_realisation, stable_split
 from studio.plant.transfer import TransferFunction
-from studio.reduce.norms import Norms, _same_unstable_part
+from studio.reduction.norms import Norms, _same_unstable_part
 
 
 @dataclass(frozen=True)

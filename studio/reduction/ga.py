@@ -49,6 +49,7 @@ def run_ga(
     settings: GASettings,
     rng: np.random.Generator,
     initial_population: np.ndarray | None = None,
+    on_generation: Callable[[int, int, float], None] | None = None,
 ) -> GAResult:
     """Minimise ``fitness`` (population (N, n) -> scores (N,)) over real genes.
 
@@ -87,6 +88,8 @@ def run_ga(
         best_hist.append(scores[0])
         finite = scores[np.isfinite(scores)]
         mean_hist.append(finite.mean() if finite.size else np.inf)
+        if on_generation is not None:
+            on_generation(gen, settings.generations, float(scores[0]))
         if _stalled(best_hist, settings):
             reason = "stall generations"
             break

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from studio.reduce.baselines import hankel_lower_bound
-from studio.reduce.norms import ISE_AGREEMENT, Norms
+from studio.reduction.baselines import hankel_lower_bound
+from studio.reduction.norms import ISE_AGREEMENT, Norms
 
 SLACK = 1e-6  # relative slack of an inequality between two independently computed norms
 TAIL_SHARE = 1e-6  # L1 tail beyond the horizon, relative to L1, above which the horizon is too short

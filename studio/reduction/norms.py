@@ -381,12 +381,12 @@ def error_norms(
     >>> round(error_norms(g, r).steady_state_error, 12)
     0.0
     """
-    from studio.reduce.target import build_target
+    from studio.reduction.target import build_target
 
     target = build_target(hom)
     system = target.normalised_stable_part(rom)
     if system is None:
-        from studio.reduce.stage import _unmatched_norms
+        from studio.reduction.stage import _unmatched_norms
 
         return _unmatched_norms(hom, rom)
     h = None if horizon is None else horizon * target.time_scale
