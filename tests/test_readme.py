@@ -21,3 +21,15 @@ def test_ci_runs_the_readme_commands():
     ci_lines = [line.strip() for line in (ROOT / ".ci" / "run").read_text().splitlines()]
     for command in _readme_commands():
         assert command in ci_lines
+
+
+def test_the_from_python_example_runs(monkeypatch):
+    import studio
+
+    block = re.search(r"## From Python.*?```python\n(.*?)```", (ROOT / "README.md").read_text(), flags=re.S).group(1)
+    monkeypatch.chdir(ROOT)
+    namespace: dict = {}
+    exec(compile(block, "README.md", "exec"), namespace)  # noqa: S102 - the README's own example
+    assert namespace["info"].stable
+    assert namespace["red"].error <= namespace["red"].ga.error
+    assert isinstance(namespace["res"], studio.Results)

@@ -423,6 +423,8 @@ def build_summary(results: dict) -> str:
     esc = lambda v: html.escape(str(v), quote=True)  # noqa: E731
     colour = {"pass": "#1b7f3b", "fail": "#b00020"}
     parts = [f"<div class='studio-summary'><h3>studio: {esc(results['problem']['name'])}</h3>"]
+    if results["problem"].get("description"):
+        parts.append(f"<p><em>{esc(results['problem']['description'])}</em></p>")
     parts += [f"<p>{esc(t)}</p>" for t in s.text]
     for table in s.tables:
         parts.append(f"<table><caption>{esc(table.caption)}</caption><tr>" + "".join(f"<th>{esc(h)}</th>" for h in table.header) + "</tr>")
