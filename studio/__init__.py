@@ -21,22 +21,29 @@ The public API (see ``docs/api.md``)::
 
 __version__ = "0.1.0"
 
-from studio.api import (  # noqa: E402
-    Controller,
-    Design,
-    LoopInfo,
-    Margins,
-    ReducedModel,
-    Reduction,
-    Results,
-    analyse_loop,
-    load_problem,
-    parse_problem,
-    place_rst,
-    reduce,
-    solve,
-)
-from studio.errors import NumericalError, ProblemError, StudioError  # noqa: E402
+_API = {
+    "Controller", "Design", "LoopInfo", "Margins", "ReducedModel", "Reduction", "Results",
+    "analyse_loop", "load_problem", "parse_problem", "place_rst", "reduce", "solve",
+}
+_ERRORS = {"NumericalError", "ProblemError", "StudioError"}
+
+
+def __getattr__(name: str):
+    """Import the API on first use, so that ``studio --help`` does not load every stage."""
+    if name in _API:
+        from studio import api
+
+        return getattr(api, name)
+    if name in _ERRORS:
+        from studio import errors
+
+        return getattr(errors, name)
+    raise AttributeError(f"module 'studio' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | _API | _ERRORS)
+
 
 __all__ = [
     "Controller",

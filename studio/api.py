@@ -116,7 +116,15 @@ def _tf(entry: Mapping, dt=None):
 
 @dataclass(frozen=True)
 class ReducedModel:
-    """A reduced-order model: ``rom`` (continuous control.TransferFunction) and its accurate ``error``."""
+    """A reduced-order model: ``rom`` (continuous control.TransferFunction) and its accurate ``error``.
+
+    Examples
+    --------
+    >>> import control, studio
+    >>> red = studio.reduce(control.tf([1.0], [1.0, 3.0, 2.0]), order=1, ga={"population": 20, "generations": 10, "elite": 2})
+    >>> red.ga.rom.dt, bool(red.ga.error >= red.hybrid.error)
+    (0, True)
+    """
 
     rom: object
     error: float | None
@@ -126,7 +134,15 @@ class ReducedModel:
 
 @dataclass(frozen=True)
 class Reduction:
-    """The reduction stage's results (the ``reduction`` key of results.json)."""
+    """The reduction stage's results (the ``reduction`` key of results.json).
+
+    Examples
+    --------
+    >>> import control, studio
+    >>> red = studio.reduce(control.tf([1.0], [1.0, 3.0, 2.0]), order=1, ga={"population": 20, "generations": 10, "elite": 2})
+    >>> red.criterion, red.order, sorted(red.baselines)
+    ('l1', 1, ['balanced_truncation'])
+    """
 
     criterion: str
     order: int
@@ -149,7 +165,16 @@ class Reduction:
 
 @dataclass(frozen=True)
 class Margins:
-    """Robustness of one loop, with results.json's definitions (``control.designs.<d>.margins.<model>``)."""
+    """Robustness of one loop, with results.json's definitions (``control.designs.<d>.margins.<model>``).
+
+    Examples
+    --------
+    >>> import control, studio
+    >>> gd = control.c2d(control.tf([1.0], [1.0, 1.0]), 0.1)
+    >>> m = studio.analyse_loop(gd, studio.place_rst(gd, [0.8]))
+    >>> m.stable, m.modulus_margin is not None
+    (True, True)
+    """
 
     stable: bool
     max_pole_modulus: float
@@ -165,7 +190,18 @@ LoopInfo = Margins
 
 @dataclass(frozen=True)
 class Design:
-    """An RST design: R, S, T, P in ascending powers of q^-1, and its margins per model."""
+    """An RST design: R, S, T, P in ascending powers of q^-1, and its margins per model.
+
+    Examples
+    --------
+    >>> import studio
+    >>> p = studio.parse_problem({"name": "d", "plant": {"transfer_function": {"num": [1.0], "den": [1.0, 1.0]}},
+    ...     "control": {"sampling_time": 0.1, "designs": {"pp": {"type": "pole_placement", "model": "hom",
+    ...     "closed_loop": {"poles": [0.8]}}}}})
+    >>> d = studio.solve(p).designs["pp"]
+    >>> d.margins["hom"].stable, d.loop("hom").dt
+    (True, 0.1)
+    """
 
     name: str
     R: np.ndarray
@@ -221,6 +257,13 @@ class Results:
         The continuous high-order model.
     reduction : Reduction or None
     designs : mapping of name to Design
+
+    Examples
+    --------
+    >>> import studio
+    >>> res = studio.solve(studio.parse_problem({"name": "r", "plant": {"transfer_function": {"num": [1.0], "den": [1.0, 1.0]}}}))
+    >>> res.hom.dt, res.reduction is None, res.to_dict()["hom"]["order"]
+    (0, True, 1)
     """
 
     problem: Problem
@@ -541,7 +584,15 @@ def reduce(
 
 @dataclass(frozen=True)
 class Controller:
-    """R, S, T and the closed-loop polynomial P, ascending powers of q^-1."""
+    """R, S, T and the closed-loop polynomial P, ascending powers of q^-1.
+
+    Examples
+    --------
+    >>> import control, studio
+    >>> c = studio.place_rst(control.c2d(control.tf([1.0], [1.0, 1.0]), 0.1), [0.8])
+    >>> float(c.S[0]), round(float(sum(c.S)), 12)  # S(1) = 0: the integrator
+    (1.0, 0.0)
+    """
 
     R: np.ndarray
     S: np.ndarray

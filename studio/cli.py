@@ -8,17 +8,12 @@ import sys
 import traceback
 from pathlib import Path
 
-import numpy as np
-from rich.console import Console
-
-from studio import __version__, api
+from studio import __version__
 from studio.errors import NumericalError, ProblemError
-from studio.output import OutputFolder
-from studio.pipeline import prepare_plant
-from studio.problem import load_problem
-from studio.problem.load import read_text_file
-from studio.report import write_report
-from studio.results import dump_results, validate_results, write_atomic
+
+# the stages (numpy, scipy, casadi, cvxpy, matplotlib, WeasyPrint) load when a command runs,
+# so that ``studio --help`` answers at once
+api = None
 
 EXIT_OK, EXIT_NUMERICAL, EXIT_BAD_INPUT = 0, 1, 2
 MAX_RESULTS_BYTES = 256 * 1024 * 1024
@@ -28,7 +23,12 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of ``studio``; returns the exit code."""
     parser = _parser()
     args = parser.parse_args(argv)
+    from rich.console import Console
+
     console = Console(stderr=True, highlight=False)
+    _load_api()
+    import numpy as np
+
     try:
         return args.run(args, console)
     except ProblemError as exc:
@@ -47,6 +47,14 @@ def main(argv: list[str] | None = None) -> int:
         kind = "out of memory" if isinstance(exc, MemoryError) else f"{exc.__class__.__name__}: {message}"
         console.print(f"[bold red]internal error:[/] {_escape(kind)}; rerun with --debug for the traceback", soft_wrap=True)
         return EXIT_NUMERICAL
+
+
+def _load_api() -> None:
+    global api
+    if api is None:
+        from studio import api as module
+
+        api = module
 
 
 def _escape(value) -> str:
@@ -76,7 +84,10 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _solve(args, console: Console) -> int:
+def _solve(args, console) -> int:
+    from studio.output import OutputFolder
+    from studio.problem import load_problem
+
     problem = load_problem(args.file)
     out = args.out if args.out is not None else Path("reports") / problem.name
     folder = OutputFolder(out)  # checked (and staged) before the solve starts
@@ -92,7 +103,12 @@ def _solve(args, console: Console) -> int:
     return EXIT_OK
 
 
-def _report(args, console: Console) -> int:
+def _report(args, console) -> int:
+    from studio.output import OutputFolder
+    from studio.problem.load import read_text_file
+    from studio.report import write_report
+    from studio.results import validate_results, write_atomic
+
     path = args.path / "results.json" if args.path.is_dir() else args.path
     text = read_text_file(path, MAX_RESULTS_BYTES)
     try:
@@ -114,7 +130,10 @@ def _report(args, console: Console) -> int:
     return EXIT_OK
 
 
-def _check(args, console: Console) -> int:
+def _check(args, console) -> int:
+    from studio.pipeline import prepare_plant
+    from studio.problem import load_problem
+
     problem = load_problem(args.file)
     prepare_plant(problem, source=str(args.file))
     console.print(f"[green]ok[/] {_escape(args.file)}: problem {_escape(repr(problem.name))}", soft_wrap=True)

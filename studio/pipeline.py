@@ -15,16 +15,13 @@ import numpy as np
 
 from studio import __version__
 from studio.compare import compare_coefficients
-from studio.paper import paper_comparison
-from studio.control import Models, design_controllers
-from studio.control.results import control_results
-from studio.plant import Plant, analyse_hom, build_plant, zoh
-from studio.plant.discretise import zoh_dc_check
-from studio.plant.analysis import HomAnalysis
+from studio.plant.analysis import HomAnalysis, analyse_hom
+from studio.plant.build import Plant, build_plant
+from studio.plant.discretise import zoh, zoh_dc_check
 from studio.problem import Problem
 from studio.problem.semantics import check_against_plant
-from studio.reduction import reduce_model
-from studio.reduction.results import reduction_results
+
+# the reduction (casadi) and control (cvxpy) stages are imported when a problem asks for them
 
 Progress = Callable[[str], None]
 _DEPENDENCIES = ("numpy", "scipy", "control", "slycot", "casadi", "cvxpy", "pydantic", "matplotlib")
@@ -51,6 +48,9 @@ def solve(problem: Problem, source: str = "<problem>", progress: Progress = lamb
 
     reduction = None
     if problem.reduction is not None:
+        from studio.reduction import reduce_model
+        from studio.reduction.results import reduction_results
+
         spec = problem.reduction
         progress(
             f"reducing to order {spec.order} by {spec.criterion.upper()}: GA {spec.ga.population} x {spec.ga.generations}"
@@ -67,6 +67,9 @@ def solve(problem: Problem, source: str = "<problem>", progress: Progress = lamb
         checks += [{"stage": "reduction", **c} for c in reduction.checks]
 
     if problem.control is not None:
+        from studio.control import Models, design_controllers
+        from studio.control.results import control_results
+
         ts = problem.control.sampling_time
         with _timed(timings, "discretise"):
             progress(f"ZOH discretisation at Ts = {ts:g} s")
@@ -102,6 +105,8 @@ def solve(problem: Problem, source: str = "<problem>", progress: Progress = lamb
     failed = [c for c in checks if c.get("passed") is False]
     if failed:
         progress(f"warning: {len(failed)} failed check(s): " + "; ".join(f"{c['name']} ({c.get('model', c['stage'])})" for c in failed[:5]))
+    from studio.paper import paper_comparison
+
     comparison = paper_comparison(problem, results)
     if comparison:
         results["paper_comparison"] = comparison

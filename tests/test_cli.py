@@ -137,7 +137,7 @@ def test_numerical_failure_exits_1_and_writes_nothing(tmp_path, capsys, monkeypa
     def fail(*args, **kwargs):
         raise NumericalError("IPOPT said no", status="Infeasible_Problem_Detected")
 
-    monkeypatch.setattr(cli.api, "solve", fail)
+    monkeypatch.setattr(__import__("studio.api").api, "solve", fail)
     code, err = _run(["solve", str(PROBLEMS / "antiroll_bar.yaml"), "--out", str(tmp_path / "out")], capsys)
     assert code == 1 and "IPOPT said no" in err
     assert not (tmp_path / "out").exists()

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.signal
+import scipy.linalg
 
 from studio.plant.realisation import StateSpace, block_realisation
 from studio.plant.transfer import TransferFunction

@@ -16,7 +16,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
-import scipy.signal
 
 from studio.plant.blocks import BlockModal, block_modal
 from studio.plant.transfer import TransferFunction
@@ -140,8 +139,10 @@ def stable_split(tf: TransferFunction) -> StableSplit:
     if unstable_bm.order == 0:
         return StableSplit(stable, TransferFunction.from_coefficients([0.0], [1.0]), np.empty(0, complex))
     A, B, C, _ = unstable_bm.state_space()
-    num, den = scipy.signal.ss2tf(A, B, C, np.zeros((1, 1)))
-    unstable = TransferFunction.from_coefficients(np.real(num[0]), np.real(den))
+    # SISO: C (sI - A)^-1 B = (det(sI - A + B C) - det(sI - A)) / det(sI - A)
+    den = np.real(np.poly(A))
+    num = np.real(np.poly(A - B @ C)) - den
+    unstable = TransferFunction.from_coefficients(num, den)
     return StableSplit(stable, unstable, unstable_bm.eigenvalues)
 
 
