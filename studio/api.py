@@ -233,6 +233,24 @@ def _loop_tf(A, B, R, S, delay, ts):
     return control.tf(num, den, ts)  # equal lengths: ascending q^-1 read as descending z
 
 
+def _reduction_view(red: Mapping) -> Reduction:
+    """The ``reduction`` block of results.json as API objects."""
+
+    def model(entry):
+        return ReducedModel(_tf(entry), entry.get("error"), entry.get("seconds"), entry.get("ipopt"))
+
+    return Reduction(
+        criterion=red["criterion"],
+        order=red["order"],
+        ga=model(red["ga"]),
+        hybrid=model(red["hybrid"]) if "hybrid" in red else None,
+        baselines=MappingProxyType({k: model(v) for k, v in red["baselines"].items()}),
+        lower_bound=red.get("lower_bound"),
+        notes=tuple(red.get("notes", ())),
+        checks=tuple(red.get("checks", ())),
+    )
+
+
 def _margins(entry: Mapping) -> Margins:
     poles = entry.get("closed_loop_poles") or []
     return Margins(
@@ -276,22 +294,7 @@ class Results:
     @property
     def reduction(self) -> Reduction | None:
         red = self._data.get("reduction")
-        if red is None:
-            return None
-
-        def model(entry):
-            return ReducedModel(_tf(entry), entry.get("error"), entry.get("seconds"), entry.get("ipopt"))
-
-        return Reduction(
-            criterion=red["criterion"],
-            order=red["order"],
-            ga=model(red["ga"]),
-            hybrid=model(red["hybrid"]) if "hybrid" in red else None,
-            baselines=MappingProxyType({k: model(v) for k, v in red["baselines"].items()}),
-            lower_bound=red.get("lower_bound"),
-            notes=tuple(red.get("notes", ())),
-            checks=tuple(red.get("checks", ())),
-        )
+        return None if red is None else _reduction_view(red)
 
     @property
     def designs(self) -> Mapping[str, Design]:
@@ -563,20 +566,7 @@ def reduce(
     )
     built, hom = prepare_plant(problem, source="reduce")
     red = to_jsonable(reduction_results(reduce_model(built.hom, hom.hankel_singular_values, problem.reduction)))
-
-    def model(entry):
-        return ReducedModel(_tf(entry), entry.get("error"), entry.get("seconds"), entry.get("ipopt"))
-
-    return Reduction(
-        criterion=red["criterion"],
-        order=red["order"],
-        ga=model(red["ga"]),
-        hybrid=model(red["hybrid"]) if "hybrid" in red else None,
-        baselines=MappingProxyType({k: model(v) for k, v in red["baselines"].items()}),
-        lower_bound=red.get("lower_bound"),
-        notes=tuple(red["notes"]),
-        checks=tuple(red["checks"]),
-    )
+    return _reduction_view(red)
 
 
 # --------------------------------------------------------------------------- control
