@@ -45,22 +45,4 @@ def __dir__():
     return sorted(set(globals()) | _API | _ERRORS)
 
 
-__all__ = [
-    "Controller",
-    "Design",
-    "LoopInfo",
-    "Margins",
-    "NumericalError",
-    "ProblemError",
-    "ReducedModel",
-    "Reduction",
-    "Results",
-    "StudioError",
-    "__version__",
-    "analyse_loop",
-    "load_problem",
-    "parse_problem",
-    "place_rst",
-    "reduce",
-    "solve",
-]
+__all__ = sorted(_API | _ERRORS | {"__version__"})

@@ -15,26 +15,13 @@ from types import MappingProxyType
 
 import numpy as np
 
-from studio.errors import NumericalError, ProblemError
+from studio import _API as _PUBLIC
+from studio.errors import ProblemError
 from studio.problem.load import load_problem as _load_problem
 from studio.problem.load import parse_problem as _parse_problem
 from studio.problem.schema import Problem
 
-__all__ = [
-    "Controller",
-    "Design",
-    "LoopInfo",
-    "Margins",
-    "ReducedModel",
-    "Reduction",
-    "Results",
-    "analyse_loop",
-    "load_problem",
-    "parse_problem",
-    "place_rst",
-    "reduce",
-    "solve",
-]
+__all__ = sorted(_PUBLIC)  # the names studio/__init__.py exports (one list, there)
 
 
 def load_problem(path: str | Path) -> Problem:
@@ -722,5 +709,3 @@ def analyse_loop(plant_d, ctrl: Controller, delay: int = 0) -> Margins:
         closed_loop_poles=np.asarray(a.poles),
     )
 
-
-_ = (NumericalError,)  # re-exported by studio/__init__

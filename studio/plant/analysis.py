@@ -75,7 +75,7 @@ def analyse_hom(tf: TransferFunction) -> HomAnalysis:
         A, B, C, D = split.stable.state_space()
         hsv = hankel_singular_values(StateSpace(A, B, C, D, realisation.form))
         if stable:
-            checks.append({**hsv_check(hsv, hsv_second_method(bm))})
+            checks.append(hsv_check(hsv, hsv_second_method(bm)))
     return HomAnalysis(
         poles=poles,
         zeros=zeros,
@@ -84,14 +84,14 @@ def analyse_hom(tf: TransferFunction) -> HomAnalysis:
         modes=modes,
         hankel_singular_values=hsv,
         realisation=realisation,
-        minimality=_minimality(tf, poles, zeros, realisation, hsv),
+        minimality=_minimality(tf, poles, zeros, realisation, hsv, stable),
         unstable_order=split.unstable_order,
         realisation_condition=bm.condition,
         checks=tuple(checks),
     )
 
 
-def _minimality(tf, poles, zeros, realisation, hsv) -> Minimality:
+def _minimality(tf, poles, zeros, realisation, hsv, stable: bool) -> Minimality:
     if zeros.size:
         distance = np.min(np.abs(poles[:, None] - zeros[None, :]), axis=1) / np.maximum(np.abs(poles), 1.0)
     else:
@@ -104,7 +104,7 @@ def _minimality(tf, poles, zeros, realisation, hsv) -> Minimality:
 
     hsv_ratio = float(hsv[-1] / hsv[0]) if hsv is not None and hsv[0] > 0 else None
     gram_cond = None
-    if hsv is not None and np.all(realisation.A.size == 0 or np.linalg.eigvals(realisation.A).real < 0):
+    if hsv is not None and stable:  # the Gramians of the whole realisation exist
         P, Q = gramians(realisation)
         gram_cond = float(max(np.linalg.cond(P), np.linalg.cond(Q)))
 

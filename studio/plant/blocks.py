@@ -15,6 +15,7 @@ never from residues of nearly equal poles.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import scipy.linalg
@@ -33,9 +34,20 @@ class Block:
     b: np.ndarray
     c: np.ndarray
 
-    @property
+    @cached_property
     def eigenvalues(self) -> np.ndarray:
         return np.linalg.eigvals(self.A)
+
+    @cached_property
+    def tail_gramian(self) -> tuple[float, np.ndarray]:
+        """(eps, Q) with (A + eps/2)' Q + Q (A + eps/2) = -c c', eps the block's decay rate.
+
+        Then ∫_T^∞ |c e^{At} b| dt ≤ sqrt(x_T' Q x_T / eps), x_T = e^{AT} b (Cauchy-Schwarz with
+        the weight e^{eps (t - T)}): the tail bound of a dense block, for any T.
+        """
+        eps = -float(np.max(self.eigenvalues.real))
+        shifted = self.A + 0.5 * eps * np.eye(self.A.shape[0])
+        return eps, scipy.linalg.solve_continuous_lyapunov(shifted.T, -np.outer(self.c, self.c))
 
 
 @dataclass(frozen=True)
@@ -43,8 +55,7 @@ class BlockModal:
     """G(s) = D + sum_i r_i/(s - p_i) + sum_k c_k (sI - A_k)^-1 b_k.
 
     ``poles``/``residues`` are the isolated modes (a complex pair appears with both members);
-    ``blocks`` the clusters kept dense. ``decoupling_norm`` is the largest ‖X‖ of the accepted
-    Sylvester decouplings and ``condition`` a bound on the condition number of the whole
+    ``blocks`` the clusters kept dense. ``condition`` bounds the condition number of the whole
     similarity transformation (1 means orthogonal).
     """
 
@@ -52,9 +63,7 @@ class BlockModal:
     residues: np.ndarray
     blocks: tuple[Block, ...] = ()
     D: float = 0.0
-    decoupling_norm: float = 0.0
     condition: float = 1.0
-    notes: tuple[str, ...] = field(default=())
     schur: tuple | None = field(default=None, compare=False, repr=False)  # (T, b, c) before decoupling
 
     @property
@@ -66,15 +75,8 @@ class BlockModal:
         parts = [self.poles] + [b.eigenvalues for b in self.blocks]
         return np.concatenate(parts).astype(complex) if parts else np.empty(0, complex)
 
-    @property
-    def stable(self) -> bool:
-        return bool(self.order == 0 or np.all(self.eigenvalues.real < 0))
-
     def __neg__(self) -> BlockModal:
-        return BlockModal(
-            self.poles, -self.residues, tuple(Block(b.A, b.b, -b.c) for b in self.blocks), -self.D,
-            self.decoupling_norm, self.condition, self.notes,
-        )
+        return BlockModal(self.poles, -self.residues, tuple(Block(b.A, b.b, -b.c) for b in self.blocks), -self.D, self.condition)
 
     def __add__(self, other: BlockModal) -> BlockModal:
         """Parallel connection (the blocks side by side)."""
@@ -83,9 +85,7 @@ class BlockModal:
             np.concatenate([self.residues, other.residues]),
             self.blocks + other.blocks,
             self.D + other.D,
-            max(self.decoupling_norm, other.decoupling_norm),
             max(self.condition, other.condition),
-            self.notes + other.notes,
         )
 
     def __sub__(self, other: BlockModal) -> BlockModal:
@@ -200,9 +200,9 @@ def block_response(blk: Block, t: np.ndarray, kind: str) -> np.ndarray:
     else:
         M, v0 = blk.A, blk.b
         readout = blk.A.T @ blk.c if kind == "derivative" else blk.c
-    out = np.empty(t.shape)
     if t.size < 16 or np.any(np.diff(t) <= 0):
         return _direct(M, v0, t) @ readout
+    out = np.empty(t.shape)
     for start, stop in _uniform_runs(t):
         seg = t[start:stop]
         if seg.size < 16:
@@ -270,7 +270,7 @@ def block_modal(A, B, C, D: float = 0.0) -> BlockModal:
     T, Z = scipy.linalg.schur(A, output="real")
     b, c = Z.T @ B, C @ Z
     schur = (T.copy(), b.copy(), c.copy())
-    groups, worst, condition = [], 0.0, 1.0
+    groups, condition = [], 1.0
     while T.shape[0]:
         T_new, b_new, c_new, size, x_norm = _split_leading_group(T, b, c)
         if condition * (1 + x_norm) ** 2 > MAX_CONDITION:
@@ -278,7 +278,6 @@ def block_modal(A, B, C, D: float = 0.0) -> BlockModal:
             T_new, b_new, c_new, size, x_norm = T, b, c, T.shape[0], 0.0
         T, b, c = T_new, b_new, c_new
         groups.append((T[:size, :size].copy(), b[:size].copy(), c[:size].copy()))
-        worst = max(worst, x_norm)
         condition *= (1 + x_norm) ** 2
         T, b, c = T[size:, size:], b[size:], c[size:]
     poles, residues, blocks = [], [], []
@@ -294,7 +293,6 @@ def block_modal(A, B, C, D: float = 0.0) -> BlockModal:
         np.asarray(residues, dtype=complex),
         tuple(blocks),
         float(D),
-        worst,
         float(condition * np.max(scale) / np.min(scale)),
         schur=schur,
     )

@@ -134,7 +134,7 @@ def stable_split(tf: TransferFunction) -> StableSplit:
     keep = bm.poles.real < -tol
     blocks_stable = tuple(b for b in bm.blocks if np.all(b.eigenvalues.real < -tol))
     blocks_unstable = tuple(b for b in bm.blocks if not np.all(b.eigenvalues.real < -tol))
-    stable = BlockModal(bm.poles[keep], bm.residues[keep], blocks_stable, bm.D, bm.decoupling_norm, bm.condition)
+    stable = BlockModal(bm.poles[keep], bm.residues[keep], blocks_stable, bm.D, bm.condition)
     unstable_bm = BlockModal(bm.poles[~keep], bm.residues[~keep], blocks_unstable, 0.0)
     if unstable_bm.order == 0:
         return StableSplit(stable, TransferFunction.from_coefficients([0.0], [1.0]), np.empty(0, complex))

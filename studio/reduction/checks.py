@@ -27,7 +27,7 @@ def check(name: str, passed: bool | None, detail: str, model: str | None = None,
     return entry
 
 
-def reduction_checks(norms: dict[str, Norms], hsv: np.ndarray | None, models: dict, hom, criterion: str, n_u: int = 0) -> list[dict]:
+def reduction_checks(norms: dict[str, Norms], hsv: np.ndarray | None, models: dict, n_u: int = 0) -> list[dict]:
     """sigma_{k+1} <= ||E||_inf <= ||e||_1, sweep <= AB13DD, ISE by two methods, L1 tail."""
     out = []
     for name, n in norms.items():

@@ -105,11 +105,11 @@ def ga_time_grid(hom: BlockModal) -> np.ndarray:
     e = ErrorSignal.of(hom)
     decay = -e.poles.real
     share = np.abs(e.residues) / decay
-    keep = share >= SIGNIFICANT * max(e.scale(), 1e-300) if e.poles.size else np.zeros(0, bool)
+    keep = share >= SIGNIFICANT * e.scale() if e.poles.size else np.zeros(0, bool)
     significant = ErrorSignal(BlockModal(e.poles[keep], e.residues[keep], e.blocks))
-    timescale = significant.timescales() if significant.system.order else e.timescales()
-    horizon = automatic_horizon(significant if significant.system.order else e, GA_TAIL_TOLERANCE)
-    step = max(np.min(timescale) / GA_SAMPLES_PER_TIMESCALE, horizon / GA_MAX_SAMPLES)
+    basis = significant if significant.system.order else e
+    horizon = automatic_horizon(basis, GA_TAIL_TOLERANCE)
+    step = max(np.min(basis.timescales()) / GA_SAMPLES_PER_TIMESCALE, horizon / GA_MAX_SAMPLES)
     return np.linspace(0.0, horizon, int(np.ceil(horizon / step)) + 1)
 
 

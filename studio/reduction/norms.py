@@ -30,7 +30,7 @@ import numpy as np
 import scipy.linalg
 
 from studio.errors import NumericalError
-from studio.plant.blocks import Block, BlockModal, block_response
+from studio.plant.blocks import Block, BlockModal
 from studio.plant.realisation import stable_split
 from studio.plant.transfer import TransferFunction
 
@@ -61,10 +61,6 @@ class ErrorSignal:
     @classmethod
     def of(cls, system: BlockModal) -> ErrorSignal:
         return cls(BlockModal(system.poles, system.residues, system.blocks, 0.0))
-
-    @classmethod
-    def from_modes(cls, poles, residues) -> ErrorSignal:
-        return cls(BlockModal(np.asarray(poles, complex), np.asarray(residues, complex)))
 
     @property
     def poles(self) -> np.ndarray:
@@ -100,10 +96,14 @@ class ErrorSignal:
 
     def timescales(self) -> np.ndarray:
         """Per eigenvalue, the shorter of its decay time and its period."""
-        lam = self.system.eigenvalues
-        decay = -lam.real
-        period = np.where(lam.imag != 0, 2 * np.pi / np.maximum(np.abs(lam.imag), 1e-300), np.inf)
-        return np.minimum(1.0 / decay, period)
+        return timescales(self.system.eigenvalues)
+
+
+def timescales(lam: np.ndarray) -> np.ndarray:
+    """Per (stable) eigenvalue, the shorter of its decay time 1/|Re| and its period 2π/|Im|."""
+    lam = np.asarray(lam, dtype=complex)
+    period = np.where(lam.imag != 0, 2 * np.pi / np.maximum(np.abs(lam.imag), 1e-300), np.inf)
+    return np.minimum(1.0 / (-lam.real), period)
 
 
 def _same_unstable_part(a: TransferFunction, b: TransferFunction) -> bool:
@@ -117,11 +117,8 @@ def _same_unstable_part(a: TransferFunction, b: TransferFunction) -> bool:
 
 
 def _block_tail(blk: Block, horizon: float) -> float:
-    """∫_T^∞ |c e^{At} b| dt ≤ sqrt(x_T' Q x_T / ε), (A + ε/2)' Q + Q (A + ε/2) = -c c', x_T = e^{AT} b."""
-    alpha = -float(np.max(blk.eigenvalues.real))
-    eps = alpha
-    shifted = blk.A + 0.5 * eps * np.eye(blk.A.shape[0])
-    Q = scipy.linalg.solve_continuous_lyapunov(shifted.T, -np.outer(blk.c, blk.c))
+    """∫_T^∞ |c e^{At} b| dt ≤ sqrt(x_T' Q x_T / ε) (see :attr:`Block.tail_gramian`)."""
+    eps, Q = blk.tail_gramian
     x = scipy.linalg.expm(blk.A * horizon) @ blk.b if horizon else blk.b
     return float(np.sqrt(max(x @ Q @ x, 0.0) / eps))
 
@@ -154,23 +151,22 @@ def automatic_horizon(e: ErrorSignal, tolerance: float = TAIL_TOLERANCE) -> floa
         t_each = np.log(np.maximum(np.abs(e.residues) / decay * n / target, 1.0)) / decay
         T = float(np.max(t_each))
     if e.blocks:
-        T = max(T, float(np.min(e.timescales())))
-        while e.tail_bound(T) > target:
+        scales = e.timescales()
+        T, limit = max(T, float(np.min(scales))), 1e6 * float(np.max(scales))
+        while e.tail_bound(T) > target and T <= limit:
             T *= 1.1
-            if T > 1e6 * float(np.max(e.timescales())):
-                break
     return T
 
 
-def l1_norm(e: ErrorSignal, horizon: float | None = None) -> tuple[float, float, float, int]:
-    """Accurate L1 norm of e on [0, horizon] (automatic if None).
+def l1_norm(e: ErrorSignal, horizon: float | None = None, grid: np.ndarray | None = None) -> tuple[float, float, float, int]:
+    """Accurate L1 norm of e on [0, horizon] (automatic if None), on ``grid`` if given.
 
     Returns
     -------
     value, tail_bound, horizon, number_of_zero_crossings
     """
     horizon = automatic_horizon(e) if horizon is None else float(horizon)
-    t = adaptive_grid(e, horizon)
+    t = adaptive_grid(e, horizon) if grid is None else grid
     crossings = zero_crossings(e, t)
     edges = np.concatenate([[0.0], crossings, [horizon]])
     value = float(np.sum(np.abs(np.diff(e.integral(edges)))))
@@ -213,19 +209,17 @@ def adaptive_grid(e: ErrorSignal, horizon: float, per_timescale: int = SAMPLES_P
         If the grid would exceed ``MAX_GRID`` points (an error signal too stiff for the
         horizon, e.g. a ROM pole decades slower than the HOM's fastest oscillation).
     """
-    timescale_modes = _mode_timescales(e)
     peak = max(float(np.sum(np.abs(e.residues))) + sum(np.linalg.norm(b.b) * np.linalg.norm(b.c) for b in e.blocks), 1e-300)
     decay = -e.poles.real
     fade = list(np.log(np.maximum(np.abs(e.residues) / (1e-16 * peak), 1.0)) / decay) if e.poles.size else []
-    scales = list(timescale_modes)
+    scales = list(timescales(e.poles))
     for blk in e.blocks:
         # inside a dense block each eigenvalue still decays at its own rate; its (uncomputable)
         # modal amplitude is bounded here by ‖b‖‖c‖ times a generous condition factor
         lam = blk.eigenvalues
         amp = np.linalg.norm(blk.b) * np.linalg.norm(blk.c) * BLOCK_AMPLITUDE
         fade += list(np.log(np.maximum(amp / (1e-16 * peak), 1.0)) / (-lam.real))
-        period = np.where(lam.imag != 0, 2 * np.pi / np.maximum(np.abs(lam.imag), 1e-300), np.inf)
-        scales += list(np.minimum(1.0 / (-lam.real), period))
+        scales += list(timescales(lam))
     fade, scales = np.asarray(fade, float), np.asarray(scales, float)
     breaks = np.unique(np.clip(np.concatenate([[0.0], fade, [horizon]]), 0.0, horizon))
     pieces, total = [], 0
@@ -241,14 +235,6 @@ def adaptive_grid(e: ErrorSignal, horizon: float, per_timescale: int = SAMPLES_P
             )
         pieces.append(np.linspace(a, b, n + 1)[:-1])
     return np.concatenate(pieces + [[horizon]])
-
-
-def _mode_timescales(e: ErrorSignal) -> np.ndarray:
-    p = e.poles
-    if not p.size:
-        return np.empty(0)
-    decay = -p.real
-    return np.minimum(1.0 / decay, np.where(p.imag != 0, 2 * np.pi / np.maximum(np.abs(p.imag), 1e-300), np.inf))
 
 
 def ise_quadrature(e: ErrorSignal, horizon: float, grid: np.ndarray | None = None) -> float:
@@ -315,20 +301,6 @@ def hinf_sweep(system: BlockModal, points: int = 2000) -> float:
     return float(np.max(np.abs(system(1j * w))))
 
 
-def frequency_grid(hom: TransferFunction, rom: TransferFunction, points: int = 4000) -> np.ndarray:
-    """Log grid two decades beyond the poles of both models, with each pole's frequency added
-    and points packed around every lightly damped resonance (its half-power band)."""
-    poles = np.concatenate([hom.poles(), rom.poles()])
-    mags = np.abs(np.concatenate([poles, hom.zeros(), rom.zeros()]))
-    mags = mags[(mags > 0) & np.isfinite(mags)]
-    lo, hi = (mags.min() / 100, mags.max() * 100) if mags.size else (1e-3, 1e3)
-    resonant = poles[(poles.imag > 0) & np.isfinite(poles)]
-    around = [np.abs(p.imag) + np.abs(p.real) * np.linspace(-3, 3, 25) for p in resonant]
-    extra = np.concatenate(around) if around else np.empty(0)
-    extra = extra[extra > 0]
-    return np.unique(np.concatenate([np.logspace(np.log10(lo), np.log10(hi), points), mags, extra]))
-
-
 def error_norms_between(
     hom: BlockModal, rom: BlockModal, horizon: float | None = None, only: str | None = None
 ) -> Norms:
@@ -355,10 +327,7 @@ def error_norms_between(
         T = automatic_horizon(e) if horizon is None else float(horizon)
         grid = adaptive_grid(e, T)
         if want("l1"):
-            crossings = zero_crossings(e, grid)
-            edges = np.concatenate([[0.0], crossings, [T]])
-            l1 = float(np.sum(np.abs(np.diff(e.integral(edges)))))
-            tail, n_cross = e.tail_bound(T), int(crossings.size)
+            l1, tail, _, n_cross = l1_norm(e, T, grid)
         if want("ise") or want("h2"):
             ise = ise_quadrature(e, T, grid)
             h2 = float(np.sqrt(max(ise, 0.0)))
@@ -386,10 +355,17 @@ def error_norms(
     target = build_target(hom)
     system = target.normalised_stable_part(rom)
     if system is None:
-        from studio.reduction.stage import _unmatched_norms
-
-        return _unmatched_norms(hom, rom)
+        return unmatched_norms(hom, rom)
     h = None if horizon is None else horizon * target.time_scale
     return target.norms_to_user(error_norms_between(target.stable, system, h, only))
 
 
+def unmatched_norms(hom: TransferFunction, rom: TransferFunction) -> Norms:
+    """A ROM that does not keep the HOM's unstable part: only the L-infinity norm, if finite."""
+    from studio.plant.realisation import block_realisation
+
+    system = block_realisation(hom) - block_realisation(rom)
+    lam = system.eigenvalues
+    on_axis = bool(lam.size) and bool(np.any(np.abs(lam.real) <= 1e-12 * max(float(np.max(np.abs(lam))), 1.0)))
+    hinf, w = (float("inf"), 0.0) if on_axis else hinf_norm(system)
+    return Norms(None, None, None, None, None, None, hinf, w, float("nan"))

@@ -21,7 +21,7 @@ from studio.reduction.baselines import balanced_truncation, hankel_lower_bound
 from studio.reduction.checks import reduction_checks
 from studio.reduction.fitness import BatchFitness
 from studio.reduction.ga import GAResult, run_ga
-from studio.reduction.norms import Norms, error_norms_between
+from studio.reduction.norms import Norms, error_norms_between, unmatched_norms
 from studio.reduction.refine import POLE_SPAN, RefineResult, refine
 from studio.reduction.rom import RomParametrisation
 from studio.reduction.target import Target, build_target
@@ -179,7 +179,7 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
     norms = {}
     for name, system in stable_models.items():
         if system is None:
-            norms[name] = _unmatched_norms(hom, user_models[name])
+            norms[name] = unmatched_norms(hom, user_models[name])
         else:
             norms[name] = target.norms_to_user(error_norms_between(stable, system, horizon))
     ga_model = ReducedModel(user_models["ga"], norms["ga"].value(criterion), ga_seconds)
@@ -188,7 +188,7 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
     best = (hybrid or ga_model).error
     bound = hankel_lower_bound(hsv, order) if hsv is not None and criterion in BOUNDED_BY_HSV else None
     gap = (best - bound) / bound if bound and best is not None else None
-    checks = reduction_checks(norms, hsv, {k: user_models[k] for k in norms}, hom, criterion, n_u)
+    checks = reduction_checks(norms, hsv, {k: user_models[k] for k in norms}, n_u)
     return Reduction(
         criterion=criterion,
         order=spec.order,
@@ -209,17 +209,6 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
         time_scale=target.time_scale,
         gain_scale=target.gain_scale,
     )
-
-
-def _unmatched_norms(hom: TransferFunction, rom: TransferFunction) -> Norms:
-    """A ROM that does not keep the HOM's unstable part: only the L-infinity norm, if finite."""
-    from studio.reduction.norms import hinf_norm
-
-    system = block_realisation(hom) - block_realisation(rom)
-    lam = system.eigenvalues
-    on_axis = np.any(np.abs(lam.real) <= 1e-12 * max(float(np.max(np.abs(lam))), 1.0)) if lam.size else False
-    hinf, w = (float("inf"), 0.0) if on_axis else hinf_norm(system)
-    return Norms(None, None, None, None, None, None, hinf, w, float("nan"))
 
 
 def _initial_range(hom: BlockModal, param: RomParametrisation) -> tuple[np.ndarray, np.ndarray]:

@@ -104,7 +104,7 @@ def scale_system(bm: BlockModal, time_factor: float, gain_factor: float, drop_fe
     """G(s) -> gain_factor · G(s / time_factor): poles times time_factor."""
     a, k = time_factor, gain_factor
     blocks = tuple(Block(b.A * a, b.b * a, b.c * k) for b in bm.blocks)
-    return BlockModal(bm.poles * a, bm.residues * a * k, blocks, 0.0 if drop_feedthrough else bm.D * k, bm.decoupling_norm, bm.condition)
+    return BlockModal(bm.poles * a, bm.residues * a * k, blocks, 0.0 if drop_feedthrough else bm.D * k, bm.condition)
 
 
 def rescale_tf(tf: TransferFunction, time_scale: float, gain: float) -> TransferFunction:
