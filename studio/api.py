@@ -380,6 +380,7 @@ def solve(
     progress: bool | Callable[[str], None] = False,
     source: str | None = None,
     ga_bar: bool | None = None,
+    problem_file: str | None = None,
 ) -> Results:
     """Run every stage a problem asks for.
 
@@ -392,6 +393,9 @@ def solve(
         stage's line; ``False`` (default): silent.
     ga_bar : bool, optional
         Show the GA progress bar (default: when ``progress`` is True).
+    source, problem_file : str, optional
+        What messages call the problem, and its text for the provenance (both set from the
+        file when ``problem`` is a path).
 
     Returns
     -------
@@ -414,14 +418,13 @@ def solve(
     from studio.pipeline import solve as run
     from studio.results import to_jsonable
 
-    text = None
     if isinstance(problem, (str, Path)):
         from studio.problem.load import MAX_FILE_BYTES, read_text_file
 
         path = Path(problem)
-        text = read_text_file(path, MAX_FILE_BYTES)
+        problem_file = read_text_file(path, MAX_FILE_BYTES)
         source = source or str(path)
-        problem = _parse_problem(text, source=source)
+        problem = _parse_problem(problem_file, source=source)
     if not isinstance(problem, Problem):
         raise ProblemError(f"solve: expected a Problem or a path, got {type(problem).__name__}")
     say = _progress_printer(progress)
@@ -432,8 +435,8 @@ def solve(
         if bar:
             bar.close()
     data = to_jsonable(data)
-    if text is not None:
-        data["provenance"]["problem_file"] = text
+    if problem_file is not None:
+        data["provenance"]["problem_file"] = problem_file
     return Results(problem, MappingProxyType(data))
 
 

@@ -86,14 +86,16 @@ def _parser() -> argparse.ArgumentParser:
 
 def _solve(args, console) -> int:
     from studio.output import OutputFolder
-    from studio.problem import load_problem
+    from studio.problem.load import read_problem_file
 
-    problem = load_problem(args.file)
+    problem, text = read_problem_file(args.file)  # read once: validated here, recorded in the provenance
     out = args.out if args.out is not None else Path("reports") / problem.name
     folder = OutputFolder(out)  # checked (and staged) before the solve starts
     formats = problem.report.formats if problem.report is not None else ["html", "pdf"]
     try:
-        results = api.solve(args.file, progress=lambda msg: console.print(f"  {_escape(msg)}"), ga_bar=True)
+        results = api.solve(
+            problem, source=str(args.file), problem_file=text, progress=lambda msg: console.print(f"  {_escape(msg)}"), ga_bar=True
+        )
         results.write_into(folder, formats, on_report=lambda: console.print(f"  rendering the report ({', '.join(formats)})"))
     except BaseException:
         folder.abort()
@@ -107,7 +109,7 @@ def _report(args, console) -> int:
     from studio.output import OutputFolder
     from studio.problem.load import read_text_file
     from studio.report import write_report
-    from studio.results import validate_results, write_atomic
+    from studio.results import validate_results
 
     path = args.path / "results.json" if args.path.is_dir() else args.path
     text = read_text_file(path, MAX_RESULTS_BYTES)
@@ -117,10 +119,8 @@ def _report(args, console) -> int:
         raise ProblemError(f"{path}: not a readable results.json: {exc.__class__.__name__}") from None
     formats = validate_results(results, str(path))
     folder = OutputFolder(path.parent, keep=("results.json",))
-    try:
+    try:  # the folder holds studio's files only (checked), so this is results.json beside its reports
         write_report(results, folder.staging, formats)
-        if path.name != "results.json":  # a results file under another name: keep the folder's own set
-            write_atomic(folder.staging / path.name, text)
         folder.commit()
     except BaseException:
         folder.abort()

@@ -87,8 +87,14 @@ def load_problem(path: str | Path) -> Problem:
     ProblemError
         One line naming the file, the key path and the bad value.
     """
+    return read_problem_file(path)[0]
+
+
+def read_problem_file(path: str | Path) -> tuple[Problem, str]:
+    """The validated problem and the file's text (read once), as :func:`load_problem` reads it."""
     path = Path(path)
-    return parse_problem(read_text_file(path, MAX_FILE_BYTES), source=_shown_path(path))
+    text = read_text_file(path, MAX_FILE_BYTES)
+    return parse_problem(text, source=_shown_path(path)), text
 
 
 def read_text_file(path: Path, limit: int) -> str:
