@@ -29,6 +29,14 @@ def _run(argv, capsys):
         (MINIMAL.replace("name: tiny", "name: " + "é" * 200), r"name: name is 400 bytes"),
         (MINIMAL + "report: {formats: [exe]}\n", r"report\.formats\[0\]"),
         ("a: &a [1, 2]\n" + "".join(f"b{i}: &b{i} [*a, *a]\n" for i in range(60)), r"more than 50 aliases"),
+        (MINIMAL.replace("    den: [1.0, 3.0, 2.0]\n", "    den: [1.0, 3.0, 2.0]\n  delay: -0.1\n"), r"plant\.delay"),
+        (MINIMAL.replace("    den: [1.0, 3.0, 2.0]\n", "    den: [1.0, 3.0, 2.0]\n  delay: 20.0\n") + "control: {sampling_time: 0.1}\n",
+         r"plant\.delay: 200 sampling periods"),
+        ("name: z\nplant:\n  zpk: {zeros: [-1, -2], poles: [-3], gain: 1.0}\n", r"plant\.zpk: .*improper: 2 zeros > 1 poles"),
+        ("name: z\nplant:\n  zpk: {poles: [[-1, 0]], gain: 1.0}\n", r"plant\.zpk: .*poles\[0\] = \[-1\.0, 0\.0\] has a zero imaginary part"),
+        ("name: z\nplant:\n  zpk: {poles: [-1], gain: 0.0}\n", r"plant\.zpk: .*gain must be non-zero"),
+        ("name: z\nplant:\n  zpk: {poles: [-1], gain: 1.0}\n  transfer_function: {num: [1.0], den: [1.0, 1.0]}\n",
+         r"give exactly one of transfer_function, zpk or physical"),
     ],
 )
 def test_bad_problem_files(tmp_path, capsys, text, pattern):
