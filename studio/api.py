@@ -448,7 +448,7 @@ class _ga_bar:
 
         self.progress = Progress(
             TextColumn("  GA"), BarColumn(), TextColumn("{task.completed}/{task.total}"), TextColumn("best {task.fields[best]}"),
-            TimeElapsedColumn(), transient=True,
+            TimeElapsedColumn(), transient=True, auto_refresh=False,  # a refresh thread would contend for the GIL
         )
         total = problem.reduction.ga.generations if problem.reduction is not None else 1
         self.task = self.progress.add_task("ga", total=total, best="-")
@@ -461,7 +461,7 @@ class _ga_bar:
             self.started = True
         now = time.perf_counter()
         if now - self.last > 0.05 or generation + 1 == generations:
-            self.progress.update(self.task, completed=generation + 1, best=f"{best:.6g}")
+            self.progress.update(self.task, completed=generation + 1, best=f"{best:.6g}", refresh=True)
             self.last = now
 
     def close(self) -> None:

@@ -197,7 +197,10 @@ def test_ga_memory_budget_is_checked_before_work(tmp_path, capsys):
     text = """name: big
 plant:
   zpk: {poles: [%s], gain: 1.0}
-reduction: {order: 60, ga: {population: 10000}}
+reduction: {order: 60, criterion: hinf, ga: {population: 10000}}
 """ % ", ".join(str(-1.0 - k) for k in range(80))
     code, err = _run(["check", str(write_problem(tmp_path, text))], capsys)
     assert code == 2 and "reduction.ga.population" in err and "GiB" in err
+    # the compiled L1 kernel streams its samples: the same population is within budget
+    code, err = _run(["check", str(write_problem(tmp_path, text.replace("criterion: hinf", "criterion: l1")))], capsys)
+    assert code == 0, err

@@ -10,7 +10,7 @@ from studio.problem.schema import Problem
 
 
 MAX_SIMULATION_SAMPLES = 200_000
-MAX_GA_BYTES = 2 * 1024**3  # the L1 fitness holds population x order x 1200 complex samples at once
+MAX_GA_BYTES = 2 * 1024**3  # the largest array the GA's fitness may build for one population
 
 
 def check_against_plant(problem: Problem, hom: HomAnalysis, order: int, source: str) -> None:
@@ -35,7 +35,7 @@ def check_against_plant(problem: Problem, hom: HomAnalysis, order: int, source: 
         return
     if spec.order >= order:
         raise ProblemError(f"{source}: reduction.order: must be below the HOM order {order} (got {spec.order})")
-    needed = spec.ga.population * spec.order * 1200 * 16 * 2
+    needed = _fitness_bytes(spec.criterion, spec.ga.population, spec.order)
     if needed > MAX_GA_BYTES:
         raise ProblemError(
             f"{source}: reduction.ga.population: {spec.ga.population} individuals of order {spec.order} need about "
@@ -51,6 +51,17 @@ def check_against_plant(problem: Problem, hom: HomAnalysis, order: int, source: 
             f"{source}: reduction.match_dc_gain: the HOM has a zero at the origin (DC gain 0), so there is no DC gain to "
             "match (got true)"
         )
+
+
+def _fitness_bytes(criterion: str, population: int, order: int) -> int:
+    """Peak temporary of one fitness call: H-infinity builds population x order x frequencies
+    complex responses (about 400 + 7 per order), ISE/H2 population x order x order cross terms;
+    the compiled L1 kernel streams its samples and holds only population x 1200 reals."""
+    if criterion == "hinf":
+        return population * order * (400 + 7 * order) * 16 * 2
+    if criterion in ("ise", "h2"):
+        return population * order * order * 16 * 2
+    return population * 1200 * 8 * 2
 
 
 def _check_design_models(problem: Problem, source: str) -> None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import control
 import numpy as np
 
 from studio.plant.blocks import BlockModal
@@ -10,7 +9,8 @@ from studio.plant.transfer import TransferFunction
 
 
 def balanced_truncation(system: BlockModal, order: int) -> TransferFunction:
-    """Balanced truncation (python-control ``balred``, slycot AB09AD) of a stable block-modal system.
+    """Balanced truncation (slycot AB09AD, square-root B&T, as python-control's ``balred``) of a
+    stable block-modal system, converted to num/den by slycot TB04AD (as ``control.ss2tf``).
 
     The ROM is strictly proper (the feedthrough is carried separately by the caller).
 
@@ -21,10 +21,13 @@ def balanced_truncation(system: BlockModal, order: int) -> TransferFunction:
     >>> balanced_truncation(block_realisation(g), 1).order
     1
     """
-    A, B, C, _ = system.state_space()
-    reduced = control.balred(control.ss(A, B, C, np.zeros((1, 1))), order, method="truncate")
-    tf = control.ss2tf(reduced)
-    return TransferFunction.from_coefficients(np.ravel(tf.num[0][0]), np.ravel(tf.den[0][0]))
+    from slycot import ab09ad, tb04ad  # not python-control: importing it costs a second of start-up
+
+    A, B, C, _ = (np.asarray(x, dtype=float) for x in system.state_space())
+    n = A.shape[0]
+    nr, Ar, Br, Cr, _hsv = ab09ad("C", "B", "N", n, 1, 1, A, B, C, nr=order, tol=0.0)
+    out = tb04ad(nr, 1, 1, Ar, Br, Cr, np.zeros((1, 1)), tol1=0.0)
+    return TransferFunction.from_coefficients(out[6][0, 0, :], out[5][0, :])
 
 
 def hankel_lower_bound(hsv: np.ndarray, order: int) -> float:

@@ -78,17 +78,30 @@ class BatchFitness:
         return np.where(inside & np.isfinite(value) & (value >= 0), value, np.inf)
 
     def _l1(self, poles, residues):
-        # r_i z_i^k by a running product along the grid: four times cheaper than exp(p t)
-        terms = np.empty(poles.shape + self.t.shape, dtype=complex)
-        terms[:, :, 0] = residues
-        terms[:, :, 1:] = np.exp(poles * (self.t[1] - self.t[0]))[:, :, None]
-        np.cumprod(terms, axis=2, out=terms)
-        g_rom = terms.real.sum(axis=1)
-        body = np.abs(self.g_hom[None, :] - g_rom) @ self.weights
+        from studio.reduction.kernels import weighted_l1_of_recurrences
+
+        a1, a2, h0, h1 = self._recurrences(poles, residues)
+        body = weighted_l1_of_recurrences(self.g_hom, self.weights, a1, a2, h0, h1)
         horizon = self.t[-1]
         decay = -poles.real
         tail = np.sum(np.abs(residues) * np.exp(-decay * horizon) / decay, axis=1)
         return body + tail
+
+    def _recurrences(self, poles, residues):
+        """Real recurrence data (a1, a2, h[0], h[1]), each (factors, N), of every ROM factor."""
+        z = np.exp(poles * (self.t[1] - self.t[0]))
+        n, q = poles.shape[0], self.rom.quadratics
+        pair_z, pair_r = z[:, : 2 * q].reshape(n, q, 2), residues[:, : 2 * q].reshape(n, q, 2)
+        a1 = [pair_z.sum(axis=2).real]
+        a2 = [-(pair_z[:, :, 0] * pair_z[:, :, 1]).real]
+        h0 = [pair_r.sum(axis=2).real]
+        h1 = [(pair_r * pair_z).sum(axis=2).real]
+        if self.rom.linear:
+            a1.append(z[:, -1:].real)
+            a2.append(np.zeros_like(a1[-1]))
+            h0.append(residues[:, -1:].real)
+            h1.append((residues[:, -1:] * z[:, -1:]).real)
+        return tuple(np.ascontiguousarray(np.concatenate(x, axis=1).T) for x in (a1, a2, h0, h1))
 
     def _ise(self, poles, residues):
         rr = -np.sum(

@@ -10,7 +10,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.ticker import NullLocator  # noqa: E402
+from matplotlib.ticker import FuncFormatter, NullLocator  # noqa: E402
+
+from studio.report.svg import compact_svg  # noqa: E402
 
 plt.rcParams.update(
     {
@@ -42,8 +44,10 @@ def color(name: str, i: int = 0) -> str:
 def to_svg(fig) -> str:
     """The figure as an inline <svg> element, stripped of its XML prologue and metadata."""
     for ax in fig.axes:  # minor ticks of log axes are a third of all SVG nodes, and slow WeasyPrint
-        ax.xaxis.set_minor_locator(NullLocator())
-        ax.yaxis.set_minor_locator(NullLocator())
+        for axis in (ax.xaxis, ax.yaxis):
+            axis.set_minor_locator(NullLocator())
+            if axis.get_scale() in ("log", "symlog"):  # plain text, not mathtext: a third of the drawing time
+                axis.set_major_formatter(_POWER_LABELS)
     buf = io.StringIO()
     fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": None})  # fixed margins: bbox "tight" doubles the time
     plt.close(fig)
@@ -52,7 +56,27 @@ def to_svg(fig) -> str:
     svg = re.sub(r"<metadata>.*?</metadata>", "", svg, flags=re.S)
     svg = re.sub(r'\s+xmlns(:xlink)?="[^"]*"', "", svg)
     svg = svg.replace("xlink:href", "href")
-    return svg.replace("<svg", '<svg class="figure" role="img"', 1)
+    return compact_svg(svg.replace("<svg", '<svg class="figure" role="img"', 1))
+
+
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def power_label(value: float, _position=None) -> str:
+    """A log-axis tick label: ``10⁻³`` for powers of ten (Unicode superscripts), else ``%g``.
+
+    >>> power_label(1e-3), power_label(-100.0), power_label(0.0), power_label(2e-3)
+    ('10⁻³', '−10²', '0', '0.002')
+    """
+    if value == 0:
+        return "0"
+    exponent = np.log10(abs(value))
+    if abs(exponent - round(exponent)) > 1e-9:
+        return f"{value:.3g}".replace("-", "−")
+    return ("−" if value < 0 else "") + "10" + str(int(round(exponent))).translate(_SUPERSCRIPT)
+
+
+_POWER_LABELS = FuncFormatter(power_label)
 
 
 def figure(width: float = 6.5, height: float = 2.6, ncols: int = 1, nrows: int = 1, **kw):
