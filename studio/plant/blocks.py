@@ -120,12 +120,16 @@ class BlockModal:
     def impulse_and_derivative(self, t) -> tuple[np.ndarray, np.ndarray]:
         """g(t) and g'(t) from one set of matrix exponentials (Newton steps need both)."""
         t = np.asarray(t, dtype=float).ravel()
-        g = np.zeros(t.shape)
-        dg = np.zeros(t.shape)
-        for wi, pi in zip(self.residues, self.poles):
-            z = wi * np.exp(pi * t)
-            g += np.real(z)
-            dg += np.real(z * pi)
+        if self.poles.size and self.poles.size * t.size <= 1_000_000:
+            # all modes at once: numpy sums axis 0 row by row, so this equals the loop bit for bit
+            z = self.residues[:, None] * np.exp(self.poles[:, None] * t[None, :])
+            g, dg = np.real(z).sum(axis=0), np.real(z * self.poles[:, None]).sum(axis=0)
+        else:
+            g, dg = np.zeros(t.shape), np.zeros(t.shape)
+            for wi, pi in zip(self.residues, self.poles):
+                z = wi * np.exp(pi * t)
+                g += np.real(z)
+                dg += np.real(z * pi)
         for blk in self.blocks:
             X = _direct(blk.A, blk.b, t)
             g += X @ blk.c

@@ -181,22 +181,20 @@ def zero_crossings(e: ErrorSignal, t: np.ndarray, iterations: int = 30) -> np.nd
     lo, hi = t[idx].copy(), t[idx + 1].copy()
     flo = v[idx]
     x = (lo + hi) / 2
+    active = np.arange(x.size)  # crossings still moving: converged ones are not evaluated again
     for _ in range(iterations):
-        if not x.size:
+        if not active.size:
             break
-        fx, dfx = e.system.impulse_and_derivative(x)
-        same = np.signbit(fx) == np.signbit(flo)
-        lo = np.where(same, x, lo)
-        hi = np.where(same, hi, x)
-        flo = np.where(same, fx, flo)
+        xa, la, ha, fa = x[active], lo[active], hi[active], flo[active]
+        fx, dfx = e.system.impulse_and_derivative(xa)
+        same = np.signbit(fx) == np.signbit(fa)
+        la, ha = np.where(same, xa, la), np.where(same, ha, xa)
+        lo[active], hi[active], flo[active] = la, ha, np.where(same, fx, fa)
         with np.errstate(divide="ignore", invalid="ignore"):
-            newton = x - fx / dfx
-        inside = (newton > lo) & (newton < hi)
-        x_new = np.where(inside, newton, (lo + hi) / 2)
-        if np.all(np.abs(x_new - x) <= 4 * np.finfo(float).eps * np.maximum(1.0, np.abs(x))):
-            x = x_new
-            break
-        x = x_new
+            newton = xa - fx / dfx
+        x_new = np.where((newton > la) & (newton < ha), newton, (la + ha) / 2)
+        x[active] = x_new
+        active = active[np.abs(x_new - xa) > 4 * np.finfo(float).eps * np.maximum(1.0, np.abs(xa))]
     return np.sort(x)
 
 

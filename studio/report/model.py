@@ -99,9 +99,10 @@ def poly_s(coefficients) -> str:
     return " ".join(terms).lstrip("+") or "0"
 
 
-def build_report(results: dict, workers: int | None = None) -> Report:
+def build_report(results: dict, workers: int | None = None, draw: bool = True) -> Report:
     """Build the report model from a results mapping, drawing its figures on ``workers``
-    processes (default: one per core, at most 4)."""
+    processes (default: one per core, at most 4); ``draw=False`` leaves them to the caller
+    (:class:`FigurePool`)."""
     problem = results["problem"]
     targets = _targets(results)
     sections = [
@@ -114,14 +115,16 @@ def build_report(results: dict, workers: int | None = None) -> Report:
         _paper(results),
         _provenance(results),
     ]
-    draw_figures(sections, workers)
+    if draw:
+        draw_figures(sections, workers)
     return Report(name=problem["name"], description=problem.get("description"), sections=sections, targets=targets)
 
 
-def _all_figures(sections):
+def all_figures(sections):
+    """Every figure of the sections, in document order."""
     for s in sections:
         yield from s.figures
-        yield from _all_figures(s.subsections)
+        yield from all_figures(s.subsections)
 
 
 def _draw(job):
@@ -129,19 +132,53 @@ def _draw(job):
     return getattr(plots, plot)(*args)
 
 
+class FigurePool:
+    """Draws figures on worker processes, in document order, as soon as it is created, so the
+    caller can lay out the PDF while they are drawn (``svg(i)`` waits for figure ``i``).
+
+    One process (no pool) where there is one core or few figures, and inside a daemon process
+    (a Dask or multiprocessing worker), which may not start children.
+    """
+
+    def __init__(self, figures: list[Figure], workers: int | None = None):
+        self.figures = figures
+        jobs = [(f.plot, f.args) for f in figures]
+        workers = min(os.cpu_count() or 1, 4) if workers is None else workers
+        nested = multiprocessing.current_process().daemon
+        self._pool = None
+        if workers > 1 and len(jobs) > 4 and not nested:
+            context = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
+            self._pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=context)
+            self._futures = [self._pool.submit(_draw, job) for job in jobs]
+        else:
+            self._jobs = jobs
+            self._done: dict[int, str] = {}
+
+    def svg(self, i: int) -> str:
+        if self._pool is not None:
+            return self._futures[i].result()
+        if i not in self._done:
+            self._done[i] = _draw(self._jobs[i])
+        return self._done[i]
+
+    def fill(self) -> None:
+        """Wait for every figure and put its SVG into the model."""
+        for i, f in enumerate(self.figures):
+            f.svg = self.svg(i)
+
+    def __enter__(self) -> FigurePool:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+
+
 def draw_figures(sections, workers: int | None = None) -> None:
     """Fill in every figure's SVG; figures are independent, so they are drawn in parallel."""
-    figures = list(_all_figures(sections))
-    jobs = [(f.plot, f.args) for f in figures]
-    workers = min(os.cpu_count() or 1, 4) if workers is None else workers
-    if workers > 1 and len(jobs) > 4:
-        context = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
-        with concurrent.futures.ProcessPoolExecutor(workers, mp_context=context) as pool:
-            svgs = list(pool.map(_draw, jobs, chunksize=2))
-    else:
-        svgs = [_draw(job) for job in jobs]
-    for f, svg in zip(figures, svgs):
-        f.svg = svg
+    figures = list(all_figures(sections))
+    with FigurePool(figures, workers) as pool:
+        pool.fill()
 
 
 def _targets(results: dict) -> list[tuple[str, bool, str]]:

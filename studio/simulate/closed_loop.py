@@ -85,6 +85,19 @@ class _ZohPropagator:
                 self.g_new.append(gamma_rest)
         self.gammas = self.g_new  # without a fractional delay, the usual ZOH input matrices
 
+    _cache: dict = {}
+
+    @classmethod
+    def of(cls, tf: TransferFunction, sampling_time: float, substeps: int, theta: float = 0.0) -> _ZohPropagator:
+        """The propagator of (plant, sampling time, substeps, theta), built once per process: every
+        design and scenario simulated on the same plant shares its matrix exponentials."""
+        key = (tf.num.tobytes(), tf.den.tobytes(), float(sampling_time), int(substeps), float(theta))
+        if key not in cls._cache:
+            if len(cls._cache) >= 64:
+                cls._cache.pop(next(iter(cls._cache)))
+            cls._cache[key] = cls(tf, sampling_time, substeps, theta)
+        return cls._cache[key]
+
     def states(self, x, u_old, u_new):
         return [phi @ x + go * u_old + gn * u_new for phi, go, gn in zip(self.phis, self.g_old, self.g_new)]
 
@@ -117,8 +130,8 @@ def simulate(
     if theta <= 1e-12 * sampling_time:
         theta = 0.0
     delay = delay + d_plant
-    prop = _ZohPropagator(plant, sampling_time, substeps, theta)
-    extras = {name: _ZohPropagator(tf, sampling_time, substeps, theta) for name, tf in (outputs or {}).items()}
+    prop = _ZohPropagator.of(plant, sampling_time, substeps, theta)
+    extras = {name: _ZohPropagator.of(tf, sampling_time, substeps, theta) for name, tf in (outputs or {}).items()}
     x = np.zeros(prop.n)
     x_extra = {name: np.zeros(p.n) for name, p in extras.items()}
     R, S, T = (np.asarray(p, float) for p in (controller.R, controller.S, controller.T))
