@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 import tempfile
 from pathlib import Path
@@ -21,8 +22,12 @@ def to_jsonable(value):
     if isinstance(value, dict):
         return {str(k): to_jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
+        if value and all(type(v) is float for v in value) and all(map(math.isfinite, value)):
+            return list(value)  # the common case (signals, histories), without a call per element
         return [to_jsonable(v) for v in value]
     if isinstance(value, np.ndarray):
+        if value.dtype.kind in "biu" or (value.dtype.kind == "f" and np.all(np.isfinite(value))):
+            return value.tolist()  # Python bools, ints and finite floats already
         return [to_jsonable(v) for v in value.tolist()]
     if isinstance(value, (complex, np.complexfloating)):
         return [_finite(value.real), _finite(value.imag)]
