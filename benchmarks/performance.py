@@ -138,9 +138,10 @@ def best_known_l1(reduction) -> tuple[float, object]:
 
     def accurate(genes):
         try:
-            return error_norms(g, target.to_user(param.transfer_function(genes)), only="l1").l1
+            value = error_norms(g, target.to_user(param.transfer_function(genes)), only="l1").l1
         except Exception:  # noqa: BLE001 - a failed evaluation is a bad point for the optimisers
             return np.inf
+        return float(value) if value is not None and np.isfinite(value) else np.inf
 
     x0 = param.from_transfer_function(rescale_tf(reduction.hybrid.tf, 1 / target.time_scale, 1 / target.gain_scale))
     polished = scipy.optimize.minimize(accurate, x0, method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-13, "maxfev": 3000})
@@ -197,8 +198,8 @@ class Trace:
 
 
 def run_de(f_batch, lo, hi, trace, seed=1):
-    def cb(intermediate):
-        trace.offer(intermediate.x, intermediate.fun)
+    def cb(intermediate_result):  # scipy passes the OptimizeResult to a parameter of this name
+        trace.offer(intermediate_result.x, intermediate_result.fun)
         return trace.elapsed() > CAP or trace.best <= trace.stop_at
 
     res = scipy.optimize.differential_evolution(
@@ -317,6 +318,7 @@ def compare(f_batch, lo, hi, target, ours_seconds, label):
             rows.append([name, f"not reached in {trace.elapsed():.1f} s", f"{trace.best:.10g}", f"> {trace.elapsed() / ours_seconds:.0f}x"])
         else:
             rows.append([name, f"{reached:.2f}", f"{trace.best:.10g}", f"{reached / ours_seconds:.0f}x"])
+        print(f"  {' | '.join(str(c) for c in rows[-1])}", flush=True)
     table(label, ["optimiser", "time to target (s)", "best value reached", "vs studio"], rows)
     return rows
 
@@ -334,13 +336,16 @@ def main(argv=None):
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true", help="skip the optimiser comparison")
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--compare-only", action="store_true", help="only the optimiser comparison")
     args = parser.parse_args(argv)
     n = args.repeat
     print(f"machine: {os.cpu_count()} cores; python {sys.version.split()[0]}; medians of {n} unless said")
 
-    warm, cold, base, same = ga_rows(n)
     hybrid_times, hybrid_error, reduction = hybrid_rows(n + 2)
     best, accurate = best_known_l1(reduction)
+    if args.compare_only:
+        return comparison(hybrid_times, reduction, best, accurate, None)
+    warm, cold, base, same = ga_rows(n)
 
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "antiroll_bar"
@@ -373,6 +378,11 @@ def main(argv=None):
     print("stages of the last solve (s): " + ", ".join(f"{k} {v:.2f}" for k, v in stages.items()))
 
     if not args.quick:
+        comparison(hybrid_times, reduction, best, accurate, warm[0]["best"])
+
+
+def comparison(hybrid_times, reduction, best, accurate, ga_best):
+    if True:
         from studio.reduction.fitness import BatchFitness
         from studio.reduction.rom import RomParametrisation
         from studio.reduction.stage import _initial_range
@@ -388,7 +398,7 @@ def main(argv=None):
         compare(lambda X: np.array([accurate(x) for x in X]), lo, hi, best + 1e-3, ours,
                 f"(A) time to an accurate L1 within 1e-3 of {best:.6f}; studio's hybrid: {ours:.2f} s")
         fitness = BatchFitness.build(stable, param, "l1")
-        internal_best = min(warm[0]["best"], scipy.optimize.minimize(
+        internal_best = min(ga_best if ga_best is not None else np.inf, scipy.optimize.minimize(
             lambda x: fitness(x[None])[0], param.from_transfer_function(
                 __import__("studio.reduction.target", fromlist=["rescale_tf"]).rescale_tf(
                     reduction.hybrid.tf, 1 / build_target(plant.hom).time_scale, 1 / build_target(plant.hom).gain_scale)),

@@ -79,9 +79,73 @@ def _parser() -> argparse.ArgumentParser:
     check_cmd = commands.add_parser("check", help="validate a problem file without solving it")
     check_cmd.add_argument("file", type=Path, help="YAML problem file")
     check_cmd.set_defaults(run=_check)
-    for sub in (solve_cmd, report_cmd, check_cmd):
+
+    sweep_cmd = commands.add_parser("sweep", help="solve, then analyse every design over the problem's uncertainty (Dask)")
+    sweep_cmd.add_argument("file", type=Path, help="YAML problem file with an uncertainty section")
+    sweep_cmd.add_argument("--samples", type=int, default=None, help="number of samples (overrides uncertainty.samples)")
+    sweep_cmd.add_argument("--out", type=Path, default=None, help="output folder (default: reports/<name>/)")
+    _engine_options(sweep_cmd)
+    sweep_cmd.set_defaults(run=_sweep)
+
+    batch_cmd = commands.add_parser("batch", help="solve many problem files on one Dask engine, each into reports/<name>/")
+    batch_cmd.add_argument("files", type=Path, nargs="+", help="YAML problem files")
+    _engine_options(batch_cmd)
+    batch_cmd.set_defaults(run=_batch)
+    for sub in (solve_cmd, report_cmd, check_cmd, sweep_cmd, batch_cmd):
         sub.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS)
     return parser
+
+
+def _engine_options(cmd) -> None:
+    cmd.add_argument("--workers", type=_positive_int, default=None, help="worker processes of the embedded cluster (default: cores)")
+    cmd.add_argument("--scheduler", default=None, metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://host:8786")
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number (got {text!r})") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1 (got {value})")
+    return value
+
+
+def _sweep(args, console) -> int:
+    from studio.problem.load import read_problem_file
+    from studio.uncertainty.campaign import run_campaign, with_samples
+
+    problem, text = read_problem_file(args.file)
+    problem = with_samples(problem, args.samples, str(args.file))
+    out = args.out if args.out is not None else Path("reports") / problem.name
+    formats = problem.report.formats if problem.report is not None else ["html", "pdf"]
+    summary = run_campaign(
+        problem, out, source=str(args.file), problem_file=text, workers=args.workers, scheduler=args.scheduler,
+        formats=formats, say=lambda msg: console.print(f"  {_escape(msg)}"), bar=True,
+    )
+    for name, d in summary["designs"].items():
+        lo, hi = d["p_stable_wilson95"]
+        q = d["quantiles"]["modulus_margin"]
+        dm = f"ΔM q5/q50/q95 {q['q5']:.3f}/{q['q50']:.3f}/{q['q95']:.3f}" if q["q5"] is not None else "ΔM –"
+        p = f"{d['p_stable']:.4f} [{lo:.4f}, {hi:.4f}]" if d["p_stable"] is not None else "– (no sample analysed)"
+        console.print(f"  {_escape(name)}: P(stable) {p}, {dm}", soft_wrap=True)
+    rate = summary.get("samples_per_second")
+    console.print(f"  {summary['samples']} samples, {summary['failed']} failed" + (f", {rate:.0f} samples/s" if rate else ""))
+    for name in ["results.json", "sweep/samples.parquet", "sweep/sweep.json"] + [f"report.{f}" for f in formats]:
+        console.print(f"[green]wrote[/] {_escape(out / name)}", soft_wrap=True)
+    return EXIT_OK
+
+
+def _batch(args, console) -> int:
+    from studio.batch import run_batch
+
+    outcomes = run_batch(args.files, workers=args.workers, scheduler=args.scheduler)
+    worst = EXIT_OK
+    for o in outcomes:
+        colour = "green" if o.code == EXIT_OK else "red"
+        console.print(f"[{colour}]{o.verdict}[/] {_escape(o.file)}: {_escape(o.summary)}", soft_wrap=True)
+        worst = max(worst, o.code)
+    return worst
 
 
 def _solve(args, console) -> int:
@@ -118,9 +182,12 @@ def _report(args, console) -> int:
     except (json.JSONDecodeError, RecursionError) as exc:
         raise ProblemError(f"{path}: not a readable results.json: {exc.__class__.__name__}") from None
     formats = validate_results(results, str(path))
-    folder = OutputFolder(path.parent, keep=("results.json",))
+    from studio.uncertainty.campaign import SWEEP_DIR, load_sweep
+
+    sweep = load_sweep(path.parent)
+    folder = OutputFolder(path.parent, keep=("results.json", SWEEP_DIR))
     try:  # the folder holds studio's files only (checked), so this is results.json beside its reports
-        write_report(results, folder.staging, formats)
+        write_report(results, folder.staging, formats, sweep=sweep)
         folder.commit()
     except BaseException:
         folder.abort()

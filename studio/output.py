@@ -51,10 +51,12 @@ class OutputFolder:
             self.staging = Path(tempfile.mkdtemp(prefix=self._prefix, suffix=".staging", dir=parent))
         except OSError as exc:
             raise ProblemError(f"--out {_shown(self.target)}: cannot create the output folder: {exc.strerror or exc}") from None
-        for name in keep:  # files of the previous set carried into the new one (``studio report``)
+        for name in keep:  # files and folders of the previous set carried into the new one (``studio report``)
             source = self.target / name
             if source.is_file():
                 shutil.copy2(source, self.staging / name)
+            elif source.is_dir():
+                shutil.copytree(source, self.staging / name)
 
     def _check_target(self) -> None:
         t = self.target
@@ -78,7 +80,7 @@ class OutputFolder:
 
     def commit(self) -> None:
         """Swap the staged set in; the previous set, if any, is removed afterwards."""
-        for path in self.staging.iterdir():
+        for path in self.staging.rglob("*"):
             if path.is_file():
                 with open(path, "rb") as handle:
                     os.fsync(handle.fileno())

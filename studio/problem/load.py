@@ -174,6 +174,8 @@ def _describe(exc: ValidationError) -> str:
 def _key_path(loc: tuple) -> str:
     parts: list[str] = []
     for item in loc:
+        if parts and str(item) == parts[-1]:
+            continue  # a discriminated union's tag repeats the key it is read from
         if isinstance(item, int) and parts:
             parts[-1] += f"[{item}]"
         else:

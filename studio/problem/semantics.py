@@ -30,6 +30,10 @@ def check_against_plant(problem: Problem, hom: HomAnalysis, order: int, source: 
                 f"{source}: simulation.duration: {samples:.3g} sampling periods, above the {MAX_SIMULATION_SAMPLES} limit "
                 f"(got {problem.simulation.duration:g})"
             )
+    if problem.uncertainty is not None:
+        from studio.uncertainty.parameters import check_uncertainty
+
+        check_uncertainty(problem, source)
     spec = problem.reduction
     if spec is None:
         return

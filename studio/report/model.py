@@ -99,10 +99,11 @@ def poly_s(coefficients) -> str:
     return " ".join(terms).lstrip("+") or "0"
 
 
-def build_report(results: dict, workers: int | None = None, draw: bool = True) -> Report:
+def build_report(results: dict, workers: int | None = None, draw: bool = True, sweep=None) -> Report:
     """Build the report model from a results mapping, drawing its figures on ``workers``
     processes (default: one per core, at most 4); ``draw=False`` leaves them to the caller
-    (:class:`FigurePool`)."""
+    (:class:`FigurePool`). ``sweep`` (a :class:`studio.uncertainty.campaign.SweepData`) adds
+    the "Robustness over uncertainty" section."""
     problem = results["problem"]
     targets = _targets(results)
     sections = [
@@ -115,6 +116,10 @@ def build_report(results: dict, workers: int | None = None, draw: bool = True) -
         _paper(results),
         _provenance(results),
     ]
+    if sweep is not None:
+        from studio.report.uncertainty import uncertainty_section
+
+        sections.insert(-1, uncertainty_section(sweep))
     if draw:
         draw_figures(sections, workers)
     return Report(name=problem["name"], description=problem.get("description"), sections=sections, targets=targets)

@@ -178,3 +178,71 @@ def simulation_panel(runs: dict, scenario: str, physical: bool) -> str:
             ax.set_ylim(-5, 5)
             ax.text(0.5, 0.9, "diverges (clipped)", transform=ax.transAxes, ha="center", color="#d62728")
     return to_svg(fig)
+
+
+def margin_histograms(margins: dict, errors: list) -> str:
+    fig, ax = figure(6.5, 2.6)
+    ax = ax[0, 0]
+    finite = [m[np.isfinite(m)] for m in margins.values()]
+    every = np.concatenate(finite) if finite else np.empty(0)
+    bins = np.linspace(every.min(), every.max(), 40) if every.size and np.ptp(every) > 0 else 20
+    for i, (name, m) in enumerate(margins.items()):
+        x = m[np.isfinite(m)]
+        unstable = int(np.sum(~np.isfinite(m)))
+        ax.hist(x, bins=bins, histtype="step", lw=1.2, color=color(name, i), label=f"{name} ({unstable} unstable or failed)")
+    ax.set_xlabel("modulus margin ΔM")
+    ax.set_ylabel("samples")
+    ax.legend(loc="best", fontsize=6)
+    return to_svg(fig)
+
+
+def parameter_scatter(params: dict, stable: np.ndarray, design: str) -> str:
+    names = list(params)
+    pairs = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :]] or [(names[0], names[0])]
+    pairs = pairs[:3]
+    fig, axes = figure(6.5, 2.4, ncols=len(pairs))
+    for ax, (a, b) in zip(axes[0], pairs):
+        ax.plot(params[a][stable], params[b][stable], ".", ms=2, color="#1b9e77", label="stable")
+        if np.any(~stable):
+            ax.plot(params[a][~stable], params[b][~stable], "x", ms=4, color="#d62728", label="unstable")
+        ax.set_xlabel(a)
+        ax.set_ylabel(b)
+    axes[0, 0].legend(loc="best", fontsize=6)
+    axes[0, 0].set_title(design, fontsize=8)
+    return to_svg(fig)
+
+
+def envelopes(env: dict) -> str:
+    w = np.asarray(env["frequencies"])
+    shown = (("plant_db", "|G| (dB), perturbed HOM"), ("loop_db", "|L| (dB)"), ("syp_db", "|Syp| (dB)"), ("typ_db", "|Typ| (dB)"))
+    fig, axes = figure(6.5, 4.4, ncols=2, nrows=2)
+    for ax, (key, title) in zip(axes.ravel(), shown):
+        for i, (name, curves) in enumerate(env["designs"].items()):
+            c = curves[key]
+            lo, hi, nom = (np.array([np.nan if v is None else v for v in c[k]], float) for k in ("min", "max", "nominal"))
+            ax.fill_between(w, lo, hi, color=color(name, i), alpha=0.2, lw=0)
+            ax.semilogx(w, nom, color=color(name, i), lw=0.9, label=name)
+            if key == "plant_db":
+                break  # the plant is the same for every design
+        ax.set_title(title, fontsize=8)
+        ax.set_xlabel("ω (rad/s)")
+    axes[0, 1].legend(loc="lower left", fontsize=6)
+    return to_svg(fig)
+
+
+def worst_poles(worst: dict) -> str:
+    fig, axes = figure(6.5, 2.8, ncols=max(1, len(worst)))
+    theta = np.linspace(0, 2 * np.pi, 400)
+    for ax, (name, w) in zip(axes[0], worst.items()):
+        poles = np.array([complex(p[0], p[1]) for p in w["poles"]]) if w["poles"] else np.empty(0, complex)
+        ax.plot(np.cos(theta), np.sin(theta), color="#888888", lw=0.8)
+        outside = np.abs(poles) >= 1
+        ax.plot(poles.real[~outside], poles.imag[~outside], "x", color="#1b9e77", ms=5)
+        if np.any(outside):
+            ax.plot(poles.real[outside], poles.imag[outside], "x", color="#d62728", ms=7, mew=2)
+        lim = max(1.15, float(np.max(np.abs(poles))) * 1.1 if poles.size else 1.15)
+        ax.set_xlim(-lim, lim)
+        ax.set_ylim(-lim, lim)
+        ax.set_aspect("equal")
+        ax.set_title(f"{name}: sample {w['sample']}", fontsize=7)
+    return to_svg(fig)

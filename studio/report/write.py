@@ -10,14 +10,16 @@ from studio.report.render import figure_placeholder, render_html, render_pdf
 from studio.results import write_atomic
 
 
-def write_report(results: dict, out: Path, formats=("html", "pdf"), workers: int | None = None) -> dict[str, float]:
+def write_report(results: dict, out: Path, formats=("html", "pdf"), workers: int | None = None, sweep=None) -> dict[str, float]:
     """Render the formats asked for into ``out``; returns the seconds each step took.
+
+    ``sweep`` (from :func:`studio.uncertainty.campaign.load_sweep`) adds the uncertainty section.
 
     The figures are drawn on worker processes while the PDF is laid out: ``report_pdf`` is the
     time in WeasyPrint (it includes waiting for figures not drawn yet), ``report_html`` the rest.
     """
     t0 = time.perf_counter()
-    report = build_report(results, draw=False)
+    report = build_report(results, draw=False, sweep=sweep)
     problem_file = results.get("provenance", {}).get("problem_file")
     figures = list(all_figures(report.sections))
     pdf_seconds = 0.0

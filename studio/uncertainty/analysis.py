@@ -1,0 +1,146 @@
+"""One sample of a sweep: the perturbed plant, every fixed design checked on it.
+
+Per design: the closed-loop poles, stability, the largest pole modulus, the modulus, delay,
+gain and phase margins (:func:`studio.control.margins.analyse_loop`, on a coarser grid than a
+solve's), and the step and disturbance metrics of the loop on the perturbed HOM. The metrics
+come from the closed-loop transfer functions at the sampling instants (exact there for the ZOH
+model; a solve's simulation also resolves the inter-sample response):
+
+    y_m = (q^-d B T / P) y* + (A S / P) d,    u = (A T / P) y* - (A R / P) d,    y* = (Bm/Am) r.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.signal
+
+from studio.control import polynomials as poly
+from studio.control.margins import analyse_loop
+from studio.control.rst import RST
+from studio.plant.build import build_plant
+from studio.plant.discretise import zoh
+from studio.problem.schema import Problem
+from studio.simulate.closed_loop import SETTLING_BAND
+
+SWEEP_GRID_POINTS = 600  # margins per sample: the grid is densified around every resonance anyway
+ENVELOPE_POINTS = 200
+METRICS = ("stable", "max_pole_modulus", "modulus_margin", "delay_margin", "gain_margin", "phase_margin",
+           "overshoot", "settling_time", "peak_u", "disturbance_rejection_time")
+CURVES = ("plant_db", "loop_db", "loop_phase_deg", "syp_db", "sup_db", "typ_db")
+
+
+@dataclass(frozen=True)
+class SweepContext:
+    """What every sample needs, built once from the nominal solve (plain data: cheap to ship)."""
+
+    problem: Problem
+    names: tuple[str, ...]
+    controllers: dict[str, RST]
+    sampling_time: float
+    delay: int
+    modulus_target: float
+    delay_target: float
+    duration: float
+    reference: float
+    disturbance: tuple[float, float] | None
+    frequencies: np.ndarray  # the envelopes' common grid, rad/s
+
+
+def build_context(problem: Problem, controllers: dict[str, RST], targets: dict) -> SweepContext:
+    ctl = problem.control
+    sim = problem.simulation
+    ts = ctl.sampling_time
+    nyquist = np.pi / ts
+    return SweepContext(
+        problem=problem,
+        names=tuple(problem.uncertainty.parameters),
+        controllers=controllers,
+        sampling_time=ts,
+        delay=ctl.delay,
+        modulus_target=targets["modulus_margin"],
+        delay_target=targets["delay_margin"],
+        duration=sim.duration if sim is not None else 10.0,
+        reference=sim.reference if sim is not None else 1.0,
+        disturbance=(sim.disturbance.time, sim.disturbance.size) if sim is not None and sim.disturbance is not None else None,
+        frequencies=np.logspace(np.log10(nyquist) - 3, np.log10(nyquist), ENVELOPE_POINTS),
+    )
+
+
+def analyse_sample(context: SweepContext, values: np.ndarray) -> tuple[dict, dict[str, np.ndarray]]:
+    """The row of one sample (``design.metric`` keys) and its curves per design (for envelopes)."""
+    from studio.uncertainty.parameters import perturbed_problem
+
+    problem = perturbed_problem(context.problem, dict(zip(context.names, map(float, values))))
+    plant = build_plant(problem.plant)
+    ts, d = context.sampling_time, context.delay
+    A, B = poly.plant_polynomials(zoh(plant.hom, ts, plant.delay))
+    row, curves = {}, {}
+    for name, ctl in context.controllers.items():
+        a = analyse_loop(ctl.R, ctl.S, A, B, d, ts, context.modulus_target, context.delay_target, SWEEP_GRID_POINTS)
+        row[f"{name}.stable"] = bool(a.stable)
+        row[f"{name}.max_pole_modulus"] = a.max_pole_modulus
+        row[f"{name}.poles"] = [[float(p.real), float(p.imag)] for p in a.poles]
+        for key in ("modulus_margin", "delay_margin", "gain_margin", "phase_margin"):
+            row[f"{name}.{key}"] = getattr(a, key)
+        row.update({f"{name}.{k}": v for k, v in step_metrics(ctl, A, B, context).items()})
+        curves[name] = loop_curves(ctl, A, B, d, ts, context.frequencies)
+    return row, curves
+
+
+def step_metrics(ctl: RST, A, B, context: SweepContext) -> dict[str, float | None]:
+    """Overshoot (%), settling time (s, 2 % band, before the disturbance), peak |u| and the
+    disturbance rejection time (s), at the sampling instants."""
+    ts = context.sampling_time
+    n = int(round(context.duration / ts))
+    t = np.arange(n) * ts
+    r = np.full(n, context.reference)
+    y_star = scipy.signal.lfilter(ctl.Bm, ctl.Am, r)
+    dist = np.zeros(n)
+    if context.disturbance is not None:
+        dist = np.where(t >= context.disturbance[0] - 1e-12, context.disturbance[1] * context.reference, 0.0)
+    AS = poly.mul(A, ctl.S)
+    BR = poly.shift(poly.mul(B, ctl.R), context.delay)
+    P = poly.add(AS, BR)
+    with np.errstate(all="ignore"):
+        y = scipy.signal.lfilter(poly.shift(poly.mul(B, ctl.T), context.delay), P, y_star) + scipy.signal.lfilter(AS, P, dist)
+        u = scipy.signal.lfilter(poly.mul(A, ctl.T), P, y_star) - scipy.signal.lfilter(poly.mul(A, ctl.R), P, dist)
+    ref = context.reference
+    band = SETTLING_BAND * abs(ref)
+    clean = t < (context.disturbance[0] if context.disturbance is not None else np.inf)
+    err = y - ref
+    out = {
+        "overshoot": float(max(0.0, (np.max(y[clean]) - ref) / abs(ref) * 100)) if ref else 0.0,
+        "settling_time": _last_exit(t[clean], err[clean], band),
+        "peak_u": float(np.max(np.abs(u))),
+        "disturbance_rejection_time": None,
+    }
+    if context.disturbance is not None and context.disturbance[0] < t[-1]:
+        after = ~clean
+        exit_time = _last_exit(t[after], err[after], band)
+        out["disturbance_rejection_time"] = None if exit_time is None else exit_time - context.disturbance[0]
+    return {k: (v if v is None or np.isfinite(v) else None) for k, v in out.items()}
+
+
+def loop_curves(ctl: RST, A, B, d: int, ts: float, w: np.ndarray) -> np.ndarray:
+    """(len(CURVES), len(w)): |G|, |L| and arg L, |Syp|, |Sup|, |Typ| on ``w``."""
+    fr = lambda p: poly.frequency_response(p, w, ts)  # noqa: E731
+    AS, BR = poly.mul(A, ctl.S), poly.shift(poly.mul(B, ctl.R), d)
+    P = fr(poly.add(AS, BR))
+    with np.errstate(all="ignore"):
+        G = fr(B) / fr(A)
+        L = fr(BR) / fr(AS)
+        db = lambda x: 20 * np.log10(np.maximum(np.abs(x), 1e-300))  # noqa: E731
+        return np.array([db(G), db(L), np.degrees(np.unwrap(np.angle(L))), db(fr(AS) / P), db(fr(poly.mul(A, ctl.R)) / P), db(fr(BR) / P)])
+
+
+def _last_exit(t, err, band):
+    if not t.size or not np.all(np.isfinite(err)):
+        return None
+    outside = np.nonzero(np.abs(err) > band)[0]
+    if not outside.size:
+        return float(t[0])
+    if outside[-1] == t.size - 1:
+        return None
+    return float(t[outside[-1] + 1])

@@ -1,0 +1,145 @@
+"""Which parameters a plant has, their nominal values and physical limits, and perturbed plants.
+
+* physical plants: any numeric key of ``plant.physical.parameters``; limits from the schema
+  (``beta_e`` must stay positive, ``C`` non-negative, ...);
+* transfer-function plants: ``gain`` (scales num), ``time_scale`` (G(k s)), ``num[i]``, ``den[i]``;
+* zpk plants: ``gain`` and ``time_scale``.
+
+Gains and time scales are factors (nominal 1) and must stay positive; a coefficient may not
+change sign, since its sign is part of the plant's structure.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+import numpy as np
+from annotated_types import Ge, Gt
+
+from studio.errors import ProblemError
+from studio.problem.schema import AntirollBarParameters, NormalDistribution, Problem, RelativeRange, UniformRange
+
+NORMAL_REACH = 6.0  # a normal range reaches mean ± 6 std: beyond, 2e-9 per sample (recorded, never fatal)
+_COEFFICIENT = re.compile(r"^(num|den)\[(\d+)\]$")
+
+
+@dataclass(frozen=True)
+class UncertainParameterInfo:
+    name: str
+    nominal: float
+    lower_limit: float | None  # the value must stay above (strict) or at/above (not strict) this
+    strict: bool
+    upper_limit: float | None = None  # a negative coefficient must stay below 0 (its sign is structure)
+
+    def allows(self, value: float) -> bool:
+        if not np.isfinite(value):
+            return False
+        if self.lower_limit is not None and (value <= self.lower_limit if self.strict else value < self.lower_limit):
+            return False
+        return self.upper_limit is None or value < self.upper_limit
+
+
+def parameter_space(problem: Problem) -> dict[str, UncertainParameterInfo]:
+    """Every parameter an ``uncertainty`` block may name for this plant."""
+    plant = problem.plant
+    if plant.physical is not None:
+        values = plant.physical.parameters
+        out = {}
+        for name, field in AntirollBarParameters.model_fields.items():
+            value = getattr(values, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                continue
+            limit, strict = None, False
+            for m in field.metadata:
+                if isinstance(m, Gt):
+                    limit, strict = float(m.gt), True
+                elif isinstance(m, Ge):
+                    limit, strict = float(m.ge), False
+            out[name] = UncertainParameterInfo(name, float(value), limit, strict)
+        return out
+    out = {k: UncertainParameterInfo(k, 1.0, 0.0, True) for k in ("gain", "time_scale")}
+    if plant.transfer_function is not None:
+        for key in ("num", "den"):
+            for i, c in enumerate(getattr(plant.transfer_function, key)):
+                if c == 0:
+                    continue  # a structural zero stays zero: perturbing it changes the order
+                name = f"{key}[{i}]"
+                out[name] = UncertainParameterInfo(name, float(c), 0.0, True) if c > 0 else UncertainParameterInfo(name, float(c), None, True, 0.0)
+    return out
+
+
+def check_uncertainty(problem: Problem, source: str) -> None:
+    """One-line ProblemError for an unknown parameter or a range reaching a non-physical value."""
+    spec = problem.uncertainty
+    if spec is None:
+        return
+    if problem.control is None or not problem.control.designs:
+        raise ProblemError(f"{source}: uncertainty: needs control.designs to analyse on the perturbed plants (got none)")
+    space = parameter_space(problem)
+    for name, dist in spec.parameters.items():
+        key = f"{source}: uncertainty.parameters.{name}"
+        if name not in space:
+            known = ", ".join(list(space)[:8]) + (", ..." if len(space) > 8 else "")
+            raise ProblemError(f"{key}: unknown parameter for this plant (known: {known}) (got {name!r})")
+        info = space[name]
+        low, high, what = _reach(dist, info)
+        if low is None:
+            raise ProblemError(f"{key}: a relative range of a zero nominal value is empty (got {_shown(dist)})")
+        if info.upper_limit is not None and high >= info.upper_limit:
+            raise ProblemError(f"{key}: the range {what} reaches {high:.6g}, changing the coefficient's sign (got {_shown(dist)})")
+        if info.lower_limit is not None and (low <= info.lower_limit if info.strict else low < info.lower_limit):
+            bound = f"{'>' if info.strict else '>='} {info.lower_limit:g}"
+            raise ProblemError(f"{key}: the range {what} reaches {low:.6g}, but {name} must be {bound} (got {_shown(dist)})")
+
+
+def _reach(dist, info: UncertainParameterInfo) -> tuple[float | None, float, str]:
+    if isinstance(dist, RelativeRange):
+        if info.nominal == 0:
+            return None, 0.0, ""
+        a, b = sorted((info.nominal * (1 - dist.relative), info.nominal * (1 + dist.relative)))
+        return a, b, f"±{dist.relative:g} of {info.nominal:g}"
+    if isinstance(dist, UniformRange):
+        return dist.uniform[0], dist.uniform[1], f"[{dist.uniform[0]:g}, {dist.uniform[1]:g}]"
+    n = dist.normal
+    return n.mean - NORMAL_REACH * n.std, n.mean + NORMAL_REACH * n.std, f"mean ± {NORMAL_REACH:g} std"
+
+
+def _shown(dist) -> str:
+    return repr(dist.model_dump())
+
+
+def perturbed_problem(problem: Problem, values: dict[str, float]) -> Problem:
+    """The problem with its plant's parameters replaced by ``values`` (names of :func:`parameter_space`).
+
+    Raises ProblemError where a drawn value is non-physical (a normal draw beyond its reach).
+    """
+    space = parameter_space(problem)
+    for name, v in values.items():
+        if not space[name].allows(v):
+            raise ProblemError(f"uncertainty.parameters.{name}: drawn value {v:.6g} is non-physical")
+    plant = problem.plant
+    if plant.physical is not None:
+        params = plant.physical.parameters.model_copy(update={k: float(v) for k, v in values.items()})
+        return problem.model_copy(update={"plant": plant.model_copy(update={"physical": plant.physical.model_copy(update={"parameters": params})})})
+    gain, k = float(values.get("gain", 1.0)), float(values.get("time_scale", 1.0))
+    if plant.zpk is not None:
+        z = plant.zpk
+        # G(k s) = gain prod(k s - z)/prod(k s - p) = gain k^(nz - np) prod(s - z/k)/prod(s - p/k)
+        scale = lambda roots: [[r[0] / k, r[1] / k] if isinstance(r, list) else r / k for r in roots]  # noqa: E731
+        nz = sum(2 if isinstance(r, list) else 1 for r in z.zeros)
+        npl = sum(2 if isinstance(r, list) else 1 for r in z.poles)
+        new = z.model_copy(update={"zeros": scale(z.zeros), "poles": scale(z.poles), "gain": z.gain * gain * k ** (nz - npl)})
+        return problem.model_copy(update={"plant": plant.model_copy(update={"zpk": new})})
+    tf = plant.transfer_function
+    coefficients = {"num": list(tf.num), "den": list(tf.den)}
+    for name, v in values.items():
+        m = _COEFFICIENT.match(name)
+        if m:
+            coefficients[m.group(1)][int(m.group(2))] = float(v)
+    for key in ("num", "den"):  # G(k s): the coefficient of s^m takes k^m
+        c = coefficients[key]
+        coefficients[key] = [ci * k ** (len(c) - 1 - i) for i, ci in enumerate(c)]
+    coefficients["num"] = [ci * gain for ci in coefficients["num"]]
+    new = tf.model_copy(update=coefficients)
+    return problem.model_copy(update={"plant": plant.model_copy(update={"transfer_function": new})})

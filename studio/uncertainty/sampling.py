@@ -1,0 +1,59 @@
+"""Sample designs: every sample's parameter values, drawn up front from the seed.
+
+Each sampling maps points u in (0, 1)^P through each parameter's inverse distribution
+function: Latin hypercube (scipy ``qmc.LatinHypercube``), plain Monte Carlo, or a full grid of
+stratum midpoints (the last parameter varies fastest).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.special
+import scipy.stats
+
+from studio.problem.schema import RelativeRange, UncertaintySpec, UniformRange
+from studio.uncertainty.parameters import UncertainParameterInfo
+
+
+def draw_samples(spec: UncertaintySpec, space: dict[str, UncertainParameterInfo]) -> tuple[list[str], np.ndarray]:
+    """Parameter names and their values, one row per sample (``spec.sample_count`` rows).
+
+    Examples
+    --------
+    >>> from studio.problem.schema import UncertaintySpec
+    >>> from studio.uncertainty.parameters import UncertainParameterInfo
+    >>> spec = UncertaintySpec(samples=4, seed=1, parameters={"gain": {"uniform": [1.0, 2.0]}})
+    >>> names, values = draw_samples(spec, {"gain": UncertainParameterInfo("gain", 1.0, 0.0, True)})
+    >>> names, values.shape, bool(np.all((values >= 1) & (values <= 2)))
+    (['gain'], (4, 1), True)
+    """
+    names = list(spec.parameters)
+    rng = np.random.default_rng(spec.seed)
+    n, p = spec.sample_count, len(names)
+    if spec.sampling == "latin_hypercube":
+        unit = scipy.stats.qmc.LatinHypercube(d=p, rng=rng).random(n)
+    elif spec.sampling == "monte_carlo":
+        unit = rng.random((n, p))
+    else:
+        counts = [spec.points[k] if isinstance(spec.points, dict) else spec.points for k in names]
+        axes = [(np.arange(c) + 0.5) / c for c in counts]
+        unit = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, p)
+    values = np.empty((n, p))
+    for j, name in enumerate(names):
+        values[:, j] = _inverse(spec.parameters[name], space[name].nominal, unit[:, j])
+    return names, values
+
+
+def _inverse(dist, nominal: float, u: np.ndarray) -> np.ndarray:
+    if isinstance(dist, RelativeRange):
+        return nominal * (1 + dist.relative * (2 * u - 1))
+    if isinstance(dist, UniformRange):
+        low, high = dist.uniform
+        return low + (high - low) * u
+    return dist.normal.mean + dist.normal.std * scipy.special.ndtri(u)
+
+
+def sample_stream(seed: int, index: int) -> np.random.Generator:
+    """The random stream of sample ``index``: child ``index`` of ``SeedSequence(seed).spawn``,
+    built without spawning the others (the same spawn key)."""
+    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(index,)))
