@@ -137,6 +137,18 @@ def _draw(job):
     return getattr(plots, plot)(*args)
 
 
+def _die_with_parent() -> None:
+    """Pool workers end with the process that started them, even on kill -9 (Linux prctl
+    PR_SET_PDEATHSIG); elsewhere they end when their task queue closes."""
+    try:
+        import ctypes
+        import signal
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
 class FigurePool:
     """Draws figures on worker processes, in document order, as soon as it is created, so the
     caller can lay out the PDF while they are drawn (``svg(i)`` waits for figure ``i``).
@@ -153,7 +165,7 @@ class FigurePool:
         self._pool = None
         if workers > 1 and len(jobs) > 4 and not nested:
             context = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
-            self._pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=context)
+            self._pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=context, initializer=_die_with_parent)
             self._futures = [self._pool.submit(_draw, job) for job in jobs]
         else:
             self._jobs = jobs
