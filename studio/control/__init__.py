@@ -1,10 +1,27 @@
 """The control stage: RST pole placement, robustness analysis, robust (Youla) design."""
 
+from importlib import import_module
+
 from studio.control.bezout import BezoutSolution, solve_bezout
 from studio.control.margins import LoopAnalysis, analyse_loop
-from studio.control.robust import RobustResult, robust_design
 from studio.control.rst import RST, given, pole_placement
-from studio.control.stage import ControlResult, DesignResult, Models, design_controllers
+
+# the robust design needs cvxpy (a large import): loaded when first asked for, so that analysing
+# a loop (a sweep worker, say) does not pay for it
+_LAZY = {
+    "RobustResult": "studio.control.robust",
+    "robust_design": "studio.control.robust",
+    "ControlResult": "studio.control.stage",
+    "DesignResult": "studio.control.stage",
+    "Models": "studio.control.stage",
+    "design_controllers": "studio.control.stage",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        return getattr(import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'studio.control' has no attribute {name!r}")
 
 __all__ = [
     "RST",

@@ -8,7 +8,7 @@ import numpy as np
 
 from studio.control import polynomials as poly
 from studio.control.margins import GRID_POINTS, LoopAnalysis, analyse_loop
-from studio.control.robust import RobustResult, robust_design
+from studio.control.robust import RobustResult, robust_design  # noqa: F401 - the stage needs cvxpy anyway
 from studio.control.rst import RST, given, pole_placement
 from studio.errors import ProblemError
 from studio.plant.discretise import DiscreteTransferFunction

@@ -29,7 +29,7 @@ from studio.results import write_atomic
 from studio.uncertainty.analysis import CURVES, SweepContext, analyse_sample
 from studio.uncertainty.sampling import sample_stream
 
-MIN_CHUNK, MAX_CHUNK, TARGET_CHUNKS = 8, 2000, 256
+MIN_CHUNK, MAX_CHUNK, TARGET_CHUNKS = 32, 4000, 128
 _THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "NUMBA_NUM_THREADS": "1"}
 
 

@@ -8,8 +8,6 @@ stratum midpoints (the last parameter varies fastest).
 from __future__ import annotations
 
 import numpy as np
-import scipy.special
-import scipy.stats
 
 from studio.problem.schema import RelativeRange, UncertaintySpec, UniformRange
 from studio.uncertainty.parameters import UncertainParameterInfo
@@ -27,6 +25,8 @@ def draw_samples(spec: UncertaintySpec, space: dict[str, UncertainParameterInfo]
     >>> names, values.shape, bool(np.all((values >= 1) & (values <= 2)))
     (['gain'], (4, 1), True)
     """
+    import scipy.stats  # here, not at import: sweep workers only need :func:`sample_stream`
+
     names = list(spec.parameters)
     rng = np.random.default_rng(spec.seed)
     n, p = spec.sample_count, len(names)
@@ -50,6 +50,8 @@ def _inverse(dist, nominal: float, u: np.ndarray) -> np.ndarray:
     if isinstance(dist, UniformRange):
         low, high = dist.uniform
         return low + (high - low) * u
+    import scipy.special
+
     return dist.normal.mean + dist.normal.std * scipy.special.ndtri(u)
 
 
