@@ -23,7 +23,7 @@ __version__ = "0.1.0"
 
 _API = {
     "Controller", "Design", "LoopInfo", "Margins", "ReducedModel", "Reduction", "Results",
-    "analyse_loop", "load_problem", "parse_problem", "place_rst", "reduce", "solve",
+    "analyse_loop", "load_problem", "parse_problem", "place_rst", "reduce", "solve", "sweep",
 }
 _ERRORS = {"NumericalError", "ProblemError", "StudioError"}
 

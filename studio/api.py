@@ -712,3 +712,64 @@ def analyse_loop(plant_d, ctrl: Controller, delay: int = 0) -> Margins:
         closed_loop_poles=np.asarray(a.poles),
     )
 
+
+
+# --------------------------------------------------------------------------- sweep
+
+
+def sweep(
+    problem: Problem | str | Path,
+    out: str | Path,
+    *,
+    samples: int | None = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    client=None,
+    formats=("html", "pdf"),
+    progress: bool = False,
+) -> dict:
+    """Solve the nominal problem, then check its fixed designs on every perturbed plant.
+
+    The same engine as ``studio sweep``: an embedded Dask ``LocalCluster`` of ``workers``
+    single-threaded processes (default: one per core), or the cluster at ``scheduler``
+    (``"tcp://host:8786"``), or a ``distributed.Client`` you pass. A script that starts the
+    embedded cluster must guard its entry point (``if __name__ == "__main__":``), as any
+    multiprocessing program: the workers import the main module.
+
+    Parameters
+    ----------
+    problem : Problem, str or Path
+        A problem with an ``uncertainty`` section, or its file.
+    out : str or Path
+        The output folder: results.json, the reports and ``sweep/``; written whole.
+    samples : int, optional
+        Overrides ``uncertainty.samples``.
+
+    Returns
+    -------
+    dict
+        The content of ``sweep/sweep.json``; the table is ``sweep/samples.parquet``.
+
+    Examples
+    --------
+    >>> import studio  # doctest: +SKIP
+    >>> summary = studio.sweep("problems/antiroll_bar_uncertain.yaml", "reports/u", samples=200)  # doctest: +SKIP
+    >>> summary["designs"]["robust"]["p_stable"]  # doctest: +SKIP
+    1.0
+    """
+    from studio.uncertainty.campaign import run_campaign, with_samples
+
+    problem_file = None
+    if isinstance(problem, (str, Path)):
+        from studio.problem.load import read_problem_file
+
+        source = str(problem)
+        problem, problem_file = read_problem_file(Path(problem))
+    else:
+        source = "<problem>"
+    if not isinstance(problem, Problem):
+        raise ProblemError(f"sweep: expected a Problem or a path, got {type(problem).__name__}")
+    problem = with_samples(problem, samples, source)
+    say = _progress_printer(progress)
+    return run_campaign(problem, Path(out), source=source, problem_file=problem_file, workers=workers, scheduler=scheduler,
+                        client=client, formats=tuple(formats), say=say, bar=bool(progress))

@@ -201,6 +201,16 @@ def test_sampled_metrics_equal_the_state_space_simulation(nominal):
         clean = sim.t_samples < 3.0
         assert m["overshoot"] == pytest.approx(max(0.0, (y[clean].max() - 1.0) * 100), abs=1e-7)
         assert m["peak_u"] == pytest.approx(np.max(np.abs(sim.u_samples)), rel=1e-9)
+    # measurement noise: the same realisation (the same stream) in both methods
+    noisy = context.__class__(**{**context.__dict__, "noise_std": 0.02})
+    A, B = poly.plant_polynomials(zoh(build_plant(p.plant).hom, 0.1))
+    noise = np.random.default_rng(5).standard_normal(60) * 0.02
+    sim = simulate(ctl, build_plant(p.plant).hom, 0.1, 6.0, 1.0, (3.0, 0.1), 0.02, np.random.default_rng(5), 0)
+    m = step_metrics(ctl, A, B, noisy, noise)
+    y_plus_d = np.interp(sim.t_samples, sim.t, sim.y)
+    clean = sim.t_samples < 3.0
+    assert m["peak_u"] == pytest.approx(np.max(np.abs(sim.u_samples)), rel=1e-9)
+    assert m["overshoot"] == pytest.approx(max(0.0, (y_plus_d[clean].max() - 1.0) * 100), abs=1e-7)
 
 
 def test_stability_and_poles_against_numpy_roots(nominal):
@@ -381,3 +391,23 @@ def test_batch_solves_each_file_and_returns_the_worst_code(tmp_path, capsys, mon
     assert (tmp_path / "reports" / "batch_good" / "results.json").is_file()
     assert (tmp_path / "reports" / "batch_other" / "results.json").is_file()
     assert "den[0]" in outcomes[1].summary
+
+
+def test_python_api_sweep_equals_the_engine(tmp_path, in_process_client):
+    summary = studio.sweep(SMALL, tmp_path / "api", samples=24, client=in_process_client, formats=())
+    direct = _campaign(load_problem(SMALL), tmp_path / "direct", in_process_client)
+    assert summary["designs"] == direct["designs"]
+    with pytest.raises(studio.ProblemError, match="--samples"):
+        studio.sweep(SMALL, tmp_path / "bad", samples=0, client=in_process_client)
+
+
+def test_cli_batch_prints_a_line_per_file_and_exits_with_the_worst(tmp_path, capsys, monkeypatch):
+    good = tmp_path / "good.yaml"
+    good.write_text(SMALL.read_text().replace("name: sweep_small", "name: cli_batch_good"))
+    missing = tmp_path / "missing.yaml"
+    monkeypatch.chdir(tmp_path)
+    code, err = _run(["batch", str(good), str(missing), "--workers", "1"], capsys)
+    assert code == 2
+    lines = [line for line in err.splitlines() if "good.yaml" in line or "missing.yaml" in line]
+    assert len(lines) == 2 and lines[0].startswith("ok") and "no such file" in lines[1]
+    assert (tmp_path / "reports" / "cli_batch_good" / "results.json").is_file()

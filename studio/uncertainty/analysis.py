@@ -46,6 +46,7 @@ class SweepContext:
     reference: float
     disturbance: tuple[float, float] | None
     frequencies: np.ndarray  # the envelopes' common grid, rad/s
+    noise_std: float = 0.0  # measurement noise of ``simulation``, drawn from each sample's own stream
 
 
 def build_context(problem: Problem, controllers: dict[str, RST], targets: dict) -> SweepContext:
@@ -65,17 +66,23 @@ def build_context(problem: Problem, controllers: dict[str, RST], targets: dict) 
         reference=sim.reference if sim is not None else 1.0,
         disturbance=(sim.disturbance.time, sim.disturbance.size) if sim is not None and sim.disturbance is not None else None,
         frequencies=np.logspace(np.log10(nyquist) - 3, np.log10(nyquist), ENVELOPE_POINTS),
+        noise_std=sim.noise_std if sim is not None else 0.0,
     )
 
 
-def analyse_sample(context: SweepContext, values: np.ndarray) -> tuple[dict, dict[str, np.ndarray]]:
-    """The row of one sample (``design.metric`` keys) and its curves per design (for envelopes)."""
+def analyse_sample(context: SweepContext, values: np.ndarray, rng: np.random.Generator | None = None) -> tuple[dict, dict[str, np.ndarray]]:
+    """The row of one sample (``design.metric`` keys) and its curves per design (for envelopes).
+
+    With measurement noise, ``rng`` (the sample's own stream) draws one realisation that every
+    design sees, as :func:`studio.simulate.simulate` would draw it."""
     from studio.uncertainty.parameters import perturbed_problem
 
     problem = perturbed_problem(context.problem, dict(zip(context.names, map(float, values))))
     plant = build_plant(problem.plant)
     ts, d = context.sampling_time, context.delay
     A, B = poly.plant_polynomials(zoh(plant.hom, ts, plant.delay))
+    n = int(round(context.duration / ts))
+    noise = rng.standard_normal(n) * context.noise_std if context.noise_std > 0 and rng is not None else np.zeros(n)
     row, curves = {}, {}
     for name, ctl in context.controllers.items():
         a = analyse_loop(ctl.R, ctl.S, A, B, d, ts, context.modulus_target, context.delay_target, SWEEP_GRID_POINTS)
@@ -84,14 +91,15 @@ def analyse_sample(context: SweepContext, values: np.ndarray) -> tuple[dict, dic
         row[f"{name}.poles"] = [[float(p.real), float(p.imag)] for p in a.poles]
         for key in ("modulus_margin", "delay_margin", "gain_margin", "phase_margin"):
             row[f"{name}.{key}"] = getattr(a, key)
-        row.update({f"{name}.{k}": v for k, v in step_metrics(ctl, A, B, context).items()})
+        row.update({f"{name}.{k}": v for k, v in step_metrics(ctl, A, B, context, noise).items()})
         curves[name] = loop_curves(ctl, A, B, d, ts, context.frequencies)
     return row, curves
 
 
-def step_metrics(ctl: RST, A, B, context: SweepContext) -> dict[str, float | None]:
+def step_metrics(ctl: RST, A, B, context: SweepContext, noise: np.ndarray | None = None) -> dict[str, float | None]:
     """Overshoot (%), settling time (s, 2 % band, before the disturbance), peak |u| and the
-    disturbance rejection time (s), at the sampling instants."""
+    disturbance rejection time (s), at the sampling instants, of y + d (the noise n enters the
+    measurement only: y + d gains -(q^-d B R/P) n, u gains -(A R/P) n)."""
     ts = context.sampling_time
     n = int(round(context.duration / ts))
     t = np.arange(n) * ts
@@ -103,9 +111,12 @@ def step_metrics(ctl: RST, A, B, context: SweepContext) -> dict[str, float | Non
     AS = poly.mul(A, ctl.S)
     BR = poly.shift(poly.mul(B, ctl.R), context.delay)
     P = poly.add(AS, BR)
+    noise = np.zeros(n) if noise is None else noise
     with np.errstate(all="ignore"):
         y = scipy.signal.lfilter(poly.shift(poly.mul(B, ctl.T), context.delay), P, y_star) + scipy.signal.lfilter(AS, P, dist)
-        u = scipy.signal.lfilter(poly.mul(A, ctl.T), P, y_star) - scipy.signal.lfilter(poly.mul(A, ctl.R), P, dist)
+        u = scipy.signal.lfilter(poly.mul(A, ctl.T), P, y_star) - scipy.signal.lfilter(poly.mul(A, ctl.R), P, dist + noise)
+        if np.any(noise):
+            y = y - scipy.signal.lfilter(BR, P, noise)
     ref = context.reference
     band = SETTLING_BAND * abs(ref)
     clean = t < (context.disturbance[0] if context.disturbance is not None else np.inf)

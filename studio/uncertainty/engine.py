@@ -59,13 +59,13 @@ def run_chunk(context: SweepContext, start: int, values: np.ndarray, seed: int, 
         index = start + k
         row = {"sample": index, "error": None}
         try:
-            data, curves = analyse_sample(context, v)
+            data, curves = analyse_sample(context, v, sample_stream(seed, index) if context.noise_std > 0 else None)
             for i, name in enumerate(designs):
                 rows_used = slice(None) if data[f"{name}.stable"] else slice(0, 1)  # an unstable loop: the plant only
                 lo[i, rows_used] = np.fmin(lo[i, rows_used], curves[name][rows_used])
                 hi[i, rows_used] = np.fmax(hi[i, rows_used], curves[name][rows_used])
             if redesign:
-                data.update(_redesign(context, v, sample_stream(seed, index)))
+                data.update(_redesign(context, v, sample_stream(seed, index).spawn(1)[0]))  # independent of the noise
             row.update(data)
         except Exception as exc:  # noqa: BLE001 - recorded per sample, by design
             row["error"] = f"{exc.__class__.__name__}: {' '.join(str(exc).split())[:300]}"
