@@ -334,10 +334,10 @@ def test_failed_samples_are_recorded_not_fatal(tmp_path, in_process_client):
 
     original = engine.analyse_sample
 
-    def flaky(context, values):
+    def flaky(context, values, *rest):
         if values[0] > 1.29:
             raise FloatingPointError("forced failure")
-        return original(context, values)
+        return original(context, values, *rest)
 
     engine.analyse_sample = flaky
     try:
