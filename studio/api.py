@@ -334,9 +334,9 @@ class Results:
         self.write_into(OutputFolder(out_dir), formats)
         return Path(out_dir)
 
-    def write_into(self, folder, formats=("html", "pdf"), on_report: Callable[[], None] | None = None) -> None:
-        """Write into a checked :class:`studio.output.OutputFolder` and swap it in (the CLI's path)."""
-        from studio.report import write_report
+    def write_into(self, folder, formats=("html", "pdf"), on_report: Callable[[], None] | None = None, renderer=None) -> None:
+        """Write into a checked :class:`studio.output.OutputFolder` and swap it in (the CLI's path);
+        ``renderer`` (a :class:`studio.report.renderer.ReportRenderer`) renders in its own process."""
         from studio.results import dump_results, write_atomic
 
         data = self.to_dict()
@@ -344,7 +344,13 @@ class Results:
             if formats:
                 if on_report is not None:
                     on_report()
-                data["provenance"]["seconds"].update(write_report(data, folder.staging, formats))
+                if renderer is not None:
+                    timings = renderer.render(data, folder.staging, formats)
+                else:
+                    from studio.report import write_report
+
+                    timings = write_report(data, folder.staging, formats)
+                data["provenance"]["seconds"].update(timings)
             write_atomic(folder.staging / "results.json", dump_results(data))
             folder.commit()
         except BaseException:

@@ -1,0 +1,114 @@
+"""A report process started before the solve, so the report's imports cost no wall time.
+
+``studio solve`` spends most of its time on one core (the GA, IPOPT, the designs); the
+report's stack (matplotlib, Jinja2, WeasyPrint and its fonts) takes a second to import and warm
+up. :class:`ReportRenderer` forks a process at start-up that loads and warms that stack on the
+idle core, then waits for the results and renders them (its own figure workers are forked from
+it, with matplotlib already loaded). Where ``fork`` is not available it renders in-process.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import sys
+from pathlib import Path
+
+from studio.errors import NumericalError, ProblemError
+
+
+class ReportRenderer:
+    """``render(results, out, formats)`` as :func:`studio.report.write_report`, in a process
+    started when this object is made. Use as a context manager (the process always ends)."""
+
+    def __init__(self):
+        self._proc = None
+        if sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods() and not multiprocessing.current_process().daemon:
+            ctx = multiprocessing.get_context("fork")
+            self._conn, child = ctx.Pipe()
+            self._proc = ctx.Process(target=_serve, args=(child,), name="studio-report", daemon=False)
+            self._proc.start()
+            child.close()
+
+    def render(self, results: dict, out: Path, formats) -> dict[str, float]:
+        if self._proc is None:
+            from studio.report.write import write_report
+
+            return write_report(results, out, formats)
+        try:
+            self._conn.send((results, str(out), tuple(formats)))
+            ok, payload = self._conn.recv()
+        except (EOFError, OSError, BrokenPipeError) as exc:
+            raise NumericalError(f"the report process ended unexpectedly ({exc.__class__.__name__})") from None
+        finally:
+            self._stop()
+        if ok:
+            return payload
+        kind, message = payload
+        if kind == "ProblemError":
+            raise ProblemError(message)
+        if kind == "NumericalError":
+            raise NumericalError(message)
+        raise RuntimeError(f"{kind}: {message}")
+
+    def _stop(self) -> None:
+        if self._proc is None:
+            return
+        try:
+            self._conn.send(None)
+        except (OSError, BrokenPipeError):
+            pass
+        self._proc.join(timeout=5)
+        if self._proc.is_alive():
+            self._proc.kill()
+            self._proc.join()
+        self._conn.close()
+        self._proc = None
+
+    def __enter__(self) -> ReportRenderer:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._stop()
+
+
+def _serve(conn) -> None:
+    from studio.report.model import _die_with_parent
+
+    _die_with_parent()
+    try:
+        _warm_up()
+    except Exception:  # noqa: BLE001 - warming is an optimisation; a real failure shows when rendering
+        pass
+    try:
+        message = conn.recv()
+    except (EOFError, OSError):
+        return
+    if message is None:
+        return
+    results, out, formats = message
+    try:
+        from studio.report.write import write_report
+
+        timings = write_report(results, Path(out), formats)
+        conn.send((True, timings))
+    except BaseException as exc:  # noqa: BLE001 - handed back to the parent, which decides
+        conn.send((False, (exc.__class__.__name__, " ".join(str(exc).split())[:500])))
+    finally:
+        conn.close()
+
+
+def _warm_up() -> None:
+    """Import the report stack and let matplotlib and WeasyPrint load their fonts."""
+    import logging
+
+    import weasyprint
+
+    from studio.report import plots, render, write  # noqa: F401
+    from studio.report.figures import figure, to_svg
+
+    logging.getLogger("weasyprint").setLevel(logging.ERROR)
+    logging.getLogger("fontTools").setLevel(logging.ERROR)
+    fig, ax = figure(2.0, 1.0)
+    ax[0, 0].semilogx([1.0, 10.0], [0.0, 1.0], label="x")
+    ax[0, 0].legend()
+    weasyprint.HTML(string=f"<p>warm</p>{to_svg(fig)}").write_pdf()
