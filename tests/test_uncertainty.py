@@ -411,3 +411,19 @@ def test_cli_batch_prints_a_line_per_file_and_exits_with_the_worst(tmp_path, cap
     lines = [line for line in err.splitlines() if "good.yaml" in line or "missing.yaml" in line]
     assert len(lines) == 2 and lines[0].startswith("ok") and "no such file" in lines[1]
     assert (tmp_path / "reports" / "cli_batch_good" / "results.json").is_file()
+
+
+@pytest.mark.parametrize("address", ["tcp://127.0.0.1:9", "not an address"])
+def test_an_unreachable_scheduler_is_bad_input(address, tmp_path, capsys, monkeypatch):
+    from studio.uncertainty import engine
+
+    monkeypatch.setattr(engine, "CONNECT_TIMEOUT", "2s")
+    code, err = _run(["sweep", str(SMALL), "--scheduler", address, "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and "--scheduler" in err and len(err.strip().splitlines()) == 1, err  # before any work
+    assert not (tmp_path / "o").exists()
+
+
+def test_bad_worker_count_is_refused(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(["sweep", str(SMALL), "--workers", "0"])
+    assert exit_.value.code == 2 and "--workers" in capsys.readouterr().err

@@ -85,23 +85,25 @@ def run_campaign(
     plant, _ = prepare_plant(problem, source)  # the uncertainty block is checked against the plant here
     folder = OutputFolder(out)
     try:
-        results = api.solve(problem, source=source, problem_file=problem_file, progress=say, ga_bar=bar)
-        data = results.to_dict()
-        controllers = controllers_of(data)
-        context = build_context(problem, controllers, data["control"]["targets"])
-        spec = problem.uncertainty
-        names, values = draw_samples(spec, parameter_space(problem))
-        say(f"sweeping {values.shape[0]} samples ({spec.sampling}) of {', '.join(names)} over designs {', '.join(controllers)}")
-        progress = _SweepBar(values.shape[0]) if bar else None
-        t0 = time.perf_counter()
-        try:
-            with (dask_client(workers, scheduler) if client is None else _given(client)) as c:
+        # the engine first: a scheduler that cannot be reached fails before any work, and an
+        # embedded cluster starts its workers while the nominal problem is solved
+        with (dask_client(workers, scheduler) if client is None else _given(client)) as c:
+            results = api.solve(problem, source=source, problem_file=problem_file, progress=say, ga_bar=bar)
+            data = results.to_dict()
+            controllers = controllers_of(data)
+            context = build_context(problem, controllers, data["control"]["targets"])
+            spec = problem.uncertainty
+            names, values = draw_samples(spec, parameter_space(problem))
+            say(f"sweeping {values.shape[0]} samples ({spec.sampling}) of {', '.join(names)} over designs {', '.join(controllers)}")
+            progress = _SweepBar(values.shape[0]) if bar else None
+            t0 = time.perf_counter()
+            try:
                 outcome = run_sweep(context, values, spec.seed, spec.redesign, out, fingerprint(problem.model_dump_json()), c,
                                     progress.update if progress else None)
-        finally:
-            if progress:
-                progress.close()
-        seconds = time.perf_counter() - t0
+            finally:
+                if progress:
+                    progress.close()
+            seconds = time.perf_counter() - t0
         from studio.control import polynomials as poly
         from studio.plant.discretise import zoh
 

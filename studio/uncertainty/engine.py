@@ -30,6 +30,7 @@ from studio.uncertainty.analysis import CURVES, SweepContext, analyse_sample
 from studio.uncertainty.sampling import sample_stream
 
 MIN_CHUNK, MAX_CHUNK, TARGET_CHUNKS = 32, 4000, 128
+CONNECT_TIMEOUT = "20s"  # to reach a --scheduler
 _THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "NUMBA_NUM_THREADS": "1"}
 
 
@@ -209,7 +210,13 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
-        client = Client(scheduler, timeout="30s")
+        try:
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT)
+        except (OSError, TimeoutError, ValueError, TypeError) as exc:
+            from studio.errors import ProblemError
+
+            reason = " ".join(str(exc).split())[:200] or exc.__class__.__name__
+            raise ProblemError(f"--scheduler {scheduler!r}: cannot reach a Dask scheduler there: {reason}") from None
         try:
             yield client
         finally:
