@@ -8,6 +8,7 @@ workers must see the same file system (the output folders are written where they
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -66,7 +67,7 @@ def run_batch(files: list[Path], workers: int | None = None, scheduler: str | No
             outcomes[i] = BatchOutcome(job[0], EXIT_BAD_INPUT, "bad input", f"{job[0]}: name: another file of the batch writes reports/{Path(job[2]).name} too")
             del jobs[i]
     if jobs:
-        context = dask_client(workers, scheduler) if client is None else _Given(client)
+        context = dask_client(workers, scheduler) if client is None else contextlib.nullcontext(client)
         with context as c:
             futures = {i: c.submit(solve_file, *job, pure=False) for i, job in jobs.items()}
             for i, future in futures.items():
@@ -92,13 +93,3 @@ def _headline(results: dict) -> str:
 def _one_line(exc) -> str:
     return " ".join(str(exc).split())[:400]
 
-
-class _Given:
-    def __init__(self, client):
-        self.client = client
-
-    def __enter__(self):
-        return self.client
-
-    def __exit__(self, *exc):
-        return False

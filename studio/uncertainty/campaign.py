@@ -6,6 +6,7 @@ Layout of ``reports/<name>/``: results.json and the report of the nominal proble
 
 from __future__ import annotations
 
+import contextlib
 import json
 import time
 from collections.abc import Callable
@@ -87,7 +88,7 @@ def run_campaign(
     try:
         # the engine first: a scheduler that cannot be reached fails before any work, and an
         # embedded cluster starts its workers while the nominal problem is solved
-        with (dask_client(workers, scheduler) if client is None else _given(client)) as c:
+        with (dask_client(workers, scheduler) if client is None else contextlib.nullcontext(client)) as c:
             results = api.solve(problem, source=source, problem_file=problem_file, progress=say, ga_bar=bar)
             data = results.to_dict()
             controllers = controllers_of(data)
@@ -164,17 +165,6 @@ def _write_parquet(table, path: Path) -> None:
     with open(tmp, "rb") as handle:
         os.fsync(handle.fileno())
     os.replace(tmp, path)
-
-
-class _given:
-    def __init__(self, client):
-        self.client = client
-
-    def __enter__(self):
-        return self.client
-
-    def __exit__(self, *exc):
-        return False
 
 
 class _SweepBar:
