@@ -427,3 +427,24 @@ def test_bad_worker_count_is_refused(tmp_path, capsys):
     with pytest.raises(SystemExit) as exit_:
         main(["sweep", str(SMALL), "--workers", "0"])
     assert exit_.value.code == 2 and "--workers" in capsys.readouterr().err
+
+
+def test_redesign_re_designs_on_each_perturbed_plant(tmp_path, in_process_client):
+    """redesign: true re-runs the pipeline per sample: the pole-placement loop redesigned on the
+    perturbed HOM has the margins the API's own place_rst + analyse_loop give on that plant."""
+    p = load_problem(SMALL)
+    p = p.model_copy(update={"uncertainty": p.uncertainty.model_copy(update={"samples": 6, "redesign": True})})
+    _campaign(p, tmp_path / "r", in_process_client)
+    table = pq.read_table(tmp_path / "r" / "sweep" / "samples.parquet")
+    assert table.column("redesign.pp.stable").to_pylist() == [True] * 6
+    row = table.slice(2, 1).to_pylist()[0]
+    import control
+
+    q = perturbed_problem(p, {"gain": row["gain"], "time_scale": row["time_scale"], "den[3]": row["den[3]"]})
+    tf = q.plant.transfer_function
+    plant_d = control.c2d(control.tf(tf.num, tf.den), 0.1)  # python-control's ZOH: a second discretisation
+    s = -0.8 * 2.0 + 1j * 2.0 * np.sqrt(1 - 0.8**2)
+    ctrl = studio.place_rst(plant_d, [complex(np.exp(s * 0.1))], integrator=True, auxiliary=[0.3, 0.3])
+    expected = studio.analyse_loop(plant_d, ctrl).modulus_margin
+    assert row["redesign.pp.modulus_margin"] == pytest.approx(expected, rel=1e-6)
+    assert row["redesign.pp.modulus_margin"] != row["pp.modulus_margin"]  # the fixed design differs there
