@@ -33,6 +33,9 @@ import scipy.optimize
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from reduction import table  # noqa: E402 - the reduction benchmark's markdown table printer
+
 PROBLEM = ROOT / "problems" / "antiroll_bar.yaml"
 CAP = 60.0  # s per library and table in the comparison
 
@@ -321,15 +324,6 @@ def compare(f_batch, lo, hi, target, ours_seconds, label):
         print(f"  {' | '.join(str(c) for c in rows[-1])}", flush=True)
     table(label, ["optimiser", "time to target (s)", "best value reached", "vs studio"], rows)
     return rows
-
-
-def table(title, header, rows):
-    print(f"\n## {title}\n")
-    print("| " + " | ".join(header) + " |")
-    print("|" + "---|" * len(header))
-    for row in rows:
-        print("| " + " | ".join(str(c) for c in row) + " |")
-    sys.stdout.flush()
 
 
 def main(argv=None):

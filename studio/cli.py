@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 import traceback
@@ -158,19 +159,17 @@ def _solve(args, console) -> int:
     out = args.out if args.out is not None else Path("reports") / problem.name
     folder = OutputFolder(out)  # checked (and staged) before the solve starts
     formats = problem.report.formats if problem.report is not None else ["html", "pdf"]
-    renderer = ReportRenderer() if formats else None  # loads the report stack on the idle core meanwhile
-    try:
-        results = api.solve(
-            problem, source=str(args.file), problem_file=text, progress=lambda msg: console.print(f"  {_escape(msg)}"), ga_bar=True
-        )
-        results.write_into(folder, formats, on_report=lambda: console.print(f"  rendering the report ({', '.join(formats)})"),
-                           renderer=renderer)
-    except BaseException:
-        folder.abort()
-        raise
-    finally:
-        if renderer is not None:
-            renderer.__exit__(None, None, None)
+    # the report process loads the report stack on the idle core while the pipeline runs
+    with ReportRenderer() if formats else contextlib.nullcontext() as renderer:
+        try:
+            results = api.solve(
+                problem, source=str(args.file), problem_file=text, progress=lambda msg: console.print(f"  {_escape(msg)}"), ga_bar=True
+            )
+            results.write_into(folder, formats, on_report=lambda: console.print(f"  rendering the report ({', '.join(formats)})"),
+                               renderer=renderer)
+        except BaseException:
+            folder.abort()
+            raise
     for name in ["results.json"] + [f"report.{f}" for f in formats]:
         console.print(f"[green]wrote[/] {_escape(out / name)}", soft_wrap=True)
     return EXIT_OK

@@ -45,6 +45,11 @@ def _finite(x) -> float | None:
     return x if np.isfinite(x) else None
 
 
+def finite_or_none(x) -> float | None:
+    """``x`` as a float, or None where it is None, NaN or infinite (JSON and Parquet nulls)."""
+    return None if x is None else _finite(x)
+
+
 def write_atomic(path: str | Path, data: str | bytes) -> None:
     """Write ``data`` to ``path`` so that readers see either the old file or the whole new one."""
     path = Path(path)

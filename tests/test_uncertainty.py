@@ -448,3 +448,14 @@ def test_redesign_re_designs_on_each_perturbed_plant(tmp_path, in_process_client
     expected = studio.analyse_loop(plant_d, ctrl).modulus_margin
     assert row["redesign.pp.modulus_margin"] == pytest.approx(expected, rel=1e-6)
     assert row["redesign.pp.modulus_margin"] != row["pp.modulus_margin"]  # the fixed design differs there
+
+
+def test_sweep_needs_an_uncertainty_section_and_a_grid_takes_no_samples_option(tmp_path, capsys):
+    plain = tmp_path / "plain.yaml"
+    plain.write_text(SMALL.read_text()[: SMALL.read_text().index("uncertainty:")])
+    code, err = _run(["sweep", str(plain), "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and "no uncertainty section" in err and len(err.strip().splitlines()) == 1
+    grid = _with_uncertainty(tmp_path, "uncertainty:\n  sampling: grid\n  points: 2\n  parameters:\n    gain: {relative: 0.1}\n")
+    code, err = _run(["sweep", str(grid), "--samples", "10", "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and "--samples" in err and "grid" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "o").exists()

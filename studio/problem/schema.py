@@ -403,23 +403,22 @@ class UncertaintySpec(Strict):
                 raise ValueError(f"points must name every parameter once (missing {missing}, unknown {extra})")
         elif self.points < 1:
             raise ValueError(f"points must be at least 1, got {self.points}")
-        total = 1
-        for name in self.parameters:
-            total *= self.points[name] if isinstance(self.points, dict) else self.points
+        total = self._grid_points_product()
         if total > MAX_SAMPLES:
             raise ValueError(f"the grid has {total} points, above the {MAX_SAMPLES} samples supported")
         if "samples" in self.model_fields_set and self.samples != total:
             raise ValueError(f"samples ({self.samples}) differs from the grid's {total} points: give one or the other")
         return self
 
-    @property
-    def sample_count(self) -> int:
-        if self.sampling != "grid":
-            return self.samples
+    def _grid_points_product(self) -> int:
         total = 1
         for name in self.parameters:
             total *= self.points[name] if isinstance(self.points, dict) else self.points
         return total
+
+    @property
+    def sample_count(self) -> int:
+        return self._grid_points_product() if self.sampling == "grid" else self.samples
 
 
 class Problem(Strict):

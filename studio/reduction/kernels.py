@@ -6,9 +6,9 @@ recurrence: for the poles p1, p2 of a quadratic factor, z_i = exp(p_i dt) and
     h[k+1] = (z1 + z2) h[k] - z1 z2 h[k-1],
 
 which holds for real, complex and repeated roots alike (a linear factor is the case z2 = 0).
-The kernel runs these recurrences for one individual at a time and accumulates the weighted
-absolute error on the fly, so no (population x modes x samples) array is ever built and all
-arithmetic is real.
+The kernel steps these recurrences for the whole population at once, one sample at a time, and
+accumulates the weighted absolute error on the fly, so no (population x modes x samples) array
+is ever built and all arithmetic is real.
 
 The kernel is compiled by numba on first use and cached next to this file (or in numba's
 user-wide cache where the installed package is read-only), so later processes load it.
@@ -30,36 +30,31 @@ def weighted_l1_of_recurrences(
     across individuals, so that loop vectorises.
     """
     n_fac, n_ind = a1.shape
-    n_t = g_hom.size
     total = np.zeros(n_ind)
     prev = h0.copy()
     cur = h1.copy()
     g = np.empty(n_ind)
-    for i in range(n_ind):
-        g[i] = 0.0
-    for f in range(n_fac):
-        for i in range(n_ind):
-            g[i] += prev[f, i]
-    for i in range(n_ind):
-        total[i] += weights[0] * abs(g_hom[0] - g[i])
-    if n_t > 1:
-        for i in range(n_ind):
-            g[i] = 0.0
-        for f in range(n_fac):
-            for i in range(n_ind):
-                g[i] += cur[f, i]
-        for i in range(n_ind):
-            total[i] += weights[1] * abs(g_hom[1] - g[i])
-    for k in range(2, n_t):
-        for i in range(n_ind):
-            g[i] = 0.0
+    _add_sample(total, weights[0], g_hom[0], prev, g)
+    if g_hom.size > 1:
+        _add_sample(total, weights[1], g_hom[1], cur, g)
+    for k in range(2, g_hom.size):
         for f in range(n_fac):
             for i in range(n_ind):
                 nxt = a1[f, i] * cur[f, i] + a2[f, i] * prev[f, i]
                 prev[f, i] = cur[f, i]
                 cur[f, i] = nxt
-                g[i] += nxt
-        w, target = weights[k], g_hom[k]
-        for i in range(n_ind):
-            total[i] += w * abs(target - g[i])
+        _add_sample(total, weights[k], g_hom[k], cur, g)
     return total
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _add_sample(total, weight, target, rows, g):  # pragma: no cover - compiled
+    """total += weight |target - sum_f rows[f]|, per individual (g: scratch)."""
+    n_fac, n_ind = rows.shape
+    for i in range(n_ind):
+        g[i] = 0.0
+    for f in range(n_fac):
+        for i in range(n_ind):
+            g[i] += rows[f, i]
+    for i in range(n_ind):
+        total[i] += weight * abs(target - g[i])

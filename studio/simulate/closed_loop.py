@@ -202,13 +202,13 @@ def metrics(sim: Simulation, disturbance_time: float | None, sampling_time: floa
     t_end_clean = disturbance_time if disturbance_time is not None else sim.t[-1] + 1
     clean = sim.t < t_end_clean
     err = sim.y - sim.reference
-    settling = _last_exit(sim.t[clean], err[clean], band)
+    settling = last_exit(sim.t[clean], err[clean], band)
     overshoot = float(max(0.0, (np.max(sim.y[clean]) - r) / abs(r) * 100)) if r else 0.0
     sse = float(-err[clean][-1])
     rejection = None
     if disturbance_time is not None and disturbance_time < sim.t[-1]:
         after = sim.t >= disturbance_time
-        exit_time = _last_exit(sim.t[after], err[after], band)
+        exit_time = last_exit(sim.t[after], err[after], band)
         rejection = None if exit_time is None else exit_time - disturbance_time
     y_sampled = np.interp(sim.t_samples, sim.t, sim.y)
     between = np.interp(sim.t, sim.t_samples, y_sampled)
@@ -223,7 +223,7 @@ def metrics(sim: Simulation, disturbance_time: float | None, sampling_time: floa
     )
 
 
-def _last_exit(t, err, band):
+def last_exit(t, err, band):
     """The time after which |err| stays within ``band``; None if it is outside at the end."""
     outside = np.nonzero(np.abs(err) > band)[0]
     if not outside.size:

@@ -22,7 +22,8 @@ from studio.control.rst import RST
 from studio.plant.build import build_plant
 from studio.plant.discretise import zoh
 from studio.problem.schema import Problem
-from studio.simulate.closed_loop import SETTLING_BAND
+from studio.results import finite_or_none
+from studio.simulate.closed_loop import SETTLING_BAND, last_exit
 
 SWEEP_GRID_POINTS = 600  # margins per sample: the grid is densified around every resonance anyway
 ENVELOPE_POINTS = 200
@@ -123,15 +124,15 @@ def step_metrics(ctl: RST, A, B, context: SweepContext, noise: np.ndarray | None
     err = y - ref
     out = {
         "overshoot": float(max(0.0, (np.max(y[clean]) - ref) / abs(ref) * 100)) if ref else 0.0,
-        "settling_time": _last_exit(t[clean], err[clean], band),
+        "settling_time": _settled_after(t[clean], err[clean], band),
         "peak_u": float(np.max(np.abs(u))),
         "disturbance_rejection_time": None,
     }
     if context.disturbance is not None and context.disturbance[0] < t[-1]:
         after = ~clean
-        exit_time = _last_exit(t[after], err[after], band)
+        exit_time = _settled_after(t[after], err[after], band)
         out["disturbance_rejection_time"] = None if exit_time is None else exit_time - context.disturbance[0]
-    return {k: (v if v is None or np.isfinite(v) else None) for k, v in out.items()}
+    return {k: finite_or_none(v) for k, v in out.items()}
 
 
 def loop_curves(ctl: RST, A, B, d: int, ts: float, w: np.ndarray) -> np.ndarray:
@@ -146,12 +147,8 @@ def loop_curves(ctl: RST, A, B, d: int, ts: float, w: np.ndarray) -> np.ndarray:
         return np.array([db(G), db(L), np.degrees(np.unwrap(np.angle(L))), db(fr(AS) / P), db(fr(poly.mul(A, ctl.R)) / P), db(fr(BR) / P)])
 
 
-def _last_exit(t, err, band):
+def _settled_after(t, err, band):
+    """:func:`studio.simulate.closed_loop.last_exit`, or None for no samples or a diverged response."""
     if not t.size or not np.all(np.isfinite(err)):
         return None
-    outside = np.nonzero(np.abs(err) > band)[0]
-    if not outside.size:
-        return float(t[0])
-    if outside[-1] == t.size - 1:
-        return None
-    return float(t[outside[-1] + 1])
+    return last_exit(t, err, band)

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from studio.results import write_atomic
+from studio.results import finite_or_none, write_atomic
 from studio.uncertainty.analysis import CURVES, SweepContext, analyse_sample
 from studio.uncertainty.sampling import sample_stream
 
@@ -95,16 +95,9 @@ def _redesign(context: SweepContext, values: np.ndarray, rng: np.random.Generato
     for name, d in results.get("control", {}).get("designs", {}).items():
         hom = d["margins"].get("hom", {})
         out[f"redesign.{name}.stable"] = bool(hom.get("stable")) if hom else None
-        out[f"redesign.{name}.modulus_margin"] = _finite(hom.get("modulus_margin"))
-        out[f"redesign.{name}.delay_margin"] = _finite(hom.get("delay_margin"))
+        out[f"redesign.{name}.modulus_margin"] = finite_or_none(hom.get("modulus_margin"))
+        out[f"redesign.{name}.delay_margin"] = finite_or_none(hom.get("delay_margin"))
     return out
-
-
-def _finite(x):
-    if x is None:
-        return None
-    x = float(x)
-    return x if np.isfinite(x) else None
 
 
 # ------------------------------------------------------------------------------------ the client

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.stats
 
+from studio.results import finite_or_none
 from studio.uncertainty.analysis import CURVES, METRICS
 
 Z95 = 1.959963984540054
@@ -90,9 +91,9 @@ def _worst(table, cols, names, d, ok, stable) -> dict | None:
         "sample": int(cols["sample"][i]),
         "parameters": {n: float(cols[n][i]) for n in names},
         "stable": bool(stable[i]),
-        "max_pole_modulus": _opt(rho[i]),
-        "modulus_margin": _opt(dm[i]),
-        "delay_margin": _opt(_floats(cols[f"{d}.delay_margin"])[i]),
+        "max_pole_modulus": finite_or_none(rho[i]),
+        "modulus_margin": finite_or_none(dm[i]),
+        "delay_margin": finite_or_none(_floats(cols[f"{d}.delay_margin"])[i]),
         "poles": poles,
     }
 
@@ -106,9 +107,5 @@ def _floats(x) -> np.ndarray:
     return np.array([np.nan if v is None else float(v) for v in x], dtype=float) if x.dtype == object else x.astype(float)
 
 
-def _opt(x) -> float | None:
-    return float(x) if x is not None and np.isfinite(x) else None
-
-
 def _list(a) -> list:
-    return [None if not np.isfinite(v) else float(v) for v in np.asarray(a, float)]
+    return [finite_or_none(v) for v in np.asarray(a, float)]
