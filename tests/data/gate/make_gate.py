@@ -1,0 +1,31 @@
+"""Write the gate files: results.json of every shipped problem, as solved by this checkout.
+
+Run once before a refactor (``python tests/data/gate/make_gate.py``); the gate test then solves
+every shipped problem again and compares key by key. Generated at commit c6087f0 (before the
+issue-15 refactor), so the files are studio's own output *before* the change, not after it.
+"""
+
+import gzip
+import json
+import sys
+from pathlib import Path
+
+import studio
+
+HERE = Path(__file__).parent
+ROOT = HERE.parents[2]
+
+
+def main(names=None) -> None:
+    for path in sorted((ROOT / "problems").glob("*.yaml")):
+        if names and path.stem not in names:
+            continue
+        data = studio.solve(path).to_dict()
+        text = json.dumps(data, indent=None, sort_keys=True, allow_nan=False)
+        with gzip.open(HERE / f"{path.stem}.json.gz", "wt", encoding="utf-8", compresslevel=9) as handle:
+            handle.write(text)
+        print(path.stem, len(text))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

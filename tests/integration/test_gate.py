@@ -1,0 +1,75 @@
+"""The refactor gate (issue 15): results.json of every shipped problem is what it was.
+
+The reference files in ``tests/data/gate/`` were written by ``make_gate.py`` at commit c6087f0,
+before the refactor began; they are studio's earlier output, so this test guards against a
+change of any number, not for the numbers' correctness (the other tests do that). Wall times
+and the provenance differ from run to run and are left out of the comparison.
+"""
+
+from __future__ import annotations
+
+import gzip
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+import studio
+
+ROOT = Path(__file__).parents[2]
+GATE = ROOT / "tests" / "data" / "gate"
+PROBLEMS = sorted((ROOT / "problems").glob("*.yaml"))
+# run-dependent: wall times (every "seconds" and rate) and the provenance (versions, times)
+VOLATILE = {"seconds", "samples_per_second", "provenance"}
+
+
+def differences(expected, actual, path: str = "") -> list[str]:
+    """Every key path where ``actual`` differs from ``expected`` (missing, extra or unequal)."""
+    if isinstance(expected, dict) and isinstance(actual, dict):
+        out = []
+        for key in expected.keys() | actual.keys():
+            if key in VOLATILE:
+                continue
+            where = f"{path}.{key}" if path else key
+            if key not in actual:
+                out.append(f"{where}: missing")
+            elif key not in expected:
+                out.append(f"{where}: new key")
+            else:
+                out += differences(expected[key], actual[key], where)
+        return out
+    if isinstance(expected, list) and isinstance(actual, list):
+        if len(expected) != len(actual):
+            return [f"{path}: length {len(actual)} != {len(expected)}"]
+        out = []
+        for i, (e, a) in enumerate(zip(expected, actual)):
+            out += differences(e, a, f"{path}[{i}]")
+            if len(out) > 20:
+                break
+        return out
+    if type(expected) is not type(actual) and not (isinstance(expected, (int, float)) and isinstance(actual, (int, float))
+                                                   and not isinstance(expected, bool) and not isinstance(actual, bool)):
+        return [f"{path}: {actual!r} != {expected!r}"]
+    if isinstance(expected, float) and math.isnan(expected) and math.isnan(actual):
+        return []
+    return [] if expected == actual else [f"{path}: {actual!r} != {expected!r}"]
+
+
+def test_differences_finds_a_change():
+    assert differences({"a": [1.0, 2.0], "seconds": 1}, {"a": [1.0, 2.0], "seconds": 2}) == []
+    assert differences({"a": [1.0, 2.0]}, {"a": [1.0, 2.5]}) == ["a[1]: 2.5 != 2.0"]
+    assert differences({"a": {"b": 1}}, {"a": {}}) == ["a.b: missing"]
+    assert differences({"a": {}}, {"a": {"c": None}}) == ["a.c: new key"]
+    assert differences({"a": True}, {"a": 1}) == ["a: 1 != True"]
+
+
+@pytest.mark.parametrize("path", PROBLEMS, ids=[p.stem for p in PROBLEMS])
+def test_results_unchanged(path):
+    reference = GATE / f"{path.stem}.json.gz"
+    assert reference.is_file(), f"no gate file for {path.stem}: a new problem needs python tests/data/gate/make_gate.py {path.stem}"
+    with gzip.open(reference, "rt", encoding="utf-8") as handle:
+        expected = json.load(handle)
+    actual = json.loads(json.dumps(studio.solve(path).to_dict(), allow_nan=False))
+    found = differences(expected, actual)
+    assert not found, f"{len(found)} difference(s), first: " + "; ".join(found[:10])
