@@ -55,7 +55,7 @@ import json, sys, time
 import numpy as np
 sys.path.insert(0, {root!r})
 from studio.problem import load_problem
-from studio.pipeline import prepare_plant
+from studio.workflows.check import prepare_plant
 from studio.reduction.fitness import BatchFitness
 from studio.reduction.ga import run_ga
 from studio.reduction.rom import RomParametrisation
@@ -104,7 +104,7 @@ def ga_rows(repeat: int):
 
 
 def hybrid_rows(repeat: int):
-    from studio.pipeline import prepare_plant
+    from studio.workflows.check import prepare_plant
     from studio.plant import TransferFunction
     from studio.problem import load_problem
     from studio.problem.schema import ReductionSpec
@@ -131,7 +131,7 @@ def best_known_l1(reduction) -> tuple[float, object]:
     from studio.reduction.rom import RomParametrisation
     from studio.reduction.target import build_target, rescale_tf
 
-    from studio.pipeline import prepare_plant
+    from studio.workflows.check import prepare_plant
     from studio.problem import load_problem
 
     plant, _ = prepare_plant(load_problem(PROBLEM))
@@ -381,7 +381,7 @@ def comparison(hybrid_times, reduction, best, accurate, ga_best):
         from studio.reduction.rom import RomParametrisation
         from studio.reduction.stage import _initial_range
         from studio.reduction.target import build_target
-        from studio.pipeline import prepare_plant
+        from studio.workflows.check import prepare_plant
         from studio.problem import load_problem
 
         plant, _ = prepare_plant(load_problem(PROBLEM))

@@ -24,7 +24,7 @@ import scipy.optimize
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from studio.pipeline import prepare_plant  # noqa: E402
+from studio.workflows.check import prepare_plant  # noqa: E402
 from studio.plant import TransferFunction, analyse_hom  # noqa: E402
 from studio.problem import load_problem  # noqa: E402
 from studio.problem.schema import GASettings, ReductionSpec  # noqa: E402

@@ -17,7 +17,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from studio.pipeline import solve  # noqa: E402
+from studio.workflows.solve import solve  # noqa: E402
 from studio.problem import load_problem  # noqa: E402
 
 
@@ -60,7 +60,7 @@ def main():
 
 
 def reduced(problem):
-    from studio.pipeline import prepare_plant
+    from studio.workflows.check import prepare_plant
     from studio.reduction import reduce_model
 
     plant, hom = prepare_plant(problem)

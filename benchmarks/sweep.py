@@ -43,7 +43,7 @@ def main(argv=None):
 
     import studio
     from studio.uncertainty.analysis import build_context
-    from studio.uncertainty.campaign import controllers_of
+    from studio.workflows.sweep import controllers_of
     from studio.uncertainty.engine import dask_client, fingerprint, run_sweep
     from studio.uncertainty.parameters import parameter_space
     from studio.uncertainty.sampling import draw_samples

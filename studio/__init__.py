@@ -19,11 +19,12 @@ The public API (see ``docs/api.md``)::
     red = studio.reduce(control.tf(num, den), order=2)
 """
 
-__version__ = "0.1.0"
+from studio.infra.version import __version__
 
 _API = {
     "Controller", "Design", "LoopInfo", "Margins", "ReducedModel", "Reduction", "Results",
-    "analyse_loop", "load_problem", "parse_problem", "place_rst", "reduce", "solve", "sweep",
+    "analyse_loop", "batch", "check", "exit_status", "load_problem", "output_folder", "parse_problem",
+    "place_rst", "reduce", "render_report", "solve", "sweep",
 }
 _ERRORS = {"NumericalError", "ProblemError", "StudioError"}
 

@@ -1,23 +1,22 @@
-"""The command line: parse, load, call the library, print. Nothing else lives here."""
+"""The command line: parse, load, call the public API, print. Nothing else lives here.
+
+It imports nothing of studio but the public namespace (``import studio``); library messages
+name problem keys and API arguments, and this module names its own flags instead.
+"""
 
 from __future__ import annotations
 
 import argparse
-import contextlib
-import json
 import sys
+import time
 import traceback
 from pathlib import Path
 
-from studio import __version__
-from studio.errors import NumericalError, ProblemError
+import studio
 
 # the stages (numpy, scipy, casadi, cvxpy, matplotlib, WeasyPrint) load when a command runs,
 # so that ``studio --help`` answers at once
-api = None
-
-EXIT_OK, EXIT_NUMERICAL, EXIT_BAD_INPUT = 0, 1, 2
-MAX_RESULTS_BYTES = 256 * 1024 * 1024
+FLAGS = {"uncertainty.samples": "--samples", "out": "--out", "scheduler": "--scheduler"}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -27,35 +26,33 @@ def main(argv: list[str] | None = None) -> int:
     from rich.console import Console
 
     console = Console(stderr=True, highlight=False)
-    _load_api()
-    import numpy as np
-
     try:
         return args.run(args, console)
-    except ProblemError as exc:
-        console.print(f"[bold red]error:[/] {_escape(exc)}", soft_wrap=True)
-        return EXIT_BAD_INPUT
-    except (NumericalError, np.linalg.LinAlgError, FloatingPointError) as exc:
-        console.print(f"[bold red]numerical failure:[/] {_escape(exc)}", soft_wrap=True)
-        return EXIT_NUMERICAL
-    except KeyboardInterrupt:
-        console.print("[bold red]interrupted[/]")
-        return 130
-    except Exception as exc:  # the top-level guard: one line, never a traceback unless asked
-        if args.debug:
-            traceback.print_exc()
-        message = " ".join(str(exc).split())[:300]
-        kind = "out of memory" if isinstance(exc, MemoryError) else f"{exc.__class__.__name__}: {message}"
-        console.print(f"[bold red]internal error:[/] {_escape(kind)}; rerun with --debug for the traceback", soft_wrap=True)
-        return EXIT_NUMERICAL
+    except BaseException as exc:  # the top-level guard: one line, never a traceback unless asked
+        if isinstance(exc, SystemExit):
+            raise
+        code, verdict = studio.exit_status(exc)
+        if verdict == "interrupted":
+            console.print("[bold red]interrupted[/]")
+        elif verdict in ("bad input", "numerical failure"):
+            label = "error" if verdict == "bad input" else "numerical failure"
+            console.print(f"[bold red]{label}:[/] {_escape(_flagged(exc))}", soft_wrap=True)
+        else:
+            if args.debug:
+                traceback.print_exc()
+            message = " ".join(str(exc).split())[:300]
+            kind = "out of memory" if isinstance(exc, MemoryError) else f"{exc.__class__.__name__}: {message}"
+            console.print(f"[bold red]internal error:[/] {_escape(kind)}; rerun with --debug for the traceback", soft_wrap=True)
+        return code
 
 
-def _load_api() -> None:
-    global api
-    if api is None:
-        from studio import api as module
-
-        api = module
+def _flagged(exc: BaseException) -> str:
+    """The message, with the key of a value that came from a flag named as that flag."""
+    text = str(exc)
+    key = getattr(exc, "key", None)
+    if key in FLAGS:
+        text = text.replace(f"{key}:", f"{FLAGS[key]}:", 1).replace(f"{key} ", f"{FLAGS[key]} ", 1)
+    return text
 
 
 def _escape(value) -> str:
@@ -64,7 +61,7 @@ def _escape(value) -> str:
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="studio", description="Model reduction and digital RST control studio.")
-    parser.add_argument("--version", action="version", version=f"studio {__version__}")
+    parser.add_argument("--version", action="version", version=f"studio {studio.__version__}")
     parser.add_argument("--debug", action="store_true", help="show the traceback of an internal error")
     commands = parser.add_subparsers(required=True, metavar="COMMAND")
 
@@ -112,18 +109,24 @@ def _positive_int(text: str) -> int:
     return value
 
 
-def _sweep(args, console) -> int:
-    from studio.problem.load import read_problem_file
-    from studio.uncertainty.campaign import run_campaign, with_samples
+def _solve(args, console) -> int:
+    say = _say(console)
+    with _Bar("GA", "best {task.fields[best]}", best="-") as bar:
+        results = studio.solve(args.file, out=args.out if args.out is not None else None, write=True, progress=say,
+                               on_generation=bar.generation,
+                               on_report=lambda formats: say(f"rendering the report ({', '.join(formats)})"))
+    for name in ["results.json"] + [f"report.{f}" for f in results.formats]:
+        console.print(f"[green]wrote[/] {_escape(results.folder / name)}", soft_wrap=True)
+    return 0
 
-    problem, text = read_problem_file(args.file)
-    problem = with_samples(problem, args.samples, str(args.file))
-    out = args.out if args.out is not None else Path("reports") / problem.name
-    formats = problem.report.formats if problem.report is not None else ["html", "pdf"]
-    summary = run_campaign(
-        problem, out, source=str(args.file), problem_file=text, workers=args.workers, scheduler=args.scheduler,
-        formats=formats, say=lambda msg: console.print(f"  {_escape(msg)}"), bar=True,
-    )
+
+def _sweep(args, console) -> int:
+    say = _say(console)
+    problem = studio.load_problem(args.file)
+    out = studio.output_folder(problem, args.out)
+    with _Bar("GA", "best {task.fields[best]}", best="-") as ga, _Bar("sweep", "failed {task.fields[failed]}", failed=0) as bar:
+        summary = studio.sweep(args.file, out, samples=args.samples, workers=args.workers, scheduler=args.scheduler,
+                               progress=say, on_generation=ga.generation, on_samples=bar.samples)
     for name, d in summary["designs"].items():
         lo, hi = d["p_stable_wilson95"]
         q = d["quantiles"]["modulus_margin"]
@@ -132,85 +135,82 @@ def _sweep(args, console) -> int:
         console.print(f"  {_escape(name)}: P(stable) {p}, {dm}", soft_wrap=True)
     rate = summary.get("samples_per_second")
     console.print(f"  {summary['samples']} samples, {summary['failed']} failed" + (f", {rate:.0f} samples/s" if rate else ""))
+    formats = tuple(problem.report.formats) if problem.report is not None else ("html", "pdf")
     for name in ["results.json", "sweep/samples.parquet", "sweep/sweep.json"] + [f"report.{f}" for f in formats]:
         console.print(f"[green]wrote[/] {_escape(out / name)}", soft_wrap=True)
-    return EXIT_OK
+    return 0
 
 
 def _batch(args, console) -> int:
-    from studio.batch import run_batch
-
-    outcomes = run_batch(args.files, workers=args.workers, scheduler=args.scheduler)
-    worst = EXIT_OK
-    for o in outcomes:
-        colour = "green" if o.code == EXIT_OK else "red"
+    worst = 0
+    for o in studio.batch(args.files, workers=args.workers, scheduler=args.scheduler):
+        colour = "green" if o.code == 0 else "red"
         console.print(f"[{colour}]{o.verdict}[/] {_escape(o.file)}: {_escape(o.summary)}", soft_wrap=True)
         worst = max(worst, o.code)
     return worst
 
 
-def _solve(args, console) -> int:
-    from studio.output import OutputFolder
-    from studio.problem.load import read_problem_file
-
-    from studio.report.renderer import ReportRenderer
-
-    problem, text = read_problem_file(args.file)  # read once: validated here, recorded in the provenance
-    out = args.out if args.out is not None else Path("reports") / problem.name
-    folder = OutputFolder(out)  # checked (and staged) before the solve starts
-    formats = problem.report.formats if problem.report is not None else ["html", "pdf"]
-    # the report process loads the report stack on the idle core while the pipeline runs
-    with ReportRenderer() if formats else contextlib.nullcontext() as renderer:
-        try:
-            results = api.solve(
-                problem, source=str(args.file), problem_file=text, progress=lambda msg: console.print(f"  {_escape(msg)}"), ga_bar=True
-            )
-            results.write_into(folder, formats, on_report=lambda: console.print(f"  rendering the report ({', '.join(formats)})"),
-                               renderer=renderer)
-        except BaseException:
-            folder.abort()
-            raise
-    for name in ["results.json"] + [f"report.{f}" for f in formats]:
-        console.print(f"[green]wrote[/] {_escape(out / name)}", soft_wrap=True)
-    return EXIT_OK
-
-
 def _report(args, console) -> int:
-    from studio.output import OutputFolder
-    from studio.problem.load import read_text_file
-    from studio.report import write_report
-    from studio.results import validate_results
-
-    path = args.path / "results.json" if args.path.is_dir() else args.path
-    text = read_text_file(path, MAX_RESULTS_BYTES)
-    try:
-        results = json.loads(text)
-    except (json.JSONDecodeError, RecursionError) as exc:
-        raise ProblemError(f"{path}: not a readable results.json: {exc.__class__.__name__}") from None
-    formats = validate_results(results, str(path))
-    from studio.uncertainty.campaign import SWEEP_DIR, load_sweep
-
-    sweep = load_sweep(path.parent)
-    folder = OutputFolder(path.parent, keep=("results.json", SWEEP_DIR))
-    try:  # the folder holds studio's files only (checked), so this is results.json beside its reports
-        write_report(results, folder.staging, formats, sweep=sweep)
-        folder.commit()
-    except BaseException:
-        folder.abort()
-        raise
-    for name in [f"report.{f}" for f in formats]:
-        console.print(f"[green]wrote[/] {_escape(path.parent / name)}", soft_wrap=True)
-    return EXIT_OK
+    folder = studio.render_report(args.path)
+    problem_formats = [p.name for p in sorted(folder.glob("report.*"))]
+    for name in problem_formats:
+        console.print(f"[green]wrote[/] {_escape(folder / name)}", soft_wrap=True)
+    return 0
 
 
 def _check(args, console) -> int:
-    from studio.pipeline import prepare_plant
-    from studio.problem import load_problem
-
-    problem = load_problem(args.file)
-    prepare_plant(problem, source=str(args.file))
+    problem = studio.check(args.file)
     console.print(f"[green]ok[/] {_escape(args.file)}: problem {_escape(repr(problem.name))}", soft_wrap=True)
-    return EXIT_OK
+    return 0
+
+
+def _say(console):
+    return lambda msg: console.print(f"  {_escape(msg)}")
+
+
+class _Bar:
+    """A rich progress bar fed by the API's callbacks (GA generations or sweep samples); started
+    on the first call, gone when the block ends."""
+
+    def __init__(self, label: str, field: str, **fields):
+        self.label, self.field, self.fields = label, field, fields
+        self.progress = None
+        self.last = 0.0
+        self.t0, self.first = time.perf_counter(), None
+
+    def _start(self, total: int) -> None:
+        from rich.console import Console
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+        self.progress = Progress(TextColumn(f"  {self.label}"), BarColumn(), MofNCompleteColumn(), TextColumn(self.field),
+                                 TextColumn("{task.fields[rate]}"), TimeElapsedColumn(), console=Console(stderr=True),
+                                 transient=True, auto_refresh=False)  # a refresh thread would contend for the GIL
+        self.task = self.progress.add_task(self.label, total=total, rate="", **self.fields)
+        self.progress.start()
+
+    def generation(self, generation: int, generations: int, best: float) -> None:
+        if self.progress is None:
+            self._start(generations)
+        now = time.perf_counter()
+        if now - self.last > 0.05 or generation + 1 == generations:
+            self.progress.update(self.task, completed=generation + 1, best=f"{best:.6g}", refresh=True)
+            self.last = now
+
+    def samples(self, done: int, total: int, failed: int) -> None:
+        if self.progress is None:
+            self._start(total)
+        if self.first is None:
+            self.first = done  # resumed samples do not count towards the rate
+        elapsed = time.perf_counter() - self.t0
+        rate = f"{(done - self.first) / elapsed:.0f} samples/s" if elapsed > 0 and done > self.first else ""
+        self.progress.update(self.task, completed=done, failed=failed, rate=rate, refresh=True)
+
+    def __enter__(self) -> _Bar:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.progress is not None:
+            self.progress.stop()
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -13,8 +13,14 @@ class StudioError(Exception):
 class ProblemError(StudioError, ValueError):
     """A problem file, or a value in it, is invalid.
 
-    The message is one line naming the file, the key path and the bad value.
+    The message is one line naming the file, the key path and the bad value. ``key`` names the
+    setting (``uncertainty.samples``, ``out``) where the value came from an argument rather
+    than the file, so that the CLI can name its own flag instead.
     """
+
+    def __init__(self, message: str, key: str | None = None):
+        super().__init__(message)
+        self.key = key
 
 
 class NumericalError(StudioError, RuntimeError):

@@ -152,7 +152,7 @@ def test_failed_write_leaves_old_results_whole(tmp_path, capsys, monkeypatch):
     def broken_dump(results):
         raise NumericalError("serialisation failed")
 
-    monkeypatch.setattr(__import__("studio.results").results, "dump_results", broken_dump)
+    monkeypatch.setattr(__import__("studio.workflows.write").workflows.write, "dump_results", broken_dump)
     assert cli.main(["solve", str(problem), "--out", str(out)]) == 1
     assert (out / "results.json").read_text() == before
     assert not [p.name for p in out.iterdir() if p.name.startswith(".")]  # no temporary left behind

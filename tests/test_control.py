@@ -254,7 +254,7 @@ def test_notch_and_nyquist_fixed_parts_open_the_loop():
 
 def test_design_model_must_exist():
     text = MINIMAL + "control:\n  sampling_time: 0.1\n  designs:\n    a: {type: pole_placement, closed_loop: {}}\n"
-    from studio.pipeline import prepare_plant
+    from studio.workflows.check import prepare_plant
 
     with pytest.raises(ProblemError, match=r"control.designs.a.model: needs a reduction section \(got 'rom'\)"):
         prepare_plant(parse_problem(text), "p.yaml")

@@ -96,7 +96,7 @@ def test_internal_error_is_one_line_and_debug_shows_it(tmp_path, capsys, monkeyp
     def boom(*a, **k):
         raise KeyError("surprise")
 
-    monkeypatch.setattr(__import__("studio.pipeline").pipeline, "prepare_plant", boom)
+    monkeypatch.setattr(__import__("studio.workflows.solve").workflows.solve, "prepare_plant", boom)
     problem = str(write_problem(tmp_path, MINIMAL))
     code, err = _run(["check", problem], capsys)
     assert code == 1 and "internal error: KeyError" in err and "--debug" in err
@@ -113,7 +113,7 @@ def test_an_interrupted_solve_leaves_the_previous_set_whole(tmp_path, capsys, mo
     def killed(*a, **k):
         raise MemoryError
 
-    monkeypatch.setattr(__import__("studio.results").results, "dump_results", killed)
+    monkeypatch.setattr(__import__("studio.workflows.write").workflows.write, "dump_results", killed)
     code, err = _run(["solve", str(problem), "--out", str(out)], capsys)
     assert code == 1 and "out of memory" in err
     assert (out / "results.json").read_text() == before

@@ -5,7 +5,7 @@ import pytest
 import scipy.optimize
 
 from studio.plant import TransferFunction, analyse_hom
-from studio.pipeline import prepare_plant
+from studio.workflows.check import prepare_plant
 from studio.problem import load_problem
 from studio.problem.schema import ReductionSpec
 from studio.reduction import reduce_model

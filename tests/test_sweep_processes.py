@@ -102,7 +102,7 @@ def test_a_worker_killed_mid_sweep_is_retried(tmp_path, reference):
     from distributed import Client, LocalCluster
 
     import studio
-    from studio.uncertainty.campaign import run_campaign
+    from studio.workflows.sweep import run_campaign
 
     problem, table = reference
     p = studio.load_problem(problem)

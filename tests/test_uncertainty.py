@@ -186,7 +186,7 @@ def test_sampled_metrics_equal_the_state_space_simulation(nominal):
     from studio.plant.discretise import zoh
     from studio.simulate import simulate
     from studio.uncertainty.analysis import build_context, step_metrics
-    from studio.uncertainty.campaign import controllers_of
+    from studio.workflows.sweep import controllers_of
 
     p, data = nominal
     ctl = controllers_of(data)["pp"]
@@ -218,7 +218,7 @@ def test_stability_and_poles_against_numpy_roots(nominal):
     from studio.plant.build import build_plant
     from studio.plant.discretise import zoh
     from studio.uncertainty.analysis import analyse_sample, build_context
-    from studio.uncertainty.campaign import controllers_of
+    from studio.workflows.sweep import controllers_of
 
     p, data = nominal
     ctl = controllers_of(data)["pp"]
@@ -249,7 +249,7 @@ def in_process_client():
 
 
 def _campaign(problem, out, client):
-    from studio.uncertainty.campaign import run_campaign
+    from studio.workflows.sweep import run_campaign
 
     return run_campaign(problem, out, source="test", client=client, formats=())
 
@@ -291,7 +291,7 @@ def test_same_table_with_one_or_two_workers(tmp_path, in_process_client):
 
 def test_resume_computes_only_the_missing_chunks(tmp_path, in_process_client):
     from studio.uncertainty.analysis import build_context
-    from studio.uncertainty.campaign import controllers_of
+    from studio.workflows.sweep import controllers_of
     from studio.uncertainty.engine import PartsFolder, chunk_bounds, design_columns, fingerprint, rows_to_table, run_chunk
 
     p = load_problem(SMALL).model_copy()
@@ -352,7 +352,7 @@ def test_failed_samples_are_recorded_not_fatal(tmp_path, in_process_client):
 
 
 def test_report_has_the_uncertainty_section_and_studio_report_keeps_the_sweep(tmp_path, in_process_client, capsys):
-    from studio.uncertainty.campaign import run_campaign
+    from studio.workflows.sweep import run_campaign
 
     from studio.problem.schema import ReportSpec
 

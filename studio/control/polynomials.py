@@ -55,9 +55,23 @@ def from_roots(roots) -> np.ndarray:
 
 def plant_polynomials(g: DiscreteTransferFunction) -> tuple[np.ndarray, np.ndarray]:
     """A and B (ascending q^-1) of a discrete transfer function in descending z, padded."""
-    A = np.asarray(g.den, float) / g.den[0]
-    B = np.asarray(g.num, float) / g.den[0]
-    return A, B
+    return from_z_coefficients(g.num, g.den)
+
+
+def from_z_coefficients(num, den) -> tuple[np.ndarray, np.ndarray]:
+    """A (monic) and B in ascending powers of q^-1 from coefficients in descending powers of z.
+
+    The numerator is padded on the left to the denominator's length (z^-n taken out of both).
+
+    Examples
+    --------
+    >>> A, B = from_z_coefficients([0.5], [2.0, -1.0])
+    >>> A.tolist(), B.tolist()
+    ([1.0, -0.5], [0.0, 0.25])
+    """
+    num, den = np.asarray(num, float), np.asarray(den, float)
+    num = np.pad(num, (den.size - num.size, 0)) if num.size < den.size else num
+    return den / den[0], num / den[0]
 
 
 def trim(p, tol: float = 0.0) -> np.ndarray:

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.bezout import solve_bezout
+from studio.control.bezout import BezoutSolution, solve_bezout
 from studio.control.poles import closed_loop_polynomial
 from studio.problem.schema import GivenDesign, PolePlacementDesign, Tracking
 
@@ -48,13 +48,42 @@ def reference_model(tracking: Tracking, sampling_time: float) -> tuple[np.ndarra
     return Am, notch * poly.at_one(Am) / poly.at_one(notch)
 
 
+def place(A, B, P, H_S=(1.0,), H_R=(1.0,), delay: int = 0, where: str = "place") -> tuple[BezoutSolution, np.ndarray]:
+    """RST pole placement on arrays: R and S from the Bezout equation A S + q^-d B R = P, T = P/B(1).
+
+    Parameters
+    ----------
+    A, B : array_like
+        The plant, ascending powers of q^-1 (A monic).
+    P : array_like
+        The desired closed-loop polynomial.
+    H_S, H_R : array_like
+        Fixed factors of S (an integrator: ``[1, -1]``) and of R.
+    delay : int
+        Extra delay d in samples.
+    where : str
+        What an error message names.
+
+    Returns
+    -------
+    (BezoutSolution, T)
+
+    Examples
+    --------
+    >>> sol, T = place([1.0, -0.9], [0.0, 0.1], [1.0, -0.8, 0.0], H_S=[1.0, -1.0])
+    >>> [round(float(x), 6) for x in sol.S], [round(float(x), 6) for x in T]
+    ([1.0, -1.0], [10.0, -8.0, 0.0])
+    """
+    sol = solve_bezout(A, B, delay, H_S, H_R, P, where=where)
+    return sol, np.asarray(P, float) / poly.at_one(B)
+
+
 def pole_placement(spec: PolePlacementDesign, A, B, delay: int, sampling_time: float, where: str) -> RST:
-    """Design R, S (Bezout) and T = P/B(1) on the model (A, B)."""
+    """Design R, S (Bezout) and T = P/B(1) on the model (A, B) as ``spec`` says."""
     H_S, H_R = fixed_parts(spec, sampling_time)
     P, _ = closed_loop_polynomial(spec.closed_loop, A, sampling_time)
-    sol = solve_bezout(A, B, delay, H_S, H_R, P, where=where)
+    sol, T = place(A, B, P, H_S, H_R, delay, where)
     Am, Bm = reference_model(spec.tracking, sampling_time)
-    T = P / poly.at_one(B)
     return RST(
         R=sol.R, S=sol.S, T=T, P=P, Am=Am, Bm=Bm, H_S=H_S, H_R=H_R, design_model=spec.model,
         bezout_residual=sol.residual, condition_number=sol.condition_number,

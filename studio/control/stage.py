@@ -13,8 +13,7 @@ from studio.control.rst import RST, given, pole_placement
 from studio.errors import ProblemError
 from studio.plant.discretise import DiscreteTransferFunction
 from studio.plant.transfer import TransferFunction
-from studio.problem.schema import ControlSpec, GivenDesign, PolePlacementDesign, RobustDesign, SimulationSpec
-from studio.simulate import Metrics, Simulation, metrics, simulate
+from studio.problem.schema import ControlSpec, GivenDesign, PolePlacementDesign, RobustDesign
 
 
 @dataclass(frozen=True)
@@ -23,7 +22,6 @@ class DesignResult:
     kind: str
     controller: RST
     margins: dict[str, LoopAnalysis]
-    simulations: dict[str, dict[str, tuple[Simulation, Metrics]]] = field(default_factory=dict)
     robust: RobustResult | None = None
     bezout_against: dict | None = None
 
@@ -49,10 +47,8 @@ class Models:
     plant_delay: float = 0.0  # s, the plant's continuous input delay (in every discrete model already)
 
 
-def design_controllers(
-    spec: ControlSpec, models: Models, simulation: SimulationSpec | None, rng: np.random.Generator
-) -> ControlResult:
-    """Design, analyse and simulate every design in ``spec.designs``.
+def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
+    """Design and analyse every design in ``spec.designs`` (:mod:`studio.simulate.stage` simulates them).
 
     Pole-placement designs first, then given ones, then robust ones (they refine a central one).
     """
@@ -99,14 +95,13 @@ def design_controllers(
             model: analyse_loop(ctl.R, ctl.S, A, B, d, ts, targets["modulus_margin"], targets["delay_margin"], points)
             for model, (A, B) in checked.items()
         }
-        sims = _simulations(ctl, models, simulation, ts, d, rng) if simulation is not None else {}
         against = None
         if isinstance(design, GivenDesign) and design.bezout_against is not None:
             target_P = controllers[design.bezout_against].P
             residual = poly.add(ctl.P, -target_P)
             against = {"design": design.bezout_against, "P": target_P, "residual": float(np.max(np.abs(residual)))}
         designs[name] = DesignResult(
-            name=name, kind=design.type, controller=ctl, margins=margins, simulations=sims,
+            name=name, kind=design.type, controller=ctl, margins=margins,
             robust=robust_results.get(name), bezout_against=against,
         )
     return ControlResult(sampling_time=ts, delay=d, designs=designs, targets=targets)
@@ -117,21 +112,3 @@ def _targets(spec: ControlSpec) -> dict:
     dm = robust[0].modulus_margin if robust else 0.5
     tau = robust[0].delay_margin if robust and robust[0].delay_margin is not None else spec.sampling_time
     return {"modulus_margin": dm, "delay_margin": tau}
-
-
-def _simulations(ctl: RST, models: Models, sim: SimulationSpec, ts: float, delay: int, rng) -> dict:
-    out = {}
-    plants = {"hom": models.hom, **({"rom": models.rom} if models.rom is not None else {})}
-    for model, plant in plants.items():
-        runs = {}
-        scenarios = {"nominal": None}
-        if sim.disturbance is not None:
-            scenarios["disturbed"] = (sim.disturbance.time, sim.disturbance.size)
-        for scenario, disturbance in scenarios.items():
-            s = simulate(
-                ctl, plant, ts, sim.duration, sim.reference, disturbance, sim.noise_std, rng, delay,
-                outputs=models.outputs if model == "hom" else None, plant_delay=models.plant_delay,
-            )
-            runs[scenario] = (s, metrics(s, disturbance[0] if disturbance else None, ts))
-        out[model] = runs
-    return out

@@ -11,6 +11,7 @@ import yaml
 from pydantic import ValidationError
 
 from studio.errors import ProblemError
+from studio.infra.messages import one_line
 from studio.problem.schema import Problem
 
 _MAX_SHOWN = 60
@@ -109,7 +110,7 @@ def read_text_file(path: Path, limit: int) -> str:
     except FileNotFoundError:
         raise ProblemError(f"{where}: no such file") from None
     except OSError as exc:
-        raise ProblemError(f"{where}: cannot read: {exc.__class__.__name__}: {_one_line(exc.strerror or str(exc))}") from None
+        raise ProblemError(f"{where}: cannot read: {exc.__class__.__name__}: {_flat(exc.strerror or str(exc))}") from None
     if stat.S_ISDIR(info.st_mode):
         raise ProblemError(f"{where}: is a folder, not a file")
     if not stat.S_ISREG(info.st_mode):
@@ -120,7 +121,7 @@ def read_text_file(path: Path, limit: int) -> str:
         with open(path, "rb") as handle:
             data = handle.read(limit + 1)
     except OSError as exc:
-        raise ProblemError(f"{where}: cannot read: {exc.__class__.__name__}: {_one_line(exc.strerror or str(exc))}") from None
+        raise ProblemError(f"{where}: cannot read: {exc.__class__.__name__}: {_flat(exc.strerror or str(exc))}") from None
     if len(data) > limit:
         raise ProblemError(f"{where}: file above the {limit}-byte limit")
     try:
@@ -144,7 +145,7 @@ def parse_problem(text: str, source: str = "<string>") -> Problem:
         where = getattr(exc, "problem_mark", None)
         at = f" at line {where.line + 1}, column {where.column + 1}" if where is not None else ""
         what = getattr(exc, "problem", None) or str(exc) or exc.__class__.__name__
-        raise ProblemError(f"{source}: not valid YAML{at}: {_one_line(str(what))}") from None
+        raise ProblemError(f"{source}: not valid YAML{at}: {_flat(str(what))}") from None
     except (RecursionError, MemoryError):
         raise ProblemError(f"{source}: not valid YAML: nesting too deep or too large") from None
     if not isinstance(data, dict):
@@ -152,12 +153,12 @@ def parse_problem(text: str, source: str = "<string>") -> Problem:
     try:
         return Problem.model_validate(data)
     except ValidationError as exc:
-        raise ProblemError(f"{source}: {_describe(exc)}") from None
+        raise ProblemError(f"{source}: {describe_validation_error(exc)}") from None
     except (RecursionError, MemoryError):
         raise ProblemError(f"{source}: structure nested too deep or too large (recursive YAML aliases?)") from None
 
 
-def _describe(exc: ValidationError) -> str:
+def describe_validation_error(exc: ValidationError) -> str:
     """The first validation error as 'key.path: message (got value)'."""
     errors = exc.errors(include_url=False)
     first = errors[0]
@@ -168,7 +169,7 @@ def _describe(exc: ValidationError) -> str:
         return f"{key}: required key is missing{more}"
     if first["type"] == "extra_forbidden":
         return f"{key}: unknown key{more}"
-    return f"{key}: {_one_line(message)} (got {_shown(first.get('input'))}){more}"
+    return f"{key}: {_flat(message)} (got {_shown(first.get('input'))}){more}"
 
 
 def _key_path(loc: tuple) -> str:
@@ -184,9 +185,17 @@ def _key_path(loc: tuple) -> str:
 
 
 def _shown(value: object) -> str:
-    text = _one_line(repr(value))
+    text = _flat(repr(value))
     return text if len(text) <= _MAX_SHOWN else text[: _MAX_SHOWN - 3] + "..."
 
 
-def _one_line(text: str) -> str:
-    return " ".join(text.split())
+def _flat(text: str) -> str:
+    return one_line(text, limit=None)
+
+
+def validate_mapping(data, source: str = "<mapping>") -> Problem:
+    """Validate a problem given as a mapping (the keys of a problem file)."""
+    try:
+        return Problem.model_validate(dict(data))
+    except ValidationError as exc:
+        raise ProblemError(f"{source}: {describe_validation_error(exc)}") from None

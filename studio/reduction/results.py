@@ -1,74 +1,57 @@
-"""The reduction stage laid out under the public ``reduction`` key of results.json."""
+"""The reduction stage's record: :class:`studio.model.reduction.Reduction` from the stage's run."""
 
 from __future__ import annotations
 
+from studio.model import reduction as model
 from studio.reduction.stage import Reduction
 
 
-def reduction_results(r: Reduction) -> dict:
-    out = {
-        "criterion": r.criterion,
-        "order": r.order,
-        "rom": r.rom_name,
-        "ga": {
-            **_model(r.ga),
-            "seconds": r.ga.seconds,
-            "evaluations": r.ga_run.evaluations,
-            "generations": r.ga_run.generations,
-            "stop_reason": r.ga_run.stop_reason,
-            "history": {"best": r.ga_run.history_best, "mean": r.ga_run.history_mean},
-        },
-        "baselines": {name: _model(m) for name, m in r.baselines.items()},
-        "lower_bound": r.lower_bound,
-        "gap": r.gap,
-        "norms": {name: _norms(n) for name, n in r.norms.items()},
-        "notes": list(r.notes),
-        "checks": list(r.checks),
-        "unstable_order": r.unstable_order,
-        "normalisation": {"time_scale": r.time_scale, "gain_scale": r.gain_scale},
-    }
+def reduction_record(r: Reduction, notes: tuple[str, ...] = ()) -> model.Reduction:
+    """The record results.json's ``reduction`` holds; ``notes`` are appended to the stage's own."""
+    run = r.ga_run
+    ga = model.GaModel(
+        num=r.ga.tf.num, den=r.ga.tf.den, error=r.ga.error, seconds=r.ga.seconds,
+        evaluations=run.evaluations, generations=run.generations, stop_reason=run.stop_reason,
+        history=model.History(run.history_best, run.history_mean),
+    )
+    baselines = {}
+    for name, m in r.baselines.items():
+        info = r.published.get(name)
+        extra = {}
+        if info is not None:
+            extra = {"source": info["source"], "published_error": info["error"], "published_criterion": info["criterion"]}
+            if info["error"] is not None and info["criterion"] == r.criterion and m.error is not None:
+                extra["relative_difference"] = (m.error - info["error"]) / abs(info["error"])
+        baselines[name] = model.Baseline(num=m.tf.num, den=m.tf.den, error=m.error, **extra)
+    hybrid = None
     if r.hybrid is not None:
         ref = r.refinement
-        out["hybrid"] = {
-            **_model(r.hybrid),
-            "seconds": r.hybrid.seconds,
-            "ipopt": {
-                "status": ref.status,
-                "success": ref.success,
-                "iterations": ref.iterations,
-                "rounds": ref.rounds,
-                "seconds": ref.seconds,
-                "history": list(ref.history),
-            },
-            "gradient_norm": ref.gradient_norm,
-            "start": r.hybrid_start,
-            "improvement_over_ga": (r.ga.error - r.hybrid.error) / r.ga.error if r.ga.error else None,
-        }
-    for name, info in r.published.items():
-        entry = out["baselines"][name]
-        entry["source"] = info["source"]
-        entry["published_error"] = info["error"]
-        entry["published_criterion"] = info["criterion"]
-        if info["error"] is not None and info["criterion"] == r.criterion and entry["error"] is not None:
-            entry["relative_difference"] = (entry["error"] - info["error"]) / abs(info["error"])
-    return out
+        hybrid = model.HybridModel(
+            num=r.hybrid.tf.num, den=r.hybrid.tf.den, error=r.hybrid.error, seconds=r.hybrid.seconds,
+            ipopt=model.Ipopt(ref.status, ref.success, ref.iterations, ref.rounds, ref.seconds, list(ref.history)),
+            gradient_norm=ref.gradient_norm, start=r.hybrid_start,
+            improvement_over_ga=(r.ga.error - r.hybrid.error) / r.ga.error if r.ga.error else None,
+        )
+    return model.Reduction(
+        criterion=r.criterion,
+        order=r.order,
+        rom_name=r.rom_name,
+        ga=ga,
+        baselines=baselines,
+        lower_bound=r.lower_bound,
+        gap=r.gap,
+        norms={name: _norms(n) for name, n in r.norms.items()},
+        notes=tuple(r.notes) + tuple(notes),
+        checks=tuple(r.checks),
+        unstable_order=r.unstable_order,
+        normalisation=model.Normalisation(r.time_scale, r.gain_scale),
+        hybrid=hybrid,
+    )
 
 
-def _model(m) -> dict:
-    return {"num": m.tf.num, "den": m.tf.den, "error": m.error}
-
-
-def _norms(n) -> dict:
-    return {
-        "l1": n.l1,
-        "ise": n.ise,
-        "h2": n.h2,
-        "hinf": n.hinf,
-        "hinf_frequency": n.hinf_frequency,
-        "steady_state_error": n.steady_state_error,
-        "l1_tail_bound": n.l1_tail_bound,
-        "horizon": n.horizon,
-        "zero_crossings": n.zero_crossings,
-        "ise_gramian": n.ise_gramian,
-        "hinf_sweep": n.hinf_sweep,
-    }
+def _norms(n) -> model.Norms:
+    return model.Norms(
+        l1=n.l1, ise=n.ise, h2=n.h2, hinf=n.hinf, hinf_frequency=n.hinf_frequency,
+        steady_state_error=n.steady_state_error, l1_tail_bound=n.l1_tail_bound, horizon=n.horizon,
+        zero_crossings=n.zero_crossings, ise_gramian=n.ise_gramian, hinf_sweep=n.hinf_sweep,
+    )

@@ -1,4 +1,4 @@
-"""The report stage: results.json -> a report model -> HTML and PDF from one template."""
+"""The report stage: the results record -> a report model -> HTML and PDF from one template."""
 
 from studio.report.model import SECTIONS, Report, build_report
 from studio.report.render import render_html, render_pdf

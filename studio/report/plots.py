@@ -126,9 +126,9 @@ def sensitivities(curves_by_model: dict, modulus_target: float, delay_target: fl
     names = (("syp_db", "|Syp| (dB)"), ("sup_db", "|Sup| (dB)"), ("typ_db", "|Typ| (dB)"))
     for ax, (key, title) in zip(axes[0], names):
         for i, (model, c) in enumerate(curves_by_model.items()):
-            w, values = log_decimate(np.asarray(c["w"]), np.asarray(c[key]), points=250)
+            w, values = log_decimate(np.asarray(c.w), np.asarray(getattr(c, key)), points=250)
             ax.semilogx(w, values, color=["#1b9e77", "#222222", "#7570b3"][i % 3], label=model.upper())
-        w = log_decimate(np.asarray(next(iter(curves_by_model.values()))["w"]), points=250)[0]
+        w = log_decimate(np.asarray(next(iter(curves_by_model.values())).w), points=250)[0]
         if key == "syp_db":
             ax.semilogx(w, np.full(w.size, -20 * np.log10(modulus_target)), "r--", lw=0.8, label=f"ΔM = {modulus_target}")
         if key == "typ_db":
@@ -150,7 +150,7 @@ def simulation_panel(runs: dict, scenario: str, physical: bool) -> str:
         run = runs.get(model, {}).get(scenario)
         if run is None:
             continue
-        s = run["signals"]
+        s = run.signals
         t, y, u, e = (np.asarray(s[k]) for k in ("t", "y", "u", "error"))
         t, y, u, e = log_decimate(t, y, u, e, points=300)
         axes[0].plot(t, y, label=model.upper(), **style)
@@ -160,7 +160,7 @@ def simulation_panel(runs: dict, scenario: str, physical: bool) -> str:
             tt, m, ya = log_decimate(np.asarray(s["t"]), np.asarray(s["roll_moment"]), np.asarray(s["actuator_extension"]), points=300)
             axes[4].plot(tt, m, **style)
             axes[5].plot(tt, ya * 100, **style)
-    ref = next((runs[m][scenario]["signals"] for m in ("rom", "hom") if scenario in runs.get(m, {})), None)
+    ref = next((runs[m][scenario].signals for m in ("rom", "hom") if scenario in runs.get(m, {})), None)
     if ref is not None:
         axes[0].plot(ref["t_samples"], ref["y_star"], ":", color="#e7298a", lw=1, label="y* (reference model)")
     titles = ["(a) output y", "(b) tracking error, HOM", "(c) tracking error, ROM", "(d) control u"]

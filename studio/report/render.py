@@ -11,7 +11,7 @@ from pathlib import Path
 
 import jinja2
 
-from studio.report.model import Report
+from studio.report.document import Report
 
 TEMPLATES = Path(__file__).parent / "templates"
 FIGURE_SCHEME = "studio-figure:"

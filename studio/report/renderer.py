@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 from studio.errors import NumericalError, ProblemError
+from studio.infra.messages import one_line
 
 
 class ReportRenderer:
@@ -29,13 +30,13 @@ class ReportRenderer:
             self._proc.start()
             child.close()
 
-    def render(self, results: dict, out: Path, formats) -> dict[str, float]:
+    def render(self, results, out: Path, formats, sweep=None) -> dict[str, float]:
         if self._proc is None:
             from studio.report.write import write_report
 
-            return write_report(results, out, formats)
+            return write_report(results, out, formats, sweep=sweep)
         try:
-            self._conn.send((results, str(out), tuple(formats)))
+            self._conn.send((results, str(out), tuple(formats), sweep))
             ok, payload = self._conn.recv()
         except (EOFError, OSError, BrokenPipeError) as exc:
             raise NumericalError(f"the report process ended unexpectedly ({exc.__class__.__name__})") from None
@@ -72,9 +73,9 @@ class ReportRenderer:
 
 
 def _serve(conn) -> None:
-    from studio.report.model import _die_with_parent
+    from studio.report.pool import die_with_parent
 
-    _die_with_parent()
+    die_with_parent()
     try:
         _warm_up()
     except Exception:  # noqa: BLE001 - warming is an optimisation; a real failure shows when rendering
@@ -85,14 +86,14 @@ def _serve(conn) -> None:
         return
     if message is None:
         return
-    results, out, formats = message
+    results, out, formats, sweep = message
     try:
         from studio.report.write import write_report
 
-        timings = write_report(results, Path(out), formats)
+        timings = write_report(results, Path(out), formats, sweep=sweep)
         conn.send((True, timings))
     except BaseException as exc:  # noqa: BLE001 - handed back to the parent, which decides
-        conn.send((False, (exc.__class__.__name__, " ".join(str(exc).split())[:500])))
+        conn.send((False, (exc.__class__.__name__, one_line(exc))))
     finally:
         conn.close()
 

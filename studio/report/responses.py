@@ -8,8 +8,9 @@ from studio.plant.realisation import block_realisation
 from studio.plant.transfer import TransferFunction
 
 
-def tf_of(entry: dict) -> TransferFunction:
-    return TransferFunction.from_coefficients(entry["num"], entry["den"])
+def tf_of(model) -> TransferFunction:
+    """studio's TransferFunction of a record with ``num`` and ``den`` (descending powers of s)."""
+    return TransferFunction.from_coefficients(model.num, model.den)
 
 
 def impulse(tf: TransferFunction, t: np.ndarray) -> np.ndarray:
@@ -25,6 +26,3 @@ def bode(tf: TransferFunction, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     h = tf(1j * w)
     return 20 * np.log10(np.maximum(np.abs(h), 1e-300)), np.degrees(np.unwrap(np.angle(h)))
 
-
-def complex_list(values) -> np.ndarray:
-    return np.array([complex(v[0], v[1]) for v in values]) if values else np.empty(0, complex)

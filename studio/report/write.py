@@ -5,22 +5,23 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from studio.report.model import FigurePool, all_figures, build_report
+from studio.report.model import build_report
+from studio.report.pool import FigurePool, all_figures
 from studio.report.render import figure_placeholder, render_html, render_pdf
-from studio.results import write_atomic
+from studio.infra.atomic import write_atomic
 
 
-def write_report(results: dict, out: Path, formats=("html", "pdf"), workers: int | None = None, sweep=None) -> dict[str, float]:
+def write_report(results, out: Path, formats=("html", "pdf"), workers: int | None = None, sweep=None) -> dict[str, float]:
     """Render the formats asked for into ``out``; returns the seconds each step took.
 
-    ``sweep`` (from :func:`studio.uncertainty.campaign.load_sweep`) adds the uncertainty section.
+    ``results`` is a :class:`studio.results.ResultsRecord`; ``sweep`` (from :func:`studio.workflows.sweep.load_sweep`) adds the uncertainty section.
 
     The figures are drawn on worker processes while the PDF is laid out: ``report_pdf`` is the
     time in WeasyPrint (it includes waiting for figures not drawn yet), ``report_html`` the rest.
     """
     t0 = time.perf_counter()
     report = build_report(results, draw=False, sweep=sweep)
-    problem_file = results.get("provenance", {}).get("problem_file")
+    problem_file = results.provenance.get("problem_file")
     figures = list(all_figures(report.sections))
     pdf_seconds = 0.0
     with FigurePool(figures, workers) as pool:

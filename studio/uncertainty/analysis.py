@@ -22,7 +22,7 @@ from studio.control.rst import RST
 from studio.plant.build import build_plant
 from studio.plant.discretise import zoh
 from studio.problem.schema import Problem
-from studio.results import finite_or_none
+from studio.model.codec import finite_or_none
 from studio.simulate.closed_loop import SETTLING_BAND, last_exit
 
 SWEEP_GRID_POINTS = 600  # margins per sample: the grid is densified around every resonance anyway

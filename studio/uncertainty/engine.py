@@ -25,7 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from studio.results import finite_or_none, write_atomic
+from studio.infra.atomic import write_atomic, write_npz, write_parquet
+from studio.infra.messages import described, one_line
+from studio.model.codec import finite_or_none
 from studio.uncertainty.analysis import CURVES, SweepContext, analyse_sample
 from studio.uncertainty.sampling import sample_stream
 
@@ -49,9 +51,13 @@ class ChunkResult:
     failures: int
 
 
-def run_chunk(context: SweepContext, start: int, values: np.ndarray, seed: int, redesign: bool) -> ChunkResult:
+Resolve = Callable  # problem -> a results record: how a redesign solves the perturbed problem
+
+
+def run_chunk(context: SweepContext, start: int, values: np.ndarray, seed: int, resolve: Resolve | None = None) -> ChunkResult:
     """Analyse samples start, start+1, ... (``values`` one row each); a failed sample is a row
-    with its ``error`` message, never an exception."""
+    with its ``error`` message, never an exception. ``resolve`` (given when the sweep
+    re-designs) solves each perturbed problem."""
     designs = list(context.controllers)
     shape = (len(designs), len(CURVES), context.frequencies.size)
     lo, hi = np.full(shape, np.inf), np.full(shape, -np.inf)
@@ -65,11 +71,11 @@ def run_chunk(context: SweepContext, start: int, values: np.ndarray, seed: int, 
                 rows_used = slice(None) if data[f"{name}.stable"] else slice(0, 1)  # an unstable loop: the plant only
                 lo[i, rows_used] = np.fmin(lo[i, rows_used], curves[name][rows_used])
                 hi[i, rows_used] = np.fmax(hi[i, rows_used], curves[name][rows_used])
-            if redesign:
-                data.update(_redesign(context, v, sample_stream(seed, index).spawn(1)[0]))  # independent of the noise
+            if resolve is not None:
+                data.update(_redesign(context, v, sample_stream(seed, index).spawn(1)[0], resolve))  # independent of the noise
             row.update(data)
         except Exception as exc:  # noqa: BLE001 - recorded per sample, by design
-            row["error"] = f"{exc.__class__.__name__}: {' '.join(str(exc).split())[:300]}"
+            row["error"] = described(exc, 300)
             failures += 1
         rows.append(row)
     lo[~np.isfinite(lo)] = np.nan
@@ -77,9 +83,8 @@ def run_chunk(context: SweepContext, start: int, values: np.ndarray, seed: int, 
     return ChunkResult(start, rows, lo, hi, failures)
 
 
-def _redesign(context: SweepContext, values: np.ndarray, rng: np.random.Generator) -> dict:
+def _redesign(context: SweepContext, values: np.ndarray, rng: np.random.Generator, resolve: Resolve) -> dict:
     """Re-reduce and re-design on the perturbed plant (GA seed from the sample's own stream)."""
-    from studio.pipeline import solve
     from studio.uncertainty.parameters import perturbed_problem
 
     problem = perturbed_problem(context.problem, dict(zip(context.names, map(float, values))))
@@ -87,16 +92,15 @@ def _redesign(context: SweepContext, values: np.ndarray, rng: np.random.Generato
     if problem.reduction is not None:
         ga = problem.reduction.ga.model_copy(update={"seed": int(rng.integers(0, 2**63 - 1))})
         update["reduction"] = problem.reduction.model_copy(update={"ga": ga})
-    results = solve(problem.model_copy(update=update))
+    results = resolve(problem.model_copy(update=update))
     out = {}
-    red = results.get("reduction")
-    if red is not None:
-        out["redesign.rom_error"] = float(red.get("hybrid", red["ga"])["error"])
-    for name, d in results.get("control", {}).get("designs", {}).items():
-        hom = d["margins"].get("hom", {})
-        out[f"redesign.{name}.stable"] = bool(hom.get("stable")) if hom else None
-        out[f"redesign.{name}.modulus_margin"] = finite_or_none(hom.get("modulus_margin"))
-        out[f"redesign.{name}.delay_margin"] = finite_or_none(hom.get("delay_margin"))
+    if results.reduction is not None:
+        out["redesign.rom_error"] = float(results.reduction.error)
+    for name, d in (results.control.designs if results.control is not None else {}).items():
+        hom = d.margins.get("hom")
+        out[f"redesign.{name}.stable"] = bool(hom.stable) if hom else None
+        out[f"redesign.{name}.modulus_margin"] = finite_or_none(hom.modulus_margin) if hom else None
+        out[f"redesign.{name}.delay_margin"] = finite_or_none(hom.delay_margin) if hom else None
     return out
 
 
@@ -134,20 +138,9 @@ class PartsFolder:
         return (self.path / f"{self._name(start)}.parquet").exists() and (self.path / f"{self._name(start)}.npz").exists()
 
     def write(self, result: ChunkResult, table) -> None:
-        import pyarrow.parquet as pq
-
         base = self.path / self._name(result.start)
-        tmp = base.with_suffix(".npz.tmp")
-        with open(tmp, "wb") as handle:
-            np.savez(handle, lo=result.envelope_min, hi=result.envelope_max)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, base.with_suffix(".npz"))
-        tmp = base.with_suffix(".parquet.tmp")
-        pq.write_table(table, tmp)
-        with open(tmp, "rb") as handle:
-            os.fsync(handle.fileno())
-        os.replace(tmp, base.with_suffix(".parquet"))  # the parquet file last: its presence means done
+        write_npz(base.with_suffix(".npz"), lo=result.envelope_min, hi=result.envelope_max)
+        write_parquet(base.with_suffix(".parquet"), table)  # the parquet file last: its presence means done
 
     def read(self, starts: list[int]):
         import pyarrow as pa
@@ -208,8 +201,8 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
         except (OSError, TimeoutError, ValueError, TypeError) as exc:
             from studio.errors import ProblemError
 
-            reason = " ".join(str(exc).split())[:200] or exc.__class__.__name__
-            raise ProblemError(f"--scheduler {scheduler!r}: cannot reach a Dask scheduler there: {reason}") from None
+            reason = one_line(exc, 200) or exc.__class__.__name__
+            raise ProblemError(f"scheduler {scheduler!r}: cannot reach a Dask scheduler there: {reason}", key="scheduler") from None
         try:
             yield client
         finally:
@@ -241,8 +234,11 @@ def run_sweep(
     fingerprint: str,
     client,
     on_progress: Callable[[int, int, int], None] | None = None,
+    resolve: Resolve | None = None,
 ) -> SweepOutcome:
-    """Analyse every sample on ``client``'s workers; ``on_progress(done, total, failures)``."""
+    """Analyse every sample on ``client``'s workers; ``on_progress(done, total, failures)``.
+
+    With ``redesign``, ``resolve(problem)`` (the solve workflow) re-designs on each perturbed plant."""
     from distributed import as_completed
 
     t0 = time.perf_counter()
@@ -258,7 +254,7 @@ def run_sweep(
         on_progress(done, n, failures)
     if todo:
         # the context travels with each task (a few kB): scattered data would be lost with its worker
-        futures = [client.submit(run_chunk, context, a, values[a:b], seed, redesign, pure=False, retries=3) for a, b in todo]
+        futures = [client.submit(run_chunk, context, a, values[a:b], seed, resolve if redesign else None, pure=False, retries=3) for a, b in todo]
         for future in as_completed(futures):
             result: ChunkResult = future.result()
             stop = result.start + len(result.rows)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.stats
 
-from studio.results import finite_or_none
+from studio.model.codec import finite_or_none
 from studio.uncertainty.analysis import CURVES, METRICS
 
 Z95 = 1.959963984540054

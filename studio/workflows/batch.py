@@ -2,8 +2,8 @@
 
 The client reads and validates every file first (a bad file is reported at once and never
 sent); each good one is solved and written by a worker (its folder swapped in whole, as by
-``studio solve``). One failed problem does not stop the others. With ``--scheduler`` the
-workers must see the same file system (the output folders are written where they run).
+``studio solve``). One failed problem does not stop the others. With a scheduler the workers
+must see the same file system (the output folders are written where they run).
 """
 
 from __future__ import annotations
@@ -12,44 +12,48 @@ import contextlib
 from dataclasses import dataclass
 from pathlib import Path
 
-from studio.errors import NumericalError, ProblemError
-
-EXIT_OK, EXIT_NUMERICAL, EXIT_BAD_INPUT = 0, 1, 2
+from studio.errors import ProblemError
+from studio.infra.exits import EXIT_BAD_INPUT, EXIT_OK, classify
+from studio.infra.messages import described, one_line
+from studio.results import ResultsRecord
 
 
 @dataclass(frozen=True)
 class BatchOutcome:
+    """One file's outcome: its exit code, verdict ("ok", "bad input", ...) and a one-line summary."""
+
     file: str
     code: int
-    verdict: str  # "ok", "bad input", "numerical failure", "internal error"
+    verdict: str
     summary: str
+
+
+def _failed(file: str, exc: BaseException) -> BatchOutcome:
+    code, verdict = classify(exc)
+    return BatchOutcome(file, code, verdict, described(exc) if verdict == "internal error" else one_line(exc))
 
 
 def solve_file(file: str, text: str, out: str) -> BatchOutcome:
     """Solve one validated problem file into ``out`` (runs on a worker)."""
-    from studio import api
-    from studio.output import OutputFolder
+    from studio.infra.output import OutputFolder
     from studio.problem.load import parse_problem
+    from studio.workflows.solve import solve
+    from studio.workflows.write import write_folder
 
     try:
         problem = parse_problem(text, source=file)
         folder = OutputFolder(Path(out))
-        results = api.solve(problem, source=file, problem_file=text)
-        formats = problem.report.formats if problem.report is not None else ["html", "pdf"]
-        results.write_into(folder, formats)
-        return BatchOutcome(file, EXIT_OK, "ok", f"{_headline(results.to_dict())} -> {out}")
-    except ProblemError as exc:
-        return BatchOutcome(file, EXIT_BAD_INPUT, "bad input", _one_line(exc))
-    except NumericalError as exc:
-        return BatchOutcome(file, EXIT_NUMERICAL, "numerical failure", _one_line(exc))
+        results = write_folder(solve(problem, file, problem_file=text), folder)
+        return BatchOutcome(file, EXIT_OK, "ok", f"{headline(results)} -> {out}")
     except Exception as exc:  # noqa: BLE001 - one problem's failure is its own line, never the batch's
-        return BatchOutcome(file, EXIT_NUMERICAL, "internal error", f"{exc.__class__.__name__}: {_one_line(exc)}")
+        return _failed(file, exc)
 
 
 def run_batch(files: list[Path], workers: int | None = None, scheduler: str | None = None, client=None) -> list[BatchOutcome]:
     """Every file's outcome, in the order given."""
     from studio.problem.load import read_problem_file
     from studio.uncertainty.engine import dask_client
+    from studio.workflows.write import output_folder
 
     outcomes: dict[int, BatchOutcome] = {}
     jobs = {}
@@ -57,14 +61,15 @@ def run_batch(files: list[Path], workers: int | None = None, scheduler: str | No
         try:
             problem, text = read_problem_file(path)
         except ProblemError as exc:
-            outcomes[i] = BatchOutcome(str(path), EXIT_BAD_INPUT, "bad input", _one_line(exc))
+            outcomes[i] = BatchOutcome(str(path), EXIT_BAD_INPUT, "bad input", one_line(exc))
             continue
-        jobs[i] = (str(path), text, str((Path.cwd() / "reports" / problem.name).resolve()))
+        jobs[i] = (str(path), text, str(output_folder(problem).resolve()))
     names = [Path(j[2]).name for j in jobs.values()]
     clash = {n for n in names if names.count(n) > 1}
     for i, job in list(jobs.items()):
         if Path(job[2]).name in clash:
-            outcomes[i] = BatchOutcome(job[0], EXIT_BAD_INPUT, "bad input", f"{job[0]}: name: another file of the batch writes reports/{Path(job[2]).name} too")
+            outcomes[i] = BatchOutcome(job[0], EXIT_BAD_INPUT, "bad input",
+                                       f"{job[0]}: name: another file of the batch writes reports/{Path(job[2]).name} too")
             del jobs[i]
     if jobs:
         context = dask_client(workers, scheduler) if client is None else contextlib.nullcontext(client)
@@ -74,22 +79,18 @@ def run_batch(files: list[Path], workers: int | None = None, scheduler: str | No
                 try:
                     outcomes[i] = future.result()
                 except Exception as exc:  # noqa: BLE001 - a lost worker, say
-                    outcomes[i] = BatchOutcome(jobs[i][0], EXIT_NUMERICAL, "internal error", f"{exc.__class__.__name__}: {_one_line(exc)}")
+                    outcomes[i] = _failed(jobs[i][0], exc)
     return [outcomes[i] for i in range(len(files))]
 
 
-def _headline(results: dict) -> str:
-    parts = [f"HOM order {results['hom']['order']}"]
-    red = results.get("reduction")
-    if red:
-        parts.append(f"{red['criterion'].upper()} {red.get('hybrid', red['ga'])['error']:.6g}")
-    for name, d in results.get("control", {}).get("designs", {}).items():
-        hom = d["margins"].get("hom")
+def headline(results: ResultsRecord) -> str:
+    """HOM order, the chosen ROM's error and each design's verdict on the HOM, on one line."""
+    parts = [f"HOM order {results.analysis.order}"]
+    red = results.reduction
+    if red is not None:
+        parts.append(f"{red.criterion.upper()} {red.error:.6g}")
+    for name, d in (results.control.designs if results.control is not None else {}).items():
+        hom = d.margins.get("hom")
         if hom:
-            parts.append(f"{name} {'stable' if hom['stable'] else 'UNSTABLE'} on the HOM")
+            parts.append(f"{name} {'stable' if hom.stable else 'UNSTABLE'} on the HOM")
     return ", ".join(parts)
-
-
-def _one_line(exc) -> str:
-    return " ".join(str(exc).split())[:400]
-

@@ -12,6 +12,7 @@ file, cannot be created, or holds files studio did not write is bad input (exit 
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import ctypes.util
 import os
@@ -50,7 +51,7 @@ class OutputFolder:
             _remove_stale(parent, self.target.name[:40])
             self.staging = Path(tempfile.mkdtemp(prefix=self._prefix, suffix=".staging", dir=parent))
         except OSError as exc:
-            raise ProblemError(f"--out {_shown(self.target)}: cannot create the output folder: {exc.strerror or exc}") from None
+            raise ProblemError(f"out {_shown(self.target)}: cannot create the output folder: {exc.strerror or exc}", key="out") from None
         for name in keep:  # files and folders of the previous set carried into the new one (``studio report``)
             source = self.target / name
             if source.is_file():
@@ -61,21 +62,22 @@ class OutputFolder:
     def _check_target(self) -> None:
         t = self.target
         if str(t) in ("", "."):
-            raise ProblemError("--out: an empty path or '.' is not an output folder: name a folder")
+            raise ProblemError("out: an empty path or '.' is not an output folder: name a folder", key="out")
         for part in t.parts:
             if len(part.encode("utf-8", "surrogateescape")) > 255:
-                raise ProblemError(f"--out {_shown(t)}: a path component is longer than 255 bytes")
+                raise ProblemError(f"out {_shown(t)}: a path component is longer than 255 bytes", key="out")
         for ancestor in [t, *t.parents]:
             if ancestor.exists() and not ancestor.is_dir():
                 what = "is" if ancestor == t else f"lies under {_shown(ancestor)}, which is"
-                raise ProblemError(f"--out {_shown(t)}: {what} not a folder")
+                raise ProblemError(f"out {_shown(t)}: {what} not a folder", key="out")
         if t.is_dir():
             foreign = sorted(p.name for p in t.iterdir() if p.name not in STUDIO_FILES)
             if foreign:
                 raise ProblemError(
-                    f"--out {_shown(t)}: the folder holds files studio did not write ({', '.join(foreign[:3])}"
+                    f"out {_shown(t)}: the folder holds files studio did not write ({', '.join(foreign[:3])}"
                     f"{', ...' if len(foreign) > 3 else ''}); studio replaces its output folder whole, so choose an "
-                    "empty or studio-made folder"
+                    "empty or studio-made folder",
+                    key="out",
                 )
 
     def commit(self) -> None:
@@ -100,7 +102,32 @@ class OutputFolder:
             os.rename(self.staging, self.target)
 
     def abort(self) -> None:
+        """Discard the staged files; the target is left as it was."""
         shutil.rmtree(self.staging, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def staged_output(target: str | Path, keep: tuple[str, ...] = ()):
+    """Stage a new set of files for ``target``: committed when the block ends, discarded on any error.
+
+    Yields the :class:`OutputFolder`; write into its ``staging`` folder.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> root = pathlib.Path(tempfile.mkdtemp())
+    >>> with staged_output(root / "demo") as folder:
+    ...     _ = (folder.staging / "results.json").write_text("{}")
+    >>> [p.name for p in (root / "demo").iterdir()]
+    ['results.json']
+    """
+    folder = target if isinstance(target, OutputFolder) else OutputFolder(target, keep)
+    try:
+        yield folder
+        folder.commit()
+    except BaseException:
+        folder.abort()
+        raise
 
 
 def _remove_stale(parent: Path, name: str) -> None:

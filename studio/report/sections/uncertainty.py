@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from studio.report.model import Figure, Section, Table, fmt
+from studio.report.document import Figure, Section, Table, fmt
 
 MAX_SCATTER = 5000  # points per scatter figure: a deterministic thinning beyond (every k-th sample)
 

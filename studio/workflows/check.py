@@ -1,12 +1,23 @@
-"""Checks that need the built plant (the schema alone cannot see them)."""
+"""``studio check``: the problem validated, its plant built and analysed, and the checks that
+need the built plant (the schema alone cannot see them)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from studio.errors import ProblemError
-from studio.plant.analysis import HomAnalysis
+from studio.plant.analysis import HomAnalysis, analyse_hom
+from studio.plant.build import Plant, build_plant
 from studio.problem.schema import Problem
+from studio.uncertainty.parameters import check_uncertainty
+
+
+def prepare_plant(problem: Problem, source: str = "<problem>") -> tuple[Plant, HomAnalysis]:
+    """Build and analyse the HOM, and check the problem against it (``studio check`` stops here)."""
+    plant = build_plant(problem.plant)
+    hom = analyse_hom(plant.hom)
+    check_against_plant(problem, hom, plant.hom.order, source)
+    return plant, hom
 
 
 MAX_SIMULATION_SAMPLES = 200_000
@@ -31,8 +42,6 @@ def check_against_plant(problem: Problem, hom: HomAnalysis, order: int, source: 
                 f"(got {problem.simulation.duration:g})"
             )
     if problem.uncertainty is not None:
-        from studio.uncertainty.parameters import check_uncertainty
-
         check_uncertainty(problem, source)
     spec = problem.reduction
     if spec is None:

@@ -1,0 +1,209 @@
+"""Records of the control stage (results.json ``discrete`` and ``control``)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from studio.model.codec import CONTEXT, OPTIONAL, Complex, Json, Real, key
+
+
+@dataclass(frozen=True)
+class DiscreteModel:
+    """A ZOH model: coefficients in descending powers of z, equal lengths (= ascending q^-1)."""
+
+    num: Real
+    den: Real
+    poles: Complex
+    model: str | None = field(default=None, metadata=OPTIONAL)
+    zeros: Complex | None = field(default=None, metadata=OPTIONAL)
+    paper: Json = field(default=None, metadata=OPTIONAL)
+
+    @property
+    def polynomials(self) -> tuple[np.ndarray, np.ndarray]:
+        """(A, B) in ascending powers of q^-1, A monic."""
+        return self.den / self.den[0], self.num / self.den[0]
+
+
+@dataclass(frozen=True)
+class Discrete:
+    """The ZOH models at the control sampling time."""
+
+    sampling_time: float
+    hom: DiscreteModel
+    rom: DiscreteModel | None = field(default=None, metadata=OPTIONAL)
+
+
+@dataclass(frozen=True)
+class Margins:
+    """Robustness of one loop (``control.designs.<d>.margins.<model>``).
+
+    Margins are None for a loop whose closed-loop poles say it is unstable.
+
+    Examples
+    --------
+    >>> import control, studio
+    >>> gd = control.c2d(control.tf([1.0], [1.0, 1.0]), 0.1)
+    >>> m = studio.analyse_loop(gd, studio.place_rst(gd, [0.8]))
+    >>> m.stable, m.modulus_margin is not None
+    (True, True)
+    """
+
+    stable: bool
+    max_pole_modulus: float
+    closed_loop_poles: Complex
+    modulus_margin: float | None
+    modulus_margin_frequency: float | None
+    delay_margin: float | None
+    delay_margin_samples: float | None
+    gain_margin: float | None
+    gain_margin_frequency: float | None
+    phase_margin: float | None
+    phase_margin_frequency: float | None
+    syp_max_db: float | None
+    sup_max_db: float | None
+    typ_max_db: float | None
+    modulus_template_ok: bool | None
+    delay_template_ok: bool | None
+    meets_targets: bool
+    grid_points: int
+    note: str | None
+
+
+@dataclass(frozen=True)
+class Curves:
+    """|Syp|, |Sup|, |Typ| in dB on a decimated frequency grid (rad/s)."""
+
+    w: Real
+    syp_db: Real
+    sup_db: Real
+    typ_db: Real
+
+
+@dataclass(frozen=True)
+class Robust:
+    """The convex (Youla) refinement's outcome."""
+
+    status: str
+    solver: str
+    seconds: float
+    Q: Real
+    sup_peak_db: float | None
+    grid_points: int
+
+
+@dataclass(frozen=True)
+class BezoutAgainst:
+    """A given controller's P against another design's."""
+
+    design: str
+    P: Real
+    residual: float
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """Time-domain metrics of one simulation."""
+
+    settling_time: float | None
+    overshoot: float | None
+    steady_state_error: float | None
+    final_error: float | None
+    disturbance_rejection_time: float | None
+    peak_u: float | None
+    intersample_ripple: float | None
+
+
+@dataclass(frozen=True)
+class SimulationRun:
+    """One simulation: metrics and signals (t, y, u, error, samples, y*, and any other outputs)."""
+
+    metrics: Metrics
+    signals: dict[str, Real]
+
+
+@dataclass(frozen=True)
+class Design:
+    """An RST design: R, S, T, P, Am, Bm, H_S, H_R in ascending powers of q^-1, its margins per model.
+
+    Examples
+    --------
+    >>> import studio
+    >>> p = studio.parse_problem({"name": "d", "plant": {"transfer_function": {"num": [1.0], "den": [1.0, 1.0]}},
+    ...     "control": {"sampling_time": 0.1, "designs": {"pp": {"type": "pole_placement", "model": "hom",
+    ...     "closed_loop": {"poles": [0.8]}}}}})
+    >>> d = studio.solve(p).designs["pp"]
+    >>> d.margins["hom"].stable, d.loop("hom").dt
+    (True, 0.1)
+    """
+
+    kind: str = field(metadata=key("type"))
+    design_model: str
+    R: Real
+    S: Real
+    T: Real
+    P: Real
+    Am: Real
+    Bm: Real
+    H_S: Real
+    H_R: Real
+    bezout_residual: float | None
+    sylvester_condition_number: float | None
+    margins: dict[str, Margins]
+    curves: dict[str, Curves]
+    bezout_against: BezoutAgainst | None = field(default=None, metadata=OPTIONAL)
+    robust: Robust | None = field(default=None, metadata=OPTIONAL)
+    simulation: dict[str, dict[str, SimulationRun]] | None = field(default=None, metadata=OPTIONAL)
+    # filled in by the Control record that holds the design (not stored in results.json)
+    name: str = field(default="", metadata=CONTEXT)
+    sampling_time: float = field(default=1.0, metadata=CONTEXT)
+    delay: int = field(default=0, metadata=CONTEXT)
+    plants: Mapping[str, tuple] = field(default_factory=dict, repr=False, metadata=CONTEXT)
+
+    def loop(self, model: str = "hom"):
+        """The open loop L(z) = q^-d B R / (A S) on ``model`` as a discrete control.TransferFunction."""
+        from studio.errors import ProblemError
+
+        if model not in self.plants:
+            raise ProblemError(f"design {self.name!r}: no model {model!r} (have {sorted(self.plants)})")
+        import control
+
+        A, B = self.plants[model]
+        num = np.concatenate([np.zeros(self.delay), np.convolve(B, self.R)])
+        den = np.convolve(A, self.S)
+        n = max(num.size, den.size)
+        num, den = np.pad(num, (0, n - num.size)), np.pad(den, (0, n - den.size))
+        return control.tf(num, den, self.sampling_time)  # equal lengths: ascending q^-1 read as descending z
+
+
+@dataclass(frozen=True)
+class Targets:
+    """The margins every design is checked against."""
+
+    modulus_margin: float
+    delay_margin: float
+
+
+@dataclass(frozen=True)
+class Control:
+    """The control stage's results (results.json ``control``)."""
+
+    sampling_time: float
+    delay: int
+    targets: Targets
+    designs: dict[str, Design]
+
+    def with_plants(self, discrete: Discrete | None) -> Control:
+        """The designs given their names, sampling time, delay and the discrete (A, B) of the HOM and ROM."""
+        from dataclasses import replace
+
+        plants = {}
+        if discrete is not None:
+            plants["hom"] = discrete.hom.polynomials
+            if discrete.rom is not None:
+                plants["rom"] = discrete.rom.polynomials
+        designs = {n: replace(d, name=n, sampling_time=self.sampling_time, delay=self.delay, plants=plants)
+                   for n, d in self.designs.items()}
+        return replace(self, designs=designs)

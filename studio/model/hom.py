@@ -1,0 +1,77 @@
+"""Records of the high-order model (results.json ``hom`` and ``physical``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from studio.model.codec import Complex, Real
+
+
+def transfer_function(num, den, dt=None):
+    """A python-control TransferFunction (continuous unless ``dt`` is given)."""
+    import control
+
+    num, den = np.asarray(num, float), np.asarray(den, float)
+    return control.tf(num, den) if dt is None else control.tf(num, den, dt)
+
+
+@dataclass(frozen=True)
+class Polynomials:
+    """A continuous transfer function by its coefficients (descending powers of s)."""
+
+    num: Real
+    den: Real
+
+    @property
+    def tf(self):
+        """As a continuous control.TransferFunction."""
+        return transfer_function(self.num, self.den)
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One pole with its natural frequency (rad/s) and damping."""
+
+    pole: complex
+    natural_frequency: float
+    damping: float
+
+
+@dataclass(frozen=True)
+class Minimality:
+    """The minimality verdict and the numbers behind it."""
+
+    minimal: bool
+    verdict: str
+    pole_zero_distance: Real
+    hsv_ratio: float | None
+    gramian_condition: float | None
+    naive_ctrb_rank: int | None
+    naive_ctrb_condition: float | None
+
+
+@dataclass(frozen=True)
+class Hom:
+    """The high-order model and its analysis (results.json ``hom``)."""
+
+    num: Real
+    den: Real
+    order: int
+    poles: Complex
+    zeros: Complex
+    dc_gain: float | None
+    stable: bool
+    modes: tuple[Mode, ...]
+    hankel_singular_values: Real | None
+    realisation: str
+    realisation_condition: float | None
+    delay: float
+    unstable_order: int
+    minimality: Minimality
+
+    @property
+    def tf(self):
+        """The continuous HOM as a control.TransferFunction."""
+        return transfer_function(self.num, self.den)

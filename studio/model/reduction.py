@@ -1,0 +1,155 @@
+"""Records of the reduction stage (results.json ``reduction``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from studio.model.codec import OPTIONAL, Json, Real, key, written_with
+from studio.model.hom import transfer_function
+
+
+@dataclass(frozen=True)
+class ReducedModel:
+    """A reduced-order model: coefficients (descending powers of s) and its accurate ``error``.
+
+    Examples
+    --------
+    >>> import control, studio
+    >>> red = studio.reduce(control.tf([1.0], [1.0, 3.0, 2.0]), order=1, ga={"population": 20, "generations": 10, "elite": 2})
+    >>> red.ga.rom.dt, bool(red.ga.error >= red.hybrid.error)
+    (0, True)
+    """
+
+    num: Real
+    den: Real
+    error: float | None
+    seconds: float | None = field(default=None, metadata=OPTIONAL)
+
+    @property
+    def rom(self):
+        """The ROM as a continuous control.TransferFunction."""
+        return transfer_function(self.num, self.den)
+
+
+@dataclass(frozen=True)
+class History:
+    """Best and mean fitness per GA generation."""
+
+    best: Real
+    mean: Real
+
+
+@dataclass(frozen=True)
+class GaModel(ReducedModel):
+    """The GA's best model, with the run's bookkeeping."""
+
+    evaluations: int = 0
+    generations: int = 0
+    stop_reason: str = ""
+    history: History | None = None
+
+
+@dataclass(frozen=True)
+class Ipopt:
+    """The IPOPT refinement's outcome."""
+
+    status: str
+    success: bool
+    iterations: int
+    rounds: int
+    seconds: float
+    history: Real
+
+
+@dataclass(frozen=True)
+class HybridModel(ReducedModel):
+    """The hybrid: the GA's (or balanced truncation's) model refined by IPOPT."""
+
+    ipopt: Ipopt | None = None
+    gradient_norm: float | None = None
+    start: str | None = None
+    improvement_over_ga: float | None = None
+
+
+@dataclass(frozen=True)
+class Baseline(ReducedModel):
+    """Balanced truncation or a published ROM; published ones carry their printed figure."""
+
+    source: str | None = field(default=None, metadata=OPTIONAL)
+    published_error: float | None = field(default=None, metadata=written_with("source"))
+    published_criterion: str | None = field(default=None, metadata=written_with("source"))
+    relative_difference: float | None = field(default=None, metadata=OPTIONAL)
+
+
+@dataclass(frozen=True)
+class Norms:
+    """Every error norm of one model against the HOM, with the second methods behind them."""
+
+    l1: float | None
+    ise: float | None
+    h2: float | None
+    hinf: float | None
+    hinf_frequency: float | None
+    steady_state_error: float | None
+    l1_tail_bound: float | None
+    horizon: float | None
+    zero_crossings: int | None
+    ise_gramian: float | None
+    hinf_sweep: float | None
+
+    def value(self, criterion: str) -> float | None:
+        """The norm a criterion names ('l1', 'ise', 'h2', 'hinf')."""
+        return getattr(self, criterion)
+
+
+@dataclass(frozen=True)
+class Normalisation:
+    """The units the optimisers worked in: t' = t / time_scale, G' = G / gain_scale."""
+
+    time_scale: float
+    gain_scale: float
+
+
+@dataclass(frozen=True)
+class Reduction:
+    """The reduction stage's results (the ``reduction`` key of results.json).
+
+    ``rom_name`` says which model the later stages use (``chosen``): the hybrid, or the GA's
+    where refinement is off or failed.
+
+    Examples
+    --------
+    >>> import control, studio
+    >>> red = studio.reduce(control.tf([1.0], [1.0, 3.0, 2.0]), order=1, ga={"population": 20, "generations": 10, "elite": 2})
+    >>> red.criterion, red.order, sorted(red.baselines)
+    ('l1', 1, ['balanced_truncation'])
+    """
+
+    criterion: str
+    order: int
+    rom_name: str = field(metadata=key("rom"))
+    ga: GaModel
+    baselines: dict[str, Baseline]
+    lower_bound: float | None
+    gap: float | None
+    norms: dict[str, Norms]
+    notes: tuple[str, ...]
+    checks: tuple[Json, ...]
+    unstable_order: int
+    normalisation: Normalisation
+    hybrid: HybridModel | None = field(default=None, metadata=OPTIONAL)
+
+    @property
+    def chosen(self) -> ReducedModel:
+        """The model the later stages use (the one place that rule is written)."""
+        return self.hybrid if self.rom_name == "hybrid" and self.hybrid is not None else self.ga
+
+    @property
+    def rom(self):
+        """The chosen ROM as a continuous control.TransferFunction."""
+        return self.chosen.rom
+
+    @property
+    def error(self) -> float | None:
+        """The chosen ROM's accurate error under the criterion."""
+        return self.chosen.error

@@ -1,0 +1,1 @@
+"""One module per report section, each a function from the results record to a Section."""

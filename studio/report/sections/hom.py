@@ -1,0 +1,37 @@
+"""The high-order model: poles and modes, zeros, minimality, HSV, Bode (paper fig. 1), pole-zero map."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from studio.report.document import Figure, Section, Table, cz, fmt
+from studio.report.responses import tf_of
+
+
+def bode_grid(tfs) -> np.ndarray:
+    """A log grid two decades around the models' poles."""
+    mags = np.concatenate([np.abs(t.poles()) for t in tfs])
+    mags = mags[(mags > 0) & np.isfinite(mags)]  # integrators have no frequency of their own
+    if not mags.size:
+        mags = np.ones(1)
+    return np.logspace(np.log10(mags.min() / 30), np.log10(mags.max() * 10), 500)
+
+
+def hom_section(results) -> Section:
+    hom = results.analysis
+    s = Section("hom", "The high-order model")
+    poles, zeros = np.asarray(hom.poles), np.asarray(hom.zeros)
+    rows = [[cz(complex(m.pole)), fmt(m.natural_frequency, 5), fmt(m.damping, 4), fmt(float(d), 3)]
+            for m, d in zip(hom.modes, hom.minimality.pole_zero_distance)]
+    s.tables.append(Table(["pole", "ω_n (rad/s)", "ζ", "distance to nearest zero (rel.)"], rows, caption="Poles and modes"))
+    s.tables.append(Table(["zero"], [[cz(z)] for z in zeros] or [["none"]], caption="Zeros"))
+    m = hom.minimality
+    s.text.append(f"Minimality: {m.verdict}")
+    s.text.append(f"Gramians computed in the {hom.realisation} realisation (condition number {fmt(m.gramian_condition, 3)}).")
+    if hom.hankel_singular_values is not None and hom.hankel_singular_values.size:
+        order = results.reduction.order if results.reduction is not None else None
+        s.figures.append(Figure("hsv_bars", (np.asarray(hom.hankel_singular_values), order), "Hankel singular values"))
+    tf = tf_of(hom)
+    s.figures.append(Figure("bode_overlay", ({"hom": tf}, bode_grid([tf])), "Bode plot of the HOM (paper fig. 1)"))
+    s.figures.append(Figure("pole_zero", (poles, zeros), "Poles and zeros of the HOM"))
+    return s

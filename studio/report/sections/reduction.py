@@ -1,0 +1,55 @@
+"""Model reduction: every model under every norm, the bound, IPOPT, convergence and figs. 2-4."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from studio.report import plots
+from studio.report.document import Figure, Section, Table, fmt, poly_s
+from studio.report.responses import tf_of
+from studio.report.sections.hom import bode_grid
+
+
+def reduction_section(results) -> Section:
+    s = Section("reduction", "Model reduction")
+    red = results.reduction
+    if red is None:
+        s.text.append("No reduction section in the problem.")
+        return s
+    models = {"ga": red.ga, **({"hybrid": red.hybrid} if red.hybrid is not None else {}), **red.baselines}
+    rows = []
+    for name, m in models.items():
+        n = red.norms[name]
+        evals = red.ga.evaluations if name in ("ga", "hybrid") else None
+        rows.append([plots.label(name), fmt(n.l1), fmt(n.ise), fmt(n.h2), fmt(n.hinf), fmt(n.steady_state_error, 4),
+                     fmt(m.seconds, 3), fmt(evals), fmt(getattr(m, "published_error", None))])
+    s.tables.append(Table(["model", "L1", "ISE", "H2", "H∞", "G(0) − Gr(0)", "time (s)", "GA evaluations", "published"], rows,
+                          caption=f"Every norm of every model (criterion {red.criterion.upper()}, accurate evaluator)"))
+    s.tables.append(Table(["model", "numerator", "denominator"],
+                          [[plots.label(k), poly_s(m.num), poly_s(m.den)] for k, m in models.items()], caption="Reduced models"))
+    if red.lower_bound is not None:
+        s.text.append(f"Lower bound: σ_{red.order + 1} = {fmt(red.lower_bound)} ≤ ‖G − G_r‖∞ ≤ ‖g − g_r‖₁ for every "
+                      f"order-{red.order} model; the hybrid is {100 * red.gap:.1f}% above it.")
+    if red.hybrid is not None:
+        hy, ip = red.hybrid, red.hybrid.ipopt
+        s.text.append(f"IPOPT: {ip.status}, {ip.iterations} iterations in {ip.rounds} rounds, {ip.seconds:.3f} s; "
+                      f"started from {hy.start}; accurate-gradient norm at the optimum {fmt(hy.gradient_norm, 3)}; "
+                      f"improvement over the GA {100 * hy.improvement_over_ga:.3f}%.")
+    for note in red.notes:
+        s.text.append(f"Note: {note}")
+    history = red.ga.history
+    ipopt_steps = list(red.hybrid.ipopt.history) if red.hybrid is not None else []
+    s.figures.append(Figure("convergence", (np.asarray(history.best), np.asarray(history.mean), ipopt_steps, red.criterion),
+                            "GA convergence, then the IPOPT refinement steps (accurate criterion)"))
+    hom = tf_of(results.analysis)
+    tfs = {"hom": hom, **{k: tf_of(m) for k, m in models.items()}}
+    horizon = red.norms.get("hybrid", red.norms["ga"]).horizon or 30.0
+    decays = np.abs(np.real(np.asarray(results.analysis.poles)))
+    decays = decays[decays > 0]
+    t = np.linspace(0, min(horizon, 10 / max(float(decays.min()) if decays.size else 1.0, 1e-3)), 600)
+    s.figures.append(Figure("time_overlay", (tfs, t, "impulse"), "Impulse responses (paper fig. 2)"))
+    s.figures.append(Figure("time_overlay", (tfs, t, "step"), "Step responses (paper fig. 3)"))
+    s.figures.append(Figure("bode_overlay", (tfs, bode_grid([hom])), "Bode plots (paper fig. 4)"))
+    roms = {k: tfs[k] for k in ("hybrid", "paper") if k in tfs} or {"ga": tfs["ga"]}
+    s.figures.append(Figure("error_signal", (hom, roms, t), "Impulse-response error e(t)"))
+    return s

@@ -1,0 +1,53 @@
+"""The simulation stage: every design's closed loop on the HOM and the ROM, without and with
+the output disturbance, as :class:`studio.model.control.SimulationRun` records."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from studio.control.rst import RST
+from studio.control.stage import Models
+from studio.model.control import Metrics as MetricsRecord
+from studio.model.control import SimulationRun
+from studio.problem.schema import SimulationSpec
+from studio.simulate.closed_loop import Metrics, Simulation, metrics, simulate
+
+
+def simulate_designs(
+    controllers: dict[str, RST], models: Models, spec: SimulationSpec, ts: float, delay: int, rng: np.random.Generator
+) -> dict[str, dict[str, dict[str, SimulationRun]]]:
+    """design -> model -> scenario -> run, the designs in the order given (they share ``rng``)."""
+    return {name: _runs(ctl, models, spec, ts, delay, rng) for name, ctl in controllers.items()}
+
+
+def _runs(ctl: RST, models: Models, sim: SimulationSpec, ts: float, delay: int, rng) -> dict:
+    out = {}
+    plants = {"hom": models.hom, **({"rom": models.rom} if models.rom is not None else {})}
+    for model, plant in plants.items():
+        runs = {}
+        scenarios = {"nominal": None}
+        if sim.disturbance is not None:
+            scenarios["disturbed"] = (sim.disturbance.time, sim.disturbance.size)
+        for scenario, disturbance in scenarios.items():
+            s = simulate(
+                ctl, plant, ts, sim.duration, sim.reference, disturbance, sim.noise_std, rng, delay,
+                outputs=models.outputs if model == "hom" else None, plant_delay=models.plant_delay,
+            )
+            runs[scenario] = run_record(s, metrics(s, disturbance[0] if disturbance else None, ts))
+        out[model] = runs
+    return out
+
+
+def run_record(s: Simulation, m: Metrics) -> SimulationRun:
+    """One simulation as results.json holds it."""
+    return SimulationRun(
+        metrics=MetricsRecord(
+            settling_time=m.settling_time, overshoot=m.overshoot, steady_state_error=m.steady_state_error,
+            final_error=m.final_error, disturbance_rejection_time=m.disturbance_rejection_time, peak_u=m.peak_u,
+            intersample_ripple=m.intersample_ripple,
+        ),
+        signals={
+            "t": s.t, "y": s.y, "u": s.u, "error": s.reference - s.y, "t_samples": s.t_samples,
+            "y_samples": s.y_samples, "y_star": s.y_star, **dict(s.extra.items()),
+        },
+    )

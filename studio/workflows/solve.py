@@ -1,0 +1,162 @@
+"""Solve: every stage a problem asks for, in order, into one :class:`~studio.results.ResultsRecord`.
+
+Each stage is a library function returning a frozen result; this module only sequences them
+and turns each into its record (the results.json block it becomes).
+"""
+
+from __future__ import annotations
+
+import platform
+import time
+from collections.abc import Callable
+from importlib import metadata
+
+import numpy as np
+
+from studio.compare import compare_coefficients
+from studio.infra.version import __version__
+from studio.model.control import Discrete, DiscreteModel
+from studio.plant.discretise import zoh, zoh_dc_check
+from studio.plant.record import hom_record, polynomials
+from studio.problem import Problem
+from studio.results import ResultsRecord
+from studio.workflows.check import prepare_plant
+
+# the reduction (casadi) and control (cvxpy) stages are imported when a problem asks for them
+
+Progress = Callable[[str], None]
+OnGeneration = Callable[[int, int, float], None]
+_DEPENDENCIES = ("numpy", "scipy", "control", "slycot", "casadi", "cvxpy", "pydantic", "matplotlib")
+
+
+def solve(
+    problem: Problem, source: str = "<problem>", progress: Progress | None = None, on_generation: OnGeneration | None = None,
+    problem_file: str | None = None,
+) -> ResultsRecord:
+    """Run every stage the problem asks for.
+
+    ``progress(line)`` receives a line per stage; ``on_generation(generation, generations, best)``
+    is called once per GA generation; ``problem_file`` (the file's text) goes into the provenance.
+    """
+    say = progress or (lambda _line: None)
+    timings: dict[str, float] = {}
+    with _timed(timings, "plant"):
+        say("building and analysing the high-order model")
+        plant, hom = prepare_plant(problem, source)
+    parts: dict = {"analysis": hom_record(plant.hom, hom, plant.delay)}
+    checks = [{"stage": "plant", **c} for c in hom.checks]
+    if plant.chain is not None:
+        parts["physical"] = {s: polynomials(getattr(plant.chain, s)) for s in ("spool_displacement", "actuator_extension", "output")}
+
+    reduction, rom = None, None
+    if problem.reduction is not None:
+        from studio.reduction import reduce_model
+        from studio.reduction.results import reduction_record
+
+        spec = problem.reduction
+        say(f"reducing to order {spec.order} by {spec.criterion.upper()}: GA {spec.ga.population} x {spec.ga.generations}"
+            + (", then IPOPT" if spec.refine.enabled else ""))
+        with _timed(timings, "reduction"):
+            reduction = reduce_model(plant.hom, hom.hankel_singular_values, spec, on_generation)
+        rom = reduction.rom
+        notes = ()
+        if plant.delay:
+            notes = (f"the plant's input delay of {plant.delay:.6g} s is kept exactly by every ROM: a common delay shifts the "
+                     "impulse-response error in time, so every norm is that of the rational parts",)
+        parts["reduction"] = reduction_record(reduction, notes)
+        checks += [{"stage": "reduction", **c} for c in reduction.checks]
+
+    if problem.control is not None:
+        ts, tau = problem.control.sampling_time, plant.delay
+        with _timed(timings, "discretise"):
+            say(f"ZOH discretisation at Ts = {ts:g} s")
+            hom_d = zoh(plant.hom, ts, tau)
+            rom_d = zoh(rom, ts, tau) if rom is not None else None
+            published_d = {k: zoh(reduction.baselines[k].tf, ts, tau) for k in reduction.published} if reduction else {}
+        parts["discrete"] = _discrete(problem, hom_d, rom_d, published_d, reduction.rom_name if reduction else None)
+        checks.append({"stage": "discretise", "model": "hom", **zoh_dc_check(plant.hom, hom_d)})
+        if rom_d is not None:
+            checks.append({"stage": "discretise", "model": "rom", **zoh_dc_check(rom, rom_d)})
+        if problem.control.designs:
+            say(f"RST designs: {', '.join(problem.control.designs)}")
+            with _timed(timings, "control"):
+                parts["control"] = _control(problem, plant, hom_d, rom, rom_d, published_d)
+
+    parts["checks"] = tuple(checks)
+    failed = [c for c in checks if c.get("passed") is False]
+    if failed:
+        say(f"warning: {len(failed)} failed check(s): " + "; ".join(f"{c['name']} ({c.get('model', c['stage'])})" for c in failed[:5]))
+    from studio.paper import paper_comparison
+
+    record = ResultsRecord(problem=problem, **parts)
+    comparison = paper_comparison(problem, record)
+    provenance = _provenance(timings)
+    if problem_file is not None:
+        provenance["problem_file"] = problem_file
+    from dataclasses import replace
+
+    return replace(record, paper_comparison=tuple(comparison) if comparison else None, provenance=provenance)
+
+
+def _control(problem: Problem, plant, hom_d, rom, rom_d, published_d):
+    from studio.control import Models, design_controllers
+    from studio.control.results import control_record
+    from studio.simulate.stage import simulate_designs
+
+    outputs = {}
+    if plant.chain is not None:
+        outputs = {"actuator_extension": plant.chain.actuator_extension, "roll_moment": plant.chain.roll_moment}
+    models = Models(hom=plant.hom, hom_d=hom_d, rom=rom, rom_d=rom_d, outputs=outputs, published=published_d,
+                    plant_delay=plant.delay)
+    control = design_controllers(problem.control, models)
+    simulations = None
+    if problem.simulation is not None:
+        rng = np.random.default_rng(problem.simulation.seed)
+        controllers = {name: d.controller for name, d in control.designs.items()}
+        simulations = simulate_designs(controllers, models, problem.simulation, control.sampling_time, control.delay, rng)
+    return control_record(control, simulations)
+
+
+def _discrete(problem: Problem, hom_d, rom_d, published_d: dict, rom_name: str | None) -> Discrete:
+    """ZOH models, and the printed section 4.1 coefficients beside them where the file has them."""
+    paper = problem.paper
+    hom = DiscreteModel(num=hom_d.num, den=hom_d.den, poles=hom_d.poles(),
+                        paper=_printed_against(paper.discrete_hom, hom_d) if paper is not None and paper.discrete_hom is not None else None)
+    rom = None
+    if rom_d is not None:
+        printed = None
+        if paper is not None and paper.discrete_rom is not None:
+            # the printed ROM is the paper's eq. (9) discretised: compare like with like when the file has it
+            own = published_d.get("paper", rom_d)
+            printed = {**_printed_against(paper.discrete_rom, own),
+                       "compared_with": "paper ROM eq. (9), discretised by studio" if "paper" in published_d else rom_name}
+        rom = DiscreteModel(model=rom_name, num=rom_d.num, den=rom_d.den, poles=rom_d.poles(), zeros=rom_d.zeros(), paper=printed)
+    return Discrete(sampling_time=hom_d.sampling_time, hom=hom, rom=rom)
+
+
+def _printed_against(printed, model) -> dict:
+    from studio.model.codec import plain
+
+    return plain({"num": compare_coefficients(printed.num, model.num), "den": compare_coefficients(printed.den, model.den)})
+
+
+def _provenance(timings: dict[str, float]) -> dict:
+    versions = {}
+    for name in _DEPENDENCIES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    return {"studio_version": __version__, "python": platform.python_version(), "dependencies": versions, "seconds": timings}
+
+
+class _timed:
+    def __init__(self, timings: dict, name: str):
+        self.timings, self.name = timings, name
+
+    def __enter__(self):
+        self.start = time.perf_counter()
+
+    def __exit__(self, *exc):
+        self.timings[self.name] = time.perf_counter() - self.start
+        return False
