@@ -170,7 +170,8 @@ from pathlib import Path
 sys.path.insert(0, {root!r})
 t0 = time.perf_counter()
 from studio.report import write_report
-results = json.loads(Path({results!r}).read_text())
+from studio.results import read_results
+results = read_results(json.loads(Path({results!r}).read_text()))
 t1 = time.perf_counter()
 split = write_report(results, Path({out!r}))
 print(json.dumps({{"seconds": time.perf_counter() - t1, "import": t1 - t0, **split}}))

@@ -31,7 +31,7 @@ from studio.problem.schema import GASettings, ReductionSpec  # noqa: E402
 from studio.reduction import reduce_model  # noqa: E402
 from studio.reduction.fitness import BatchFitness  # noqa: E402
 from studio.reduction.ga import run_ga  # noqa: E402
-from studio.reduction.norms import error_norms  # noqa: E402
+from studio.reduction.target import error_norms  # noqa: E402
 from studio.reduction.rom import RomParametrisation  # noqa: E402
 from studio.reduction.stage import _initial_range  # noqa: E402
 from studio.reduction.target import build_target, rescale_tf  # noqa: E402

@@ -20,6 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from studio.report import write_report  # noqa: E402
+from studio.results import read_results  # noqa: E402
 
 
 def main():
@@ -36,7 +37,7 @@ def main():
         renders = []
         for _ in range(3):
             t = time.perf_counter()
-            write_report(results, out)
+            write_report(read_results(results), out)
             renders.append(time.perf_counter() - t)
         pages = len(__import__("pypdf").PdfReader(out / "report.pdf").pages)
         html_kb = (out / "report.html").stat().st_size / 1024

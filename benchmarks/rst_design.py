@@ -24,7 +24,7 @@ from studio.problem import load_problem  # noqa: E402
 def main():
     problem = load_problem(ROOT / "problems" / "antiroll_bar.yaml")
     t0 = time.perf_counter()
-    results = solve(problem)
+    results = solve(problem).to_dict()
     total = time.perf_counter() - t0
     control = results["control"]
     print("## designs on antiroll_bar (ROM = hybrid, HOM = eq. 5, both ZOH at Ts = 0.1 s)\n")

@@ -32,7 +32,7 @@ def _peak_rss_mb() -> float:
 def _warm(ctx, values, seed):
     from studio.uncertainty.engine import run_chunk
 
-    return run_chunk(ctx, 0, values[:2], seed, False).failures
+    return run_chunk(ctx, 0, values[:2], seed, None).failures
 
 
 def main(argv=None):
@@ -43,6 +43,7 @@ def main(argv=None):
 
     import studio
     from studio.uncertainty.analysis import build_context
+    from studio.results import read_results
     from studio.workflows.sweep import controllers_of
     from studio.uncertainty.engine import dask_client, fingerprint, run_sweep
     from studio.uncertainty.parameters import parameter_space
@@ -51,7 +52,7 @@ def main(argv=None):
     problem = studio.load_problem(PROBLEM)
     problem = problem.model_copy(update={"uncertainty": problem.uncertainty.model_copy(update={"samples": args.samples})})
     data = studio.solve(problem).to_dict()
-    ctx = build_context(problem, controllers_of(data), data["control"]["targets"])
+    ctx = build_context(problem, controllers_of(read_results(data)), data["control"]["targets"])
     names, values = draw_samples(problem.uncertainty, parameter_space(problem))
     print(f"machine: {os.cpu_count()} cores; {args.samples} samples of {', '.join(names)}; designs {', '.join(ctx.controllers)}")
 
@@ -76,7 +77,7 @@ def main(argv=None):
 
     if args.redesign_samples:
         red = problem.model_copy(update={"uncertainty": problem.uncertainty.model_copy(update={"samples": args.redesign_samples, "redesign": True})})
-        ctx_r = build_context(red, controllers_of(data), data["control"]["targets"])
+        ctx_r = build_context(red, controllers_of(read_results(data)), data["control"]["targets"])
         _, vr = draw_samples(red.uncertainty, parameter_space(red))
         with dask_client(1) as client:
             client.gather(client.map(_warm, [ctx] , [values], [0], pure=False))

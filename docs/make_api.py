@@ -5,12 +5,32 @@ tests/test_api.py checks that the committed file is what this script writes.
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+
+
+def public_fields(cls) -> list:
+    """The fields a user passes or reads: neither private nor filled in by the record's owner."""
+    return [f for f in dataclasses.fields(cls) if not f.name.startswith("_") and not f.metadata.get("context")]
+
+
+def public_members(cls) -> list[tuple[str, str]]:
+    """Public properties and methods defined by the class or its studio bases, with their summary line."""
+    out = []
+    for name, value in inspect.getmembers(cls):
+        if name.startswith("_") or not (isinstance(inspect.getattr_static(cls, name), property) or inspect.isfunction(value)):
+            continue
+        owner = next((k for k in cls.__mro__ if name in vars(k)), None)
+        if owner is None or not owner.__module__.startswith("studio"):
+            continue
+        doc = inspect.getdoc(value) or ""
+        out.append((name, doc.splitlines()[0] if doc else ""))
+    return out
 
 
 def render() -> str:
@@ -33,11 +53,15 @@ def render() -> str:
             sig = str(inspect.signature(obj))
         except (TypeError, ValueError):
             sig = ""
-        if kind == "class" and "dataclass" in repr(getattr(obj, "__dataclass_params__", "")):
-            sig = ""
+        if kind == "class" and dataclasses.is_dataclass(obj):
+            sig = "(" + ", ".join(f.name for f in public_fields(obj)) + ")"
         out += [f"## `studio.{name}`", "", f"```python\n{kind} {name}{sig}\n```", ""]
         doc = inspect.getdoc(obj) or ""
         out += [doc, ""]
+        if kind == "class":
+            members = public_members(obj)
+            if members:
+                out += ["Members:", ""] + [f"- `{m}`: {summary}" for m, summary in members] + [""]
     return "\n".join(out).rstrip() + "\n"
 
 

@@ -101,7 +101,12 @@ def test_analyse_loop_agrees_with_python_control_margins():
     gd = control.c2d(control.tf([1.0], [1.0, 1.0, 0.0]), 0.1)  # an integrating servo
     ctrl = studio.place_rst(gd, [0.85 + 0.1j, 0.7], integrator=False)
     info = studio.analyse_loop(gd, ctrl)
-    L = studio.api._loop_tf(*studio.api._discrete_plant(gd)[:2], ctrl.R, ctrl.S, 0, 0.1)
+    # L = B R / (A S) built here by numpy products in ascending q^-1, read as descending z at equal lengths
+    A = np.ravel(gd.den[0][0])
+    B = np.pad(np.ravel(gd.num[0][0]), (A.size - np.ravel(gd.num[0][0]).size, 0))
+    num, den = np.convolve(B, ctrl.R), np.convolve(A, ctrl.S)
+    n = max(num.size, den.size)
+    L = control.tf(np.pad(num, (0, n - num.size)), np.pad(den, (0, n - den.size)), 0.1)
     gm, pm, _, _, _, _ = control.stability_margins(L)
     assert info.stable
     assert info.gain_margin == pytest.approx(gm, rel=1e-6)

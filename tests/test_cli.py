@@ -161,21 +161,22 @@ def test_failed_write_leaves_old_results_whole(tmp_path, capsys, monkeypatch):
 def test_atomic_write_cleans_up_on_failure(tmp_path, monkeypatch):
     import os
 
-    from studio import results
+    from studio.infra import atomic
 
     def boom(*a):
         raise OSError("disk full")
 
     monkeypatch.setattr(os, "replace", boom)
     with pytest.raises(OSError):
-        results.write_atomic(tmp_path / "x.json", "{}")
+        atomic.write_atomic(tmp_path / "x.json", "{}")
     assert list(tmp_path.iterdir()) == []
 
 
 def test_results_json_is_strict_json():
+    from studio.model.codec import plain
     from studio.results import dump_results
 
-    text = dump_results({"a": np.array([1 + 2j, np.nan]), "b": float("inf"), "c": np.float64(1.5)})
+    text = dump_results(plain({"a": np.array([1 + 2j, np.nan]), "b": float("inf"), "c": np.float64(1.5)}))
     assert json.loads(text) == {"a": [[1.0, 2.0], [None, 0.0]], "b": None, "c": 1.5}
 
 

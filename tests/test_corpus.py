@@ -19,7 +19,7 @@ import scipy.optimize
 import scipy.signal
 
 from studio.plant import TransferFunction, analyse_hom, zoh
-from studio.reduction.norms import error_norms
+from studio.reduction.target import error_norms
 
 rng = np.random.default_rng(8)
 

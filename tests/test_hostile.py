@@ -75,7 +75,7 @@ def test_bad_output_folders_fail_before_the_solve(tmp_path, capsys, kind, monkey
         "long": tmp_path / ("x" * 300),
     }[kind]
     called = []
-    monkeypatch.setattr(__import__("studio.api").api, "solve", lambda *a, **k: called.append(1))
+    monkeypatch.setattr(__import__("studio.workflows.solve").workflows.solve, "solve", lambda *a, **k: called.append(1))
     code, err = _run(["solve", str(problem), "--out", str(out)], capsys)
     assert code == 2 and "--out" in err and not called
     assert (tmp_path / "mine" / "notes.txt").read_text() == "keep me"
@@ -96,7 +96,7 @@ def test_internal_error_is_one_line_and_debug_shows_it(tmp_path, capsys, monkeyp
     def boom(*a, **k):
         raise KeyError("surprise")
 
-    monkeypatch.setattr(__import__("studio.workflows.solve").workflows.solve, "prepare_plant", boom)
+    monkeypatch.setattr(__import__("studio.workflows.check").workflows.check, "prepare_plant", boom)
     problem = str(write_problem(tmp_path, MINIMAL))
     code, err = _run(["check", problem], capsys)
     assert code == 1 and "internal error: KeyError" in err and "--debug" in err

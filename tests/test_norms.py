@@ -8,7 +8,8 @@ import scipy.optimize
 import scipy.signal
 
 from studio.plant import TransferFunction, analyse_hom
-from studio.reduction.norms import ErrorSignal, automatic_horizon, error_norms, ise_gramian, l1_norm
+from studio.reduction.norms import ErrorSignal, automatic_horizon, ise_gramian, l1_norm
+from studio.reduction.target import error_norms
 from tests.conftest import EQ5_DEN, EQ5_NUM
 
 PAPER_ROM = ([-1.848, 21.17], [1, 1.293, 0.3648])  # paper eq. (9)

@@ -9,7 +9,7 @@ from studio.workflows.check import prepare_plant
 from studio.problem import load_problem
 from studio.problem.schema import ReductionSpec
 from studio.reduction import reduce_model
-from studio.reduction.norms import error_norms
+from studio.reduction.target import error_norms
 from studio.reduction.rom import RomParametrisation
 from tests.conftest import PROBLEMS
 

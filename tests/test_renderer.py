@@ -13,7 +13,7 @@ TINY = {"name": "tiny", "plant": {"transfer_function": {"num": [1.0], "den": [1.
 
 
 def test_same_html_as_in_process(tmp_path):
-    data = studio.solve(studio.parse_problem(TINY)).to_dict()
+    data = studio.solve(studio.parse_problem(TINY))
     (tmp_path / "a").mkdir()
     (tmp_path / "b").mkdir()
     with ReportRenderer() as renderer:
@@ -29,6 +29,6 @@ def test_an_error_in_the_report_process_is_raised_here(tmp_path, monkeypatch):
         raise ProblemError("results.json: report: something the report cannot draw")
 
     monkeypatch.setattr(write, "write_report", broken)  # before the fork: the process inherits it
-    data = studio.solve(studio.parse_problem(TINY)).to_dict()
+    data = studio.solve(studio.parse_problem(TINY))
     with ReportRenderer() as renderer, pytest.raises(ProblemError, match="cannot draw"):
         renderer.render(data, tmp_path, ("html",))

@@ -12,6 +12,7 @@ import pyarrow.parquet as pq
 import pytest
 
 import studio
+from studio.results import read_results
 from studio.cli import main
 from studio.problem import load_problem
 from studio.uncertainty.parameters import parameter_space, perturbed_problem
@@ -189,7 +190,7 @@ def test_sampled_metrics_equal_the_state_space_simulation(nominal):
     from studio.workflows.sweep import controllers_of
 
     p, data = nominal
-    ctl = controllers_of(data)["pp"]
+    ctl = controllers_of(read_results(data))["pp"]
     context = build_context(p, {"pp": ctl}, data["control"]["targets"])
     for values in ({"gain": 1.2, "time_scale": 0.9}, {"gain": 0.75, "den[3]": 11.0}):
         q = perturbed_problem(p, values)
@@ -221,7 +222,7 @@ def test_stability_and_poles_against_numpy_roots(nominal):
     from studio.workflows.sweep import controllers_of
 
     p, data = nominal
-    ctl = controllers_of(data)["pp"]
+    ctl = controllers_of(read_results(data))["pp"]
     context = build_context(p, {"pp": ctl}, data["control"]["targets"])
     for values in ([1.0, 1.0, 10.0], [1.3, 0.8, 8.0], [2.9, 1.2, 10.0]):
         row, _ = analyse_sample(context, np.array(values))
@@ -251,7 +252,7 @@ def in_process_client():
 def _campaign(problem, out, client):
     from studio.workflows.sweep import run_campaign
 
-    return run_campaign(problem, out, source="test", client=client, formats=())
+    return run_campaign(problem, out, source="test", client=client, formats=())[1]
 
 
 def test_sweep_table_and_summary(tmp_path, in_process_client):
@@ -301,12 +302,12 @@ def test_resume_computes_only_the_missing_chunks(tmp_path, in_process_client):
     # an interrupted run: some chunks finished, a half-written temporary left behind
     out = tmp_path / "resumed"
     data = studio.solve(p).to_dict()
-    context = build_context(p, controllers_of(data), data["control"]["targets"])
+    context = build_context(p, controllers_of(read_results(data)), data["control"]["targets"])
     names, values = draw_samples(p.uncertainty, _space(p))
     parts = PartsFolder(out, fingerprint(p.model_dump_json()), 40)
     bounds = chunk_bounds(40)
     for a, b in bounds[::2]:
-        r = run_chunk(context, a, values[a:b], p.uncertainty.seed, False)
+        r = run_chunk(context, a, values[a:b], p.uncertainty.seed, None)
         parts.write(r, rows_to_table(r.rows, names, values[a:b], design_columns(["pp"], False)))
     (parts.path / "part-0000000008.parquet.tmp").write_bytes(b"PAR1 half")
     summary = _campaign(p, out, in_process_client)
@@ -377,7 +378,7 @@ def test_report_has_the_uncertainty_section_and_studio_report_keeps_the_sweep(tm
 
 
 def test_batch_solves_each_file_and_returns_the_worst_code(tmp_path, capsys, monkeypatch, in_process_client):
-    from studio import batch
+    from studio.workflows import batch
 
     good = tmp_path / "good.yaml"
     good.write_text(SMALL.read_text().replace("name: sweep_small", "name: batch_good"))

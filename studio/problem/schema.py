@@ -10,19 +10,12 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, field_validator, model_validator
 
-COEFFICIENT_LIMIT = 1e150  # |coefficient| bound: products of two stay finite in double precision
-Finite = Annotated[float, Field(allow_inf_nan=False)]
-Coefficient = Annotated[float, Field(allow_inf_nan=False, ge=-COEFFICIENT_LIMIT, le=COEFFICIENT_LIMIT)]
-Seed = Annotated[int, Field(ge=0, le=2**63 - 1)]
-Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-Fraction = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
-
-
-class Strict(BaseModel):
-    """Base: unknown keys are errors, numbers are not parsed from strings, models are frozen."""
-
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+from studio.problem.types import (  # noqa: F401 - re-exported: the schema's public names
+    COEFFICIENT_LIMIT, Coefficient, Finite, Fraction, NonNegative, Positive, Seed, Strict,
+)
+from studio.problem.uncertainty import (  # noqa: F401
+    MAX_SAMPLES, NormalDistribution, NormalParameters, RelativeRange, UncertaintySpec, UniformRange,
+)
 
 
 class Polynomials(Strict):
@@ -335,90 +328,6 @@ class PaperValues(Strict):
     discrete_rom: DiscreteCoefficients | None = None
     closed_loop_polynomial: list[Finite] | None = None  # printed P, ascending q^-1
     values: dict[str, Finite] = {}  # other printed figures, by the names in docs/problem-file.md
-
-
-class RelativeRange(Strict):
-    """Uniform within ±``relative`` (a fraction) of the nominal value."""
-
-    relative: Annotated[float, Field(gt=0, allow_inf_nan=False)]
-
-
-class UniformRange(Strict):
-    uniform: Annotated[list[Finite], Field(min_length=2, max_length=2)]
-
-    @model_validator(mode="after")
-    def _ordered(self) -> UniformRange:
-        if not self.uniform[0] < self.uniform[1]:
-            raise ValueError(f"uniform: the lower end must be below the upper, got {self.uniform}")
-        return self
-
-
-class NormalParameters(Strict):
-    mean: Finite
-    std: Annotated[float, Field(gt=0, allow_inf_nan=False)]
-
-
-class NormalDistribution(Strict):
-    normal: NormalParameters
-
-
-def _distribution(value) -> str | None:
-    if isinstance(value, dict):
-        return next((k for k in ("relative", "uniform", "normal") if k in value), None)
-    return {RelativeRange: "relative", UniformRange: "uniform", NormalDistribution: "normal"}.get(type(value))
-
-
-UncertainParameter = Annotated[
-    Annotated[RelativeRange, Tag("relative")] | Annotated[UniformRange, Tag("uniform")] | Annotated[NormalDistribution, Tag("normal")],
-    Discriminator(_distribution, custom_error_type="distribution",
-                  custom_error_message="give one of {relative: r}, {uniform: [low, high]} or {normal: {mean, std}}"),
-]
-MAX_SAMPLES = 10_000_000
-
-
-class UncertaintySpec(Strict):
-    """Parameter uncertainty for ``studio sweep``; every sample's parameters are drawn from ``seed``
-    up front. ``grid`` takes ``points`` per parameter (a number for all, or one per name) and
-    then has the product of the points as its samples."""
-
-    samples: int = Field(1000, ge=1, le=MAX_SAMPLES)
-    seed: Seed = 0
-    sampling: Literal["latin_hypercube", "monte_carlo", "grid"] = "latin_hypercube"
-    points: int | dict[str, Annotated[int, Field(ge=1, le=MAX_SAMPLES)]] | None = None
-    parameters: dict[str, UncertainParameter] = Field(min_length=1, max_length=50)
-    redesign: bool = False
-
-    @model_validator(mode="after")
-    def _grid_points(self) -> UncertaintySpec:
-        if self.sampling != "grid":
-            if self.points is not None:
-                raise ValueError(f"points is for sampling: grid only (sampling is {self.sampling})")
-            return self
-        if self.points is None:
-            raise ValueError("sampling: grid needs points (a number per parameter, or one for all)")
-        if isinstance(self.points, dict):
-            missing = [k for k in self.parameters if k not in self.points]
-            extra = [k for k in self.points if k not in self.parameters]
-            if missing or extra:
-                raise ValueError(f"points must name every parameter once (missing {missing}, unknown {extra})")
-        elif self.points < 1:
-            raise ValueError(f"points must be at least 1, got {self.points}")
-        total = self._grid_points_product()
-        if total > MAX_SAMPLES:
-            raise ValueError(f"the grid has {total} points, above the {MAX_SAMPLES} samples supported")
-        if "samples" in self.model_fields_set and self.samples != total:
-            raise ValueError(f"samples ({self.samples}) differs from the grid's {total} points: give one or the other")
-        return self
-
-    def _grid_points_product(self) -> int:
-        total = 1
-        for name in self.parameters:
-            total *= self.points[name] if isinstance(self.points, dict) else self.points
-        return total
-
-    @property
-    def sample_count(self) -> int:
-        return self._grid_points_product() if self.sampling == "grid" else self.samples
 
 
 class Problem(Strict):

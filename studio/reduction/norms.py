@@ -333,31 +333,6 @@ def error_norms_between(
     return Norms(l1, tail, T, n_cross, ise, h2, hinf, w_peak, sse, gram, sweep)
 
 
-def error_norms(
-    hom: TransferFunction, rom: TransferFunction, horizon: float | None = None, only: str | None = None
-) -> Norms:
-    """Every norm of HOM - ROM, for transfer functions in the user's units.
-
-    Time-domain norms need a stable error: both stable, or the ROM keeping the HOM's
-    unstable part exactly; otherwise only the L-infinity norm is given.
-
-    Examples
-    --------
-    >>> g = TransferFunction.from_coefficients([2.0], [1.0, 3.0, 2.0])
-    >>> r = TransferFunction.from_coefficients([1.0], [1.0, 1.0])
-    >>> round(error_norms(g, r).steady_state_error, 12)
-    0.0
-    """
-    from studio.reduction.target import build_target
-
-    target = build_target(hom)
-    system = target.normalised_stable_part(rom)
-    if system is None:
-        return unmatched_norms(hom, rom)
-    h = None if horizon is None else horizon * target.time_scale
-    return target.norms_to_user(error_norms_between(target.stable, system, h, only))
-
-
 def unmatched_norms(hom: TransferFunction, rom: TransferFunction) -> Norms:
     """A ROM that does not keep the HOM's unstable part: only the L-infinity norm, if finite."""
     from studio.plant.realisation import block_realisation

@@ -18,7 +18,7 @@ import numpy as np
 from studio.plant.blocks import Block, BlockModal
 from studio.plant.realisation import block_realisation, stable_split
 from studio.plant.transfer import TransferFunction
-from studio.reduction.norms import Norms, _same_unstable_part
+from studio.reduction.norms import Norms, _same_unstable_part, error_norms_between, unmatched_norms
 
 
 @dataclass(frozen=True)
@@ -118,3 +118,26 @@ def rescale_tf(tf: TransferFunction, time_scale: float, gain: float) -> Transfer
 def add_tf(a: TransferFunction, b: TransferFunction) -> TransferFunction:
     num = np.polyadd(np.polymul(a.num, b.den), np.polymul(b.num, a.den))
     return TransferFunction.from_coefficients(num, np.polymul(a.den, b.den))
+
+
+def error_norms(
+    hom: TransferFunction, rom: TransferFunction, horizon: float | None = None, only: str | None = None
+) -> Norms:
+    """Every norm of HOM - ROM, for transfer functions in the user's units.
+
+    Time-domain norms need a stable error: both stable, or the ROM keeping the HOM's
+    unstable part exactly; otherwise only the L-infinity norm is given.
+
+    Examples
+    --------
+    >>> g = TransferFunction.from_coefficients([2.0], [1.0, 3.0, 2.0])
+    >>> r = TransferFunction.from_coefficients([1.0], [1.0, 1.0])
+    >>> round(error_norms(g, r).steady_state_error, 12)
+    0.0
+    """
+    target = build_target(hom)
+    system = target.normalised_stable_part(rom)
+    if system is None:
+        return unmatched_norms(hom, rom)
+    h = None if horizon is None else horizon * target.time_scale
+    return target.norms_to_user(error_norms_between(target.stable, system, h, only))

@@ -73,3 +73,31 @@ def test_results_unchanged(path):
     actual = json.loads(json.dumps(studio.solve(path).to_dict(), allow_nan=False))
     found = differences(expected, actual)
     assert not found, f"{len(found)} difference(s), first: " + "; ".join(found[:10])
+
+
+@pytest.mark.parametrize("path", PROBLEMS, ids=[p.stem for p in PROBLEMS])
+def test_reader_and_writer_round_trip_every_key(path):
+    """read_results (the validator) then the codec's writer give back every key of the gate file."""
+    from studio.model.codec import to_json
+    from studio.results import read_results
+
+    with gzip.open(GATE / f"{path.stem}.json.gz", "rt", encoding="utf-8") as handle:
+        expected = json.load(handle)
+    record = read_results(expected, path.stem)
+    assert record.analysis.order == expected["hom"]["order"]
+    found = differences(expected, json.loads(json.dumps(to_json(record), allow_nan=False)))
+    assert not found, "; ".join(found[:10])
+
+
+def test_reader_names_a_mistyped_key():
+    from studio.results import read_results
+
+    with gzip.open(GATE / "shamash8.json.gz", "rt", encoding="utf-8") as handle:
+        data = json.load(handle)
+    data["reduction"]["ga"]["evaluations"] = "many"
+    with pytest.raises(studio.ProblemError, match=r"reduction\.ga\.evaluations: must be int"):
+        read_results(data, "r.json")
+    data["reduction"]["ga"]["evaluations"] = 1
+    del data["reduction"]["norms"]
+    with pytest.raises(studio.ProblemError, match=r"r\.json: reduction\.norms: required key is missing"):
+        read_results(data, "r.json")

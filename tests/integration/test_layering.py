@@ -8,11 +8,11 @@ from pathlib import Path
 
 import pytest
 
-PACKAGE = Path(__file__).parents[1] / "studio"
+PACKAGE = Path(__file__).parents[2] / "studio"
 
 # lowest first; a module may import its own layer and the layers below it
 LAYERS = [
-    {"studio.errors", "studio.infra"},
+    {"studio.errors", "studio.infra", "studio.model", "studio.compare"},
     {"studio.problem"},
     {"studio.plant"},
     {"studio.reduction"},
