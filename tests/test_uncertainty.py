@@ -398,7 +398,7 @@ def test_python_api_sweep_equals_the_engine(tmp_path, in_process_client):
     summary = studio.sweep(SMALL, tmp_path / "api", samples=24, client=in_process_client, formats=())
     direct = _campaign(load_problem(SMALL), tmp_path / "direct", in_process_client)
     assert summary["designs"] == direct["designs"]
-    with pytest.raises(studio.ProblemError, match="--samples"):
+    with pytest.raises(studio.ProblemError, match="uncertainty.samples"):
         studio.sweep(SMALL, tmp_path / "bad", samples=0, client=in_process_client)
 
 
