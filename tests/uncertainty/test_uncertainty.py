@@ -19,9 +19,9 @@ from studio.uncertainty.parameters import parameter_space, perturbed_problem
 from studio.uncertainty.sampling import draw_samples, sample_stream
 from studio.uncertainty.summary import wilson_interval
 
-DATA = Path(__file__).parent / "data"
+DATA = Path(__file__).parents[1] / "data"
 SMALL = DATA / "sweep_small.yaml"
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _run(argv, capsys):
