@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from studio.model.codec import Complex, Real
+from studio.model.codec import OPTIONAL, Complex, Real
 
 
 def transfer_function(num, den, dt=None):
@@ -54,10 +54,15 @@ class Minimality:
 
 @dataclass(frozen=True)
 class Hom:
-    """The high-order model and its analysis (results.json ``hom``)."""
+    """The high-order model and its analysis (results.json ``hom``).
 
-    num: Real
-    den: Real
+    ``num``/``den`` are null where they are not accurate (a state-space plant of high order:
+    its polynomial coefficients would overflow or lose the roots); ``poles``, ``zeros`` and
+    ``gain`` (G = gain prod(s - z) / prod(s - p)) are always given.
+    """
+
+    num: Real | None
+    den: Real | None
     order: int
     poles: Complex
     zeros: Complex
@@ -70,8 +75,14 @@ class Hom:
     delay: float
     unstable_order: int
     minimality: Minimality
+    gain: float | None = field(default=None, metadata=OPTIONAL)
+    form: str | None = field(default=None, metadata=OPTIONAL)  # how the plant was given
 
     @property
     def tf(self):
-        """The continuous HOM as a control.TransferFunction."""
+        """The continuous HOM as a control.TransferFunction (from its roots where the coefficients are null)."""
+        if self.num is None or self.den is None:
+            import control
+
+            return control.zpk(self.zeros, self.poles, self.gain)
         return transfer_function(self.num, self.den)

@@ -96,10 +96,13 @@ def _minimality(tf, poles, zeros, realisation, hsv, stable: bool) -> Minimality:
         distance = np.min(np.abs(poles[:, None] - zeros[None, :]), axis=1) / np.maximum(np.abs(poles), 1.0)
     else:
         distance = np.full(poles.size, np.inf)
-    naive = companion_realisation(tf)
+    # the realisation a naive tool would test: the companion form of the coefficients, or the
+    # state space exactly as the user gave it
+    naive = companion_realisation(tf) if tf.ss is None else StateSpace(*tf.ss, "as given")
+    naive_name = "companion realisation" if tf.ss is None else "given state space"
     ctrb = _krylov(naive.A, naive.B, tf.order)
     ctrb_sv = np.linalg.svd(ctrb, compute_uv=False) if tf.order else np.ones(1)
-    naive_rank = int(np.linalg.matrix_rank(ctrb)) if tf.order else 0
+    naive_rank = int(np.sum(ctrb_sv > ctrb_sv[0] * max(ctrb.shape) * np.finfo(float).eps)) if tf.order else 0
     naive_cond = float(ctrb_sv[0] / ctrb_sv[-1]) if ctrb_sv[-1] > 0 else float("inf")
 
     hsv_ratio = float(hsv[-1] / hsv[0]) if hsv is not None and hsv[0] > 0 else None
@@ -126,10 +129,10 @@ def _minimality(tf, poles, zeros, realisation, hsv, stable: bool) -> Minimality:
     else:
         parts.append("Hankel singular values undefined (no stable part)")
     parts.append(
-        f"the companion realisation's controllability matrix has condition number {naive_cond:.3g}, "
+        f"the {naive_name}'s controllability matrix has condition number {naive_cond:.3g}, "
         f"hence a numerical rank of {naive_rank} of {tf.order}: an artefact of that realisation"
         if naive_rank < tf.order
-        else f"the companion realisation's controllability matrix has full numerical rank {naive_rank}"
+        else f"the {naive_name}'s controllability matrix has full numerical rank {naive_rank}"
     )
     head = "minimal" if minimal else "not minimal (to working precision)"
     return Minimality(

@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 from studio.plant.antiroll_bar import ActuatorChain, antiroll_bar_actuator
+from studio.plant.realisation import state_space_plant
+from studio.plant.state_space import state_space_matrices
 from studio.plant.transfer import TransferFunction
 from studio.problem.schema import PlantSpec, expand_roots
 
@@ -16,8 +19,8 @@ class Plant:
     delay: float = 0.0  # s, a continuous input delay e^{-s delay} in front of ``hom``
 
 
-def build_plant(spec: PlantSpec) -> Plant:
-    """Build the HOM from a validated plant spec.
+def build_plant(spec: PlantSpec, base: Path | None = None) -> Plant:
+    """Build the HOM from a validated plant spec (a model file is read relative to ``base``).
 
     Examples
     --------
@@ -31,5 +34,7 @@ def build_plant(spec: PlantSpec) -> Plant:
     if spec.zpk is not None:
         z, p = expand_roots(spec.zpk.zeros), expand_roots(spec.zpk.poles)
         return Plant(hom=TransferFunction.from_zpk(z, p, spec.zpk.gain), delay=spec.delay)
+    if spec.state_space is not None:
+        return Plant(hom=state_space_plant(*state_space_matrices(spec.state_space, base)), delay=spec.delay)
     chain = antiroll_bar_actuator(spec.physical.parameters)
     return Plant(hom=chain.output, chain=chain, delay=spec.delay)

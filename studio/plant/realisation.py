@@ -56,7 +56,10 @@ def block_realisation(tf: TransferFunction) -> BlockModal:
 
 
 def source_realisation(tf: TransferFunction):
-    """The realisation the decomposition starts from: zpk cascade if known, else companion."""
+    """The realisation the decomposition starts from: the user's state space if given, the zpk
+    cascade if known, else the companion form."""
+    if tf.ss is not None:
+        return tf.ss
     if tf.order == 0:
         return np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), float(tf.num[-1])
     if tf.zpk is not None:
@@ -215,3 +218,64 @@ def _real_factors(roots: np.ndarray) -> list[np.ndarray]:
         elif r.imag == 0:
             factors.append(np.array([1.0, -r.real]))
     return factors
+
+
+def transmission_zeros(A, B, C, D: float) -> np.ndarray:
+    """The invariant zeros of a SISO (A, B, C, D): SLICOT AB08ND's regular pencil, as MATLAB's ``tzero``.
+
+    Examples
+    --------
+    >>> A = np.array([[-1.0, 0.0], [0.0, -2.0]]); B = np.ones((2, 1)); C = np.array([[1.0, 1.0]])
+    >>> transmission_zeros(A, B, C, 0.0).round(12).tolist()  # 1/(s+1) + 1/(s+2) = (2s+3)/((s+1)(s+2))
+    [(-1.5+0j)]
+    """
+    from slycot import ab08nd
+
+    n = A.shape[0]
+    if n == 0:
+        return np.empty(0, complex)
+    nu, *_, Af, Bf = ab08nd(n, 1, 1, np.asarray(A, float), np.asarray(B, float).reshape(n, 1),
+                            np.asarray(C, float).reshape(1, n), np.array([[float(D)]]), equil="S")
+    if nu == 0:
+        return np.empty(0, complex)
+    return scipy.linalg.eigvals(Af[:nu, :nu], Bf[:nu, :nu]).astype(complex)
+
+
+def state_space_plant(A, B, C, D: float = 0.0) -> TransferFunction:
+    """A SISO plant given by its state space, kept as such.
+
+    Poles and zeros come from the state space (the block realisation's eigenvalues, SLICOT
+    AB08ND), the gain from one frequency-response value; realisations, responses and norms
+    start from the matrices. The coefficients are only expanded from the roots for results.json,
+    where they are accurate (:attr:`TransferFunction.coefficients_accurate`).
+
+    Examples
+    --------
+    >>> g = state_space_plant(np.array([[-1.0, 0.0], [0.0, -2.0]]), np.ones((2, 1)), np.array([[1.0, 1.0]]))
+    >>> g.order, round(g.dc_gain, 12), round(g.gain, 12)
+    (2, 1.5, 2.0)
+    """
+    A, B, C = (np.asarray(x, float) for x in (A, B, C))
+    bm = block_modal(A, B, C, float(D))
+    poles = bm.eigenvalues.astype(complex)
+    zeros = transmission_zeros(*bm.state_space()) if poles.size else np.empty(0, complex)
+    gain = _gain_from_response(bm, zeros, poles, float(D))
+    with np.errstate(over="ignore", invalid="ignore"):
+        num = gain * np.real(np.poly(zeros)) if zeros.size else np.array([gain])
+        den = np.real(np.poly(poles)) if poles.size else np.ones(1)
+    tf = TransferFunction(num=num, den=den, zpk=(zeros, poles, gain), ss=(A, B, C, float(D)))
+    object.__setattr__(tf, "_block_realisation", bm)
+    return tf
+
+
+def _gain_from_response(bm: BlockModal, zeros: np.ndarray, poles: np.ndarray, D: float) -> float:
+    """k = G(s0) prod(s0 - p) / prod(s0 - z) at a point s0 away from every root."""
+    if zeros.size == poles.size:
+        return D
+    mags = np.abs(np.concatenate([poles, zeros]))
+    mags = mags[mags > 0]
+    w0 = float(np.exp(np.mean(np.log(mags)))) if mags.size else 1.0
+    s0 = np.array([w0 * np.exp(0.7j)])  # off the axes, where no lightly damped root sits
+    value = complex(bm(s0)[0])
+    ratio = complex(TransferFunction(np.ones(1), np.ones(1), zpk=(zeros, poles, 1.0))(s0)[0])
+    return float((value / ratio).real)

@@ -7,12 +7,13 @@ from studio.plant.analysis import HomAnalysis
 from studio.plant.transfer import TransferFunction
 
 
-def hom_record(tf: TransferFunction, hom: HomAnalysis, delay: float = 0.0) -> Hom:
-    """The :class:`~studio.model.hom.Hom` record of a built and analysed HOM."""
+def hom_record(tf: TransferFunction, hom: HomAnalysis, delay: float = 0.0, form: str | None = None) -> Hom:
+    """The :class:`~studio.model.hom.Hom` record of a built and analysed HOM (``form``: how it was given)."""
     m = hom.minimality
+    accurate = tf.coefficients_accurate
     return Hom(
-        num=tf.num,
-        den=tf.den,
+        num=tf.num if accurate else None,
+        den=tf.den if accurate else None,
         order=tf.order,
         poles=hom.poles,
         zeros=hom.zeros,
@@ -33,6 +34,8 @@ def hom_record(tf: TransferFunction, hom: HomAnalysis, delay: float = 0.0) -> Ho
             naive_ctrb_rank=m.naive_ctrb_rank,
             naive_ctrb_condition=m.naive_ctrb_condition,
         ),
+        gain=tf.gain,
+        form=form,
     )
 
 

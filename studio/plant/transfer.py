@@ -30,6 +30,7 @@ class TransferFunction:
     num: np.ndarray
     den: np.ndarray
     zpk: tuple | None = field(default=None, compare=False, repr=False)
+    ss: tuple | None = field(default=None, compare=False, repr=False)  # (A, B, C, D) the plant was given as
 
     @classmethod
     def from_coefficients(cls, num, den) -> TransferFunction:
@@ -63,6 +64,17 @@ class TransferFunction:
     @property
     def relative_degree(self) -> int:
         return self.order - (self.num.size - 1)
+
+    @property
+    def gain(self) -> float:
+        """k in G(s) = k prod(s - z) / prod(s - p) (the leading coefficient ratio)."""
+        return float(self.zpk[2]) if self.zpk is not None else float(self.num[0])
+
+    @property
+    def coefficients_accurate(self) -> bool:
+        """Whether num and den are exact data or an accurate expansion (finite, from at most 100 roots)."""
+        finite = bool(np.all(np.isfinite(self.num)) and np.all(np.isfinite(self.den)))
+        return finite and (self.ss is None or self.order <= 100)
 
     @property
     def dc_gain(self) -> float:

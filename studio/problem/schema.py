@@ -120,22 +120,54 @@ class PhysicalPlant(Strict):
     parameters: AntirollBarParameters = AntirollBarParameters()
 
 
-MAX_ORDER = 100
+MAX_ORDER = 100  # coefficients and zpk: the polynomial forms stop being meaningful beyond
+MAX_STATE_SPACE_ORDER = 2000
+Row = Annotated[list[Finite], Field(min_length=1, max_length=MAX_STATE_SPACE_ORDER)]
+Matrix = Annotated[list[Row], Field(min_length=1, max_length=MAX_STATE_SPACE_ORDER)]
+
+
+class StateSpaceSpec(Strict):
+    """dx/dt = A x + B u, y = C x + D u: matrices inline (lists of rows) or from a file.
+
+    ``file`` is a MATLAB ``.mat`` (v4-v7; sparse matrices accepted) or numpy ``.npz`` holding
+    ``A``, ``B``, ``C`` and optionally ``D`` (default 0), relative to the problem file's
+    folder; ``input`` and ``output`` pick one channel of a MIMO model (0-based).
+    """
+
+    A: Matrix | None = None
+    B: Matrix | None = None
+    C: Matrix | None = None
+    D: Finite | Matrix | None = None
+    file: Annotated[str, Field(min_length=1, max_length=4096)] | None = None
+    input: Annotated[int, Field(ge=0, le=100_000)] = 0
+    output: Annotated[int, Field(ge=0, le=100_000)] = 0
+
+    @model_validator(mode="after")
+    def _one_source(self) -> StateSpaceSpec:
+        inline = [k for k in ("A", "B", "C", "D") if getattr(self, k) is not None]
+        if self.file is not None and inline:
+            raise ValueError(f"give either file or the matrices inline, not both (got file and {', '.join(inline)})")
+        if self.file is None:
+            missing = [k for k in ("A", "B", "C") if getattr(self, k) is None]
+            if missing:
+                raise ValueError(f"give file, or A, B and C inline (missing {', '.join(missing)})")
+        return self
 
 
 class PlantSpec(Strict):
-    """Exactly one of ``transfer_function``, ``zpk`` or ``physical``."""
+    """Exactly one of ``transfer_function``, ``zpk``, ``state_space`` or ``physical``."""
 
     transfer_function: Polynomials | None = None
     zpk: ZerosPolesGain | None = None
+    state_space: StateSpaceSpec | None = None
     physical: PhysicalPlant | None = None
     delay: Annotated[float, Field(ge=0, le=1e9, allow_inf_nan=False)] = 0.0  # s, a continuous input delay
 
     @model_validator(mode="after")
     def _exactly_one(self) -> PlantSpec:
-        given = [k for k in ("transfer_function", "zpk", "physical") if getattr(self, k) is not None]
+        given = [k for k in ("transfer_function", "zpk", "state_space", "physical") if getattr(self, k) is not None]
         if len(given) != 1:
-            raise ValueError(f"give exactly one of transfer_function, zpk or physical, got {given or 'none'}")
+            raise ValueError(f"give exactly one of transfer_function, zpk, state_space or physical, got {given or 'none'}")
         order = None
         if self.transfer_function is not None:
             order = len(self.transfer_function.den) - 1

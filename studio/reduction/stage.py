@@ -24,9 +24,10 @@ from studio.reduction.ga import GAResult, run_ga
 from studio.reduction.norms import Norms, error_norms_between, unmatched_norms
 from studio.reduction.refine import POLE_SPAN, RefineResult, refine
 from studio.reduction.rom import RomParametrisation
-from studio.reduction.target import Target, build_target
+from studio.reduction.target import Target, build_target, rescale_tf
 
 BOUNDED_BY_HSV = ("l1", "hinf")
+TIE = 1e-9  # relative difference below which two optima found from different starts are the same
 
 
 @dataclass(frozen=True)
@@ -121,13 +122,36 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
     bt_stable = balanced_truncation(stable, order)
     hybrid_stable, refinement, rom_name, start = None, None, "ga", None
     hybrid_seconds = None
-    if spec.refine.enabled:
-        # IPOPT from the GA's best and from balanced truncation; the better is the hybrid
-        starts = {"ga": ga_run.best}
+    def error_of(tf: TransferFunction) -> float:
         try:
-            starts["balanced_truncation"] = param.from_transfer_function(bt_stable)
-        except ValueError:
-            pass
+            v = error_norms_between(stable, block_realisation(tf), horizon, only=criterion).value(criterion)
+        except NumericalError:
+            return np.inf
+        return float(v) if v is not None and np.isfinite(v) else np.inf
+
+    # the baselines of the ROM's order, in normalised units: starts for IPOPT, and models the hybrid must beat
+    baselines_n = {"balanced_truncation": bt_stable}
+    if n_u == 0 and not target.feedthrough:
+        for name, model in spec.published.items():
+            tf = TransferFunction.from_coefficients(model.num, model.den)
+            if tf.order == spec.order and tf.relative_degree >= 1 and np.all(tf.poles().real < 0):
+                baselines_n[name] = rescale_tf(tf, 1 / target.time_scale, 1 / target.gain_scale)
+    baseline_errors = {name: error_of(tf) for name, tf in baselines_n.items()}
+    ga_error = error_of(ga_stable)
+    if ga_error > baseline_errors["balanced_truncation"]:
+        notes.append(
+            f"the GA alone ({target.error_to_user(criterion, ga_error):.6g}) is worse than balanced truncation "
+            f"({target.error_to_user(criterion, baseline_errors['balanced_truncation']):.6g}): the hybrid's refinement "
+            "starts from the best of the GA, balanced truncation and the published ROMs of this order"
+        )
+    if spec.refine.enabled:
+        # IPOPT from the GA's best and from each baseline of this order; the best is the hybrid
+        starts = {"ga": ga_run.best}
+        for name, tf in baselines_n.items():
+            try:
+                starts[name] = param.from_transfer_function(tf)
+            except ValueError:
+                pass
         runs = {}
         for name, genes in starts.items():
             try:
@@ -135,7 +159,11 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
             except NumericalError as exc:
                 notes.append(f"the refinement from {name} failed: {exc}")
         if runs:
-            start = min(runs, key=lambda name: runs[name].error)
+            primary = [k for k in ("ga", "balanced_truncation") if k in runs]
+            start = min(primary, key=lambda name: runs[name].error) if primary else next(iter(runs))
+            for name, run in runs.items():  # a published start must be better beyond rounding (1e-9)
+                if name not in primary and run.error < runs[start].error * (1 - TIE):
+                    start = name
             refinement = runs[start]
             hybrid_seconds = ga_seconds + sum(run.seconds for run in runs.values())
             hybrid_stable = param.transfer_function(refinement.genes)
@@ -151,9 +179,17 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
                 notes.append(f"IPOPT returned {refinement.status}: the hybrid keeps the best point found before it")
             if start != "ga":
                 notes.append(
-                    f"the refinement from balanced truncation ({target.error_to_user(criterion, runs[start].error):.6g}) "
+                    f"the refinement from {start.replace('_', ' ')} ({target.error_to_user(criterion, runs[start].error):.6g}) "
                     f"beat the one from the GA's best ({target.error_to_user(criterion, runs['ga'].error):.6g})"
-                    if "ga" in runs else "the refinement from the GA's best failed; the hybrid starts from balanced truncation"
+                    if "ga" in runs else f"the refinement from the GA's best failed; the hybrid starts from {start.replace('_', ' ')}"
+                )
+            best_baseline = min(baseline_errors, key=baseline_errors.get)
+            if baseline_errors[best_baseline] < refinement.error * (1 - TIE):
+                # a baseline IPOPT could not start from (or not improve on) is the best model found: it is the hybrid
+                hybrid_stable, start = baselines_n[best_baseline], best_baseline
+                notes.append(
+                    f"no refinement beat {best_baseline.replace('_', ' ')} "
+                    f"({target.error_to_user(criterion, baseline_errors[best_baseline]):.6g}): the hybrid is that model"
                 )
 
     stable_models: dict[str, BlockModal | None] = {

@@ -9,7 +9,10 @@ from studio.plant.transfer import TransferFunction
 
 
 def tf_of(model) -> TransferFunction:
-    """studio's TransferFunction of a record with ``num`` and ``den`` (descending powers of s)."""
+    """studio's TransferFunction of a record with ``num`` and ``den`` (descending powers of s), or
+    with ``zeros``, ``poles`` and ``gain`` where its coefficients are null (a high-order state space)."""
+    if model.num is None:
+        return TransferFunction.from_zpk(model.zeros, model.poles, model.gain)
     return TransferFunction.from_coefficients(model.num, model.den)
 
 

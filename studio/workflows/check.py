@@ -3,6 +3,8 @@ need the built plant (the schema alone cannot see them)."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from studio.errors import ProblemError
@@ -13,8 +15,16 @@ from studio.uncertainty.parameters import check_uncertainty
 
 
 def prepare_plant(problem: Problem, source: str = "<problem>") -> tuple[Plant, HomAnalysis]:
-    """Build and analyse the HOM, and check the problem against it (``studio check`` stops here)."""
-    plant = build_plant(problem.plant)
+    """Build and analyse the HOM, and check the problem against it (``studio check`` stops here).
+
+    A model file (``plant.state_space.file``) is read relative to the problem file's folder
+    (``source``), or to the working folder for a problem given in memory."""
+    path = Path(source)
+    base = path.parent if path.is_file() else None
+    try:
+        plant = build_plant(problem.plant, base)
+    except ProblemError as exc:
+        raise ProblemError(f"{source}: {exc}") from None
     hom = analyse_hom(plant.hom)
     check_against_plant(problem, hom, plant.hom.order, source)
     return plant, hom
@@ -27,6 +37,14 @@ MAX_GA_BYTES = 2 * 1024**3  # the largest array the GA's fitness may build for o
 def check_against_plant(problem: Problem, hom: HomAnalysis, order: int, source: str) -> None:
     """Raise :class:`ProblemError` where the problem asks what this plant cannot give."""
     _check_design_models(problem, source)
+    if problem.plant.state_space is not None:
+        for key in ("control", "uncertainty"):
+            if getattr(problem, key) is not None:
+                raise ProblemError(
+                    f"{source}: {key}: not available yet for a state_space plant (its discrete model and margins "
+                    "would go through polynomial coefficients, which are not accurate at these orders): reduce it, then "
+                    f"design on the ROM given as a transfer_function (got a {key} section)"
+                )
     if not (np.all(np.isfinite(hom.poles)) and np.all(np.isfinite(hom.zeros)) and np.isfinite(hom.dc_gain) | (hom.unstable_order > 0)):
         raise ProblemError(f"{source}: plant: coefficients too extreme to analyse in double precision (non-finite poles or zeros)")
     if problem.control is not None and problem.plant.delay / problem.control.sampling_time + problem.control.delay > 100:

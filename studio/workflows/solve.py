@@ -43,7 +43,8 @@ def solve(
     with _timed(timings, "plant"):
         say("building and analysing the high-order model")
         plant, hom = prepare_plant(problem, source)
-    parts: dict = {"analysis": hom_record(plant.hom, hom, plant.delay)}
+    form = next(k for k in ("transfer_function", "zpk", "state_space", "physical") if getattr(problem.plant, k) is not None)
+    parts: dict = {"analysis": hom_record(plant.hom, hom, plant.delay, form)}
     checks = [{"stage": "plant", **c} for c in hom.checks]
     if plant.chain is not None:
         parts["physical"] = {s: polynomials(getattr(plant.chain, s)) for s in ("spool_displacement", "actuator_extension", "output")}

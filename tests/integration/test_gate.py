@@ -71,7 +71,8 @@ def test_results_unchanged(path):
     with gzip.open(reference, "rt", encoding="utf-8") as handle:
         expected = json.load(handle)
     actual = json.loads(json.dumps(studio.solve(path).to_dict(), allow_nan=False))
-    found = differences(expected, actual)
+    # keys are extended, never renamed: a new key is allowed, a missing or changed one is not
+    found = [d for d in differences(expected, actual) if not d.endswith(": new key")]
     assert not found, f"{len(found)} difference(s), first: " + "; ".join(found[:10])
 
 
@@ -85,7 +86,7 @@ def test_reader_and_writer_round_trip_every_key(path):
         expected = json.load(handle)
     record = read_results(expected, path.stem)
     assert record.analysis.order == expected["hom"]["order"]
-    found = differences(expected, json.loads(json.dumps(to_json(record), allow_nan=False)))
+    found = [d for d in differences(expected, json.loads(json.dumps(to_json(record), allow_nan=False))) if not d.endswith(": new key")]
     assert not found, "; ".join(found[:10])
 
 

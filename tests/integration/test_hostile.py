@@ -36,7 +36,7 @@ def _run(argv, capsys):
         ("name: z\nplant:\n  zpk: {poles: [[-1, 0]], gain: 1.0}\n", r"plant\.zpk: .*poles\[0\] = \[-1\.0, 0\.0\] has a zero imaginary part"),
         ("name: z\nplant:\n  zpk: {poles: [-1], gain: 0.0}\n", r"plant\.zpk: .*gain must be non-zero"),
         ("name: z\nplant:\n  zpk: {poles: [-1], gain: 1.0}\n  transfer_function: {num: [1.0], den: [1.0, 1.0]}\n",
-         r"give exactly one of transfer_function, zpk or physical"),
+         r"give exactly one of transfer_function, zpk, state_space or physical"),
     ],
 )
 def test_bad_problem_files(tmp_path, capsys, text, pattern):

@@ -1,0 +1,144 @@
+"""State-space plants: matrices from the problem file or from a model file, checked, one SISO channel.
+
+A model file is untrusted input like the YAML: regular files only, a size limit, ``.npz`` read
+with ``allow_pickle=False`` (an object array is refused, never unpickled), a MATLAB v7.3
+(HDF5) file or a file that is not what its extension says refused, each with one line naming
+the key and the value.
+"""
+
+from __future__ import annotations
+
+import os
+import stat
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from studio.errors import ProblemError
+from studio.problem.schema import MAX_STATE_SPACE_ORDER, StateSpaceSpec
+
+MAX_MODEL_BYTES = 512 * 1024**2
+KEY = "plant.state_space"
+
+
+def state_space_matrices(spec: StateSpaceSpec, base: Path | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """(A, B, C, D) of the SISO channel the spec names: A n x n, B n x 1, C 1 x n, D a number.
+
+    Examples
+    --------
+    >>> spec = StateSpaceSpec(A=[[-1.0, 0.0], [0.0, -2.0]], B=[[1.0], [1.0]], C=[[1.0, 1.0]])
+    >>> A, B, C, D = state_space_matrices(spec)
+    >>> A.shape, B.shape, C.shape, D
+    ((2, 2), (2, 1), (1, 2), 0.0)
+    """
+    if spec.file is not None:
+        path = Path(spec.file)
+        if not path.is_absolute() and base is not None:
+            path = base / path
+        mats = read_model_file(path, spec.file)
+        where = f"{KEY}.file {spec.file!r}"
+    else:
+        mats = {k: getattr(spec, k) for k in ("A", "B", "C", "D") if getattr(spec, k) is not None}
+        where = KEY
+    A = _matrix(mats["A"], "A", where)
+    n = A.shape[0]
+    if A.shape != (n, n):
+        raise ProblemError(f"{where}: A must be square (got {A.shape[0]} x {A.shape[1]})")
+    if n > MAX_STATE_SPACE_ORDER:
+        raise ProblemError(f"{where}: order {n} is above the supported {MAX_STATE_SPACE_ORDER}")
+    B = _matrix(mats["B"], "B", where, column=True)
+    C = _matrix(mats["C"], "C", where)
+    if B.shape[0] != n:
+        raise ProblemError(f"{where}: B must have {n} rows, the order of A (got {B.shape[0]})")
+    if C.shape[1] != n:
+        raise ProblemError(f"{where}: C must have {n} columns, the order of A (got {C.shape[1]})")
+    m, p = B.shape[1], C.shape[0]
+    D = np.zeros((p, m)) if mats.get("D") is None else _matrix(mats["D"], "D", where)
+    if D.size == 1 and (p, m) != (1, 1) and float(D.ravel()[0]) == 0:
+        D = np.zeros((p, m))  # D: 0 for a MIMO file
+    if D.shape != (p, m):
+        raise ProblemError(f"{where}: D must be {p} x {m} (outputs x inputs) (got {D.shape[0]} x {D.shape[1]})")
+    if spec.input >= m:
+        raise ProblemError(f"{KEY}.input: the model has {m} input(s), numbered from 0 (got {spec.input})")
+    if spec.output >= p:
+        raise ProblemError(f"{KEY}.output: the model has {p} output(s), numbered from 0 (got {spec.output})")
+    b, c = B[:, [spec.input]], C[[spec.output], :]
+    if not np.any(b) or not np.any(c):
+        raise ProblemError(f"{where}: the chosen channel has B or C identically zero (input {spec.input}, output {spec.output})")
+    return A, b, c, float(D[spec.output, spec.input])
+
+
+def read_model_file(path: Path, shown: str) -> dict:
+    """The arrays of a ``.mat`` or ``.npz`` model file, checked as untrusted input."""
+    where = f"{KEY}.file {shown!r}"
+    try:
+        info = os.stat(path)
+    except FileNotFoundError:
+        raise ProblemError(f"{where}: no such file (looked for {str(path)[:200]})") from None
+    except OSError as exc:
+        raise ProblemError(f"{where}: cannot read: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise ProblemError(f"{where}: not a regular file")
+    if info.st_size > MAX_MODEL_BYTES:
+        raise ProblemError(f"{where}: file of {info.st_size} bytes is above the {MAX_MODEL_BYTES}-byte limit")
+    suffix = path.suffix.lower()
+    if suffix == ".npz":
+        return _read_npz(path, where)
+    if suffix == ".mat":
+        return _read_mat(path, where)
+    raise ProblemError(f"{where}: must be a .mat or .npz file (got {suffix or 'no extension'!r})")
+
+
+def _read_npz(path: Path, where: str) -> dict:
+    if not zipfile.is_zipfile(path):
+        raise ProblemError(f"{where}: not a numpy .npz archive (not a zip file)")
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return {k: data[k] for k in ("A", "B", "C", "D") if k in data.files}
+    except ValueError as exc:
+        if "allow_pickle" in str(exc):
+            raise ProblemError(f"{where}: holds an object array, which is never unpickled: store numeric arrays") from None
+        raise ProblemError(f"{where}: not a readable .npz archive: {' '.join(str(exc).split())[:200]}") from None
+    except (OSError, zipfile.BadZipFile, EOFError) as exc:
+        raise ProblemError(f"{where}: not a readable .npz archive: {exc.__class__.__name__}") from None
+
+
+def _read_mat(path: Path, where: str) -> dict:
+    import scipy.io
+
+    with open(path, "rb") as handle:
+        head = handle.read(128)
+    if b"MATLAB 7.3" in head[:116] or head[512:520] == b"\x89HDF\r\n\x1a\n":
+        raise ProblemError(f"{where}: a MATLAB v7.3 (HDF5) file: save it with save(..., '-v7') or as .npz")
+    try:
+        data = scipy.io.loadmat(path, variable_names=["A", "B", "C", "D"])
+    except NotImplementedError:
+        raise ProblemError(f"{where}: a MATLAB v7.3 (HDF5) file: save it with save(..., '-v7') or as .npz") from None
+    except Exception as exc:  # noqa: BLE001 - scipy raises many kinds for a file that is not a MAT file
+        raise ProblemError(f"{where}: not a readable MATLAB file ({exc.__class__.__name__})") from None
+    return {k: data[k] for k in ("A", "B", "C", "D") if k in data}
+
+
+def _matrix(value, name: str, where: str, column: bool = False) -> np.ndarray:
+    if value is None:
+        raise ProblemError(f"{where}: {name}: required matrix is missing")
+    if hasattr(value, "toarray"):  # scipy.sparse
+        value = value.toarray()
+    try:
+        a = np.asarray(value)
+    except (ValueError, TypeError):
+        raise ProblemError(f"{where}: {name}: not a numeric matrix (rows of different lengths?)") from None
+    if a.dtype.kind not in "biuf":
+        what = "complex" if a.dtype.kind == "c" else f"{a.dtype} data"
+        raise ProblemError(f"{where}: {name}: must be a real numeric matrix (got {what})")
+    a = a.astype(float)
+    if a.ndim == 0:
+        a = a.reshape(1, 1)
+    elif a.ndim == 1:
+        a = a.reshape(-1, 1) if column else a.reshape(1, -1)
+    if a.ndim != 2 or a.size == 0:
+        raise ProblemError(f"{where}: {name}: must be a non-empty 2-D matrix (got shape {a.shape})")
+    if not np.all(np.isfinite(a)):
+        raise ProblemError(f"{where}: {name}: entries must be finite (found NaN or inf)")
+    return a
