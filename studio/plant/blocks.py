@@ -26,6 +26,8 @@ MAX_CONDITION = 1e6  # bound on the product of the splits' condition numbers: be
 PAIR_CONDITION = 100.0  # a 2x2 block whose eigenvectors are worse conditioned stays dense
 
 
+LARGE_BLOCK = 64  # above this size a block's frequency response goes through its complex Schur form
+
 @dataclass(frozen=True)
 class Block:
     """A dense real block of a block-diagonal realisation: y = c exp(A t) b."""
@@ -37,6 +39,27 @@ class Block:
     @cached_property
     def eigenvalues(self) -> np.ndarray:
         return np.linalg.eigvals(self.A)
+
+    def response(self, s: np.ndarray) -> np.ndarray:
+        """c (sI - A)^-1 b at the points ``s`` (1-D): batched solves for small blocks; for large
+        ones triangular solves on the complex Schur form, O(m^2) per point instead of O(m^3)."""
+        m = self.A.shape[0]
+        if m <= LARGE_BLOCK:
+            M = s[:, None, None] * np.eye(m)[None] - self.A[None]
+            x = np.linalg.solve(M, np.broadcast_to(self.b.astype(complex), (s.size, m))[..., None])[..., 0]
+            return x @ self.c
+        T, bt, ct = self.complex_schur
+        out = np.empty(s.size, complex)
+        eye = np.eye(m)
+        for i, si in enumerate(s):
+            out[i] = ct @ scipy.linalg.solve_triangular(si * eye - T, bt, check_finite=False)
+        return out
+
+    @cached_property
+    def complex_schur(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(T, U^H b, c U) with A = U T U^H, T upper triangular."""
+        T, U = scipy.linalg.schur(self.A.astype(complex), output="complex")
+        return T, U.conj().T @ self.b, self.c @ U
 
     @cached_property
     def tail_gramian(self) -> tuple[float, np.ndarray]:
@@ -100,10 +123,7 @@ class BlockModal:
             if self.poles.size:
                 out += np.sum(self.residues[None, :] / (flat[:, None] - self.poles[None, :]), axis=1)
             for blk in self.blocks:
-                m = blk.A.shape[0]
-                M = flat[:, None, None] * np.eye(m)[None] - blk.A[None]
-                x = np.linalg.solve(M, np.broadcast_to(blk.b.astype(complex), (flat.size, m))[..., None])[..., 0]
-                out += x @ blk.c
+                out += blk.response(flat)
         return out.reshape(s.shape)
 
     def impulse(self, t) -> np.ndarray:

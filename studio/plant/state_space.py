@@ -41,14 +41,14 @@ def state_space_matrices(spec: StateSpaceSpec, base: Path | None = None) -> tupl
     else:
         mats = {k: getattr(spec, k) for k in ("A", "B", "C", "D") if getattr(spec, k) is not None}
         where = KEY
-    A = _matrix(mats["A"], "A", where)
+    A = _matrix(mats.get("A"), "A", where)
     n = A.shape[0]
     if A.shape != (n, n):
         raise ProblemError(f"{where}: A must be square (got {A.shape[0]} x {A.shape[1]})")
     if n > MAX_STATE_SPACE_ORDER:
         raise ProblemError(f"{where}: order {n} is above the supported {MAX_STATE_SPACE_ORDER}")
-    B = _matrix(mats["B"], "B", where, column=True)
-    C = _matrix(mats["C"], "C", where)
+    B = _matrix(mats.get("B"), "B", where, column=True)
+    C = _matrix(mats.get("C"), "C", where)
     if B.shape[0] != n:
         raise ProblemError(f"{where}: B must have {n} rows, the order of A (got {B.shape[0]})")
     if C.shape[1] != n:

@@ -40,10 +40,18 @@ def reduction_checks(norms: dict[str, Norms], hsv: np.ndarray | None, models: di
                 f"sigma_{k + 1} = {bound:.6g} <= ||G - G_r||_inf = {hinf:.6g} (Glover)", name, hinf, bound,
             ))
         if hinf is not None and n.l1 is not None:
-            out.append(check(
-                "hinf_below_l1", bool(hinf <= n.l1 * (1 + SLACK) + n.l1_tail_bound),
-                f"||G - G_r||_inf = {hinf:.6g} <= ||g - g_r||_1 = {n.l1:.6g}", name, hinf, n.l1,
-            ))
+            tail = n.l1_tail_bound or 0.0
+            if tail > TAIL_SHARE * max(n.l1, hinf):
+                # the L1 beyond the horizon is not known well enough for the inequality to say anything
+                out.append(check(
+                    "hinf_below_l1", None,
+                    f"skipped: the L1 tail bound {tail:.3g} is not negligible against L1 = {n.l1:.6g}", name, hinf, n.l1,
+                ))
+            else:
+                out.append(check(
+                    "hinf_below_l1", bool(hinf <= n.l1 * (1 + SLACK) + tail),
+                    f"||G - G_r||_inf = {hinf:.6g} <= ||g - g_r||_1 = {n.l1:.6g}", name, hinf, n.l1,
+                ))
         if hinf is not None and n.hinf_sweep is not None:
             out.append(check(
                 "hinf_two_methods", bool(n.hinf_sweep <= hinf * (1 + SLACK)),

@@ -136,6 +136,7 @@ class Norms:
     steady_state_error: float
     ise_gramian: float | None = None  # the second method for ISE
     hinf_sweep: float | None = None  # the largest |E(jw)| on a sweep: a lower bound on hinf
+    failures: tuple[tuple[str, str], ...] = ()  # (norm, why) of side norms that could not be computed
 
     def value(self, criterion: str) -> float:
         return getattr(self, criterion)
@@ -300,9 +301,12 @@ def hinf_sweep(system: BlockModal, points: int = 2000) -> float:
 
 
 def error_norms_between(
-    hom: BlockModal, rom: BlockModal, horizon: float | None = None, only: str | None = None
+    hom: BlockModal, rom: BlockModal, horizon: float | None = None, only: str | None = None, required: str | None = None
 ) -> Norms:
     """Every norm of HOM - ROM for two stable block-modal systems (``only``: just that criterion).
+
+    Computing every norm, a side norm that cannot be computed is None, recorded in
+    ``failures``; only ``required`` (the criterion) or ``only`` raises.
 
     Examples
     --------
@@ -316,21 +320,35 @@ def error_norms_between(
     e = ErrorSignal.of(hom - rom)
     sse = float(e.system(np.zeros(1))[0].real)
     want = (lambda name: only is None or only == name)
+    failures: list[tuple[str, str]] = []
+
+    def guarded(names: tuple[str, ...], compute):
+        if only is not None or required in names:
+            return compute()
+        try:
+            return compute()
+        except NumericalError as exc:
+            failures.extend((name, str(exc)) for name in names)
+            return None
+
     hinf, w_peak, sweep = float("nan"), float("nan"), None
     if want("hinf"):
-        hinf, w_peak = hinf_norm(e.system)
-        sweep = hinf_sweep(e.system)
+        hinf, w_peak = guarded(("hinf",), lambda: hinf_norm(e.system)) or (None, None)
+        if only is None:  # the sweep checks the value; an optimiser asking for the criterion alone needs no check
+            sweep = hinf_sweep(e.system)
     l1 = tail = T = n_cross = ise = h2 = gram = None
     if want("l1") or want("ise") or want("h2"):
         T = automatic_horizon(e) if horizon is None else float(horizon)
-        grid = adaptive_grid(e, T)
-        if want("l1"):
-            l1, tail, _, n_cross = l1_norm(e, T, grid)
+        time_norms = tuple(n for n in ("l1", "ise", "h2") if want(n))
+        grid = guarded(time_norms, lambda: adaptive_grid(e, T))
+        if want("l1") and grid is not None:
+            l1, tail, _, n_cross = guarded(("l1",), lambda: l1_norm(e, T, grid)) or (None, None, None, None)
+        if (want("ise") or want("h2")) and grid is not None:
+            ise = guarded(("ise", "h2"), lambda: ise_quadrature(e, T, grid))
+            h2 = float(np.sqrt(max(ise, 0.0))) if ise is not None else None
         if want("ise") or want("h2"):
-            ise = ise_quadrature(e, T, grid)
-            h2 = float(np.sqrt(max(ise, 0.0)))
             gram = ise_gramian(e)
-    return Norms(l1, tail, T, n_cross, ise, h2, hinf, w_peak, sse, gram, sweep)
+    return Norms(l1, tail, T, n_cross, ise, h2, hinf, w_peak, sse, gram, sweep, tuple(failures))
 
 
 def unmatched_norms(hom: TransferFunction, rom: TransferFunction) -> Norms:

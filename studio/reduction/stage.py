@@ -217,7 +217,7 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
         if system is None:
             norms[name] = unmatched_norms(hom, user_models[name])
         else:
-            norms[name] = target.norms_to_user(error_norms_between(stable, system, horizon))
+            norms[name] = target.norms_to_user(error_norms_between(stable, system, horizon, required=criterion))
     ga_model = ReducedModel(user_models["ga"], norms["ga"].value(criterion), ga_seconds)
     hybrid = ReducedModel(user_models["hybrid"], norms["hybrid"].value(criterion), hybrid_seconds) if hybrid_stable is not None else None
     baselines = {name: ReducedModel(user_models[name], norms[name].value(criterion)) for name in ["balanced_truncation", *spec.published]}
@@ -225,6 +225,10 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
     bound = hankel_lower_bound(hsv, order) if hsv is not None and criterion in BOUNDED_BY_HSV else None
     gap = (best - bound) / bound if bound and best is not None else None
     checks = reduction_checks(norms, hsv, {k: user_models[k] for k in norms}, n_u)
+    for name, n in norms.items():
+        for norm, why in n.failures:
+            notes.append(f"the side norm {norm.upper()} of {name} could not be computed ({why}): it is null")
+            checks.append({"name": "side_norm_computed", "passed": False, "model": name, "detail": f"{norm}: {why}"})
     return Reduction(
         criterion=criterion,
         order=spec.order,

@@ -3,6 +3,11 @@
 Run once before a refactor (``python tests/data/gate/make_gate.py``); the gate test then solves
 every shipped problem again and compares key by key. Generated at commit c6087f0 (before the
 issue-15 refactor), so the files are studio's own output *before* the change, not after it.
+
+Regenerated once for issue 16, after checking key by key against the c6087f0 files that the
+only differences were new keys (hom.gain, hom.form, problem.plant.state_space) and one new
+reduction note ("the GA alone ... is worse than balanced truncation ...") on the eight
+problems where the GA alone loses to balanced truncation: every number was unchanged.
 """
 
 import gzip

@@ -1,0 +1,113 @@
+"""State-space plants: each against a reference computed here (eigenvalues, a direct solve of
+C (sI - A)^-1 B + D, closed forms) and the SLICOT benchmark files' own HSV and |G(jw)|."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.io
+
+from studio.plant.realisation import state_space_plant, transmission_zeros
+from studio.plant.analysis import analyse_hom
+from tests.conftest import ROOT
+
+MODELS = ROOT / "problems" / "models"
+SHARED = ROOT.parent / "shared" / "models"
+
+
+def direct_response(A, B, C, D, w):
+    n = A.shape[0]
+    return np.array([(C @ np.linalg.solve(1j * x * np.eye(n) - A, B))[0, 0] + D for x in w])
+
+
+def random_stable(n: int, rng, d: float = 0.0):
+    """A random stable SISO state space, not in any special form (a similarity of a modal one)."""
+    lam = -rng.uniform(0.1, 10.0, n)
+    pairs = n // 3
+    A = np.diag(lam)
+    for k in range(pairs):  # some lightly damped oscillations
+        i = 2 * k
+        w = rng.uniform(1.0, 30.0)
+        A[i : i + 2, i : i + 2] = [[-0.02 * w, w], [-w, -0.02 * w]]
+    T = rng.standard_normal((n, n)) + 3 * np.eye(n)
+    A = T @ A @ np.linalg.inv(T)
+    return A, rng.standard_normal((n, 1)), rng.standard_normal((1, n)), d
+
+
+@pytest.mark.parametrize("n, d", [(1, 0.0), (5, 0.0), (20, 0.3), (60, 0.0), (120, -1.5)])
+def test_poles_response_and_dc_gain_against_the_matrices(n, d):
+    rng = np.random.default_rng(n)
+    A, B, C, D = random_stable(n, rng, d)
+    g = state_space_plant(A, B, C, D)
+    lam = np.linalg.eigvals(A)
+    assert g.order == n
+    # poles as sets (numpy's eigenvalues of the matrix as given)
+    got = np.sort_complex(g.poles())
+    np.testing.assert_allclose(got, np.sort_complex(lam), rtol=1e-7, atol=1e-9)
+    w = np.logspace(-2, 2, 40)
+    ref = direct_response(A, B, C, D, w)
+    np.testing.assert_allclose(g(1j * w), ref, rtol=1e-7, atol=1e-10 * np.max(np.abs(ref)))
+    np.testing.assert_allclose(g.dc_gain, float((D - C @ np.linalg.solve(A, B))[0, 0]), rtol=1e-8)
+
+
+def test_zeros_and_gain_closed_form():
+    # (s + 3)(s + 5) / ((s + 1)(s + 2)(s + 4)) * 2: a diagonal realisation by partial fractions
+    poles = np.array([-1.0, -2.0, -4.0])
+    num = 2 * np.poly([-3.0, -5.0])
+    residues = np.polyval(num, poles) / np.polyval(np.polyder(np.poly(poles)), poles)
+    A, B, C = np.diag(poles), np.ones((3, 1)), residues[None, :]
+    g = state_space_plant(A, B, C, 0.0)
+    np.testing.assert_allclose(np.sort(g.zeros().real), [-5.0, -3.0], rtol=1e-10)
+    assert g.gain == pytest.approx(2.0, rel=1e-10)
+    np.testing.assert_allclose(transmission_zeros(A, B, C, 1.0).size, 3)  # D != 0: as many zeros as poles
+
+
+def test_integrator_is_kept_as_unstable_part():
+    A = np.array([[0.0, 1.0], [0.0, -2.0]])
+    B, C = np.array([[0.0], [1.0]]), np.array([[1.0, 0.0]])  # 1/(s(s+2))
+    a = analyse_hom(state_space_plant(A, B, C, 0.0))
+    assert a.unstable_order == 1 and not a.stable
+
+
+@pytest.mark.parametrize("name", ["build", "beam"])
+def test_slicot_benchmarks_against_the_files_own_hsv_and_response(name):
+    data = scipy.io.loadmat(MODELS / f"{name}.mat")
+    A, B, C = data["A"].toarray(), np.asarray(data["B"], float), np.asarray(data["C"], float)
+    g = state_space_plant(A, B, C, 0.0)
+    w, mag = data["w"].ravel(), data["mag"].ravel()  # computed by the collection's authors
+    np.testing.assert_allclose(np.abs(g(1j * w)), mag, rtol=1e-6, atol=1e-9 * mag.max())
+    hsv = analyse_hom(g).hankel_singular_values
+    ref = data["hsv"].ravel()
+    k = 20
+    np.testing.assert_allclose(hsv[:k], ref[:k], rtol=1e-6, atol=1e-9 * ref[0])
+    assert not g.coefficients_accurate or name == "build"  # n = 348: the expanded polynomial is not given
+
+
+def test_diagonal_model_of_1000_states():
+    rng = np.random.default_rng(7)
+    lam = -np.sort(rng.uniform(0.01, 100.0, 1000))
+    b, c = rng.standard_normal(1000), rng.standard_normal(1000)
+    g = state_space_plant(np.diag(lam), b[:, None], c[None, :], 0.0)
+    np.testing.assert_allclose(np.sort(g.poles().real), np.sort(lam), rtol=1e-12)
+    np.testing.assert_allclose(g.dc_gain, float(np.sum(c * b / -lam)), rtol=1e-9)
+    w = np.array([0.1, 3.0, 70.0])
+    np.testing.assert_allclose(g(1j * w), [np.sum(c * b / (1j * x - lam)) for x in w], rtol=1e-9)
+
+
+@pytest.mark.skipif(not (SHARED / "iss.mat").is_file(), reason="../shared/models/iss.mat is not beside the checkout")
+@pytest.mark.parametrize("inp, out", [(0, 0), (1, 2), (2, 1)])
+def test_iss_channel_selection_against_the_files_magnitude(inp, out):
+    from studio.plant.state_space import state_space_matrices
+    from studio.problem.schema import StateSpaceSpec
+
+    data = scipy.io.loadmat(SHARED / "iss.mat")
+    spec = StateSpaceSpec(file=str(SHARED / "iss.mat"), input=inp, output=out)
+    g = state_space_plant(*state_space_matrices(spec))
+    w, mag = data["w"].ravel(), data["mag"]
+    # the file's 9 columns: compare with the direct solve on the chosen channel to find the layout-free reference
+    A, B, C = data["A"].toarray(), data["B"].toarray(), data["C"].toarray()
+    ref = direct_response(A, B[:, [inp]], C[[out], :], 0.0, w)
+    np.testing.assert_allclose(g(1j * w), ref, rtol=1e-6, atol=1e-9 * np.max(np.abs(ref)))
+    assert any(np.allclose(np.abs(ref), mag[:, j], rtol=1e-4, atol=1e-6 * mag[:, j].max()) for j in range(9))
