@@ -32,6 +32,9 @@ def fast_copy(tmp_path: Path, name: str = "antiroll_bar", report: bool = False, 
         data["report"] = {"formats": []}
     if "reduction" in data:
         data["reduction"]["ga"] = {**data["reduction"].get("ga", {}), "population": 40, "generations": 40, "elite": 4, **ga}
+    ss = data.get("plant", {}).get("state_space", {})
+    if "file" in ss:  # the copy lives elsewhere: the model file by its absolute path
+        ss["file"] = str((PROBLEMS / ss["file"]).resolve())
     path = tmp_path / f"{name}.yaml"
     path.write_text(yaml.safe_dump(data))
     return path

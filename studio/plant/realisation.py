@@ -20,7 +20,43 @@ import scipy.linalg
 from studio.plant.blocks import BlockModal, block_modal
 from studio.plant.transfer import TransferFunction
 
-UNSTABLE_TOLERANCE = 1e-9  # Re p > -tol·max|p| counts as unstable or marginal (integrators)
+UNSTABLE_TOLERANCE = 1e-9  # fallback without a Schur form: Re p > -tol·max|p| is unstable or marginal
+MARGIN_FACTOR = 10.0  # safety factor on the first-order eigenvalue error bound
+
+
+def eigenvalue_error_bound(bm: BlockModal):
+    """A function giving, for eigenvalues of ``bm``, their computed error bound: a pole counts as
+    unstable or marginal only when its real part is within it of zero.
+
+    The bound is first-order perturbation theory on the Schur form the realisation came from:
+    ``factor · n · eps · ‖T‖_F · κ(λ)``, κ the eigenvalue's condition number 1/|y^H x|. It never
+    depends on how fast the other poles are (a pole at -1e-4 beside one at -1e6 is stable).
+
+    Examples
+    --------
+    >>> g = TransferFunction.from_zpk([], [-1e-4, -1e6], 1.0)
+    >>> bool(block_realisation(g).poles.real.max() < -eigenvalue_error_bound(block_realisation(g))(np.array([-1e-4]))[0])
+    True
+    """
+    if bm.schur is None or bm.schur[0].size == 0:
+        lam = bm.eigenvalues
+        tol = UNSTABLE_TOLERANCE * max(float(np.max(np.abs(lam))) if lam.size else 1.0, 1e-300)
+        return lambda values: np.full(np.shape(values), tol)
+    T = bm.schur[0]
+    w, vl, vr = scipy.linalg.eig(T, left=True, right=True)
+    s = np.abs(np.sum(vl.conj() * vr, axis=0)) / (np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0))
+    kappa = 1.0 / np.maximum(s, np.finfo(float).tiny)
+    scale = MARGIN_FACTOR * T.shape[0] * np.finfo(float).eps * np.linalg.norm(T)
+    tol_w = scale * kappa
+
+    def bound(values) -> np.ndarray:
+        values = np.asarray(values, complex).ravel()
+        if not values.size:
+            return np.zeros(0)
+        nearest = np.argmin(np.abs(values[:, None] - w[None, :]), axis=1)
+        return tol_w[nearest]
+
+    return bound
 
 
 @dataclass(frozen=True)
@@ -132,11 +168,10 @@ def stable_split(tf: TransferFunction) -> StableSplit:
     (1, [1.0])
     """
     bm = block_realisation(tf)
-    lam = bm.eigenvalues
-    tol = UNSTABLE_TOLERANCE * max(float(np.max(np.abs(lam))) if lam.size else 1.0, 1e-300)
-    keep = bm.poles.real < -tol
-    blocks_stable = tuple(b for b in bm.blocks if np.all(b.eigenvalues.real < -tol))
-    blocks_unstable = tuple(b for b in bm.blocks if not np.all(b.eigenvalues.real < -tol))
+    bound = eigenvalue_error_bound(bm)
+    keep = bm.poles.real < -bound(bm.poles)
+    blocks_stable = tuple(b for b in bm.blocks if np.all(b.eigenvalues.real < -bound(b.eigenvalues)))
+    blocks_unstable = tuple(b for b in bm.blocks if not np.all(b.eigenvalues.real < -bound(b.eigenvalues)))
     stable = BlockModal(bm.poles[keep], bm.residues[keep], blocks_stable, bm.D, bm.condition)
     unstable_bm = BlockModal(bm.poles[~keep], bm.residues[~keep], blocks_unstable, 0.0)
     if unstable_bm.order == 0:

@@ -30,13 +30,14 @@ import numpy as np
 import scipy.linalg
 
 from studio.errors import NumericalError
-from studio.plant.blocks import Block, BlockModal
+from studio.plant.blocks import LARGE_BLOCK, Block, BlockModal
 from studio.plant.realisation import stable_split
 from studio.plant.transfer import TransferFunction
 
 TAIL_TOLERANCE = 1e-13  # tail bound relative to the scale of e when the horizon is automatic
 SAMPLES_PER_TIMESCALE = 24
 MAX_GRID = 2_000_000  # points of the L1 grid: beyond it the error signal is too stiff to integrate here
+MAX_BLOCK_WORK = 2e10  # grid points x dense-block size^2: beyond it a time-domain norm would take minutes
 GAUSS_NODES = 8
 HINF_TOLERANCE = 1e-10
 ISE_AGREEMENT = 1e-6
@@ -182,6 +183,12 @@ def zero_crossings(e: ErrorSignal, t: np.ndarray, iterations: int = 30) -> np.nd
     lo, hi = t[idx].copy(), t[idx + 1].copy()
     flo = v[idx]
     x = (lo + hi) / 2
+    work = x.size * 8 * sum(blk.A.shape[0] ** 3 for blk in e.blocks)  # about 8 Newton steps, one expm each
+    if work > MAX_BLOCK_WORK:
+        raise NumericalError(
+            f"{x.size} zero crossings of an error signal with dense block(s) of size "
+            f"{max(blk.A.shape[0] for blk in e.blocks)} need about {work:.2g} operations to refine, above the budget"
+        )
     active = np.arange(x.size)  # crossings still moving: converged ones are not evaluated again
     for _ in range(iterations):
         if not active.size:
@@ -233,6 +240,13 @@ def adaptive_grid(e: ErrorSignal, horizon: float, per_timescale: int = SAMPLES_P
                 f"{horizon:.3g} s (fastest timescale {np.min(scales):.3g} s)"
             )
         pieces.append(np.linspace(a, b, n + 1)[:-1])
+    work = total * sum(blk.A.shape[0] ** 2 for blk in e.blocks)
+    if work > MAX_BLOCK_WORK:
+        sizes = sorted((blk.A.shape[0] for blk in e.blocks), reverse=True)
+        raise NumericalError(
+            f"the error signal's dense block(s) of size {', '.join(map(str, sizes[:3]))} over {total} grid points need about "
+            f"{work:.2g} operations, above the {MAX_BLOCK_WORK:.0e} budget of the time-domain norms"
+        )
     return np.concatenate(pieces + [[horizon]])
 
 
@@ -340,7 +354,17 @@ def error_norms_between(
     if want("l1") or want("ise") or want("h2"):
         T = automatic_horizon(e) if horizon is None else float(horizon)
         time_norms = tuple(n for n in ("l1", "ise", "h2") if want(n))
-        grid = guarded(time_norms, lambda: adaptive_grid(e, T))
+        big = [blk.A.shape[0] for blk in e.blocks if blk.A.shape[0] > LARGE_BLOCK]
+
+        def grid_or_refuse():
+            if big and required not in time_norms:
+                raise NumericalError(
+                    f"the error signal has a dense block of size {max(big)}: as a side norm it is not computed "
+                    "(every sample would need a matrix exponential of that size)"
+                )
+            return adaptive_grid(e, T)
+
+        grid = guarded(time_norms, grid_or_refuse)
         if want("l1") and grid is not None:
             l1, tail, _, n_cross = guarded(("l1",), lambda: l1_norm(e, T, grid)) or (None, None, None, None)
         if (want("ise") or want("h2")) and grid is not None:

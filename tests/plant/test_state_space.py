@@ -111,3 +111,28 @@ def test_iss_channel_selection_against_the_files_magnitude(inp, out):
     ref = direct_response(A, B[:, [inp]], C[[out], :], 0.0, w)
     np.testing.assert_allclose(g(1j * w), ref, rtol=1e-6, atol=1e-9 * np.max(np.abs(ref)))
     assert any(np.allclose(np.abs(ref), mag[:, j], rtol=1e-4, atol=1e-6 * mag[:, j].max()) for j in range(9))
+
+
+@pytest.mark.parametrize("poles, zeros, gain", [
+    ([-10.0**k for k in range(-4, 7)], [], 1.0),  # one pole per decade, -1e-4 ... -1e6
+    ([-1e-3, -1e1, -1e3, -1e5, -1e7], [-1.0], 1e7),  # stiff: a slow pole beside very fast ones
+    ([-1e-6, -1.0], [], 1.0),
+])
+def test_slow_stable_poles_are_not_marginal(poles, zeros, gain):
+    from studio.plant.transfer import TransferFunction
+    from studio.plant.realisation import stable_split
+
+    g = TransferFunction.from_zpk(zeros, poles, gain)
+    assert stable_split(g).unstable_order == 0
+    # and the same plants as a state space (diagonal: the exact poles)
+    k = np.array(poles)
+    s = state_space_plant(np.diag(k), np.ones((k.size, 1)), np.ones((1, k.size)), 0.0)
+    assert stable_split(s).unstable_order == 0
+
+
+@pytest.mark.parametrize("poles, marginal", [([0.0, -1.0], 1), ([0.0, 0.0, -2.0], 2), ([1e-3, -1.0], 1), ([0.5, 0.0, -3.0], 2)])
+def test_integrators_and_unstable_poles_are_kept(poles, marginal):
+    from studio.plant.transfer import TransferFunction
+    from studio.plant.realisation import stable_split
+
+    assert stable_split(TransferFunction.from_zpk([], poles, 1.0)).unstable_order == marginal
