@@ -29,8 +29,11 @@ def eigenvalue_error_bound(bm: BlockModal):
     unstable or marginal only when its real part is within it of zero.
 
     The bound is first-order perturbation theory on the Schur form the realisation came from:
-    ``factor · n · eps · ‖T‖_F · κ(λ)``, κ the eigenvalue's condition number 1/|y^H x|. It never
-    depends on how fast the other poles are (a pole at -1e-4 beside one at -1e6 is stable).
+    ``factor · n · eps · ‖T‖_F · κ(λ)``, κ the eigenvalue's condition number 1/|y^H x|. For the
+    eigenvalues of a cluster of ``k`` (a dense block: repeated or clustered poles, where κ
+    means nothing) it is at most Hölder's ``(factor · n · eps)^(1/k) · ‖A_block‖_F``, the error of a
+    defective eigenvalue of multiplicity k. It never depends on how fast the other poles are (a
+    pole at -1e-4 beside one at -1e6 is stable).
 
     Examples
     --------
@@ -49,12 +52,17 @@ def eigenvalue_error_bound(bm: BlockModal):
     scale = MARGIN_FACTOR * T.shape[0] * np.finfo(float).eps * np.linalg.norm(T)
     tol_w = scale * kappa
 
-    def bound(values) -> np.ndarray:
+    relative = MARGIN_FACTOR * T.shape[0] * np.finfo(float).eps
+
+    def bound(values, cluster: int = 1, scale: float | None = None) -> np.ndarray:
         values = np.asarray(values, complex).ravel()
         if not values.size:
             return np.zeros(0)
         nearest = np.argmin(np.abs(values[:, None] - w[None, :]), axis=1)
-        return tol_w[nearest]
+        first_order = tol_w[nearest]
+        if cluster > 1:
+            return np.minimum(first_order, relative ** (1.0 / cluster) * (np.linalg.norm(T) if scale is None else scale))
+        return first_order
 
     return bound
 
@@ -170,8 +178,9 @@ def stable_split(tf: TransferFunction) -> StableSplit:
     bm = block_realisation(tf)
     bound = eigenvalue_error_bound(bm)
     keep = bm.poles.real < -bound(bm.poles)
-    blocks_stable = tuple(b for b in bm.blocks if np.all(b.eigenvalues.real < -bound(b.eigenvalues)))
-    blocks_unstable = tuple(b for b in bm.blocks if not np.all(b.eigenvalues.real < -bound(b.eigenvalues)))
+    stable_block = lambda b: bool(np.all(b.eigenvalues.real < -bound(b.eigenvalues, b.A.shape[0], np.linalg.norm(b.A))))  # noqa: E731
+    blocks_stable = tuple(b for b in bm.blocks if stable_block(b))
+    blocks_unstable = tuple(b for b in bm.blocks if not stable_block(b))
     stable = BlockModal(bm.poles[keep], bm.residues[keep], blocks_stable, bm.D, bm.condition)
     unstable_bm = BlockModal(bm.poles[~keep], bm.residues[~keep], blocks_unstable, 0.0)
     if unstable_bm.order == 0:

@@ -27,6 +27,7 @@ from studio.reduction.rom import RomParametrisation
 from studio.reduction.target import Target, build_target, rescale_tf
 
 BOUNDED_BY_HSV = ("l1", "hinf")
+HOPELESS = 10.0  # a start this many times worse than the best one is not refined
 TIE = 1e-9  # relative difference below which two optima found from different starts are the same
 
 
@@ -153,7 +154,16 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
             except ValueError:
                 pass
         runs = {}
+        start_errors = {"ga": ga_error, **baseline_errors}
+        best_start = min(start_errors[name] for name in starts)
+        skipped_ga = start_errors["ga"] > HOPELESS * best_start
         for name, genes in starts.items():
+            if start_errors[name] > HOPELESS * best_start:
+                notes.append(
+                    f"IPOPT was not started from {name.replace('_', ' ')}: its error is more than {HOPELESS:g}x that of the "
+                    "best start, and a local method would not bring it back"
+                )
+                continue
             try:
                 runs[name] = refine(stable, param, genes, criterion, accurate, spec.refine.max_iterations, spec.refine.tolerance, horizon)
             except NumericalError as exc:
@@ -177,14 +187,14 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
                 )
             if not refinement.success:
                 notes.append(f"IPOPT returned {refinement.status}: the hybrid keeps the best point found before it")
-            if start != "ga":
+            if start != "ga" and ("ga" in runs or not skipped_ga):
                 notes.append(
                     f"the refinement from {start.replace('_', ' ')} ({target.error_to_user(criterion, runs[start].error):.6g}) "
                     f"beat the one from the GA's best ({target.error_to_user(criterion, runs['ga'].error):.6g})"
                     if "ga" in runs else f"the refinement from the GA's best failed; the hybrid starts from {start.replace('_', ' ')}"
                 )
             best_baseline = min(baseline_errors, key=baseline_errors.get)
-            if baseline_errors[best_baseline] < refinement.error * (1 - TIE):
+            if baseline_errors[best_baseline] < refinement.error:
                 # a baseline IPOPT could not start from (or not improve on) is the best model found: it is the hybrid
                 hybrid_stable, start = baselines_n[best_baseline], best_baseline
                 notes.append(

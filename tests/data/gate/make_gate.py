@@ -7,7 +7,9 @@ issue-15 refactor), so the files are studio's own output *before* the change, no
 Regenerated once for issue 16, after checking key by key against the c6087f0 files that the
 only differences were new keys (hom.gain, hom.form, problem.plant.state_space) and one new
 reduction note ("the GA alone ... is worse than balanced truncation ...") on the eight
-problems where the GA alone loses to balanced truncation: every number was unchanged.
+problems where the GA alone loses to balanced truncation: every number was unchanged. Then
+routh_ks3, servo_integrator and shamash8 once more for a second new note ("IPOPT was not
+started from ga: its error is more than 10x that of the best start"), numbers unchanged.
 """
 
 import gzip
