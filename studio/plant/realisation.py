@@ -33,7 +33,8 @@ def eigenvalue_error_bound(bm: BlockModal):
     eigenvalues of a cluster of ``k`` (a dense block: repeated or clustered poles, where κ
     means nothing) it is at most Hölder's ``(factor · n · eps)^(1/k) · ‖A_block‖_F``, the error of a
     defective eigenvalue of multiplicity k. It never depends on how fast the other poles are (a
-    pole at -1e-4 beside one at -1e6 is stable).
+    pole at -1e-4 beside one at -1e6 is stable), and it is never above ``1e-9 · max|λ|`` (a
+    non-normal realisation, such as a long cascade, makes κ pessimistic).
 
     Examples
     --------
@@ -53,16 +54,19 @@ def eigenvalue_error_bound(bm: BlockModal):
     tol_w = scale * kappa
 
     relative = MARGIN_FACTOR * T.shape[0] * np.finfo(float).eps
+    # a non-normal realisation (a long cascade of sections) makes kappa pessimistic: the bound is
+    # never looser than the old relative rule, so a pole is marginal only where both say so
+    ceiling = UNSTABLE_TOLERANCE * max(float(np.max(np.abs(w))), 1e-300)
 
     def bound(values, cluster: int = 1, scale: float | None = None) -> np.ndarray:
         values = np.asarray(values, complex).ravel()
         if not values.size:
             return np.zeros(0)
         nearest = np.argmin(np.abs(values[:, None] - w[None, :]), axis=1)
-        first_order = tol_w[nearest]
+        tol = np.minimum(tol_w[nearest], ceiling)
         if cluster > 1:
-            return np.minimum(first_order, relative ** (1.0 / cluster) * (np.linalg.norm(T) if scale is None else scale))
-        return first_order
+            return np.minimum(tol, relative ** (1.0 / cluster) * (np.linalg.norm(T) if scale is None else scale))
+        return tol
 
     return bound
 

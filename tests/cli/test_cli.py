@@ -199,8 +199,13 @@ def test_solve_is_deterministic(tmp_path, capsys):
     assert strip_timings(a) == strip_timings(b)
 
 
+BENCHMARK_ONLY = {"beam"}  # a 348-state H-infinity reduction: minutes; benchmarks/state_space.py runs it
+
+
 @pytest.mark.parametrize("path", sorted(PROBLEMS.glob("*.yaml")), ids=lambda p: p.stem)
 def test_every_shipped_problem_solves(tmp_path, capsys, path):
+    if path.stem in BENCHMARK_ONLY:
+        pytest.skip("run by benchmarks/state_space.py (minutes at its budget); checked here by studio check")
     code, err = _run(["solve", str(fast_copy(tmp_path, path.stem)), "--out", str(tmp_path / "out")], capsys)
     assert code == 0, err
     results = json.loads((tmp_path / "out" / "results.json").read_text())

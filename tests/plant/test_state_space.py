@@ -136,3 +136,12 @@ def test_integrators_and_unstable_poles_are_kept(poles, marginal):
     from studio.plant.realisation import stable_split
 
     assert stable_split(TransferFunction.from_zpk([], poles, 1.0)).unstable_order == marginal
+
+
+@pytest.mark.parametrize("name", ["building", "beam"])
+def test_shipped_state_space_problems_check(name, capsys):
+    """studio check builds and analyses each benchmark problem (the solves run in benchmarks/)."""
+    from studio import cli
+
+    assert cli.main(["check", str(ROOT / "problems" / f"{name}.yaml")]) == 0
+    assert "ok" in capsys.readouterr().err
