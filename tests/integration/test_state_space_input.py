@@ -67,7 +67,7 @@ def test_bad_model_files(tmp_path, capsys, make, pattern):
     assert "plant.state_space.file" in err
 
 
-def test_good_files_relative_to_the_problem_and_sparse_mat(tmp_path, capsys):
+def test_good_files_relative_to_the_problem_and_sparse_mat(tmp_path, capsys, monkeypatch):
     _npz(tmp_path / "m.npz", **GOOD)
     import scipy.sparse
 
@@ -77,11 +77,8 @@ def test_good_files_relative_to_the_problem_and_sparse_mat(tmp_path, capsys):
         assert code == 0, err
     elsewhere = tmp_path / "run"
     elsewhere.mkdir()
-    os.chdir(elsewhere)  # the file is found next to the problem, not in the working folder
-    try:
-        assert _run(["check", str(tmp_path / "p.yaml")], capsys)[0] == 0
-    finally:
-        os.chdir(tmp_path)
+    monkeypatch.chdir(elsewhere)  # the file is found next to the problem, not in the working folder
+    assert _run(["check", str(tmp_path / "p.yaml")], capsys)[0] == 0
 
 
 @pytest.mark.parametrize("extra, key", [
