@@ -8,14 +8,14 @@ the key and the value.
 
 from __future__ import annotations
 
-import os
-import stat
 import zipfile
 from pathlib import Path
 
 import numpy as np
 
 from studio.errors import ProblemError
+from studio.infra.files import checked_regular_file
+from studio.infra.messages import one_line
 from studio.problem.schema import MAX_STATE_SPACE_ORDER, StateSpaceSpec
 
 MAX_MODEL_BYTES = 512 * 1024**2
@@ -72,16 +72,7 @@ def state_space_matrices(spec: StateSpaceSpec, base: Path | None = None) -> tupl
 def read_model_file(path: Path, shown: str) -> dict:
     """The arrays of a ``.mat`` or ``.npz`` model file, checked as untrusted input."""
     where = f"{KEY}.file {shown!r}"
-    try:
-        info = os.stat(path)
-    except FileNotFoundError:
-        raise ProblemError(f"{where}: no such file (looked for {str(path)[:200]})") from None
-    except OSError as exc:
-        raise ProblemError(f"{where}: cannot read: {exc.strerror or exc}") from None
-    if not stat.S_ISREG(info.st_mode):
-        raise ProblemError(f"{where}: not a regular file")
-    if info.st_size > MAX_MODEL_BYTES:
-        raise ProblemError(f"{where}: file of {info.st_size} bytes is above the {MAX_MODEL_BYTES}-byte limit")
+    checked_regular_file(path, where, MAX_MODEL_BYTES, missing=f" (looked for {str(path)[:200]})")
     suffix = path.suffix.lower()
     if suffix == ".npz":
         return _read_npz(path, where)
@@ -99,7 +90,7 @@ def _read_npz(path: Path, where: str) -> dict:
     except ValueError as exc:
         if "allow_pickle" in str(exc):
             raise ProblemError(f"{where}: holds an object array, which is never unpickled: store numeric arrays") from None
-        raise ProblemError(f"{where}: not a readable .npz archive: {' '.join(str(exc).split())[:200]}") from None
+        raise ProblemError(f"{where}: not a readable .npz archive: {one_line(exc, 200)}") from None
     except (OSError, zipfile.BadZipFile, EOFError) as exc:
         raise ProblemError(f"{where}: not a readable .npz archive: {exc.__class__.__name__}") from None
 

@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-import os
 import re
-import stat
 from pathlib import Path
 
 import yaml
 from pydantic import ValidationError
 
 from studio.errors import ProblemError
+from studio.infra.files import checked_regular_file
 from studio.infra.messages import one_line
 from studio.problem.schema import Problem
 
@@ -105,18 +104,7 @@ def read_text_file(path: Path, limit: int) -> str:
     /dev/zero never ends).
     """
     where = _shown_path(path)
-    try:
-        info = os.stat(path)
-    except FileNotFoundError:
-        raise ProblemError(f"{where}: no such file") from None
-    except OSError as exc:
-        raise ProblemError(f"{where}: cannot read: {exc.__class__.__name__}: {_flat(exc.strerror or str(exc))}") from None
-    if stat.S_ISDIR(info.st_mode):
-        raise ProblemError(f"{where}: is a folder, not a file")
-    if not stat.S_ISREG(info.st_mode):
-        raise ProblemError(f"{where}: not a regular file (a device, FIFO or socket)")
-    if info.st_size > limit:
-        raise ProblemError(f"{where}: file of {info.st_size} bytes is above the {limit}-byte limit")
+    checked_regular_file(path, where, limit)
     try:
         with open(path, "rb") as handle:
             data = handle.read(limit + 1)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from studio.problem.types import (  # noqa: F401 - re-exported: the schema's public names
     COEFFICIENT_LIMIT, Coefficient, Finite, Fraction, NonNegative, Positive, Seed, Strict,

@@ -24,7 +24,7 @@ from studio.reduction.ga import GAResult, run_ga
 from studio.reduction.norms import Norms, error_norms_between, unmatched_norms
 from studio.reduction.refine import POLE_SPAN, RefineResult, refine
 from studio.reduction.rom import RomParametrisation
-from studio.reduction.target import Target, build_target, rescale_tf
+from studio.reduction.target import build_target, rescale_tf
 
 BOUNDED_BY_HSV = ("l1", "hinf")
 HOPELESS = 10.0  # a start this many times worse than the best one is not refined

@@ -57,7 +57,7 @@ def _npz(path, **arrays):
     (lambda d: (d / "m.mat").write_bytes(b"MATLAB 7.3 MAT-file, Platform: GLNXA64" + b" " * 90 + b"\x00" * 400) and d / "m.mat", r"MATLAB v7\.3 \(HDF5\)"),
     (lambda d: (d / "m.txt").write_text("A = 1") and d / "m.txt", r"must be a \.mat or \.npz file"),
     (lambda d: d / "absent.npz", r"no such file"),
-    (lambda d: (d / "dir.npz").mkdir() or d / "dir.npz", r"not a regular file"),
+    (lambda d: (d / "dir.npz").mkdir() or d / "dir.npz", r"is a folder, not a file"),
     (lambda d: os.mkfifo(d / "fifo.npz") or d / "fifo.npz", r"not a regular file"),
 ])
 def test_bad_model_files(tmp_path, capsys, make, pattern):
