@@ -325,5 +325,9 @@ def _gain_from_response(bm: BlockModal, zeros: np.ndarray, poles: np.ndarray, D:
     w0 = float(np.exp(np.mean(np.log(mags)))) if mags.size else 1.0
     s0 = np.array([w0 * np.exp(0.7j)])  # off the axes, where no lightly damped root sits
     value = complex(bm(s0)[0])
-    ratio = complex(TransferFunction(np.ones(1), np.ones(1), zpk=(zeros, poles, 1.0))(s0)[0])
-    return float((value / ratio).real)
+    if value == 0:
+        return 0.0
+    # in logarithms: a high relative degree makes prod(s0 - p) / prod(s0 - z) over- or underflow
+    log_k = np.log(value) + np.sum(np.log(s0[0] - poles)) - np.sum(np.log(s0[0] - zeros))
+    with np.errstate(over="ignore"):
+        return float(np.exp(log_k).real)

@@ -97,6 +97,9 @@ class TransferFunction:
     def __call__(self, s) -> np.ndarray:
         """Evaluate G at the (complex) points ``s``, without overflow for high orders."""
         s = np.asarray(s, dtype=complex)
+        realised = self.__dict__.get("_block_realisation") if self.ss is not None else None
+        if realised is not None:  # a state space: from its matrices, not from a product of its roots
+            return realised(s)
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             if self.zpk is not None:
                 return _zpk_value(self.zpk, s)

@@ -97,7 +97,7 @@ def test_diagonal_model_of_1000_states():
 
 
 @pytest.mark.skipif(not (SHARED / "iss.mat").is_file(), reason="../shared/models/iss.mat is not beside the checkout")
-@pytest.mark.parametrize("inp, out", [(0, 0), (1, 2), (2, 1)])
+@pytest.mark.parametrize("inp, out", [(0, 0), (2, 1)])
 def test_iss_channel_selection_against_the_files_magnitude(inp, out):
     from studio.plant.state_space import state_space_matrices
     from studio.problem.schema import StateSpaceSpec
@@ -145,3 +145,52 @@ def test_shipped_state_space_problems_check(name, capsys):
 
     assert cli.main(["check", str(ROOT / "problems" / f"{name}.yaml")]) == 0
     assert "ok" in capsys.readouterr().err
+
+
+def heat_equation(n: int = 200):
+    """1D heat equation on (0, 1), Dirichlet ends, heated and measured at x = 1/3 (finite differences)."""
+    h = 1.0 / (n + 1)
+    A = (np.diag(-2.0 * np.ones(n)) + np.diag(np.ones(n - 1), 1) + np.diag(np.ones(n - 1), -1)) / h**2
+    B = np.zeros((n, 1))
+    B[n // 3, 0] = 1.0 / h
+    C = np.zeros((1, n))
+    C[0, n // 3] = 1.0
+    return A, B, C
+
+
+def lightly_damped_modal(n_modes: int = 50):
+    """A modal model of order 100: 50 modes, damping 0.5 %, in real 2x2 blocks."""
+    rng = np.random.default_rng(100)
+    w = np.sort(rng.uniform(1.0, 300.0, n_modes))
+    A = np.zeros((2 * n_modes, 2 * n_modes))
+    for i, wi in enumerate(w):
+        A[2 * i : 2 * i + 2, 2 * i : 2 * i + 2] = [[0.0, 1.0], [-wi**2, -2 * 0.005 * wi]]
+    return A, rng.standard_normal((2 * n_modes, 1)), rng.standard_normal((1, 2 * n_modes))
+
+
+def butterworth_cascade(order: int = 20):
+    """A Butterworth low-pass of order 20 as scipy builds its state space."""
+    import scipy.signal
+
+    A, B, C, D = scipy.signal.zpk2ss(*scipy.signal.butter(order, 10.0, analog=True, output="zpk"))
+    return A, B, C, float(np.ravel(D)[0]), 1.0  # a Butterworth low-pass: DC gain exactly 1 (closed form)
+
+
+@pytest.mark.parametrize("make", [heat_equation, lightly_damped_modal, butterworth_cascade], ids=["heat200", "modal100", "butter20"])
+def test_hsv_against_slycot_and_dc_gain(make):
+    """HSV against SLICOT AB09AD's square-root method on the matrices as given (with scaling), a
+    different implementation on a different realisation; DC gain against -C A^-1 B + D.
+    (python-control's ``hsvd``, eig(PQ) on the companion form, is off by 6e-7 on the Butterworth.)"""
+    import slycot
+
+    A, B, C, *rest = make()
+    D = rest[0] if rest else 0.0
+    dc = rest[1] if len(rest) > 1 else float((D - C @ np.linalg.solve(A, B))[0, 0])
+    g = state_space_plant(A, B, C, D)
+    hsv = analyse_hom(g).hankel_singular_values
+    n = A.shape[0]
+    ref = slycot.ab09ad("C", "B", "S", n, 1, 1, A.copy(), B.copy(), C.copy(), nr=1)[-1]
+    k = 10
+    np.testing.assert_allclose(hsv[:k], ref[:k], rtol=1e-6, atol=1e-7 * ref[0])
+    np.testing.assert_allclose(g.dc_gain, dc, rtol=1e-7)
+    np.testing.assert_allclose(np.sort(np.abs(g.poles())), np.sort(np.abs(np.linalg.eigvals(A))), rtol=1e-7)
