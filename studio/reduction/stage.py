@@ -106,13 +106,16 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
     criterion = spec.criterion
     horizon = spec.horizon * target.time_scale if spec.horizon is not None else None
 
-    def accurate(genes) -> float:
+    def error_of(tf: TransferFunction) -> float:
+        """The accurate criterion of a normalised stable ROM (inf where it cannot be computed)."""
         try:
-            value = error_norms_between(stable, block_realisation(param.transfer_function(genes)), horizon, only=criterion)
+            v = error_norms_between(stable, block_realisation(tf), horizon, only=criterion).value(criterion)
         except NumericalError:
             return np.inf
-        v = value.value(criterion)
         return float(v) if v is not None and np.isfinite(v) else np.inf
+
+    def accurate(genes) -> float:
+        return error_of(param.transfer_function(genes))
 
     rng = np.random.default_rng(spec.ga.seed)
     t0 = time.perf_counter()
@@ -123,12 +126,6 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
     bt_stable = balanced_truncation(stable, order)
     hybrid_stable, refinement, rom_name, start = None, None, "ga", None
     hybrid_seconds = None
-    def error_of(tf: TransferFunction) -> float:
-        try:
-            v = error_norms_between(stable, block_realisation(tf), horizon, only=criterion).value(criterion)
-        except NumericalError:
-            return np.inf
-        return float(v) if v is not None and np.isfinite(v) else np.inf
 
     # the baselines of the ROM's order, in normalised units: starts for IPOPT, and models the hybrid must beat
     baselines_n = {"balanced_truncation": bt_stable}
