@@ -38,12 +38,16 @@ def _discrete_plant(plant_d, where: str = "plant_d") -> tuple[np.ndarray, np.nda
     from studio.control.polynomials import from_z_coefficients
 
     if not isinstance(plant_d, (control.TransferFunction, control.StateSpace)):
-        raise ProblemError(f"{where}: expected a discrete control.TransferFunction, got {type(plant_d).__name__}")
+        raise ProblemError(f"{where}: expected a discrete control.TransferFunction or StateSpace, got {type(plant_d).__name__}")
     if plant_d.ninputs != 1 or plant_d.noutputs != 1:
         raise ProblemError(f"{where}: must be SISO")
     if plant_d.dt in (0, None) or plant_d.dt is True:
         raise ProblemError(f"{where}: must be discrete with a sampling time (got dt = {plant_d.dt})")
-    tf = control.ss2tf(plant_d) if isinstance(plant_d, control.StateSpace) else plant_d
+    if isinstance(plant_d, control.StateSpace):
+        ts, _ = _state_space_of(plant_d, where)
+        tf = control.ss2tf(plant_d)
+    else:
+        tf = plant_d
     num, den = np.ravel(tf.num[0][0]).astype(float), np.ravel(tf.den[0][0]).astype(float)
     if not (np.all(np.isfinite(num)) and np.all(np.isfinite(den))) or den[0] == 0:
         raise ProblemError(f"{where}: coefficients must be finite with a non-zero leading denominator coefficient")
@@ -51,6 +55,22 @@ def _discrete_plant(plant_d, where: str = "plant_d") -> tuple[np.ndarray, np.nda
         raise ProblemError(f"{where}: improper (numerator degree {num.size - 1} > denominator degree {den.size - 1})")
     A, B = from_z_coefficients(num, den)
     return A, B, float(plant_d.dt)
+
+
+def _state_space_of(plant_d, where: str = "plant_d"):
+    """(Ts, (A, B, C, D)) of a discrete SISO control.StateSpace, checked."""
+    import control
+
+    if not isinstance(plant_d, control.StateSpace):
+        raise ProblemError(f"{where}: expected a discrete control.StateSpace, got {type(plant_d).__name__}")
+    if plant_d.ninputs != 1 or plant_d.noutputs != 1:
+        raise ProblemError(f"{where}: must be SISO")
+    if plant_d.dt in (0, None) or plant_d.dt is True:
+        raise ProblemError(f"{where}: must be discrete with a sampling time (got dt = {plant_d.dt})")
+    mats = [np.asarray(m, float) for m in (plant_d.A, plant_d.B, plant_d.C, plant_d.D)]
+    if not all(np.all(np.isfinite(m)) for m in mats):
+        raise ProblemError(f"{where}: the matrices must be finite")
+    return float(plant_d.dt), (mats[0], mats[1], mats[2], float(mats[3].ravel()[0]))
 
 
 def _pole_list(poles, auxiliary) -> list[complex]:
@@ -119,11 +139,16 @@ def analyse_loop(plant_d, ctrl: Controller, delay: int = 0, modulus_margin: floa
     """Closed-loop poles and margins of an RST controller on a discrete plant.
 
     The definitions and the record are those of results.json (``control.designs.<d>.margins``):
-    modulus margin min |1 + L|, delay margin min PM/w_c (s), gain and phase margins.
+    modulus margin min |1 + L|, delay margin min PM/w_c (s), gain and phase margins (the
+    reported ones and every crossing: ``gain_margins`` at ``phase_crossover_frequencies``,
+    ``phase_margins`` at ``gain_crossover_frequencies``). For a ``control.StateSpace`` the
+    closed-loop poles are the eigenvalues of the closed-loop state matrix and the responses come
+    from the state space; for a transfer function they are the roots of P = A S + q^-d B R
+    (a polynomial in z cannot hold poles crowded near z = 1: pass the state space there).
 
     Parameters
     ----------
-    plant_d : control.TransferFunction
+    plant_d : control.TransferFunction or control.StateSpace
         Discrete SISO plant.
     ctrl : Controller
         From :func:`place_rst`, or any object with R and S (ascending q^-1).
@@ -152,10 +177,20 @@ def analyse_loop(plant_d, ctrl: Controller, delay: int = 0, modulus_margin: floa
     >>> info.stable, round(info.max_pole_modulus, 6)
     (True, 0.8)
     """
-    from studio.control.margins import analyse_loop as analyse
-    from studio.control.results import margins_record
+    import control
 
-    A, B, ts = _discrete_plant(plant_d)
-    tau = ts if delay_margin is None else delay_margin
-    a = analyse(np.asarray(ctrl.R, float), np.asarray(ctrl.S, float), A, B, delay, ts, modulus_margin, tau)
+    from studio.control.margins import analyse_loop as analyse
+    from studio.control.margins import analyse_sampled_loop
+    from studio.control.results import margins_record
+    from studio.plant.sampled import sampled_state_space
+
+    R, S = np.asarray(ctrl.R, float), np.asarray(ctrl.S, float)
+    if isinstance(plant_d, control.StateSpace):
+        ts, matrices = _state_space_of(plant_d)
+        tau = ts if delay_margin is None else delay_margin
+        a = analyse_sampled_loop(R, S, sampled_state_space(*matrices, ts), delay, modulus_margin, tau)
+    else:
+        A, B, ts = _discrete_plant(plant_d)
+        tau = ts if delay_margin is None else delay_margin
+        a = analyse(R, S, A, B, delay, ts, modulus_margin, tau)
     return margins_record(a, modulus_margin, tau)

@@ -65,6 +65,11 @@ def margins_record(a: LoopAnalysis, modulus_target: float, delay_target: float) 
         meets_targets=bool(ok),
         grid_points=int(a.frequencies.size),
         note=None if a.stable else "unstable closed loop: margins are undefined",
+        gain_margins=np.asarray(a.gain_margins, float) if a.stable else None,
+        phase_crossover_frequencies=np.asarray(a.phase_crossover_frequencies, float) if a.stable else None,
+        phase_margins=np.asarray(a.phase_margins, float) if a.stable else None,
+        gain_crossover_frequencies=np.asarray(a.gain_crossover_frequencies, float) if a.stable else None,
+        closed_loop_poles_from=a.poles_from,
     )
 
 

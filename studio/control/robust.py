@@ -30,6 +30,7 @@ import numpy as np
 
 from studio.control import polynomials as poly
 from studio.control.margins import frequency_grid
+from studio.plant.sampled import SampledStateSpace
 from studio.control.rst import RST, reference_model
 from studio.errors import NumericalError, ProblemError
 from studio.problem.schema import RobustDesign
@@ -49,13 +50,14 @@ class RobustResult:
 def robust_design(
     central: RST,
     spec: RobustDesign,
-    A, B, A_hom, B_hom, delay: int, sampling_time: float, where: str,
+    A, B, hom: SampledStateSpace, delay: int, sampling_time: float, where: str,
 ) -> RobustResult:
-    """Solve the convex Youla-Kucera problem around ``central``."""
+    """Solve the convex Youla-Kucera problem around ``central`` (``hom``: the sampled HOM, for
+    ``hom_robustness``; its response comes from the state space, never from coefficients)."""
     t0 = time.perf_counter()
     tau = spec.delay_margin if spec.delay_margin is not None else sampling_time
     dM = spec.modulus_margin
-    poles_for_grid = np.concatenate([poly.roots_z(A_hom), poly.roots_z(A), poly.roots_z(central.P)])
+    poles_for_grid = np.concatenate([hom.poles, poly.roots_z(A), poly.roots_z(central.P)])
     w = frequency_grid(sampling_time, poles_for_grid, points=spec.grid_points)
     w = w[w > 0]
     fr = lambda p: poly.frequency_response(p, w, sampling_time)  # noqa: E731
@@ -92,7 +94,7 @@ def robust_design(
     }
     if spec.hom_robustness:
         G_rom = fr(poly.shift(B, delay)) / fr(A)
-        G_hom = fr(poly.shift(B_hom, delay)) / fr(A_hom)
+        G_hom = hom.frequency_response(w) * np.exp(-1j * w * sampling_time * delay)
         Delta = G_hom / G_rom - 1
         constraints["modulus margin on the HOM"] = dM * syp + cp.multiply(np.abs(Delta), typ) <= 1
         constraints["delay margin on the HOM"] = cp.multiply(np.abs(1 + Delta) * delay_gap + np.abs(Delta), typ) <= 1

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.margins import GRID_POINTS, LoopAnalysis, analyse_loop
+from studio.control.margins import GRID_POINTS, LoopAnalysis, analyse_loop, analyse_sampled_loop
 from studio.control.robust import RobustResult, robust_design  # noqa: F401 - the stage needs cvxpy anyway
 from studio.control.rst import RST, given, pole_placement
 from studio.errors import ProblemError
@@ -53,13 +53,21 @@ def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
     Pole-placement designs first, then given ones, then robust ones (they refine a central one).
     """
     ts, d = spec.sampling_time, spec.delay
-    discrete = {"hom": poly.plant_polynomials(models.hom_d)}
+    # design models are polynomials (low order); the HOM is analysed as its sampled state space
+    discrete = {}
+    if models.hom_d.coefficients_accurate:
+        discrete["hom"] = poly.plant_polynomials(models.hom_d)
     if models.rom_d is not None:
         discrete["rom"] = poly.plant_polynomials(models.rom_d)
 
     design_models = {**discrete, **{k: poly.plant_polynomials(g) for k, g in models.published.items()}}
 
     def plant_of(name: str, model: str):
+        if model == "hom" and "hom" not in design_models:
+            raise ProblemError(
+                f"control.designs.{name}.model: the HOM's sampled model has no accurate coefficient list "
+                f"(off by {models.hom_d.coefficient_error:.2g} of its peak): design on the rom (got 'hom')"
+            )
         if model not in design_models:
             raise ProblemError(f"control.designs.{name}.model: no such model here (got {model!r})")
         return design_models[model]
@@ -79,8 +87,7 @@ def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
         elif isinstance(design, RobustDesign):
             central = controllers[design.central]
             A, B = plant_of(name, spec.designs[design.central].model)
-            A_h, B_h = discrete["hom"]
-            result = robust_design(central, design, A, B, A_h, B_h, d, ts, where)
+            result = robust_design(central, design, A, B, models.hom_d.ss, d, ts, where)
             robust_results[name] = result
             controllers[name] = result.controller
 
@@ -88,13 +95,15 @@ def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
     designs = {}
     for name in spec.designs:
         design, ctl = spec.designs[name], controllers[name]
-        checked = {**discrete, **({ctl.design_model: design_models[ctl.design_model]})}
+        checked = {m: design_models[m] for m in discrete if m != "hom"}
+        checked[ctl.design_model] = design_models[ctl.design_model]
         # a robust design is verified on a grid ten times denser than the one it was designed on
         points = max(GRID_POINTS, 10 * design.grid_points) if isinstance(design, RobustDesign) else GRID_POINTS
-        margins = {
-            model: analyse_loop(ctl.R, ctl.S, A, B, d, ts, targets["modulus_margin"], targets["delay_margin"], points)
-            for model, (A, B) in checked.items()
-        }
+        tm, td = targets["modulus_margin"], targets["delay_margin"]
+        margins = {"hom": analyse_sampled_loop(ctl.R, ctl.S, models.hom_d.ss, d, tm, td, points)}
+        margins.update({model: analyse_loop(ctl.R, ctl.S, A, B, d, ts, tm, td, points) for model, (A, B) in checked.items()
+                        if model != "hom"})
+        margins = {m: margins[m] for m in (*discrete, *checked, "hom") if m in margins}
         against = None
         if isinstance(design, GivenDesign) and design.bezout_against is not None:
             target_P = controllers[design.bezout_against].P

@@ -14,16 +14,20 @@ from studio.model.codec import CONTEXT, OPTIONAL, Complex, Json, Real, key
 class DiscreteModel:
     """A ZOH model: coefficients in descending powers of z, equal lengths (= ascending q^-1)."""
 
-    num: Real
-    den: Real
+    num: Real | None
+    den: Real | None
     poles: Complex
     model: str | None = field(default=None, metadata=OPTIONAL)
     zeros: Complex | None = field(default=None, metadata=OPTIONAL)
     paper: Json = field(default=None, metadata=OPTIONAL)
+    gain: float | None = field(default=None, metadata=OPTIONAL)
+    coefficient_error: float | None = field(default=None, metadata=OPTIONAL)
 
     @property
-    def polynomials(self) -> tuple[np.ndarray, np.ndarray]:
-        """(A, B) in ascending powers of q^-1, A monic."""
+    def polynomials(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(A, B) in ascending powers of q^-1, A monic; None where the coefficients are not kept."""
+        if self.num is None or self.den is None:
+            return None
         return self.den / self.den[0], self.num / self.den[0]
 
 
@@ -70,6 +74,11 @@ class Margins:
     meets_targets: bool
     grid_points: int
     note: str | None
+    gain_margins: Real | None = field(default=None, metadata=OPTIONAL)
+    phase_crossover_frequencies: Real | None = field(default=None, metadata=OPTIONAL)
+    phase_margins: Real | None = field(default=None, metadata=OPTIONAL)
+    gain_crossover_frequencies: Real | None = field(default=None, metadata=OPTIONAL)
+    closed_loop_poles_from: str | None = field(default=None, metadata=OPTIONAL)
 
 
 @dataclass(frozen=True)
@@ -201,8 +210,9 @@ class Control:
 
         plants = {}
         if discrete is not None:
-            plants["hom"] = discrete.hom.polynomials
-            if discrete.rom is not None:
+            if discrete.hom.polynomials is not None:
+                plants["hom"] = discrete.hom.polynomials
+            if discrete.rom is not None and discrete.rom.polynomials is not None:
                 plants["rom"] = discrete.rom.polynomials
         designs = {n: replace(d, name=n, sampling_time=self.sampling_time, delay=self.delay, plants=plants)
                    for n, d in self.designs.items()}

@@ -21,11 +21,14 @@ import numpy as np
 import scipy.linalg
 import scipy.linalg.lapack as lapack
 
+from studio.plant.block_time import expm_response, block_response
+
 SEPARATION = 100.0  # largest ‖X‖ of an accepted decoupling: the split costs at most ~4 digits
 MAX_CONDITION = 1e6  # bound on the product of the splits' condition numbers: beyond it the rest stays one block
 PAIR_CONDITION = 100.0  # a 2x2 block whose eigenvectors are worse conditioned stays dense
 
 
+CANCELLATION = 1e4  # parts' responses this much larger than their sum (geometric mean): cancelling residues
 LARGE_BLOCK = 64  # above this size a block's frequency response goes through its complex Schur form
 
 @dataclass(frozen=True)
@@ -46,8 +49,17 @@ class Block:
         m = self.A.shape[0]
         if m <= LARGE_BLOCK:
             M = s[:, None, None] * np.eye(m)[None] - self.A[None]
-            x = np.linalg.solve(M, np.broadcast_to(self.b.astype(complex), (s.size, m))[..., None])[..., 0]
-            return x @ self.c
+            rhs = np.broadcast_to(self.b.astype(complex), (s.size, m))[..., None]
+            try:
+                return np.linalg.solve(M, rhs)[..., 0] @ self.c
+            except np.linalg.LinAlgError:  # a point on an eigenvalue itself (an integrator at DC): infinite there
+                out = np.full(s.size, complex(np.inf, 0.0))
+                for i in range(s.size):
+                    try:
+                        out[i] = np.linalg.solve(M[i], rhs[i])[:, 0] @ self.c
+                    except np.linalg.LinAlgError:
+                        pass
+                return out
         T, bt, ct = self.complex_schur
         out = np.empty(s.size, complex)
         eye = np.eye(m)
@@ -92,6 +104,19 @@ class BlockModal:
     @property
     def order(self) -> int:
         return int(self.poles.size + sum(b.A.shape[0] for b in self.blocks))
+
+    def cancellation(self, s: np.ndarray) -> float:
+        """Geometric mean over the points ``s`` of sum |part(s)| / |G(s)|: 1 when no part cancels another."""
+        s = np.asarray(s, complex)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            parts = np.abs(self.D) + np.zeros(s.size)
+            if self.poles.size:
+                parts = parts + np.sum(np.abs(self.residues[None, :] / (s[:, None] - self.poles[None, :])), axis=1)
+            for blk in self.blocks:
+                parts = parts + np.abs(blk.response(s))
+            ratio = parts / np.abs(self(s))
+        ratio = ratio[np.isfinite(ratio) & (ratio > 0)]
+        return float(np.exp(np.mean(np.log(ratio)))) if ratio.size else 1.0
 
     @property
     def eigenvalues(self) -> np.ndarray:
@@ -151,7 +176,7 @@ class BlockModal:
                 g += np.real(z)
                 dg += np.real(z * pi)
         for blk in self.blocks:
-            X = _direct(blk.A, blk.b, t)
+            X = expm_response(blk.A, blk.b, t)
             g += X @ blk.c
             dg += X @ (blk.A.T @ blk.c)
         return g, dg
@@ -207,70 +232,6 @@ class BlockModal:
         return A, np.concatenate(bs).reshape(-1, 1), np.concatenate(cs).reshape(1, -1), self.D
 
 
-def block_response(blk: Block, t: np.ndarray, kind: str) -> np.ndarray:
-    """c exp(A t) b (impulse), c A exp(A t) b (derivative) or c ∫0^t exp(A τ) b dτ (integral).
-
-    On the uniformly spaced runs of a sorted ``t`` (the grids of the norms are piecewise
-    uniform) the state is propagated by powers of exp(A h), built by doubling; elsewhere one
-    matrix exponential per time.
-    """
-    m = blk.A.shape[0]
-    if kind == "integral":
-        M = np.zeros((m + 1, m + 1))
-        M[:m, :m], M[:m, m] = blk.A, blk.b
-        v0 = np.zeros(m + 1)
-        v0[m] = 1.0
-        readout = np.concatenate([blk.c, [0.0]])
-    else:
-        M, v0 = blk.A, blk.b
-        readout = blk.A.T @ blk.c if kind == "derivative" else blk.c
-    if t.size < 16 or np.any(np.diff(t) <= 0):
-        return _direct(M, v0, t) @ readout
-    out = np.empty(t.shape)
-    for start, stop in _uniform_runs(t):
-        seg = t[start:stop]
-        if seg.size < 16:
-            out[start:stop] = _direct(M, v0, seg) @ readout
-        else:
-            out[start:stop] = _propagate(M, v0, seg[0], seg[1] - seg[0], seg.size) @ readout
-    return out
-
-
-def _direct(M, v0, t, chunk: int = 4096) -> np.ndarray:
-    """exp(M t_k) v0 by one matrix exponential per time, in chunks (bounded memory)."""
-    parts = [scipy.linalg.expm(M[None] * t[i : i + chunk, None, None]) @ v0 for i in range(0, t.size, chunk)]
-    return np.concatenate(parts) if parts else np.empty((0, v0.size))
-
-
-def _uniform_runs(t: np.ndarray) -> list[tuple[int, int]]:
-    """[start, stop) index ranges of an increasing ``t`` over which the spacing is constant (to 1e-9)."""
-    n = t.size
-    d = np.diff(t)
-    scale = np.max(np.abs(t)) or 1.0
-    change = np.nonzero(np.abs(np.diff(d)) > 1e-9 * scale)[0] + 1  # d[i] differs from d[i-1]
-    runs, start = [], 0
-    for k in change:
-        # points start..k share the step d[start]; point k+1 begins a new step
-        runs.append((start, k + 1))
-        start = k + 1
-    runs.append((start, n))
-    return [r for r in runs if r[1] > r[0]]
-
-
-def _propagate(M, v0, t0, h, count) -> np.ndarray:
-    """States exp(M (t0 + k h)) v0 for k = 0..count-1, by doubling: log2(count) products."""
-    X = np.empty((count, v0.size))
-    X[0] = scipy.linalg.expm(M * t0) @ v0
-    power = scipy.linalg.expm(M * h)  # exp(M h 2^j) after j squarings
-    filled = 1
-    while filled < count:
-        take = min(filled, count - filled)
-        X[filled : filled + take] = X[:take] @ power.T
-        filled += take
-        power = power @ power
-    return X
-
-
 def block_modal(A, B, C, D: float = 0.0) -> BlockModal:
     """Split a realisation into modes and dense clusters; see the module docstring.
 
@@ -289,8 +250,34 @@ def block_modal(A, B, C, D: float = 0.0) -> BlockModal:
     n = A.shape[0]
     if n == 0:
         return BlockModal(np.empty(0, complex), np.empty(0, complex), (), float(D))
-    A, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
-    B, C = B / scale, C * scale
+    balanced = _decompose(A, B, C, D, balance=True)
+    if balanced.condition <= MAX_CONDITION:
+        return balanced
+    # the bound is pessimistic (a power-of-two scaling is exact), but balancing ignores B and C
+    # and can shrink the couplings of a defective (Jordan-like) eigenvalue until its
+    # rounding-split copies look separated, with huge cancelling residues: then the parts'
+    # responses are far larger than their sum, and the unbalanced form may do better
+    points = _test_points(balanced.eigenvalues)
+    if balanced.cancellation(points) <= CANCELLATION:
+        return balanced
+    plain = _decompose(A, B, C, D, balance=False)
+    return plain if plain.cancellation(points) < balanced.cancellation(points) / 100 else balanced
+
+
+def _test_points(eigenvalues: np.ndarray) -> np.ndarray:
+    """Points on a ray in the left-free half plane spanning the eigenvalues' magnitudes."""
+    mags = np.abs(eigenvalues)
+    mags = mags[mags > 0]
+    lo, hi = (float(np.min(mags)), float(np.max(mags))) if mags.size else (1.0, 1.0)
+    return np.exp(0.4j * np.pi) * np.geomspace(lo / 10, hi * 10, 12)
+
+
+def _decompose(A, B, C, D: float, balance: bool) -> BlockModal:
+    if balance:
+        A, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+        B, C = B / scale, C * scale
+    else:
+        scale = np.ones(A.shape[0])
     T, Z = scipy.linalg.schur(A, output="real")
     b, c = Z.T @ B, C @ Z
     schur = (T.copy(), b.copy(), c.copy())
@@ -308,6 +295,9 @@ def block_modal(A, B, C, D: float = 0.0) -> BlockModal:
     for Tk, bk, ck in groups:
         modes = _as_modes(Tk, bk, ck)
         if modes is None:
+            if not balance:  # the block alone is balanced: a diagonal similarity that cannot split it
+                Tk, (sk, _) = scipy.linalg.matrix_balance(Tk, permute=False, separate=True)
+                bk, ck = bk / sk, ck * sk
             blocks.append(_balanced_block(Tk, bk, ck))
         else:
             poles += list(modes[0])

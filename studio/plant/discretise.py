@@ -7,7 +7,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
-from studio.plant.realisation import StateSpace, block_realisation
+from studio.plant.realisation import block_realisation
+from studio.plant.sampled import SampledStateSpace
 from studio.plant.transfer import TransferFunction
 
 
@@ -17,26 +18,49 @@ class DiscreteTransferFunction:
 
     With the padding, the same lists read as ascending powers of q^-1:
     G(q^-1) = (num[0] + num[1] q^-1 + ...)/(1 + den[1] q^-1 + ...).
+
+    ``ss`` is the exact block-diagonal ZOH realisation (delays included), from which poles,
+    zeros and responses are taken; ``num``/``den`` are None where a coefficient list cannot
+    hold the model (``coefficient_error``, the largest gap between the two on the unit circle
+    relative to the peak, above ``COEFFICIENT_TOLERANCE``).
     """
 
-    num: np.ndarray
-    den: np.ndarray
+    num: np.ndarray | None
+    den: np.ndarray | None
     sampling_time: float
-    ss: StateSpace | None = field(default=None, compare=False, repr=False)  # the block-diagonal ZOH realisation
+    ss: SampledStateSpace | None = field(default=None, compare=False, repr=False)
+    coefficient_error: float = 0.0
+
+    @property
+    def coefficients_accurate(self) -> bool:
+        return self.num is not None
 
     def poles(self) -> np.ndarray:
+        if self.num is None:
+            return self.ss.poles
         return np.roots(self.den).astype(complex)
 
     def zeros(self) -> np.ndarray:
+        if self.num is None:
+            return self.ss.zeros()
         return np.roots(np.trim_zeros(self.num, "f")).astype(complex) if np.count_nonzero(self.num) > 1 else np.empty(0, complex)
 
     def __call__(self, z) -> np.ndarray:
         z = np.asarray(z, dtype=complex)
+        if self.num is None:
+            return self.ss.response(z)
         return np.polyval(self.num, z) / np.polyval(self.den, z)
 
 
-def zoh(tf: TransferFunction, sampling_time: float, delay: float = 0.0) -> DiscreteTransferFunction:
+COEFFICIENT_TOLERANCE = 1e-6  # relative to the peak of |G(e^{jw})|: beyond it the coefficients are dropped
+MAX_COEFFICIENT_ORDER = 100  # the expansion is not even tried above this order (it cannot be accurate)
+
+
+def zoh(tf: TransferFunction, sampling_time: float, delay: float = 0.0, keep_coefficients: bool = False) -> DiscreteTransferFunction:
     """ZOH-discretise ``e^{-s delay} tf`` at ``sampling_time`` seconds.
+
+    ``keep_coefficients`` keeps num/den even where they disagree with the state space (a design
+    model needs its polynomials; ``coefficient_error`` and the ``zoh_coefficients`` check say how far).
 
     A delay tau = d Ts + theta (0 <= theta < Ts) is exact: the integer part is q^-d (d poles at
     z = 0), the fractional part the modified z-transform, x_{k+1} = Phi x_k + Gamma_0 u_k +
@@ -45,10 +69,11 @@ def zoh(tf: TransferFunction, sampling_time: float, delay: float = 0.0) -> Discr
 
     Each diagonal block of the block-modal realisation (modes and dense clusters) is
     discretised exactly by the matrix exponential of its augmented matrix [[A, B], [0, 0]] Ts,
-    never from residues of nearly equal poles. The denominator is built from the exact discrete
-    poles exp(p·Ts); the numerator from N(z) = D(z)·G(z) sampled at n+1 points of the unit
-    circle and inverted by FFT, a unitary (perfectly conditioned) map, rather than by the
-    ill-conditioned ss-to-tf formulas.
+    never from residues of nearly equal poles: that realisation is ``.ss``. The denominator is
+    built from the exact discrete poles exp(p·Ts); the numerator from N(z) = D(z)·G(z) sampled
+    at n+1 points of the unit circle and inverted by FFT, a unitary (perfectly conditioned)
+    map, rather than by the ill-conditioned ss-to-tf formulas. The coefficients are then
+    checked against the state space at other points of the circle and kept only if they agree.
 
     Examples
     --------
@@ -64,29 +89,60 @@ def zoh(tf: TransferFunction, sampling_time: float, delay: float = 0.0) -> Discr
     theta = max(delay - d * sampling_time, 0.0)
     if theta <= 1e-12 * sampling_time:
         theta = 0.0
-    Ad, B0 = _zoh_blocks(A, B, bm, sampling_time - theta)
+    sizes = _block_sizes(bm)
+    Ad, B0 = _zoh_blocks(A, B, sizes, sampling_time - theta)
+    B1 = None
     if theta:
-        _, Btheta = _zoh_blocks(A, B, bm, theta)
-        Phi_rest, _ = _zoh_blocks(A, B, bm, sampling_time - theta)
-        Ad, _ = _zoh_blocks(A, B, bm, sampling_time)
-        B1 = Phi_rest @ Btheta
-    else:
-        B1 = np.zeros_like(B0)
-    poles_d = np.exp(bm.eigenvalues * sampling_time)
+        _, Btheta = _zoh_blocks(A, B, sizes, theta)
+        Phi_rest = Ad
+        Ad, _ = _zoh_blocks(A, B, sizes, sampling_time)
+        B1 = (Phi_rest @ Btheta)[:, 0]
     extra = d + (1 if theta else 0)
-    den = np.real(np.poly(np.concatenate([poles_d, np.zeros(extra)]))) if n + extra else np.ones(1)
-    ss = StateSpace(Ad, B0, C, float(D), "block-diagonal ZOH")
-    num = _numerator_by_fft(ss, den, _block_sizes(bm), B1=B1, shift=extra, d_now=(extra == 0))
+    poles_d = np.concatenate([np.exp(bm.eigenvalues * sampling_time), np.zeros(extra)]).astype(complex)
+    ss = SampledStateSpace(Phi=Ad, Gamma0=B0[:, 0], Gamma1=B1, C_x=C[0], D_x=float(D), sizes=tuple(sizes),
+                           samples=d, sampling_time=sampling_time, poles=poles_d)
+    if n + extra > MAX_COEFFICIENT_ORDER and not keep_coefficients:
+        return DiscreteTransferFunction(num=None, den=None, sampling_time=sampling_time, ss=ss, coefficient_error=float("inf"))
+    with np.errstate(over="ignore", invalid="ignore"):
+        den = np.real(np.poly(poles_d)) if n + extra else np.ones(1)
+    num = _numerator_by_fft(ss, den)
     if extra:
         num[: 1 + d] = 0.0  # exactly zero behind the integer delay (the FFT leaves rounding there)
-    return DiscreteTransferFunction(num=num, den=den, sampling_time=sampling_time, ss=ss if extra == 0 else None)
+    error = _coefficient_error(ss, num, den)
+    if not error <= COEFFICIENT_TOLERANCE and not keep_coefficients:
+        return DiscreteTransferFunction(num=None, den=None, sampling_time=sampling_time, ss=ss, coefficient_error=error)
+    return DiscreteTransferFunction(num=num, den=den, sampling_time=sampling_time, ss=ss, coefficient_error=error)
 
 
-def _zoh_blocks(A, B, bm, tau: float):
+def _coefficient_error(ss: SampledStateSpace, num, den) -> float:
+    """max |N/D - G| / max |G| on the unit circle, at points other than the FFT's and beside
+    every pole's angle (where a wrong coefficient list shows first)."""
+    angles = [np.linspace(1e-3, np.pi, 257)]
+    p = ss.poles[np.abs(ss.poles) > 0]
+    if p.size:
+        a = np.abs(np.angle(p))
+        a = a[a > 1e-5]
+        angles.append(np.concatenate([a, a * 1.01, a * 0.99, np.maximum(1 - np.abs(p), 1e-5)]))
+    # not closer than 1e-5 rad to z = 1: at a pole itself every form loses the finite part
+    z = np.exp(1j * np.clip(np.concatenate(angles), 1e-5, np.pi))
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        exact = ss.response(z)
+        coeff = np.polyval(num, z) / np.polyval(den, z)
+    finite = np.isfinite(exact)
+    if not np.any(finite):
+        return 0.0
+    scale = float(np.max(np.abs(exact[finite])))
+    if scale == 0:
+        return float(np.max(np.abs(coeff[finite]))) if np.all(np.isfinite(coeff[finite])) else float("inf")
+    gap = np.abs(coeff[finite] - exact[finite])
+    return float(np.max(gap) / scale) if np.all(np.isfinite(gap)) else float("inf")
+
+
+def _zoh_blocks(A, B, sizes, tau: float):
     """exp(A tau) and int_0^tau exp(A s) B ds, block by block."""
     Ad, Bd = np.zeros_like(A), np.zeros_like(B)
     start = 0
-    for size in _block_sizes(bm):
+    for size in sizes:
         sl = slice(start, start + size)
         M = np.zeros((size + 1, size + 1))
         M[:size, :size], M[:size, size] = A[sl, sl], B[sl, 0]
@@ -97,18 +153,53 @@ def _zoh_blocks(A, B, bm, tau: float):
 
 
 def zoh_dc_check(tf: TransferFunction, gd: DiscreteTransferFunction) -> dict:
-    """The ZOH preserves the DC gain: G_d(1) = G(0) (for a plant without poles at s = 0)."""
+    """The ZOH preserves the DC gain: G_d(1) = G(0) (for a plant without poles at s = 0).
+
+    The gap is relative to |G(0)|, or to the peak of |G_d| on the unit circle where G(0) is
+    (nearly) zero: rounding of an exact zero is not a failure.
+    """
     g0 = tf.dc_gain
     if not np.isfinite(g0):
         return {"name": "zoh_dc_gain", "passed": None, "detail": "the plant has a pole at s = 0: no DC gain to compare"}
-    gd1 = float(np.real(np.polyval(gd.num, 1.0) / np.polyval(gd.den, 1.0)))
-    gap = abs(gd1 - g0) / max(abs(g0), 1e-300)
+    source = "the discrete coefficients" if gd.num is not None else "the sampled state space"
+    gd1 = float(np.real(gd(np.array(1.0 + 0j))))
+    scale, against = abs(g0), "|G(0)|"
+    if gd.ss is not None:
+        peak = float(np.max(np.abs(gd.ss.response(np.exp(1j * np.linspace(1e-3, np.pi, 129))))))
+        if abs(g0) < 1e-9 * peak:
+            scale, against = peak, "the peak of |G_d| on the unit circle"
+    gap = abs(gd1 - g0) / max(scale, 1e-300)
     return {
         "name": "zoh_dc_gain",
         "passed": bool(gap <= 1e-6),
         "value": gap,
         "limit": 1e-6,
-        "detail": f"G_d(1) = {gd1:.10g} from the discrete coefficients against G(0) = {g0:.10g}",
+        "detail": f"G_d(1) = {gd1:.10g} from {source} against G(0) = {g0:.10g} (gap relative to {against})"
+        if against != "|G(0)|" or gd.num is None
+        else f"G_d(1) = {gd1:.10g} from the discrete coefficients against G(0) = {g0:.10g}",
+    }
+
+
+def zoh_coefficients_check(gd: DiscreteTransferFunction) -> dict:
+    """Whether the coefficient list in z holds the sampled model (against its state space)."""
+    kept = gd.num is not None
+    error = gd.coefficient_error
+    if kept and not error <= COEFFICIENT_TOLERANCE:
+        return {
+            "name": "zoh_coefficients", "passed": False, "value": error, "limit": COEFFICIENT_TOLERANCE,
+            "detail": f"num/den (kept: the design needs its polynomials) are off by {error:.2g} of the peak on the unit "
+                      "circle against the sampled state space",
+        }
+    return {
+        "name": "zoh_coefficients",
+        "passed": bool(kept),
+        "value": error if np.isfinite(error) else None,
+        "limit": COEFFICIENT_TOLERANCE,
+        "detail": (f"num/den agree with the sampled state space to {error:.2g} of the peak on the unit circle" if kept else
+                   ("num/den not formed (order above {}): poles, zeros, margins and closed loops come from the sampled state "
+                    "space".format(MAX_COEFFICIENT_ORDER) if not np.isfinite(error) else
+                    f"num/den would be off by {error:.2g} of the peak on the unit circle (poles crowded near z = 1): "
+                    "dropped; poles, zeros, margins and closed loops come from the sampled state space")),
     }
 
 
@@ -118,29 +209,13 @@ def _block_sizes(bm) -> list[int]:
     return [1] * real + [2] * pairs + [b.A.shape[0] for b in bm.blocks]
 
 
-def _numerator_by_fft(ss: StateSpace, den: np.ndarray, sizes: list[int], B1=None, shift: int = 0, d_now: bool = True) -> np.ndarray:
-    """N(z) = D(z) G(z) from n+1 points of the unit circle; with a delay,
-    G(z) = z^-d' [C (zI - Phi)^-1 (Gamma_0 + Gamma_1 z^-1) + D z^-1] (d' = integer samples)."""
+def _numerator_by_fft(ss: SampledStateSpace, den: np.ndarray) -> np.ndarray:
+    """N(z) = D(z) G(z) from n+1 points of the unit circle (G from the state space)."""
     m = den.size
     theta = 2 * np.pi * (np.arange(m) + 0.5) / m  # half-step offset keeps z = 1 (integrators) off the grid
     z = np.exp(1j * theta)
-    fractional = B1 is not None and np.any(B1)
-    g = np.zeros(m, dtype=complex)
-    start = 0
-    for size in sizes:  # block-diagonal: one small solve per block and point
-        sl = slice(start, start + size)
-        Ak, ck = ss.A[sl, sl], ss.C[0, sl]
-        rhs = ss.B[sl, 0][None, :] + (B1[sl, 0][None, :] / z[:, None] if fractional else 0)
-        M = z[:, None, None] * np.eye(size)[None] - Ak[None]
-        x = np.linalg.solve(M, rhs.astype(complex)[..., None])[..., 0]
-        g += x @ ck
-        start += size
-    g += ss.D / z if fractional else ss.D
-    if shift:
-        integer = shift - (1 if fractional else 0)
-        g = g * z ** (-float(integer))
-    values = np.polyval(den, z) * g
+    values = np.polyval(den, z) * ss.response(z)
     ascending = np.fft.fft(values) / m * np.exp(-1j * np.pi * np.arange(m) / m)
     num = np.real(ascending[::-1])
-    num[0] = ss.D if d_now else 0.0  # the leading coefficient of D(z)·G(z): the feedthrough, or 0 behind a delay
+    num[0] = ss.D_x if ss.Gamma1 is None and ss.samples == 0 else 0.0  # the feedthrough, or 0 behind a delay
     return num

@@ -91,7 +91,8 @@ class _ZohPropagator:
     def of(cls, tf: TransferFunction, sampling_time: float, substeps: int, theta: float = 0.0) -> _ZohPropagator:
         """The propagator of (plant, sampling time, substeps, theta), built once per process: every
         design and scenario simulated on the same plant shares its matrix exponentials."""
-        key = (tf.num.tobytes(), tf.den.tobytes(), float(sampling_time), int(substeps), float(theta))
+        given = tf.ss[0].tobytes() + tf.ss[2].tobytes() if tf.ss is not None else b""  # a state space: its own matrices
+        key = (tf.num.tobytes(), tf.den.tobytes(), given, float(sampling_time), int(substeps), float(theta))
         if key not in cls._cache:
             if len(cls._cache) >= 64:
                 cls._cache.pop(next(iter(cls._cache)))

@@ -37,14 +37,11 @@ MAX_GA_BYTES = 2 * 1024**3  # the largest array the GA's fitness may build for o
 def check_against_plant(problem: Problem, hom: HomAnalysis, order: int, source: str) -> None:
     """Raise :class:`ProblemError` where the problem asks what this plant cannot give."""
     _check_design_models(problem, source)
-    if problem.plant.state_space is not None:
-        for key in ("control", "uncertainty"):
-            if getattr(problem, key) is not None:
-                raise ProblemError(
-                    f"{source}: {key}: not available yet for a state_space plant (its discrete model and margins "
-                    "would go through polynomial coefficients, which are not accurate at these orders): reduce it, then "
-                    f"design on the ROM given as a transfer_function (got a {key} section)"
-                )
+    if problem.plant.state_space is not None and problem.uncertainty is not None:
+        raise ProblemError(
+            f"{source}: uncertainty: not available for a state_space plant (its parameters perturb transfer-function "
+            "coefficients or factors): describe the plant as a transfer_function, or drop the section (got an uncertainty section)"
+        )
     if not (np.all(np.isfinite(hom.poles)) and np.all(np.isfinite(hom.zeros)) and np.isfinite(hom.dc_gain) | (hom.unstable_order > 0)):
         raise ProblemError(f"{source}: plant: coefficients too extreme to analyse in double precision (non-finite poles or zeros)")
     if problem.control is not None and problem.plant.delay / problem.control.sampling_time + problem.control.delay > 100:

@@ -16,7 +16,7 @@ import numpy as np
 from studio.compare import compare_coefficients
 from studio.infra.version import __version__
 from studio.model.control import Discrete, DiscreteModel
-from studio.plant.discretise import zoh, zoh_dc_check
+from studio.plant.discretise import zoh, zoh_coefficients_check, zoh_dc_check
 from studio.plant.record import hom_record, polynomials
 from studio.problem import Problem
 from studio.results import ResultsRecord
@@ -72,12 +72,15 @@ def solve(
         with _timed(timings, "discretise"):
             say(f"ZOH discretisation at Ts = {ts:g} s")
             hom_d = zoh(plant.hom, ts, tau)
-            rom_d = zoh(rom, ts, tau) if rom is not None else None
-            published_d = {k: zoh(reduction.baselines[k].tf, ts, tau) for k in reduction.published} if reduction else {}
+            rom_d = zoh(rom, ts, tau, keep_coefficients=True) if rom is not None else None
+            published_d = ({k: zoh(reduction.baselines[k].tf, ts, tau, keep_coefficients=True) for k in reduction.published}
+                           if reduction else {})
         parts["discrete"] = _discrete(problem, hom_d, rom_d, published_d, reduction.rom_name if reduction else None)
         checks.append({"stage": "discretise", "model": "hom", **zoh_dc_check(plant.hom, hom_d)})
+        checks.append({"stage": "discretise", "model": "hom", **zoh_coefficients_check(hom_d)})
         if rom_d is not None:
             checks.append({"stage": "discretise", "model": "rom", **zoh_dc_check(rom, rom_d)})
+            checks.append({"stage": "discretise", "model": "rom", **zoh_coefficients_check(rom_d)})
         if problem.control.designs:
             say(f"RST designs: {', '.join(problem.control.designs)}")
             with _timed(timings, "control"):
@@ -121,7 +124,9 @@ def _control(problem: Problem, plant, hom_d, rom, rom_d, published_d):
 def _discrete(problem: Problem, hom_d, rom_d, published_d: dict, rom_name: str | None) -> Discrete:
     """ZOH models, and the printed section 4.1 coefficients beside them where the file has them."""
     paper = problem.paper
-    hom = DiscreteModel(num=hom_d.num, den=hom_d.den, poles=hom_d.poles(),
+    hom_zeros = hom_d.ss.zeros()
+    hom = DiscreteModel(num=hom_d.num, den=hom_d.den, poles=hom_d.poles(), zeros=hom_zeros, gain=hom_d.ss.gain(hom_zeros),
+                        coefficient_error=hom_d.coefficient_error if np.isfinite(hom_d.coefficient_error) else None,
                         paper=_printed_against(paper.discrete_hom, hom_d) if paper is not None and paper.discrete_hom is not None else None)
     rom = None
     if rom_d is not None:

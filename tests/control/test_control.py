@@ -206,7 +206,7 @@ def test_paper_mode_bezout_residual(antiroll_models):
 def test_robust_design_guarantee_checked_independently(antiroll_models):
     hom, rom, (Ah, Bh), (A, B) = antiroll_models
     central = pole_placement(PAPER_SPEC, A, B, 0, TS, "t")
-    res = robust_design(central, RobustDesign(type="robust", central="c"), A, B, Ah, Bh, 0, TS, "t")
+    res = robust_design(central, RobustDesign(type="robust", central="c"), A, B, zoh(hom, TS).ss, 0, TS, "t")
     R, S = res.controller.R, res.controller.S
     # the design-model closed loop is unchanged
     achieved = poly.add(poly.mul(A, S), poly.mul(B, R))
@@ -232,12 +232,12 @@ def test_paper_mode_controller_is_unstable_on_the_hom(antiroll_models):
 
 
 def test_infeasible_robust_problem_names_the_constraint(antiroll_models):
-    _, _, (Ah, Bh), (A, B) = antiroll_models
+    hom, _, (Ah, Bh), (A, B) = antiroll_models
     central = pole_placement(PAPER_SPEC, A, B, 0, TS, "t")
     with pytest.raises(ProblemError, match="infeasible.*'modulus margin on the HOM'"):
-        robust_design(central, RobustDesign(type="robust", central="c", fir_length=2), A, B, Ah, Bh, 0, TS, "t")
+        robust_design(central, RobustDesign(type="robust", central="c", fir_length=2), A, B, zoh(hom, TS).ss, 0, TS, "t")
     with pytest.raises(ProblemError, match="infeasible.*'modulus margin on the design model'"):
-        robust_design(central, RobustDesign(type="robust", central="c", modulus_margin=0.99), A, B, Ah, Bh, 0, TS, "t")
+        robust_design(central, RobustDesign(type="robust", central="c", modulus_margin=0.99), A, B, zoh(hom, TS).ss, 0, TS, "t")
 
 
 def test_notch_and_nyquist_fixed_parts_open_the_loop():
@@ -304,7 +304,7 @@ def test_conic_solver_failure_is_a_numerical_error(antiroll_models, monkeypatch)
 
     from studio.errors import NumericalError
 
-    _, _, (Ah, Bh), (A, B) = antiroll_models
+    hom, _, (Ah, Bh), (A, B) = antiroll_models
     central = pole_placement(PAPER_SPEC, A, B, 0, TS, "t")
 
     def broken(self, *args, **kwargs):
@@ -312,5 +312,5 @@ def test_conic_solver_failure_is_a_numerical_error(antiroll_models, monkeypatch)
 
     monkeypatch.setattr(cp.Problem, "solve", broken)
     with pytest.raises(NumericalError, match="the conic solver failed: Clarabel crashed") as info:
-        robust_design(central, RobustDesign(type="robust", central="c"), A, B, Ah, Bh, 0, TS, "t")
+        robust_design(central, RobustDesign(type="robust", central="c"), A, B, zoh(hom, TS).ss, 0, TS, "t")
     assert info.value.status == "solver_error"

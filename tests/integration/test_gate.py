@@ -23,6 +23,7 @@ GATE = ROOT / "tests" / "data" / "gate"
 PROBLEMS = sorted(ROOT / "problems" / f"{p.name.removesuffix('.json.gz')}.yaml" for p in GATE.glob("*.json.gz"))
 # run-dependent: wall times (every "seconds" and rate) and the provenance (versions, times)
 VOLATILE = {"seconds", "samples_per_second", "provenance"}
+RTOL, ATOL = 1e-7, 1e-9
 
 
 def differences(expected, actual, path: str = "") -> list[str]:
@@ -32,7 +33,7 @@ def differences(expected, actual, path: str = "") -> list[str]:
         for key in expected.keys() | actual.keys():
             if key in VOLATILE:
                 continue
-            where = f"{path}.{key}" if path else key
+            where = f"{path}.{key}" if path else str(key)
             if key not in actual:
                 out.append(f"{where}: missing")
             elif key not in expected:
@@ -40,6 +41,20 @@ def differences(expected, actual, path: str = "") -> list[str]:
             else:
                 out += differences(expected[key], actual[key], where)
         return out
+    if path.endswith("closed_loop_poles") and isinstance(expected, list) and isinstance(actual, list):
+        # a set of roots: their order depends on the algorithm (roots of P, or eigenvalues); the
+        # roots within 0.01 of z = 0 are set by coefficients at rounding level (a k-fold root
+        # there spreads by eps^(1/k)), and a k-fold cluster elsewhere moves by the k-th root of a
+        # rounding change: compared as sets, the small ones aside, to 1e-5
+        big = lambda roots: sorted((r for r in roots if abs(complex(*r) if isinstance(r, list) else r) > 0.01), key=_root_key)  # noqa: E731
+        e, a = big(expected), big(actual)
+        if len(e) != len(a):
+            return [f"{path}: {len(a)} roots away from z = 0 != {len(e)}"]
+        far = [i for i, (x, y) in enumerate(zip(e, a)) if abs(complex(*x) - complex(*y)) > 1e-5]
+        return [f"{path}[{i}] (sorted): {a[i]!r} != {e[i]!r}" for i in far]
+    if path == "checks" and isinstance(expected, list) and isinstance(actual, list):
+        # a check is named by (stage, model, name): new checks are allowed, as new keys are
+        return differences(_checks_by_name(expected), _checks_by_name(actual), path)
     if isinstance(expected, list) and isinstance(actual, list):
         if len(expected) != len(actual):
             return [f"{path}: length {len(actual)} != {len(expected)}"]
@@ -54,7 +69,21 @@ def differences(expected, actual, path: str = "") -> list[str]:
         return [f"{path}: {actual!r} != {expected!r}"]
     if isinstance(expected, float) and math.isnan(expected) and math.isnan(actual):
         return []
+    if isinstance(expected, (int, float)) and isinstance(actual, (int, float)) and not isinstance(expected, bool):
+        if math.isinf(expected) or math.isinf(actual):
+            return [] if expected == actual else [f"{path}: {actual!r} != {expected!r}"]
+        # issue 16 moved the ZOH, the HOM's margins and its robust constraints to the sampled state
+        # space: the same numbers, computed differently, agree to rounding (documented in docs/results.md)
+        return [] if abs(actual - expected) <= RTOL * abs(expected) + ATOL else [f"{path}: {actual!r} != {expected!r}"]
     return [] if expected == actual else [f"{path}: {actual!r} != {expected!r}"]
+
+
+def _root_key(root) -> tuple:
+    return (round(root[0], 6), round(root[1], 6)) if isinstance(root, list) else (round(root, 6), 0.0)
+
+
+def _checks_by_name(checks: list) -> dict:
+    return {(c.get("stage"), c.get("model"), c.get("name")): c for c in checks}
 
 
 def test_differences_finds_a_change():
@@ -63,6 +92,12 @@ def test_differences_finds_a_change():
     assert differences({"a": {"b": 1}}, {"a": {}}) == ["a.b: missing"]
     assert differences({"a": {}}, {"a": {"c": None}}) == ["a.c: new key"]
     assert differences({"a": True}, {"a": 1}) == ["a: 1 != True"]
+    assert differences({"a": 1.0}, {"a": 1.0 + 1e-9}) == []  # rounding of a different computation
+    assert differences({"a": 1.0}, {"a": 1.0 + 1e-5}) == ["a: 1.00001 != 1.0"]
+    one = {"stage": "s", "model": "hom", "name": "x", "passed": True}
+    two = {"stage": "s", "model": "hom", "name": "y", "passed": True}
+    assert differences({"checks": [one]}, {"checks": [two, one]}) == ["checks.('s', 'hom', 'y'): new key"]
+    assert differences({"checks": [one]}, {"checks": [{**one, "passed": False}]}) == ["checks.('s', 'hom', 'x').passed: False != True"]
 
 
 @pytest.mark.parametrize("path", PROBLEMS, ids=[p.stem for p in PROBLEMS])

@@ -81,11 +81,45 @@ def test_good_files_relative_to_the_problem_and_sparse_mat(tmp_path, capsys, mon
     assert _run(["check", str(tmp_path / "p.yaml")], capsys)[0] == 0
 
 
-@pytest.mark.parametrize("extra, key", [
-    ("control: {sampling_time: 0.1}\n", "control"),
-    ("uncertainty: {parameters: {gain: {relative: 0.1}}}\n", "uncertainty"),
-])
-def test_control_and_uncertainty_are_refused_for_a_state_space_plant(tmp_path, capsys, extra, key):
+def test_uncertainty_is_refused_for_a_state_space_plant(tmp_path, capsys):
     _npz(tmp_path / "m.npz", **GOOD)
+    extra = "uncertainty: {parameters: {gain: {relative: 0.1}}}\n"
     code, err = _run(["check", problem(tmp_path, "    file: m.npz\n", extra)], capsys)
-    assert code == 2 and f": {key}: not available yet for a state_space plant" in err and len(err.strip().splitlines()) == 1
+    assert code == 2 and ": uncertainty: not available for a state_space plant" in err and len(err.strip().splitlines()) == 1
+
+
+def test_control_on_a_state_space_plant_is_checked_on_its_sampled_state_space(tmp_path):
+    """A control section on a state-space plant: designed on the ROM, verified on the HOM's
+    sampled state space; the closed-loop poles against the eigenvalues of the loop built here."""
+    import scipy.linalg
+    import scipy.signal
+
+    import studio
+
+    A = np.diag([-1.0, -3.0, -20.0])
+    B, C = np.ones((3, 1)), np.array([[1.0, 0.5, 4.0]])
+    _npz(tmp_path / "m.npz", A=A, B=B, C=C)
+    extra = ("reduction: {order: 2, criterion: l1, ga: {population: 12, generations: 4, seed: 1}}\n"
+             "control:\n  sampling_time: 0.1\n  designs:\n    pp: {type: pole_placement, model: rom, "
+             "closed_loop: {continuous: [{natural_frequency: 1.0, damping: 0.8}]}}\n")
+    res = studio.solve(problem(tmp_path, "    file: m.npz\n", extra))
+    hom = res.designs["pp"].margins["hom"]
+    assert hom.closed_loop_poles_from == "eigenvalues of the closed-loop state matrix"
+    # reference: the ZOH by one expm of the whole plant, the controller R/S by scipy, u = -K y
+    ts, n = 0.1, 3
+    M = np.zeros((n + 1, n + 1))
+    M[:n, :n], M[:n, n:] = A, B
+    E = scipy.linalg.expm(M * ts)
+    Phi, Gam = E[:n, :n], E[:n, n:]
+    d = res.designs["pp"]
+    R, S = np.asarray(d.R), np.asarray(d.S)
+    m = max(R.size, S.size)
+    Ak, Bk, Ck, Dk = scipy.signal.tf2ss(np.pad(R, (0, m - R.size)), np.pad(S, (0, m - S.size)))
+    loop = np.block([[Phi - Gam @ (Dk * C), -Gam @ Ck], [Bk @ C, Ak]])
+    reference = np.linalg.eigvals(loop)
+    ours = np.asarray(hom.closed_loop_poles)
+    assert ours.size == reference.size
+    for p in reference:
+        assert np.min(np.abs(ours - p)) < 1e-9
+    assert hom.stable == bool(np.max(np.abs(reference)) < 1)
+    assert res.discrete.hom.gain is not None and len(res.discrete.hom.zeros) == 2

@@ -16,9 +16,17 @@ def discrete_section(results) -> Section:
         m = getattr(d, key)
         if m is None:
             continue
+        caption = f"ZOH {label}" + (f" ({m.model})" if m.model is not None else "")
+        if m.num is None:
+            s.text.append(
+                f"{caption}: {len(m.poles)} poles, {len(m.zeros) if m.zeros is not None else 0} zeros, gain "
+                f"{fmt(m.gain, 6)}; no coefficient list (it would be off by "
+                + (f"{m.coefficient_error:.2g}" if m.coefficient_error is not None else "more than it holds")
+                + " of the peak on the unit circle): margins and closed loops come from the sampled state space."
+            )
+            continue
         rows = [[i, fmt(n, 6), fmt(dd, 6)] for i, (n, dd) in enumerate(zip(m.num, m.den))]
-        s.tables.append(Table(["power of q⁻¹", "numerator", "denominator"], rows,
-                              caption=f"ZOH {label}" + (f" ({m.model})" if m.model is not None else "")))
+        s.tables.append(Table(["power of q⁻¹", "numerator", "denominator"], rows, caption=caption))
         if m.paper:
             for part in ("num", "den"):
                 c = m.paper[part]

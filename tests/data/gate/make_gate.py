@@ -10,6 +10,18 @@ reduction note ("the GA alone ... is worse than balanced truncation ...") on the
 problems where the GA alone loses to balanced truncation: every number was unchanged. Then
 routh_ks3, servo_integrator and shamash8 once more for a second new note ("IPOPT was not
 started from ga: its error is more than 10x that of the best start"), numbers unchanged.
+
+Regenerated for issue 16's margin work, after checking key by key against the previous files
+(the gate compares numbers to 1e-7 relative since, closed-loop poles as sets): the only
+changes were (1) new keys (margins: gain_margins, phase_margins and their crossover
+frequencies, closed_loop_poles_from; discrete.hom: zeros, gain, coefficient_error) and two
+new checks (zoh_coefficients on the HOM and the ROM); (2) grid_points and the decimated
+curves, where the frequency grid now reaches a hundredth of the loop's slowest root and no
+longer densifies around a real root split into a complex pair by rounding; (3) the peaks
+syp/sup/typ_max_db, now refined between grid points: each rose by at most 1.3e-4 dB (the grid
+maximum was below the peak); (4) the HOM's closed-loop poles, now eigenvalues of the
+closed-loop state matrix: the same poles to 1e-9, in another order. Every margin, ROM,
+controller and simulation number agreed to 1e-7.
 """
 
 import gzip

@@ -1,0 +1,58 @@
+"""The RST loop as one state space: its eigenvalues are the closed-loop poles of any-order plants.
+
+The roots of P = A S + q^-d B R are those eigenvalues in exact arithmetic; computed from a
+polynomial in z they are not, once the plant's poles crowd near z = 1 (a fast sampling of slow
+dynamics): an eigenvalue of a block-diagonal realisation keeps its own conditioning.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.signal
+
+from studio.plant.sampled import SampledStateSpace, with_input_delay
+
+
+def controller_state_space(R, S) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """A realisation of K = R(q^-1)/S(q^-1) (u = -K y), S(0) != 0."""
+    R, S = np.asarray(R, float), np.asarray(S, float)
+    m = max(R.size, S.size)
+    Rz, Sz = np.pad(R, (0, m - R.size)), np.pad(S, (0, m - S.size))  # the same lists, descending powers of z
+    if Sz[0] == 0:
+        raise ValueError("S(0) = 0: the controller is not causal")
+    if m == 1:
+        return np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), float(Rz[0] / Sz[0])
+    A, B, C, D = scipy.signal.tf2ss(Rz, Sz)
+    return A, B, C, float(D[0, 0])
+
+
+def closed_loop_matrix(R, S, plant: SampledStateSpace, delay: int = 0) -> np.ndarray:
+    """The state matrix of the plant (with ``delay`` more samples of input delay) under u = -(R/S) y.
+
+    Examples
+    --------
+    >>> from studio.plant.transfer import TransferFunction
+    >>> from studio.plant.discretise import zoh
+    >>> ss = zoh(TransferFunction.from_coefficients([1.0], [1.0, 1.0]), 0.1).ss
+    >>> bool(abs(np.linalg.eigvals(closed_loop_matrix([0.0], [1.0], ss))[0] - np.exp(-0.1)) < 1e-15)
+    True
+    """
+    Ap, Bp, Cp, Dp = with_input_delay(*plant.matrices, delay)
+    Ak, Bk, Ck, Dk = controller_state_space(R, S)
+    loop = 1.0 + Dk * Dp
+    if loop == 0:
+        raise ValueError("1 + D_K D_G = 0: the loop is algebraically ill-posed")
+    e = 1.0 / loop
+    n, m = Ap.shape[0], Ak.shape[0]
+    M = np.zeros((n + m, n + m))
+    M[:n, :n] = Ap - e * Dk * (Bp @ Cp)
+    M[:n, n:] = -e * (Bp @ Ck)
+    M[n:, :n] = (1 - e * Dk * Dp) * (Bk @ Cp)
+    M[n:, n:] = Ak - e * Dp * (Bk @ Ck)
+    return M
+
+
+def closed_loop_poles(R, S, plant: SampledStateSpace, delay: int = 0) -> np.ndarray:
+    """Eigenvalues of :func:`closed_loop_matrix`."""
+    M = closed_loop_matrix(R, S, plant, delay)
+    return np.linalg.eigvals(M).astype(complex) if M.size else np.empty(0, complex)
