@@ -101,6 +101,7 @@ def analyse_loop(
     modulus_target: float = 0.5,
     delay_target: float | None = None,
     points: int = GRID_POINTS,
+    refine_peaks: bool = True,
 ) -> LoopAnalysis:
     """Closed-loop poles, margins and sensitivity functions of (R, S) on the model q^-d B/A.
 
@@ -130,7 +131,7 @@ def analyse_loop(
     typ = np.abs(poly.frequency_response(BR, w, sampling_time) / Pw)
     controller = lambda x: poly.frequency_response(R, x, sampling_time) / poly.frequency_response(S, x, sampling_time)  # noqa: E731
     return _analysis(poles, "roots of P", w, syp, sup, typ, lambda x: num(x) / den(x), controller, sampling_time,
-                     modulus_target, delay_target)
+                     modulus_target, delay_target, refine_peaks)
 
 
 def analyse_sampled_loop(
@@ -178,7 +179,8 @@ def analyse_sampled_loop(
                      modulus_target, delay_target)
 
 
-def _analysis(poles, poles_from, w, syp, sup, typ, loop, controller, sampling_time, modulus_target, delay_target) -> LoopAnalysis:
+def _analysis(poles, poles_from, w, syp, sup, typ, loop, controller, sampling_time, modulus_target, delay_target,
+              refine_peaks: bool = True) -> LoopAnalysis:
     rho = float(np.max(np.abs(poles))) if poles.size else 0.0
     stable = rho < 1.0
     delay_template = 1 / np.maximum(np.abs(np.exp(-1j * w * delay_target) - 1), 1e-300)
@@ -188,7 +190,7 @@ def _analysis(poles, poles_from, w, syp, sup, typ, loop, controller, sampling_ti
         k = int(np.argmax(values))
         best = float(values[k])
         lo, hi = w[max(k - 1, 0)], w[min(k + 1, w.size - 1)]
-        if hi > lo and np.isfinite(best):
+        if refine_peaks and hi > lo and np.isfinite(best):
             res = scipy.optimize.minimize_scalar(lambda x: -of(x), bounds=(lo, hi), method="bounded",
                                                  options={"xatol": 1e-12 * hi})
             if np.isfinite(res.fun) and -res.fun > best:

@@ -73,7 +73,10 @@ def analyse_hom(tf: TransferFunction) -> HomAnalysis:
     if split.stable.order:
         # of the stable part (all of it for a stable plant), as MATLAB's hsvd reports the stable ones
         A, B, C, D = split.stable.state_space()
-        hsv = hankel_singular_values(StateSpace(A, B, C, D, realisation.form))
+        stable_part = StateSpace(A, B, C, D, realisation.form)
+        if stable and all(np.array_equal(x, y) for x, y in zip((A, B, C), (realisation.A, realisation.B, realisation.C))):
+            stable_part = realisation  # the same matrices: its Gramians are solved once, for the HSV and the verdict
+        hsv = hankel_singular_values(stable_part)
         if stable:
             checks.append(hsv_check(hsv, hsv_second_method(bm)))
     return HomAnalysis(
@@ -152,7 +155,11 @@ def _krylov(A, B, n) -> np.ndarray:
     if n == 0:
         return np.zeros((0, 0))
     with np.errstate(over="ignore", invalid="ignore"):
-        raw = np.hstack([np.linalg.matrix_power(A, k) @ B for k in range(n)])
+        cols, v = [], np.asarray(B, float)[:, 0]
+        for _ in range(n):  # A^k B by one product per column: O(n^3), not n matrix powers
+            cols.append(v)
+            v = A @ v
+        raw = np.column_stack(cols)
     if np.all(np.isfinite(raw)):
         return raw
     cols, v = [], B[:, 0] / max(np.linalg.norm(B), 1e-300)

@@ -56,11 +56,14 @@ COEFFICIENT_TOLERANCE = 1e-6  # relative to the peak of |G(e^{jw})|: beyond it t
 MAX_COEFFICIENT_ORDER = 100  # the expansion is not even tried above this order (it cannot be accurate)
 
 
-def zoh(tf: TransferFunction, sampling_time: float, delay: float = 0.0, keep_coefficients: bool = False) -> DiscreteTransferFunction:
+def zoh(tf: TransferFunction, sampling_time: float, delay: float = 0.0, keep_coefficients: bool = False,
+        measure: bool = True) -> DiscreteTransferFunction:
     """ZOH-discretise ``e^{-s delay} tf`` at ``sampling_time`` seconds.
 
     ``keep_coefficients`` keeps num/den even where they disagree with the state space (a design
-    model needs its polynomials; ``coefficient_error`` and the ``zoh_coefficients`` check say how far).
+    model needs its polynomials; ``coefficient_error`` and the ``zoh_coefficients`` check say how far);
+    ``measure=False`` (with it) skips that measurement (``coefficient_error`` is then NaN): a
+    sweep's thousands of perturbed low-order plants.
 
     A delay tau = d Ts + theta (0 <= theta < Ts) is exact: the integer part is q^-d (d poles at
     z = 0), the fractional part the modified z-transform, x_{k+1} = Phi x_k + Gamma_0 u_k +
@@ -108,7 +111,7 @@ def zoh(tf: TransferFunction, sampling_time: float, delay: float = 0.0, keep_coe
     num = _numerator_by_fft(ss, den)
     if extra:
         num[: 1 + d] = 0.0  # exactly zero behind the integer delay (the FFT leaves rounding there)
-    error = _coefficient_error(ss, num, den)
+    error = _coefficient_error(ss, num, den) if measure or not keep_coefficients else float("nan")
     if not error <= COEFFICIENT_TOLERANCE and not keep_coefficients:
         return DiscreteTransferFunction(num=None, den=None, sampling_time=sampling_time, ss=ss, coefficient_error=error)
     return DiscreteTransferFunction(num=num, den=den, sampling_time=sampling_time, ss=ss, coefficient_error=error)

@@ -12,10 +12,16 @@ HSV_AGREEMENT = 1e-6  # |sigma_i - sigma_i'| / sigma_1 allowed between the two m
 
 
 def gramians(ss: StateSpace) -> tuple[np.ndarray, np.ndarray]:
-    """Controllability and observability Gramians of a stable continuous realisation."""
+    """Controllability and observability Gramians of a stable continuous realisation (solved
+    once per realisation object: a 1000-state Lyapunov solve takes seconds)."""
+    cached = ss.__dict__.get("_gramians")
+    if cached is not None:
+        return cached
     P = scipy.linalg.solve_continuous_lyapunov(ss.A, -ss.B @ ss.B.T)
     Q = scipy.linalg.solve_continuous_lyapunov(ss.A.T, -ss.C.T @ ss.C)
-    return (P + P.T) / 2, (Q + Q.T) / 2
+    cached = ((P + P.T) / 2, (Q + Q.T) / 2)
+    object.__setattr__(ss, "_gramians", cached)
+    return cached
 
 
 def hankel_singular_values(ss: StateSpace) -> np.ndarray:

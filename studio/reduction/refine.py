@@ -41,6 +41,8 @@ from studio.reduction.rom import RomParametrisation
 
 MAX_ROUNDS = 40
 HINF_ROUNDS = 8
+ACTIVE_LIMIT = 1500  # above this many grid points the H-infinity epigraph keeps only the rows that can bind
+ACTIVE_LEVEL = 0.3  # ... those where the start's error is within this fraction of its peak (and local maxima)
 POLE_SPAN = 1e2  # ROM pole magnitudes kept within this factor of the HOM's slowest and fastest poles
 MIN_DAMPING = 1e-6  # c1 = 2 zeta w of a quadratic factor kept above 2 MIN_DAMPING w_min
 _IPOPT = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes"}
@@ -270,6 +272,16 @@ def _hinf_problem(hom, rom, genes, extra):
     rom_tf = rom.transfer_function(genes)
     w = np.unique(np.concatenate([_grid(hom, rom_tf, 600), _peak_neighbourhood(hom, rom_tf), extra]))
     G = hom(1j * w)
+    if w.size > ACTIVE_LIMIT:
+        # IPOPT's cost grows much faster than the number of dense epigraph rows (0.5 s per iteration
+        # at 2800 rows): keep the rows that can bind, those near the peak, every local maximum of
+        # the error (a resonance that may rise) and the earlier peaks' neighbourhoods; a candidate
+        # whose true peak lies elsewhere fails the accurate check and the next round adds it
+        e = np.abs(G - rom_tf(1j * w))
+        keep = e >= ACTIVE_LEVEL * np.max(e)
+        keep[1:-1] |= (e[1:-1] >= e[:-2]) & (e[1:-1] >= e[2:])
+        keep |= np.isin(w, extra)
+        w, G = w[keep], G[keep]
     x = ca.MX.sym("x", rom.genes)
     gamma2 = ca.MX.sym("gamma2")
     re, im = _frequency_response(rom, x, ca.DM(w))

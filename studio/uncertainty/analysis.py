@@ -81,12 +81,13 @@ def analyse_sample(context: SweepContext, values: np.ndarray, rng: np.random.Gen
     problem = perturbed_problem(context.problem, dict(zip(context.names, map(float, values))))
     plant = build_plant(problem.plant)
     ts, d = context.sampling_time, context.delay
-    A, B = poly.plant_polynomials(zoh(plant.hom, ts, plant.delay))
+    A, B = poly.plant_polynomials(zoh(plant.hom, ts, plant.delay, keep_coefficients=True, measure=False))
     n = int(round(context.duration / ts))
     noise = rng.standard_normal(n) * context.noise_std if context.noise_std > 0 and rng is not None else np.zeros(n)
     row, curves = {}, {}
     for name, ctl in context.controllers.items():
-        a = analyse_loop(ctl.R, ctl.S, A, B, d, ts, context.modulus_target, context.delay_target, SWEEP_GRID_POINTS)
+        a = analyse_loop(ctl.R, ctl.S, A, B, d, ts, context.modulus_target, context.delay_target, SWEEP_GRID_POINTS,
+                         refine_peaks=False)
         row[f"{name}.stable"] = bool(a.stable)
         row[f"{name}.max_pole_modulus"] = a.max_pole_modulus
         row[f"{name}.poles"] = [[float(p.real), float(p.imag)] for p in a.poles]

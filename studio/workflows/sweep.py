@@ -103,7 +103,7 @@ def run_campaign(
             outcome = run_sweep(context, values, spec.seed, spec.redesign, out, fingerprint(problem.model_dump_json()), c,
                                 on_samples, resolve=solve)
             seconds = time.perf_counter() - t0
-        A, B = poly.plant_polynomials(zoh(plant.hom, context.sampling_time, plant.delay))
+        A, B = poly.plant_polynomials(zoh(plant.hom, context.sampling_time, plant.delay, keep_coefficients=True, measure=False))
         nominal = {n: loop_curves(k, A, B, context.delay, context.sampling_time, context.frequencies) for n, k in controllers.items()}
         summary = summarise(outcome.table, names, list(controllers), outcome.envelope_min, outcome.envelope_max, context.frequencies, nominal)
         summary.update(sampling=spec.sampling, seed=spec.seed, redesign=spec.redesign, seconds=seconds,

@@ -199,7 +199,8 @@ def test_solve_is_deterministic(tmp_path, capsys):
     assert strip_timings(a) == strip_timings(b)
 
 
-BENCHMARK_ONLY = {"beam"}  # a 348-state H-infinity reduction: minutes; benchmarks/state_space.py runs it
+# 348- and 1006-state H-infinity reductions (30 s and 2 min at their budgets): benchmarks/state_space.py runs them
+BENCHMARK_ONLY = {"beam", "fom"}
 
 
 @pytest.mark.parametrize("path", sorted(PROBLEMS.glob("*.yaml")), ids=lambda p: p.stem)

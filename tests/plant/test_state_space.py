@@ -176,7 +176,53 @@ def butterworth_cascade(order: int = 20):
     return A, B, C, float(np.ravel(D)[0]), 1.0  # a Butterworth low-pass: DC gain exactly 1 (closed form)
 
 
-@pytest.mark.parametrize("make", [heat_equation, lightly_damped_modal, butterworth_cascade], ids=["heat200", "modal100", "butter20"])
+def sections_in_series(z, p, k):
+    """The state space of a filter as a cascade of second-order sections (scipy's zpk2sos), each
+    section realised on its own and the sections connected in series: how a filter is built."""
+    import scipy.signal
+
+    sos = scipy.signal.zpk2sos(z, p, k, analog=True)
+    total = np.prod(sos[:, 2] / sos[:, 5])  # the DC gain, spread evenly: each section at gain 1, the rest
+    sos[:, :3] *= (sos[:, 5] / sos[:, 2])[:, None]  # in the first one (scipy puts all of k there: 1e40)
+    sos[0, :3] *= total
+    A, B, C, D = np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), 1.0
+    for section in sos:
+        a2, b2, c2, d2 = scipy.signal.tf2ss(section[:3], section[3:])
+        n, m = A.shape[0], a2.shape[0]
+        # x2' = a2 x2 + b2 (C x + D u): the section is fed by the cascade so far
+        A = np.block([[A, np.zeros((n, m))], [b2 @ C, a2]])
+        B = np.vstack([B, b2 * D])
+        C = np.hstack([d2 * C, c2])
+        D = float(d2[0, 0] * D)
+    return A, B, C, D
+
+
+def butterworth_40():
+    """A Butterworth low-pass of order 40 as a cascade of sections: DC gain 1 (closed form)."""
+    import scipy.signal
+
+    return (*sections_in_series(*scipy.signal.butter(40, 10.0, analog=True, output="zpk")), 1.0)
+
+
+def chebyshev_cascade(order: int):
+    """A Chebyshev type-I low-pass (1 dB ripple) as a cascade of sections: DC gain 1 for an odd
+    order, 10^(-1/20) for an even one (closed form: the ripple's trough at w = 0)."""
+    import scipy.signal
+
+    zpk = scipy.signal.cheby1(order, 1.0, 10.0, analog=True, output="zpk")
+    return (*sections_in_series(*zpk), 1.0 if order % 2 else 10 ** (-1 / 20))
+
+
+def chebyshev_25():
+    return chebyshev_cascade(25)
+
+
+def chebyshev_30():
+    return chebyshev_cascade(30)
+
+
+@pytest.mark.parametrize("make", [heat_equation, lightly_damped_modal, butterworth_cascade, butterworth_40, chebyshev_25, chebyshev_30],
+                         ids=["heat200", "modal100", "butter20", "butter40", "cheby25", "cheby30"])
 def test_hsv_against_slycot_and_dc_gain(make):
     """HSV against SLICOT AB09AD's square-root method on the matrices as given (with scaling), a
     different implementation on a different realisation; DC gain against -C A^-1 B + D.
@@ -194,3 +240,20 @@ def test_hsv_against_slycot_and_dc_gain(make):
     np.testing.assert_allclose(hsv[:k], ref[:k], rtol=1e-6, atol=1e-7 * ref[0])
     np.testing.assert_allclose(g.dc_gain, dc, rtol=1e-7)
     np.testing.assert_allclose(np.sort(np.abs(g.poles())), np.sort(np.abs(np.linalg.eigvals(A))), rtol=1e-7)
+
+
+def test_the_fom_file_is_its_published_definition():
+    """problems/models/fom.npz is what make_fom.py writes from Penzl's formulas (1006 states):
+    three pairs at -1 +- j{100, 200, 400} and the real poles -1 ... -1000."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("make_fom", MODELS / "make_fom.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    A, B, C = module.fom()
+    with np.load(MODELS / "fom.npz", allow_pickle=False) as data:
+        for key, value in zip("ABC", (A, B, C)):
+            np.testing.assert_array_equal(data[key], value)
+    poles = np.sort_complex(np.linalg.eigvals(A[:6, :6]))
+    np.testing.assert_allclose(poles, np.sort_complex(np.array([-1 + 1j * w * s for w in (100, 200, 400) for s in (1, -1)])))
+

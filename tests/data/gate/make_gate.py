@@ -21,7 +21,10 @@ longer densifies around a real root split into a complex pair by rounding; (3) t
 syp/sup/typ_max_db, now refined between grid points: each rose by at most 1.3e-4 dB (the grid
 maximum was below the peak); (4) the HOM's closed-loop poles, now eigenvalues of the
 closed-loop state matrix: the same poles to 1e-9, in another order. Every margin, ROM,
-controller and simulation number agreed to 1e-7.
+controller and simulation number agreed to 1e-7. Then the three antiroll_bar files once more:
+the naive controllability matrix is now built column by column, A^k B = A (A^(k-1) B), as
+MATLAB's ctrb does (it was n matrix powers, O(n^4): 3 s on the beam); its condition number,
+~5e31 and set by rounding, moved in the second digit; its rank and every other number did not.
 """
 
 import gzip
