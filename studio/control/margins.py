@@ -120,8 +120,10 @@ def analyse_loop(
     P = poly.add(AS, BR)
     poles = poly.roots_z(P)
 
-    open_poles = np.concatenate([poly.roots_z(AS), poles])
-    lowest = lowest_frequency(np.concatenate([open_poles, poly.roots_z(BR)]), sampling_time)
+    # the roots of A and S apart: their product doubles the integrator root at z = 1, which
+    # rounding then splits into a pair that looks like a very slow mode
+    open_poles = np.concatenate([poly.roots_z(A), poly.roots_z(S), poles])
+    lowest = lowest_frequency(np.concatenate([open_poles, poly.roots_z(B), poly.roots_z(R)]), sampling_time)
     w = frequency_grid(sampling_time, open_poles, points, lowest)
     num = lambda x: poly.frequency_response(BR, x, sampling_time)  # noqa: E731
     den = lambda x: poly.frequency_response(AS, x, sampling_time)  # noqa: E731
@@ -275,6 +277,10 @@ def _gain_margins(L, w, loop) -> tuple[list[float], list[float]]:
         freqs.append(0.0)
     im = L.imag
     idx = np.nonzero((np.signbit(im[:-1]) != np.signbit(im[1:])))[0]
+    # where L is real to rounding on both sides (a double integrator's -180 deg asymptote), the
+    # sign of Im L is noise, not a crossing
+    real = np.maximum(np.abs(im[idx]), np.abs(im[idx + 1])) <= 1e-9 * np.abs(L[idx])
+    idx = idx[~real]
     for i in idx:
         f = lambda x: loop(np.array([x]))[0].imag  # noqa: E731
         try:

@@ -36,8 +36,11 @@ def block_response(blk, t: np.ndarray, kind: str) -> np.ndarray:
 
 
 def expm_response(M, v0, t, chunk: int = 4096) -> np.ndarray:
-    """exp(M t_i) v0 for every time t_i (rows), by batched matrix exponentials."""
-    """exp(M t_k) v0 by one matrix exponential per time, in chunks (bounded memory)."""
+    """exp(M t_k) v0 for every time t_k (rows): one matrix exponential per time, in chunks
+    (bounded memory); a 1x1 or 2x2 block by its closed form, vectorised over the times (scipy's
+    expm of a stack runs its Pade selection matrix by matrix)."""
+    if M.shape[0] <= 2:
+        return _small_expm_response(np.asarray(M, float), np.asarray(v0, float), np.asarray(t, float))
     parts = [scipy.linalg.expm(M[None] * t[i : i + chunk, None, None]) @ v0 for i in range(0, t.size, chunk)]
     return np.concatenate(parts) if parts else np.empty((0, v0.size))
 
@@ -69,3 +72,25 @@ def _propagate(M, v0, t0, h, count) -> np.ndarray:
         filled += take
         power = power @ power
     return X
+
+
+def _small_expm_response(M, v0, t) -> np.ndarray:
+    """exp(M t) v0 for a 1x1 or 2x2 M, every t at once.
+
+    With mu = tr(M)/2 and delta^2 = ((a - d)/2)^2 + b c (Re delta >= 0),
+    exp(M t) = e^{(mu + delta) t} [(1 + e^{-2 delta t})/2 I + (-expm1(-2 delta t))/(2 delta) (M - mu I)]:
+    no eigenvectors (a defective or nearly defective block is fine: the second factor tends to t),
+    and no overflow of cosh/sinh for a fast pair of real poles.
+    """
+    if M.shape[0] == 1:
+        return (np.exp(M[0, 0] * t) * v0[0])[:, None]
+    (a, b), (c, d) = M
+    mu = (a + d) / 2
+    delta = np.sqrt(complex(((a - d) / 2) ** 2 + b * c))
+    if delta.real < 0:
+        delta = -delta
+    lead = np.exp((mu + delta) * t)
+    even = lead * (1 + np.exp(-2 * delta * t)) / 2
+    odd = lead * (t if delta == 0 else -np.expm1(-2 * delta * t) / (2 * delta))
+    shifted = (M - mu * np.eye(2)) @ v0
+    return np.real(even[:, None] * v0[None, :] + odd[:, None] * shifted[None, :])

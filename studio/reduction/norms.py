@@ -372,6 +372,11 @@ def error_norms_between(
             h2 = float(np.sqrt(max(ise, 0.0))) if ise is not None else None
         if want("ise") or want("h2"):
             gram = ise_gramian(e)
+            if ise is None and gram is not None and np.isfinite(gram) and only is None:
+                # the quadrature's grid is out of reach (a stiff error): the Gramian c P c' is the
+                # ISE itself, so the side norm is that one method (no second method to check it by)
+                ise, h2, gram = gram, float(np.sqrt(max(gram, 0.0))), None
+                failures = [f for f in failures if f[0] not in ("ise", "h2")]
     return Norms(l1, tail, T, n_cross, ise, h2, hinf, w_peak, sse, gram, sweep, tuple(failures))
 
 

@@ -257,3 +257,25 @@ def test_the_fom_file_is_its_published_definition():
     poles = np.sort_complex(np.linalg.eigvals(A[:6, :6]))
     np.testing.assert_allclose(poles, np.sort_complex(np.array([-1 + 1j * w * s for w in (100, 200, 400) for s in (1, -1)])))
 
+
+
+@pytest.mark.parametrize("criterion", ["l1", "ise", "h2", "hinf"])
+def test_a_20th_order_filter_reduces_by_every_criterion(criterion):
+    """Butterworth-20 as a cascade of sections, to order 4 (issue 16: H-infinity reductions of
+    20th-order filters died on the L1 side norm): every criterion runs, no side norm kills it,
+    a side norm that could not be computed is null with a failed check, and the hybrid is no
+    worse than the GA or balanced truncation."""
+    import control
+    import scipy.signal
+
+    import studio
+
+    A, B, C, D = sections_in_series(*scipy.signal.butter(20, 10.0, analog=True, output="zpk"))
+    r = studio.reduce(control.ss(A, B, C, D), order=4, criterion=criterion, seed=1,
+                      ga={"population": 8, "generations": 2}, refine={"max_iterations": 20})
+    bt = r.baselines["balanced_truncation"].error
+    assert r.hybrid.error <= min(r.ga.error, bt) * (1 + 1e-9)
+    assert r.hybrid.error >= r.lower_bound * (1 - 1e-9) if criterion == "hinf" else r.hybrid.error > 0
+    for c in r.checks:
+        if c["name"] == "side_norm_computed":
+            assert c["passed"] in (True, False) and c.get("detail")

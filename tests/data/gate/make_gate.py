@@ -25,6 +25,13 @@ controller and simulation number agreed to 1e-7. Then the three antiroll_bar fil
 the naive controllability matrix is now built column by column, A^k B = A (A^(k-1) B), as
 MATLAB's ctrb does (it was n matrix powers, O(n^4): 3 s on the beam); its condition number,
 ~5e31 and set by rounding, moved in the second digit; its rank and every other number did not.
+Then antiroll_bar*, servo_integrator: spurious crossings left the new gain_margins lists (a
+Nyquist crossing listed twice; on servo_integrator, 67 "crossings" below 1e-6 rad/s where the
+double integrator keeps L real to rounding, and a DC "gain margin" of 5e-14 from a rounded
+S(1)); the ROM grid of servo_integrator no longer reaches down to 1.4e-8 rad/s (the roots of A
+and S are taken apart: their product split the integrator's double root at z = 1); the 2x2
+blocks' exp(At) in closed form moved servo_integrator's IPOPT path (170 iterations, was 160)
+with the reduction's numbers equal to 1e-7.
 """
 
 import gzip
