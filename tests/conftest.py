@@ -35,6 +35,8 @@ def fast_copy(tmp_path: Path, name: str = "antiroll_bar", report: bool = False, 
     ss = data.get("plant", {}).get("state_space", {})
     if "file" in ss:  # the copy lives elsewhere: the model file by its absolute path
         ss["file"] = str((PROBLEMS / ss["file"]).resolve())
+    if ss and "reduction" in data:  # a benchmark model: IPOPT's rounds capped too (its full run is in benchmarks/)
+        data["reduction"]["refine"] = {**data["reduction"].get("refine", {}), "max_iterations": 100}
     path = tmp_path / f"{name}.yaml"
     path.write_text(yaml.safe_dump(data))
     return path

@@ -190,13 +190,18 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
                     f"beat the one from the GA's best ({target.error_to_user(criterion, runs['ga'].error):.6g})"
                     if "ga" in runs else f"the refinement from the GA's best failed; the hybrid starts from {start.replace('_', ' ')}"
                 )
-            best_baseline = min(baseline_errors, key=baseline_errors.get)
-            if baseline_errors[best_baseline] < refinement.error:
-                # a baseline IPOPT could not start from (or not improve on) is the best model found: it is the hybrid
-                hybrid_stable, start = baselines_n[best_baseline], best_baseline
+            # the GA's own model counts too: IPOPT starts inside its box bounds, and a GA best outside
+            # them is clipped first, which can make the start (and so the refinement) worse than the GA
+            candidates = {"ga": ga_error, **baseline_errors}
+            models = {"ga": ga_stable, **baselines_n}
+            best_baseline = min(candidates, key=candidates.get)
+            if candidates[best_baseline] < refinement.error:
+                # a model IPOPT could not start from (or not improve on) is the best found: it is the hybrid
+                hybrid_stable, start = models[best_baseline], best_baseline
+                label = "the GA's best" if best_baseline == "ga" else best_baseline.replace("_", " ")
                 notes.append(
-                    f"no refinement beat {best_baseline.replace('_', ' ')} "
-                    f"({target.error_to_user(criterion, baseline_errors[best_baseline]):.6g}): the hybrid is that model"
+                    f"no refinement beat {label} "
+                    f"({target.error_to_user(criterion, candidates[best_baseline]):.6g}): the hybrid is that model"
                 )
 
     stable_models: dict[str, BlockModal | None] = {
