@@ -20,6 +20,34 @@ from studio.problem.schema import MAX_STATE_SPACE_ORDER, StateSpaceSpec
 
 MAX_MODEL_BYTES = 512 * 1024**2
 KEY = "plant.state_space"
+# dense n x n work arrays alive at once, an estimate with room to spare: A, its Schur form and
+# vectors, both Gramians and their square-root factors, the Krylov matrix, LAPACK workspaces,
+# complex Schur forms (16 bytes a number) of the HOM and of the error systems: 70 doubles per n^2
+# (2.2 GB at the order limit of 2000)
+WORK_ARRAYS = 70
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available to this process (Linux MemAvailable), or None where unknown."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as handle:
+            for line in handle:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        return None
+    return None
+
+
+def check_memory(n: int, where: str) -> None:
+    """Refuse, before any work, a state space whose dense factorisations would not fit in memory."""
+    need = WORK_ARRAYS * 8 * n * n
+    have = available_memory()
+    if have is not None and need > have:
+        raise ProblemError(
+            f"{where}: order {n} needs about {need / 1024**3:.2g} GB for its dense Gramians and factorisations, "
+            f"above the {have / 1024**3:.2g} GB available (got an A of {n} x {n})"
+        )
 
 
 def state_space_matrices(spec: StateSpaceSpec, base: Path | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
@@ -47,6 +75,7 @@ def state_space_matrices(spec: StateSpaceSpec, base: Path | None = None) -> tupl
         raise ProblemError(f"{where}: A must be square (got {A.shape[0]} x {A.shape[1]})")
     if n > MAX_STATE_SPACE_ORDER:
         raise ProblemError(f"{where}: order {n} is above the supported {MAX_STATE_SPACE_ORDER}")
+    check_memory(n, where)
     B = _matrix(mats.get("B"), "B", where, column=True)
     C = _matrix(mats.get("C"), "C", where)
     if B.shape[0] != n:

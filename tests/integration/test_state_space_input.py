@@ -123,3 +123,19 @@ def test_control_on_a_state_space_plant_is_checked_on_its_sampled_state_space(tm
         assert np.min(np.abs(ours - p)) < 1e-9
     assert hom.stable == bool(np.max(np.abs(reference)) < 1)
     assert res.discrete.hom.gain is not None and len(res.discrete.hom.zeros) == 2
+
+
+def test_a_model_too_large_for_the_memory_is_refused_before_work(tmp_path, capsys, monkeypatch):
+    """The dense factorisations of an order-n model need about 70 n^2 doubles: with less memory
+    available the problem is refused with one line naming the key, before any work."""
+    from studio.plant import state_space
+
+    _npz(tmp_path / "m.npz", **GOOD)
+    monkeypatch.setattr(state_space, "available_memory", lambda: 1000)  # bytes: less than 70 * 8 * 2^2
+    code, err = _run(["check", problem(tmp_path, "    file: m.npz\n")], capsys)
+    assert code == 2 and "plant.state_space.file 'm.npz': order 2 needs about" in err and "GB available" in err
+    assert len(err.strip().splitlines()) == 1
+    assert state_space.available_memory.__call__() == 1000
+    monkeypatch.undo()
+    have = state_space.available_memory()
+    assert have is None or have > 0
