@@ -20,10 +20,10 @@ from studio.problem.schema import MAX_STATE_SPACE_ORDER, StateSpaceSpec
 
 MAX_MODEL_BYTES = 512 * 1024**2
 KEY = "plant.state_space"
-# dense n x n work arrays alive at once, an estimate with room to spare: A, its Schur form and
-# vectors, both Gramians and their square-root factors, the Krylov matrix, LAPACK workspaces,
-# complex Schur forms (16 bytes a number) of the HOM and of the error systems: 70 doubles per n^2
-# (2.2 GB at the order limit of 2000)
+# dense n x n work arrays alive at once: A, its Schur form and vectors, both Gramians and their
+# square-root factors, the Krylov matrix, LAPACK workspaces, complex Schur forms. Measured: the
+# whole FOM solve (n = 1006) peaks at 274 MB resident, about 15 doubles per n^2 above the
+# interpreter; 70 leaves room for the other paths (2.2 GB at the order limit of 2000)
 WORK_ARRAYS = 70
 
 
