@@ -8,7 +8,7 @@ import numpy as np
 import scipy.linalg
 
 from studio.plant.realisation import block_realisation
-from studio.plant.sampled import SampledStateSpace
+from studio.plant.sampled import SampledStateSpace, block_sizes
 from studio.plant.transfer import TransferFunction
 
 
@@ -92,7 +92,7 @@ def zoh(tf: TransferFunction, sampling_time: float, delay: float = 0.0, keep_coe
     theta = max(delay - d * sampling_time, 0.0)
     if theta <= 1e-12 * sampling_time:
         theta = 0.0
-    sizes = _block_sizes(bm)
+    sizes = list(block_sizes(bm))
     Ad, B0 = _zoh_blocks(A, B, sizes, sampling_time - theta)
     B1 = None
     if theta:
@@ -204,12 +204,6 @@ def zoh_coefficients_check(gd: DiscreteTransferFunction) -> dict:
                     f"num/den would be off by {error:.2g} of the peak on the unit circle (poles crowded near z = 1): "
                     "dropped; poles, zeros, margins and closed loops come from the sampled state space")),
     }
-
-
-def _block_sizes(bm) -> list[int]:
-    real = int(np.sum(bm.poles.imag == 0))
-    pairs = int(np.sum(bm.poles.imag > 0))
-    return [1] * real + [2] * pairs + [b.A.shape[0] for b in bm.blocks]
 
 
 def _numerator_by_fft(ss: SampledStateSpace, den: np.ndarray) -> np.ndarray:

@@ -184,10 +184,15 @@ def sampled_state_space(A, B, C, D: float, sampling_time: float, samples: int = 
     A, B, C = np.atleast_2d(np.asarray(A, float)), np.asarray(B, float).reshape(-1), np.asarray(C, float).reshape(-1)
     bm = block_modal(A, B, C, float(D))
     Ab, Bb, Cb, Db = bm.state_space()
-    real = int(np.sum(bm.poles.imag == 0))
-    pairs = int(np.sum(bm.poles.imag > 0))
-    sizes = (1,) * real + (2,) * pairs + tuple(b.A.shape[0] for b in bm.blocks)
+    sizes = block_sizes(bm)
     poles = np.concatenate([bm.eigenvalues, np.zeros(int(samples))]).astype(complex)
     return SampledStateSpace(Phi=Ab, Gamma0=Bb[:, 0], Gamma1=None, C_x=Cb[0], D_x=float(Db), sizes=sizes,
                              samples=int(samples), sampling_time=float(sampling_time), poles=poles,
                              given=(A, B, C, float(D)))
+
+
+def block_sizes(bm) -> tuple[int, ...]:
+    """The diagonal blocks of ``bm.state_space()``: real modes, complex pairs, dense blocks."""
+    real = int(np.sum(bm.poles.imag == 0))
+    pairs = int(np.sum(bm.poles.imag > 0))
+    return (1,) * real + (2,) * pairs + tuple(b.A.shape[0] for b in bm.blocks)
