@@ -153,3 +153,25 @@ class Reduction:
     def error(self) -> float | None:
         """The chosen ROM's accurate error under the criterion."""
         return self.chosen.error
+
+    def __repr__(self) -> str:
+        """One line per model and the checks counted (the full record is in ``to_json``)."""
+        rows = []
+        if self.hybrid is not None:
+            how = f"from {self.hybrid.start}" if self.hybrid.start else ""
+            if self.hybrid.ipopt is not None:
+                how += f", IPOPT {self.hybrid.ipopt.status} after {self.hybrid.ipopt.iterations} iterations"
+            rows.append(("hybrid", self.hybrid.error, how.lstrip(", ")))
+        rows.append(("ga", self.ga.error, f"{self.ga.generations} generations"))
+        rows += [(name, b.error, "") for name, b in self.baselines.items()]
+        width = max(len(name) for name, _, _ in rows)
+        lines = [f"<Reduction {self.criterion.upper()} to order {self.order}: the ROM is {self.rom_name}"]
+        for name, err, how in rows:
+            value = f"{err:.6g}" if err is not None else "null"
+            lines.append(f"  {name:<{width}}  error {value}" + (f"  ({how})" if how else ""))
+        passed = sum(1 for c in self.checks if c.get("passed") is True)
+        failed = sum(1 for c in self.checks if c.get("passed") is False)
+        skipped = sum(1 for c in self.checks if c.get("passed") is None)
+        bound = f"lower bound sigma_(r+1) {self.lower_bound:.6g}; " if self.lower_bound is not None else ""
+        lines.append(f"  {bound}checks: {passed} passed, {failed} failed, {skipped} skipped; {len(self.notes)} note(s)>")
+        return "\n".join(lines)

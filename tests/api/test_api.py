@@ -170,3 +170,22 @@ def test_docs_api_md_is_generated_from_the_docstrings():
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     assert (ROOT / "docs" / "api.md").read_text(encoding="utf-8") == module.render(), "run python docs/make_api.py"
+
+
+def test_repr_of_a_reduction_is_one_line_per_model():
+    """print(studio.reduce(...)) shows each model's error and the checks counted, not every check."""
+    import control
+
+    import studio
+
+    red = studio.reduce(control.tf([1.0], [1.0, 3.0, 2.0]), order=1, ga={"population": 20, "generations": 10, "elite": 2})
+    text = repr(red)
+    lines = text.splitlines()
+    models = (["hybrid"] if red.hybrid is not None else []) + ["ga", *red.baselines]
+    assert len(lines) == 2 + len(models)
+    for name, line in zip(models, lines[1:]):
+        assert line.split()[0] == name and "error" in line
+    passed = sum(c["passed"] is True for c in red.checks)
+    failed = sum(c["passed"] is False for c in red.checks)
+    assert f"checks: {passed} passed, {failed} failed" in lines[-1]
+    assert "detail" not in text and len(text) < 600
