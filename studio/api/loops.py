@@ -37,16 +37,11 @@ def _discrete_plant(plant_d, where: str = "plant_d") -> tuple[np.ndarray, np.nda
 
     from studio.control.polynomials import from_z_coefficients
 
-    if not isinstance(plant_d, (control.TransferFunction, control.StateSpace)):
-        raise ProblemError(f"{where}: expected a discrete control.TransferFunction or StateSpace, got {type(plant_d).__name__}")
-    if plant_d.ninputs != 1 or plant_d.noutputs != 1:
-        raise ProblemError(f"{where}: must be SISO")
-    if plant_d.dt in (0, None) or plant_d.dt is True:
-        raise ProblemError(f"{where}: must be discrete with a sampling time (got dt = {plant_d.dt})")
     if isinstance(plant_d, control.StateSpace):
-        ts, _ = _state_space_of(plant_d, where)
+        _state_space_of(plant_d, where)  # checked: SISO, discrete, finite matrices
         tf = control.ss2tf(plant_d)
     else:
+        _check_discrete(plant_d, (control.TransferFunction,), where)
         tf = plant_d
     num, den = np.ravel(tf.num[0][0]).astype(float), np.ravel(tf.den[0][0]).astype(float)
     if not (np.all(np.isfinite(num)) and np.all(np.isfinite(den))) or den[0] == 0:
@@ -57,16 +52,21 @@ def _discrete_plant(plant_d, where: str = "plant_d") -> tuple[np.ndarray, np.nda
     return A, B, float(plant_d.dt)
 
 
-def _state_space_of(plant_d, where: str = "plant_d"):
-    """(Ts, (A, B, C, D)) of a discrete SISO control.StateSpace, checked."""
-    import control
-
-    if not isinstance(plant_d, control.StateSpace):
-        raise ProblemError(f"{where}: expected a discrete control.StateSpace, got {type(plant_d).__name__}")
+def _check_discrete(plant_d, kinds: tuple, where: str) -> None:
+    """A SISO discrete python-control system of one of ``kinds``, or a ProblemError saying why not."""
+    if not isinstance(plant_d, kinds):
+        raise ProblemError(f"{where}: expected a discrete control.TransferFunction or StateSpace, got {type(plant_d).__name__}")
     if plant_d.ninputs != 1 or plant_d.noutputs != 1:
         raise ProblemError(f"{where}: must be SISO")
     if plant_d.dt in (0, None) or plant_d.dt is True:
         raise ProblemError(f"{where}: must be discrete with a sampling time (got dt = {plant_d.dt})")
+
+
+def _state_space_of(plant_d, where: str = "plant_d"):
+    """(Ts, (A, B, C, D)) of a discrete SISO control.StateSpace, checked."""
+    import control
+
+    _check_discrete(plant_d, (control.StateSpace,), where)
     mats = [np.asarray(m, float) for m in (plant_d.A, plant_d.B, plant_d.C, plant_d.D)]
     if not all(np.all(np.isfinite(m)) for m in mats):
         raise ProblemError(f"{where}: the matrices must be finite")

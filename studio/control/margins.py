@@ -131,9 +131,13 @@ def analyse_loop(
     syp = np.abs(poly.frequency_response(AS, w, sampling_time) / Pw)
     sup = np.abs(poly.frequency_response(poly.mul(A, R), w, sampling_time) / Pw)
     typ = np.abs(poly.frequency_response(BR, w, sampling_time) / Pw)
-    controller = lambda x: poly.frequency_response(R, x, sampling_time) / poly.frequency_response(S, x, sampling_time)  # noqa: E731
-    return _analysis(poles, "roots of P", w, syp, sup, typ, lambda x: num(x) / den(x), controller, sampling_time,
-                     modulus_target, delay_target, refine_peaks)
+    return _analysis(poles, "roots of P", w, num(w) / den(w), syp, sup, typ, lambda x: num(x) / den(x),
+                     _controller(R, S, sampling_time), sampling_time, modulus_target, delay_target, refine_peaks)
+
+
+def _controller(R, S, sampling_time: float):
+    """w -> K(e^{jw Ts}) = R/S, for the peak refinement of Sup."""
+    return lambda x: poly.frequency_response(R, x, sampling_time) / poly.frequency_response(S, x, sampling_time)
 
 
 def analyse_sampled_loop(
@@ -161,28 +165,30 @@ def analyse_sampled_loop(
     lowest = lowest_frequency(np.concatenate([open_poles, poly.roots_z(R)]), ts)
     w = frequency_grid(ts, open_poles, points, lowest)
 
+    def plant_response(x):
+        return plant.frequency_response(x) * np.exp(-1j * x * ts * delay)
+
     def loop(x):
         x = np.asarray(x, float)
         with np.errstate(divide="ignore", invalid="ignore"):
-            g = plant.frequency_response(x) * np.exp(-1j * x * ts * delay)
-            return g * poly.frequency_response(R, x, ts) / poly.frequency_response(S, x, ts)
+            return plant_response(x) * poly.frequency_response(R, x, ts) / poly.frequency_response(S, x, ts)
 
-    L = loop(w)
     Sw = poly.frequency_response(S, w, ts)
     Rw = poly.frequency_response(R, w, ts)
     with np.errstate(divide="ignore", invalid="ignore"):
-        g = plant.frequency_response(w) * np.exp(-1j * w * ts * delay)
+        g = plant_response(w)  # once on the grid: a high-order plant's response is the costly part
         den = Sw + g * Rw  # (1 + L) S: finite where S has its integrator root
         syp = np.abs(Sw / den)
         sup = np.abs(Rw / den)
         typ = np.abs(g * Rw / den)
-    controller = lambda x: poly.frequency_response(R, x, ts) / poly.frequency_response(S, x, ts)  # noqa: E731
-    return _analysis(poles, "eigenvalues of the closed-loop state matrix", w, syp, sup, typ, loop, controller, ts,
-                     modulus_target, delay_target)
+        L = g * Rw / Sw
+    return _analysis(poles, "eigenvalues of the closed-loop state matrix", w, L, syp, sup, typ, loop, _controller(R, S, ts),
+                     ts, modulus_target, delay_target)
 
 
-def _analysis(poles, poles_from, w, syp, sup, typ, loop, controller, sampling_time, modulus_target, delay_target,
+def _analysis(poles, poles_from, w, L, syp, sup, typ, loop, controller, sampling_time, modulus_target, delay_target,
               refine_peaks: bool = True) -> LoopAnalysis:
+    """The margins from L on the grid ``w`` (and ``loop`` for root finding between its points)."""
     rho = float(np.max(np.abs(poles))) if poles.size else 0.0
     stable = rho < 1.0
     delay_template = 1 / np.maximum(np.abs(np.exp(-1j * w * delay_target) - 1), 1e-300)
@@ -230,12 +236,12 @@ def _analysis(poles, poles_from, w, syp, sup, typ, loop, controller, sampling_ti
         if res.fun < dm:
             dm, w_dm = float(res.fun), float(res.x)
     with np.errstate(divide="ignore", invalid="ignore"):
-        at_dc = float(abs(1 + loop(np.zeros(1))[0]))
+        dc = complex(loop(np.zeros(1))[0])
+    at_dc = abs(1 + dc)
     if np.isfinite(at_dc) and at_dc < dm:  # the supremum of |Syp| at w = 0 itself (no integrator in the loop)
-        dm, w_dm = at_dc, 0.0
+        dm, w_dm = float(at_dc), 0.0
 
-    L = loop(w)
-    gms, w_gms = _gain_margins(L, w, loop)
+    gms, w_gms = _gain_margins(L, w, loop, dc)
     gm, w_gm = None, None
     if gms:
         i = int(np.argmin(np.abs(np.log(gms))))
@@ -264,11 +270,9 @@ def _analysis(poles, poles_from, w, syp, sup, typ, loop, controller, sampling_ti
     )
 
 
-def _gain_margins(L, w, loop) -> tuple[list[float], list[float]]:
-    """1/|L| at every phase crossover, with its frequency, from DC to Nyquist."""
+def _gain_margins(L, w, loop, dc: complex) -> tuple[list[float], list[float]]:
+    """1/|L| at every phase crossover, with its frequency, from DC (``dc`` = L there) to Nyquist."""
     gms, freqs = [], []
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dc = complex(loop(np.zeros(1))[0])
     finite = np.abs(L[np.isfinite(L)])
     peak = float(np.max(finite)) if finite.size else 0.0
     # at DC L is real; a zero of L at z = 1 leaves only rounding there, not a crossing

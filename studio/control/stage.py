@@ -95,15 +95,16 @@ def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
     designs = {}
     for name in spec.designs:
         design, ctl = spec.designs[name], controllers[name]
-        checked = {m: design_models[m] for m in discrete if m != "hom"}
-        checked[ctl.design_model] = design_models[ctl.design_model]
         # a robust design is verified on a grid ten times denser than the one it was designed on
         points = max(GRID_POINTS, 10 * design.grid_points) if isinstance(design, RobustDesign) else GRID_POINTS
         tm, td = targets["modulus_margin"], targets["delay_margin"]
-        margins = {"hom": analyse_sampled_loop(ctl.R, ctl.S, models.hom_d.ss, d, tm, td, points)}
-        margins.update({model: analyse_loop(ctl.R, ctl.S, A, B, d, ts, tm, td, points) for model, (A, B) in checked.items()
-                        if model != "hom"})
-        margins = {m: margins[m] for m in (*discrete, *checked, "hom") if m in margins}
+        margins = {}
+        for model in dict.fromkeys((*discrete, ctl.design_model, "hom")):  # the HOM on its sampled state space
+            if model == "hom":
+                margins[model] = analyse_sampled_loop(ctl.R, ctl.S, models.hom_d.ss, d, tm, td, points)
+            else:
+                A, B = design_models[model]
+                margins[model] = analyse_loop(ctl.R, ctl.S, A, B, d, ts, tm, td, points)
         against = None
         if isinstance(design, GivenDesign) and design.bezout_against is not None:
             target_P = controllers[design.bezout_against].P

@@ -109,12 +109,12 @@ class BlockModal:
         """Geometric mean over the points ``s`` of sum |part(s)| / |G(s)|: 1 when no part cancels another."""
         s = np.asarray(s, complex)
         with np.errstate(divide="ignore", invalid="ignore"):
-            parts = np.abs(self.D) + np.zeros(s.size)
+            terms = [np.full(s.size, complex(self.D))]
             if self.poles.size:
-                parts = parts + np.sum(np.abs(self.residues[None, :] / (s[:, None] - self.poles[None, :])), axis=1)
-            for blk in self.blocks:
-                parts = parts + np.abs(blk.response(s))
-            ratio = parts / np.abs(self(s))
+                terms += list((self.residues[None, :] / (s[:, None] - self.poles[None, :])).T)
+            terms += [blk.response(s) for blk in self.blocks]
+            terms = np.array(terms)
+            ratio = np.sum(np.abs(terms), axis=0) / np.abs(np.sum(terms, axis=0))
         ratio = ratio[np.isfinite(ratio) & (ratio > 0)]
         return float(np.exp(np.mean(np.log(ratio)))) if ratio.size else 1.0
 
@@ -258,10 +258,11 @@ def block_modal(A, B, C, D: float = 0.0) -> BlockModal:
     # rounding-split copies look separated, with huge cancelling residues: then the parts'
     # responses are far larger than their sum, and the unbalanced form may do better
     points = _test_points(balanced.eigenvalues)
-    if balanced.cancellation(points) <= CANCELLATION:
+    cancelled = balanced.cancellation(points)
+    if cancelled <= CANCELLATION:
         return balanced
     plain = _decompose(A, B, C, D, balance=False)
-    return plain if plain.cancellation(points) < balanced.cancellation(points) / 100 else balanced
+    return plain if plain.cancellation(points) < cancelled / 100 else balanced
 
 
 def _test_points(eigenvalues: np.ndarray) -> np.ndarray:

@@ -177,9 +177,8 @@ def zoh_dc_check(tf: TransferFunction, gd: DiscreteTransferFunction) -> dict:
         "passed": bool(gap <= 1e-6),
         "value": gap,
         "limit": 1e-6,
-        "detail": f"G_d(1) = {gd1:.10g} from {source} against G(0) = {g0:.10g} (gap relative to {against})"
-        if against != "|G(0)|" or gd.num is None
-        else f"G_d(1) = {gd1:.10g} from the discrete coefficients against G(0) = {g0:.10g}",
+        "detail": f"G_d(1) = {gd1:.10g} from {source} against G(0) = {g0:.10g}"
+        + (f" (gap relative to {against})" if against != "|G(0)|" or gd.num is None else ""),
     }
 
 
