@@ -17,6 +17,7 @@ The public API (see ``docs/api.md``)::
     import control, studio
     res = studio.solve("problems/antiroll_bar.yaml")
     red = studio.reduce(control.tf(num, den), order=2)
+    tuned = studio.synthesise("problems/antiroll_bar_synthesis.yaml", goals={"modulus_margin": 0.5})
 """
 
 from studio.infra.version import __version__
@@ -24,7 +25,7 @@ from studio.infra.version import __version__
 _API = {
     "Controller", "Design", "LoopInfo", "Margins", "ReducedModel", "Reduction", "Results",
     "analyse_loop", "batch", "check", "exit_status", "load_problem", "output_folder", "parse_problem",
-    "place_rst", "reduce", "render_report", "solve", "sweep",
+    "place_rst", "reduce", "render_report", "solve", "sweep", "synthesise",
 }
 _ERRORS = {"NumericalError", "ProblemError", "StudioError"}
 

@@ -68,6 +68,7 @@ def _parser() -> argparse.ArgumentParser:
     solve_cmd = commands.add_parser("solve", help="solve a problem file and write its report folder")
     solve_cmd.add_argument("file", type=Path, help="YAML problem file")
     solve_cmd.add_argument("--out", type=Path, default=None, help="output folder (default: reports/<name>/)")
+    _engine_options(solve_cmd, "(a synthesis's search and validation) ")
     solve_cmd.set_defaults(run=_solve)
 
     report_cmd = commands.add_parser("report", help="re-render report.html/report.pdf from a results folder or results.json")
@@ -94,8 +95,9 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _engine_options(cmd) -> None:
-    cmd.add_argument("--workers", type=_positive_int, default=None, help="worker processes of the embedded cluster (default: cores)")
+def _engine_options(cmd, what: str = "") -> None:
+    cmd.add_argument("--workers", type=_positive_int, default=None,
+                     help=f"worker processes of the embedded cluster {what}(default: cores)")
     cmd.add_argument("--scheduler", default=None, metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://host:8786")
 
 
@@ -114,10 +116,26 @@ def _solve(args, console) -> int:
     with _Bar("GA", "best {task.fields[best]}", best="-") as bar:
         results = studio.solve(args.file, out=args.out if args.out is not None else None, write=True, progress=say,
                                on_generation=bar.generation,
-                               on_report=lambda formats: say(f"rendering the report ({', '.join(formats)})"))
+                               on_report=lambda formats: say(f"rendering the report ({', '.join(formats)})"),
+                               workers=args.workers, scheduler=args.scheduler)
+    for name, d in (results.designs or {}).items():
+        if d.synthesis is not None:
+            console.print(f"  {_escape(name)}: {_synthesis_line(d.synthesis)}", soft_wrap=True)
     for name in ["results.json"] + [f"report.{f}" for f in results.formats]:
         console.print(f"[green]wrote[/] {_escape(results.folder / name)}", soft_wrap=True)
     return 0
+
+
+def _synthesis_line(s) -> str:
+    value = f"{s.objective_value:.4g} {s.objective_unit}".strip() if s.objective_value is not None else "–"
+    worst = min((v for sc in s.scores.values() for v in sc.values()), default=None)
+    line = (f"synthesised: natural frequency {s.natural_frequency:.4g} rad/s, damping {s.damping:g}, FIR {s.fir_length}; "
+            f"{s.objective.replace('_', ' ')} {value}; lowest goal score {worst:.3f}" if worst is not None else "")
+    v = s.validation
+    if v and v.get("p_all_goals") is not None:
+        lo, hi = v["p_all_goals_wilson95"]
+        line += f"; P(all goals) {v['p_all_goals']:.4f} [{lo:.4f}, {hi:.4f}] on {v['analysed']} held-out plants"
+    return line
 
 
 def _sweep(args, console) -> int:

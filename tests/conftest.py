@@ -37,6 +37,11 @@ def fast_copy(tmp_path: Path, name: str = "antiroll_bar", report: bool = False, 
         ss["file"] = str((PROBLEMS / ss["file"]).resolve())
     if ss and "reduction" in data:  # a benchmark model: IPOPT's rounds capped too (its full run is in benchmarks/)
         data["reduction"]["refine"] = {**data["reduction"].get("refine", {}), "max_iterations": 100}
+    for design in data.get("control", {}).get("designs", {}).values():
+        if design.get("type") == "synthesis":  # a narrower search, fewer scenarios and held-out plants
+            design["scenarios"] = min(design.get("scenarios", 200), 20)
+            design["validation_samples"] = min(design.get("validation_samples", 2000), 50)
+            design["search"] = {**design.get("search", {}), "dampings": [1.0], "auxiliary": [0.2], "refine": False}
     path = tmp_path / f"{name}.yaml"
     path.write_text(yaml.safe_dump(data))
     return path

@@ -10,11 +10,12 @@ from studio.api.loops import Controller, LoopInfo, analyse_loop, place_rst
 from studio.api.problems import check, exit_status, load_problem, parse_problem
 from studio.api.reduce import reduce
 from studio.api.solving import Results, output_folder, render_report, solve
+from studio.api.synthesis import synthesise
 from studio.model.control import Design, Margins
 from studio.model.reduction import ReducedModel, Reduction
 
 __all__ = [
     "Controller", "Design", "LoopInfo", "Margins", "ReducedModel", "Reduction", "Results", "analyse_loop", "batch",
     "check", "exit_status", "load_problem", "output_folder", "parse_problem", "place_rst", "reduce", "render_report",
-    "solve", "sweep",
+    "solve", "sweep", "synthesise",
 ]

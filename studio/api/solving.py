@@ -131,6 +131,8 @@ def solve(
     progress: bool | Callable[[str], None] = False,
     on_generation: Callable[[int, int, float], None] | None = None,
     on_report: Callable[[tuple[str, ...]], None] | None = None,
+    workers: int | None = 1,
+    scheduler: str | None = None,
 ) -> Results:
     """Run every stage a problem asks for, and write its folder if asked.
 
@@ -150,6 +152,12 @@ def solve(
         ``on_generation(generation, generations, best)`` once per GA generation.
     on_report : callable, optional
         ``on_report(formats)`` when the report starts rendering.
+    workers : int or None
+        Where a ``synthesis`` design runs its candidates and its held-out validation: 1 (the
+        default) in this process; more, or None (one per core), on an embedded Dask
+        ``LocalCluster`` of that many worker processes. Problems without a synthesis ignore it.
+    scheduler : str, optional
+        The address of a running Dask scheduler to use instead of an embedded cluster.
 
     Returns
     -------
@@ -174,7 +182,8 @@ def solve(
     problem, source, text = as_problem(problem, "solve")
     say = _printer(progress)
     if not (write or out is not None):
-        return Results.of(run(problem, source, say, on_generation, text))
+        with _engine(problem, workers, scheduler) as client:
+            return Results.of(run(problem, source, say, on_generation, text, client))
     from studio.infra.output import OutputFolder
     from studio.results.record import report_formats
     from studio.workflows.write import output_folder as default_folder
@@ -185,13 +194,25 @@ def solve(
     formats = report_formats(problem)
     try:
         # the report process loads the report stack on the idle core while the pipeline runs
-        with _renderer(formats) as renderer:
-            record = run(problem, source, say, on_generation, text)
+        with _renderer(formats) as renderer, _engine(problem, workers, scheduler) as client:
+            record = run(problem, source, say, on_generation, text, client)
             record = write_folder(record, folder, formats, renderer=renderer, on_report=on_report)
     except BaseException:
         folder.abort()
         raise
     return Results.of(record, folder_path)
+
+
+def _engine(problem: Problem, workers: int | None, scheduler: str | None):
+    """A Dask client when the problem has a synthesis to spread (and more than one worker is asked)."""
+    from studio.problem.schema import SynthesisDesign
+
+    designs = problem.control.designs.values() if problem.control is not None else ()
+    if not any(isinstance(d, SynthesisDesign) for d in designs) or (scheduler is None and workers == 1):
+        return contextlib.nullcontext(None)
+    from studio.uncertainty.engine import dask_client
+
+    return dask_client(workers, scheduler)
 
 
 def _renderer(formats):

@@ -55,6 +55,9 @@ class LoopAnalysis:
     phase_margins: tuple = ()
     gain_crossover_frequencies: tuple = ()
     poles_from: str = "roots of P"
+    loop_response: np.ndarray | None = None  # L on the grid (complex)
+    disk_margin: float | None = None  # alpha of the balanced (skew 0) disk: 1/max |S - T|/2
+    disk_margin_frequency: float | None = None
 
 
 def frequency_grid(sampling_time: float, poles_z: np.ndarray, points: int = GRID_POINTS, lowest: float | None = None) -> np.ndarray:
@@ -216,7 +219,7 @@ def _analysis(poles, poles_from, w, L, syp, sup, typ, loop, controller, sampling
     common = dict(
         stable=stable, poles=poles, max_pole_modulus=rho, syp_max_db=peak_db(syp, sensitivity("syp")),
         sup_max_db=peak_db(sup, sensitivity("sup")), typ_max_db=peak_db(typ, sensitivity("typ")),
-        frequencies=w, syp=syp, sup=sup, typ=typ, poles_from=poles_from,
+        frequencies=w, syp=syp, sup=sup, typ=typ, poles_from=poles_from, loop_response=L,
     )
     if not stable:
         return LoopAnalysis(
@@ -246,6 +249,11 @@ def _analysis(poles, poles_from, w, L, syp, sup, typ, loop, controller, sampling
     if gms:
         i = int(np.argmin(np.abs(np.log(gms))))
         gm, w_gm = gms[i], w_gms[i]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        balanced = np.abs(1 - L) / (2 * np.abs(1 + L))  # |S - T|/2
+        balanced_at = lambda x: float(np.abs(1 - loop(np.array([x]))[0]) / (2 * np.abs(1 + loop(np.array([x]))[0])))  # noqa: E731
+    disk_peak = 10 ** (peak_db(balanced, balanced_at) / 20)
+    k_disk = int(np.argmax(balanced))
     pms, w_pms, dtau = _phase_margins(L, w, loop)
     pm, w_pm = None, None
     if pms:
@@ -266,6 +274,8 @@ def _analysis(poles, poles_from, w, L, syp, sup, typ, loop, controller, sampling
         phase_crossover_frequencies=tuple(w_gms),
         phase_margins=tuple(pms),
         gain_crossover_frequencies=tuple(w_pms),
+        disk_margin=float(1 / disk_peak),
+        disk_margin_frequency=float(w[k_disk]),
         **common,
     )
 

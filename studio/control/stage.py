@@ -13,7 +13,7 @@ from studio.control.rst import RST, given, pole_placement
 from studio.errors import ProblemError
 from studio.plant.discretise import DiscreteTransferFunction
 from studio.plant.transfer import TransferFunction
-from studio.problem.schema import ControlSpec, GivenDesign, PolePlacementDesign, RobustDesign
+from studio.problem.schema import ControlSpec, GivenDesign, PolePlacementDesign, RobustDesign, SynthesisDesign
 
 
 @dataclass(frozen=True)
@@ -24,6 +24,7 @@ class DesignResult:
     margins: dict[str, LoopAnalysis]
     robust: RobustResult | None = None
     bezout_against: dict | None = None
+    synthesis: dict | None = None  # the search, the scores, the bound (:func:`_synthesis_summary`)
 
 
 @dataclass(frozen=True)
@@ -45,6 +46,10 @@ class Models:
     outputs: dict[str, TransferFunction] = field(default_factory=dict)  # u -> other signals (HOM)
     published: dict[str, DiscreteTransferFunction] = field(default_factory=dict)  # design-only models
     plant_delay: float = 0.0  # s, the plant's continuous input delay (in every discrete model already)
+    scenarios: tuple = ()  # ScenarioPlant (studio.control.search), drawn from the uncertainty section
+    scenario_seed: int | None = None
+    map_candidates: object = None  # how a synthesis runs its candidates (None: here, one after the other)
+    chunks: int = 1  # candidate lists handed to map_candidates
 
 
 def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
@@ -72,9 +77,10 @@ def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
             raise ProblemError(f"control.designs.{name}.model: no such model here (got {model!r})")
         return design_models[model]
 
-    order = sorted(spec.designs, key=lambda n: ("pole_placement", "given", "robust").index(spec.designs[n].type))
+    order = sorted(spec.designs, key=lambda n: ("pole_placement", "given", "robust", "synthesis").index(spec.designs[n].type))
     controllers: dict[str, RST] = {}
     robust_results: dict[str, RobustResult] = {}
+    syntheses = {}
     for name in order:
         design = spec.designs[name]
         where = f"control.designs.{name}"
@@ -90,16 +96,31 @@ def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
             result = robust_design(central, design, A, B, models.hom_d.ss, d, ts, where)
             robust_results[name] = result
             controllers[name] = result.controller
+        elif isinstance(design, SynthesisDesign):
+            from studio.control.search import synthesise_design
+
+            A, B = plant_of(name, design.model)
+            others = {k: v for k, v in design_models.items() if k != design.model}
+            scenarios = models.scenarios[: design.scenarios] if "uncertainty" in (design.robust_over or ()) else ()
+            result = synthesise_design(design, name, A, B, d, ts, others, scenarios, models.hom_d.ss,
+                                       discrete.get("hom"), models.map_candidates, models.chunks)
+            syntheses[name] = result
+            controllers[name] = result.controller
 
     targets = _targets(spec)
     designs = {}
     for name in spec.designs:
         design, ctl = spec.designs[name], controllers[name]
         # a robust design is verified on a grid ten times denser than the one it was designed on
-        points = max(GRID_POINTS, 10 * design.grid_points) if isinstance(design, RobustDesign) else GRID_POINTS
+        points = GRID_POINTS
+        if isinstance(design, RobustDesign):
+            points = max(GRID_POINTS, 10 * design.grid_points)
+        elif isinstance(design, SynthesisDesign):
+            points = max(GRID_POINTS, 10 * design.search.grid_points)
         tm, td = targets["modulus_margin"], targets["delay_margin"]
         margins = {}
-        for model in dict.fromkeys((*discrete, ctl.design_model, "hom")):  # the HOM on its sampled state space
+        extra = [m for m in (design.robust_over or ()) if m in design_models] if isinstance(design, SynthesisDesign) else []
+        for model in dict.fromkeys((*discrete, ctl.design_model, *extra, "hom")):  # the HOM on its sampled state space
             if model == "hom":
                 margins[model] = analyse_sampled_loop(ctl.R, ctl.S, models.hom_d.ss, d, tm, td, points)
             else:
@@ -110,15 +131,52 @@ def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
             target_P = controllers[design.bezout_against].P
             residual = poly.add(ctl.P, -target_P)
             against = {"design": design.bezout_against, "P": target_P, "residual": float(np.max(np.abs(residual)))}
+        summary = None
+        if name in syntheses:
+            summary = _synthesis_summary(design, syntheses[name], margins, models, d, ts)
         designs[name] = DesignResult(
             name=name, kind=design.type, controller=ctl, margins=margins,
-            robust=robust_results.get(name), bezout_against=against,
+            robust=robust_results.get(name), bezout_against=against, synthesis=summary,
         )
     return ControlResult(sampling_time=ts, delay=d, designs=designs, targets=targets)
 
 
 def _targets(spec: ControlSpec) -> dict:
     robust = [dsg for dsg in spec.designs.values() if isinstance(dsg, RobustDesign)]
-    dm = robust[0].modulus_margin if robust else 0.5
-    tau = robust[0].delay_margin if robust and robust[0].delay_margin is not None else spec.sampling_time
-    return {"modulus_margin": dm, "delay_margin": tau}
+    if robust:
+        dm, tau = robust[0].modulus_margin, robust[0].delay_margin
+    else:
+        goals = [dsg.goals for dsg in spec.designs.values() if isinstance(dsg, SynthesisDesign)]
+        dm, tau = (goals[0].modulus_margin, goals[0].delay_margin) if goals else (0.5, None)
+    return {"modulus_margin": dm, "delay_margin": tau if tau is not None else spec.sampling_time}
+
+
+def _synthesis_summary(design: SynthesisDesign, result, margins: dict, models: Models, d: int, ts: float) -> dict:
+    """The search, the chosen poles and Q, and the goals' scores on every model (exact analyses)."""
+    from studio.control import search
+
+    goals = {"modulus_margin": design.goals.modulus_margin,
+             "delay_margin": design.goals.delay_margin if design.goals.delay_margin is not None else ts,
+             "sup_max_db": design.goals.sup_max_db}
+    robust_over = search.resolved_robust_over(design, {m: None for m in margins})
+    on = [design.model] + [m for m in robust_over if m not in ("uncertainty", design.model)]
+    scores = {m: search.goal_scores(margins[m], goals) for m in on if m in margins}
+    worst, met, scenario_analysis = None, None, None
+    scenarios = models.scenarios[: design.scenarios] if "uncertainty" in robust_over else ()
+    if scenarios:
+        per, analyses = search.scenario_scores(result.controller, scenarios, d, ts, goals)
+        k = int(np.argmin([min(sc.values()) for sc in per]))
+        met = sum(all(v >= 1 - 1e-9 for v in sc.values()) for sc in per)
+        s, a = scenarios[k], analyses[k]
+        scores["worst_scenario"] = per[k]
+        worst = {"index": s.index, "parameters": dict(s.parameters), "stable": bool(a.stable),
+                 "modulus_margin": a.modulus_margin, "delay_margin": a.delay_margin, "sup_max_db": a.sup_max_db}
+        scenario_analysis = a
+    c = result.candidate
+    return {
+        "result": result, "goals": goals, "robust_over": robust_over, "scores": scores, "worst_scenario": worst, "worst_analysis": scenario_analysis,
+        "scenarios": {"count": len(scenarios),
+                      "meeting_all_goals": met, "seed": models.scenario_seed},
+        "bound": search.bound(result, len(scenarios), design.confidence),
+        "poles": {"natural_frequency": c.natural_frequency, "damping": c.damping, "auxiliary": c.auxiliary},
+    }

@@ -79,6 +79,10 @@ class Margins:
     phase_margins: Real | None = field(default=None, metadata=OPTIONAL)
     gain_crossover_frequencies: Real | None = field(default=None, metadata=OPTIONAL)
     closed_loop_poles_from: str | None = field(default=None, metadata=OPTIONAL)
+    disk_margin: float | None = field(default=None, metadata=OPTIONAL)  # alpha, skew 0
+    disk_margin_frequency: float | None = field(default=None, metadata=OPTIONAL)
+    disk_gain_margin: Real | None = field(default=None, metadata=OPTIONAL)  # [low, high] gain factors
+    disk_phase_margin: float | None = field(default=None, metadata=OPTIONAL)  # degrees
 
 
 @dataclass(frozen=True)
@@ -89,6 +93,8 @@ class Curves:
     syp_db: Real
     sup_db: Real
     typ_db: Real
+    loop_re: Real | None = field(default=None, metadata=OPTIONAL)  # L on w: the Nyquist plot
+    loop_im: Real | None = field(default=None, metadata=OPTIONAL)
 
 
 @dataclass(frozen=True)
@@ -101,6 +107,40 @@ class Robust:
     Q: Real
     sup_peak_db: float | None
     grid_points: int
+
+
+@dataclass(frozen=True)
+class Synthesis:
+    """A design synthesised from goals (``control.designs.<d>.synthesis``).
+
+    ``scores`` by model (the design model, each of ``robust_over``, ``worst_scenario``) and goal:
+    achieved/required (``sup_max_db``: required/achieved in linear units), >= 1 where met.
+    """
+
+    objective: str
+    objective_value: float | None
+    objective_unit: str
+    goals: Json
+    robust_over: Json
+    natural_frequency: float
+    damping: float
+    auxiliary: float
+    fir_length: int
+    Q: Real
+    scores: Json
+    scenarios: Json
+    scenario_bound: Json
+    search: Json
+    seconds: float
+    grid_points: int
+    worst_scenario: Json = field(default=None, metadata=OPTIONAL)
+    validation: Json = field(default=None, metadata=OPTIONAL)
+    worst_scenario_curves: Curves | None = field(default=None, metadata=OPTIONAL)
+
+    @property
+    def all_goals_met(self) -> bool:
+        """Every score on every model (and the worst scenario) at least 1."""
+        return all(v >= 1 - 1e-9 for sc in self.scores.values() for v in sc.values())
 
 
 @dataclass(frozen=True)
@@ -164,12 +204,18 @@ class Design:
     curves: dict[str, Curves]
     bezout_against: BezoutAgainst | None = field(default=None, metadata=OPTIONAL)
     robust: Robust | None = field(default=None, metadata=OPTIONAL)
+    synthesis: Synthesis | None = field(default=None, metadata=OPTIONAL)
     simulation: dict[str, dict[str, SimulationRun]] | None = field(default=None, metadata=OPTIONAL)
     # filled in by the Control record that holds the design (not stored in results.json)
     name: str = field(default="", metadata=CONTEXT)
     sampling_time: float = field(default=1.0, metadata=CONTEXT)
     delay: int = field(default=0, metadata=CONTEXT)
     plants: Mapping[str, tuple] = field(default_factory=dict, repr=False, metadata=CONTEXT)
+
+    @property
+    def scores(self) -> dict | None:
+        """A synthesised design's goal scores by model (achieved/required, >= 1 met); None otherwise."""
+        return self.synthesis.scores if self.synthesis is not None else None
 
     def loop(self, model: str = "hom"):
         """The open loop L(z) = q^-d B R / (A S) on ``model`` as a discrete control.TransferFunction."""

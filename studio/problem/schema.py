@@ -16,6 +16,8 @@ from studio.problem.types import (  # noqa: F401 - re-exported: the schema's pub
 from studio.problem.uncertainty import (  # noqa: F401
     MAX_SAMPLES, NormalDistribution, NormalParameters, RelativeRange, UncertaintySpec, UniformRange,
 )
+from studio.problem.poles import ClosedLoopPoles, ContinuousPair, Tracking  # noqa: F401
+from studio.problem.synthesis import SynthesisDesign, SynthesisGoals, SynthesisSearch  # noqa: F401
 
 
 class Polynomials(Strict):
@@ -229,46 +231,6 @@ class ReductionSpec(Strict):
     published: dict[str, PublishedModel] = {}
 
 
-class ContinuousPair(Strict):
-    """A continuous second-order specification mapped to discrete poles exp(s Ts)."""
-
-    natural_frequency: Positive  # rad/s
-    damping: Positive
-
-
-class ClosedLoopPoles(Strict):
-    """The desired closed-loop polynomial P, as a product of factors.
-
-    ``poles`` and ``auxiliary`` are discrete poles (z-plane): a number is a real pole, a pair
-    ``[re, im]`` is a complex pole whose conjugate is added.
-    """
-
-    plant_poles: bool = False
-    continuous: list[ContinuousPair] = Field([], max_length=100)
-    poles: list[Finite | Annotated[list[Finite], Field(min_length=2, max_length=2)]] = Field([], max_length=100)
-    auxiliary: list[Finite] = Field([], max_length=100)
-
-    @model_validator(mode="after")
-    def _inside_unit_circle(self) -> ClosedLoopPoles:
-        for key in ("poles", "auxiliary"):
-            for i, p in enumerate(getattr(self, key)):
-                modulus = abs(complex(*p)) if isinstance(p, list) else abs(p)
-                if modulus >= 1:
-                    raise ValueError(f"{key}[{i}] = {p} is not inside the unit circle (|z| = {modulus:.4g})")
-        return self
-
-
-class Tracking(Strict):
-    """T = P/B(1); with ``reference_model``, the reference is first filtered by Bm/Am, Bm = Am(1).
-
-    ``notch_frequencies`` (rad/s) put zeros of Bm on the unit circle there (unit static gain
-    kept), so the reference never excites a lightly damped mode the ROM does not have.
-    """
-
-    reference_model: ClosedLoopPoles | None = None
-    notch_frequencies: list[Positive] = Field([], max_length=20)
-
-
 class PolePlacementDesign(Strict):
     """``model``: ``rom`` (the studio's ROM), ``hom``, or the name of a ``reduction.published`` model."""
 
@@ -310,7 +272,7 @@ class RobustDesign(Strict):
     grid_points: int = Field(400, ge=20, le=20000)
 
 
-Design = Annotated[PolePlacementDesign | GivenDesign | RobustDesign, Field(discriminator="type")]
+Design = Annotated[PolePlacementDesign | GivenDesign | RobustDesign | SynthesisDesign, Field(discriminator="type")]
 
 
 class ControlSpec(Strict):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from studio.report.figures import color, figure, log_decimate, to_svg
+from studio.report.figures import _PALETTE, color, figure, log_decimate, to_svg
 from studio.report.responses import bode, impulse, step
 
 LABELS = {"hom": "HOM", "ga": "GA only", "hybrid": "hybrid (GA + IPOPT)", "balanced_truncation": "balanced truncation",
@@ -245,4 +245,48 @@ def worst_poles(worst: dict) -> str:
         ax.set_ylim(-lim, lim)
         ax.set_aspect("equal")
         ax.set_title(f"{name}: sample {w['sample']}", fontsize=7)
+    return to_svg(fig)
+
+
+def nyquist(curves_by_model: dict, modulus_target: float) -> str:
+    """L(e^{jw Ts}) for 0 < w <= Nyquist (and its mirror image), the critical point and the ΔM circle."""
+    fig, ax = figure(4.2, 3.6)
+    ax = ax[0, 0]
+    styles = {"rom": ("#1b9e77", "-"), "hom": ("#222222", "--")}
+    for i, (model, c) in enumerate(curves_by_model.items()):
+        if c.loop_re is None:
+            continue
+        L = np.asarray(c.loop_re) + 1j * np.asarray(c.loop_im)
+        keep = np.abs(1 + L) < 4  # near -1 is what a margin is about; the integrator's branch runs off to infinity
+        colour, ls = styles.get(model, (color(model, i + 2), "-."))
+        shown = np.where(keep, L, np.nan)
+        ax.plot(shown.real, shown.imag, color=colour, ls=ls, label=model.upper() if model in styles else model)
+        ax.plot(shown.real, -shown.imag, color=colour, ls=ls, lw=0.5, alpha=0.5)
+    t = np.linspace(0, 2 * np.pi, 200)
+    ax.plot(-1 + modulus_target * np.cos(t), modulus_target * np.sin(t), "r--", lw=0.8, label=f"|1 + L| = ΔM = {modulus_target}")
+    ax.plot([-1], [0], "r+", ms=8)
+    ax.set_xlim(-3, 1.5)
+    ax.set_ylim(-2.2, 2.2)
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel("Re L")
+    ax.set_ylabel("Im L")
+    ax.legend(loc="lower right", fontsize=6)
+    return to_svg(fig)
+
+
+def trade_off(points: list[dict], chosen: dict, objective: str, unit: str) -> str:
+    """The search: each feasible candidate's objective against its worst-case ΔM, the chosen one marked."""
+    fig, ax = figure(6.5, 2.6)
+    ax = ax[0, 0]
+    feasible = [p for p in points if p["feasible"] and p["objective"] is not None]
+    for j, z in enumerate(sorted({p["damping"] for p in feasible})):
+        group = [p for p in feasible if p["damping"] == z]
+        ax.scatter([p["worst_modulus_margin"] for p in group], [p["objective"] for p in group], s=12,
+                   color=_PALETTE[j % len(_PALETTE)], label=f"damping {z:g}")
+    if chosen.get("objective") is not None:
+        ax.scatter([chosen["worst_modulus_margin"]], [chosen["objective"]], s=80, facecolors="none", edgecolors="r",
+                   label="chosen")
+    ax.set_xlabel("worst-case ΔM over the models and scenarios (design grid)")
+    ax.set_ylabel(f"{objective.replace('_', ' ')}" + (f" ({unit})" if unit else ""))
+    ax.legend(loc="best", fontsize=6)
     return to_svg(fig)

@@ -21,10 +21,10 @@ import numpy as np
 import scipy.linalg
 
 from studio.control.rst import RST
+from studio.control.settling import SETTLING_BAND, last_exit  # noqa: F401 - their home before issue 17
 from studio.plant.realisation import modal_realisation
 from studio.plant.transfer import TransferFunction
 
-SETTLING_BAND = 0.02
 
 
 @dataclass(frozen=True)
@@ -224,12 +224,3 @@ def metrics(sim: Simulation, disturbance_time: float | None, sampling_time: floa
     )
 
 
-def last_exit(t, err, band):
-    """The time after which |err| stays within ``band``; None if it is outside at the end."""
-    outside = np.nonzero(np.abs(err) > band)[0]
-    if not outside.size:
-        return float(t[0])
-    last = outside[-1]
-    if last == t.size - 1:
-        return None
-    return float(t[last + 1])

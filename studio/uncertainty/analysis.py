@@ -28,7 +28,7 @@ from studio.simulate.closed_loop import SETTLING_BAND, last_exit
 SWEEP_GRID_POINTS = 600  # margins per sample: the grid is densified around every resonance anyway
 ENVELOPE_POINTS = 200
 METRICS = ("stable", "max_pole_modulus", "modulus_margin", "delay_margin", "gain_margin", "phase_margin",
-           "overshoot", "settling_time", "peak_u", "disturbance_rejection_time")
+           "overshoot", "settling_time", "peak_u", "disturbance_rejection_time", "sup_max_db")
 CURVES = ("plant_db", "loop_db", "loop_phase_deg", "syp_db", "sup_db", "typ_db")
 
 
@@ -91,7 +91,7 @@ def analyse_sample(context: SweepContext, values: np.ndarray, rng: np.random.Gen
         row[f"{name}.stable"] = bool(a.stable)
         row[f"{name}.max_pole_modulus"] = a.max_pole_modulus
         row[f"{name}.poles"] = [[float(p.real), float(p.imag)] for p in a.poles]
-        for key in ("modulus_margin", "delay_margin", "gain_margin", "phase_margin"):
+        for key in ("modulus_margin", "delay_margin", "gain_margin", "phase_margin", "sup_max_db"):
             row[f"{name}.{key}"] = getattr(a, key)
         row.update({f"{name}.{k}": v for k, v in step_metrics(ctl, A, B, context, noise).items()})
         curves[name] = loop_curves(ctl, A, B, d, ts, context.frequencies)

@@ -31,12 +31,13 @@ _DEPENDENCIES = ("numpy", "scipy", "control", "slycot", "casadi", "cvxpy", "pyda
 
 def solve(
     problem: Problem, source: str = "<problem>", progress: Progress | None = None, on_generation: OnGeneration | None = None,
-    problem_file: str | None = None,
+    problem_file: str | None = None, client=None,
 ) -> ResultsRecord:
     """Run every stage the problem asks for.
 
     ``progress(line)`` receives a line per stage; ``on_generation(generation, generations, best)``
-    is called once per GA generation; ``problem_file`` (the file's text) goes into the provenance.
+    is called once per GA generation; ``problem_file`` (the file's text) goes into the provenance;
+    ``client`` (a Dask client) runs a synthesis's candidates and its validation on its workers.
     """
     say = progress or (lambda _line: None)
     timings: dict[str, float] = {}
@@ -84,7 +85,7 @@ def solve(
         if problem.control.designs:
             say(f"RST designs: {', '.join(problem.control.designs)}")
             with _timed(timings, "control"):
-                parts["control"] = _control(problem, plant, hom_d, rom, rom_d, published_d)
+                parts["control"] = _control(problem, plant, hom_d, rom, rom_d, published_d, client, say)
 
     parts["checks"] = tuple(checks)
     failed = [c for c in checks if c.get("passed") is False]
@@ -102,23 +103,66 @@ def solve(
     return replace(record, paper_comparison=tuple(comparison) if comparison else None, provenance=provenance)
 
 
-def _control(problem: Problem, plant, hom_d, rom, rom_d, published_d):
+def _control(problem: Problem, plant, hom_d, rom, rom_d, published_d, client=None, say=lambda _line: None):
     from studio.control import Models, design_controllers
     from studio.control.results import control_record
+    from studio.problem.schema import SynthesisDesign
     from studio.simulate.stage import simulate_designs
 
     outputs = {}
     if plant.chain is not None:
         outputs = {"actuator_extension": plant.chain.actuator_extension, "roll_moment": plant.chain.roll_moment}
+    synthesis = {n: d for n, d in problem.control.designs.items() if isinstance(d, SynthesisDesign)}
+    scenarios, scenario_seed = (), None
+    wanted = max((d.scenarios for d in synthesis.values() if "uncertainty" in (d.robust_over or ())), default=0)
+    if wanted and problem.uncertainty is not None:
+        from studio.uncertainty.scenarios import scenario_plants
+
+        say(f"drawing {wanted} scenario plants from the uncertainty section")
+        scenario_seed, scenarios = scenario_plants(problem, wanted)
+    map_candidates, chunks = None, 1
+    if client is not None and synthesis:
+        map_candidates, chunks = _client_map(client), 4 * max(1, len(client.scheduler_info().get("workers", {})))
     models = Models(hom=plant.hom, hom_d=hom_d, rom=rom, rom_d=rom_d, outputs=outputs, published=published_d,
-                    plant_delay=plant.delay)
+                    plant_delay=plant.delay, scenarios=scenarios, scenario_seed=scenario_seed,
+                    map_candidates=map_candidates, chunks=chunks)
+    if synthesis:
+        say(f"synthesis from goals: {', '.join(synthesis)}" + (f" on {chunks // 4} Dask workers" if client is not None else ""))
     control = design_controllers(problem.control, models)
+    control = _validated(problem, control, synthesis, client, say)
     simulations = None
     if problem.simulation is not None:
         rng = np.random.default_rng(problem.simulation.seed)
         controllers = {name: d.controller for name, d in control.designs.items()}
         simulations = simulate_designs(controllers, models, problem.simulation, control.sampling_time, control.delay, rng)
     return control_record(control, simulations)
+
+
+def _client_map(client):
+    """Candidate lists mapped on a Dask client's workers, results in the lists' order."""
+    def run(fn, data, chunks):
+        futures = [client.submit(fn, data, chunk, pure=False, retries=2) for chunk in chunks]
+        return client.gather(futures)
+    return run
+
+
+def _validated(problem: Problem, control, synthesis: dict, client, say):
+    """Each synthesised design checked on its held-out plants (the sweep engine), into its summary."""
+    from dataclasses import replace
+
+    if not synthesis or problem.uncertainty is None:
+        return control
+    from studio.uncertainty.scenarios import validate
+
+    designs = dict(control.designs)
+    for name, spec in synthesis.items():
+        if not spec.validation_samples:
+            continue
+        say(f"validating {name} on {spec.validation_samples} held-out plants")
+        d = designs[name]
+        out = validate(problem, name, d.controller, d.synthesis["goals"], spec.validation_samples, control.targets, client)
+        designs[name] = replace(d, synthesis={**d.synthesis, "validation": out})
+    return replace(control, designs=designs)
 
 
 def _discrete(problem: Problem, hom_d, rom_d, published_d: dict, rom_name: str | None) -> Discrete:

@@ -44,9 +44,67 @@ def _design(name: str, d, tg) -> Section:
     for model, m in d.margins.items():
         if m.note:
             sub.text.append(f"{model.upper()}: {m.note}.")
+    disks = [f"{model.upper()} α = {fmt(m.disk_margin, 4)} (gain × [{fmt(m.disk_gain_margin[0], 4)}, {fmt(m.disk_gain_margin[1], 4)}], "
+             f"phase ± {fmt(m.disk_phase_margin, 4)}°)" for model, m in d.margins.items() if m.disk_margin is not None]
+    if disks:
+        sub.text.append("Disk margins (skew 0, gain and phase varied at once): " + "; ".join(disks) + ".")
+    if d.synthesis is not None:
+        _synthesis(sub, d.synthesis)
     poles = {m: np.asarray(v.closed_loop_poles) for m, v in d.margins.items() if m in ("rom", "hom")}
     sub.figures.append(Figure("discrete_pole_map", (poles,), "Closed-loop poles and the unit circle"))
     curves = {m: v for m, v in d.curves.items() if m in ("rom", "hom")}
     sub.figures.append(Figure("sensitivities", (curves, tg.modulus_margin, tg.delay_margin),
                               "Sensitivity functions with their templates (ΔM and Δτ)"))
+    loops = dict(curves)
+    if d.synthesis is not None and d.synthesis.worst_scenario_curves is not None:
+        loops[f"worst scenario {d.synthesis.worst_scenario['index']}"] = d.synthesis.worst_scenario_curves
+    goal = d.synthesis.goals["modulus_margin"] if d.synthesis is not None else tg.modulus_margin
+    sub.figures.append(Figure("nyquist", (loops, goal), "Nyquist plot of L with the ΔM circle around −1"))
     return sub
+
+
+def _synthesis(sub: Section, s) -> None:
+    """The search, the scores per model and goal, the validation and the scenario bound."""
+    value = f"{fmt(s.objective_value, 4)} {s.objective_unit}".strip()
+    search = s.search
+    sub.text.append(
+        f"Synthesised from goals: objective {s.objective.replace('_', ' ')} = {value}; dominant pair natural frequency "
+        f"{fmt(s.natural_frequency, 4)} rad/s, damping {fmt(s.damping, 3)}, auxiliary poles at {fmt(s.auxiliary, 3)}, "
+        f"Q of FIR length {s.fir_length} (Q = {poly_str(s.Q)}). Search: {search['candidates']} candidates, "
+        f"{search['feasible']} feasible, {search['seconds']:.2f} s, on {s.grid_points} frequencies; robust over "
+        f"{', '.join(s.robust_over) or 'the design model only'}."
+    )
+    goals = [g for g in ("modulus_margin", "delay_margin", "sup_max_db") if s.goals.get(g) is not None]
+    required = {"modulus_margin": "ΔM ≥ {}", "delay_margin": "Δτ ≥ {} s", "sup_max_db": "|Sup| ≤ {} dB"}
+    rows, status = [], []
+    for model, scores in s.scores.items():
+        met = all(scores.get(g, 1) >= 1 - 1e-9 for g in goals)
+        rows.append([model] + [fmt(scores.get(g), 4) for g in goals] + ["met" if met else "NOT MET"])
+        status.append("pass" if met else "fail")
+    sub.tables.append(Table(["model"] + [required[g].format(fmt(s.goals[g], 4)) for g in goals] + ["goals"], rows, status,
+                            caption="Goal scores (achieved / required; ≥ 1 met), from each loop's own poles and margins"))
+    if s.worst_scenario is not None:
+        sc = s.scenarios
+        params = ", ".join(f"{k} = {v:.5g}" for k, v in s.worst_scenario["parameters"].items())
+        sub.text.append(f"Scenarios: {sc['count']} plants drawn from the uncertainty section (seed {sc['seed']}), "
+                        f"{sc['meeting_all_goals']} meeting every goal; the worst is scenario {s.worst_scenario['index']} ({params}).")
+    b = s.scenario_bound
+    if b.get("epsilon") is not None:
+        sub.text.append(f"Scenario bound (Campi–Garatti): with {b['scenarios']} scenarios, {b['decision_variables']} decision "
+                        f"variables and β = {fmt(b['beta'], 3)} shared by {b['candidates']} candidates, a new plant violates the "
+                        f"design's robustness constraints with probability at most ε = {fmt(b['epsilon'], 4)}.")
+    v = s.validation
+    if v:
+        lo, hi = v["p_stable_wilson95"]
+        glo, ghi = v["p_all_goals_wilson95"]
+        row = [v["analysed"], f"{fmt(v['p_stable'], 5)} [{fmt(lo, 5)}, {fmt(hi, 5)}]",
+               f"{fmt(v['p_all_goals'], 5)} [{fmt(glo, 5)}, {fmt(ghi, 5)}]"]
+        w = v.get("worst_sample")
+        row.append(f"sample {w['sample']}: score {fmt(w['score'], 4)}, ΔM {fmt(w['modulus_margin'], 4)}" if w else "–")
+        sub.tables.append(Table(["held-out plants", "P(stable) [95 % Wilson]", "P(all goals) [95 % Wilson]", "worst"], [row],
+                                ["pass" if v["p_all_goals"] == 1 else "fail"],
+                                caption=f"Validation on held-out plants (seed {v['seed']}, {v['engine']}, {v['seconds']:.1f} s)"))
+    chosen = next((p for p in search["trade_off"] if p["natural_frequency"] == s.natural_frequency
+                   and p["damping"] == s.damping and p["auxiliary"] == s.auxiliary), {})
+    sub.figures.append(Figure("trade_off", (search["trade_off"], chosen, s.objective, s.objective_unit),
+                              "The search: objective against worst-case ΔM of each feasible candidate"))

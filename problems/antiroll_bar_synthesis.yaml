@@ -1,0 +1,97 @@
+# The same actuator built from its physics: eqs. (1)-(4) with the Table 2 parameters of the
+# paper (seed/000). m*g*h is not printed; 9.176e4 N*m reproduces eq. (5).
+name: antiroll_bar_synthesis
+description: >
+  Hydraulic anti-roll-bar actuator from eqs. (1)-(4) and Table 2, with the payload m.g.h, the
+  oil bulk modulus beta_e and the hydraulic stiffness K_h varying from car to car: an RST design
+  synthesised from goals (modulus and delay margins on the ROM, the HOM and 200 scenario
+  actuators; the fastest disturbance rejection), beside the hand-tuned robust design.
+plant:
+  physical:
+    model: antiroll_bar_actuator
+    parameters:
+      beta_e: 6.89e6      # N/m^2, effective bulk modulus
+      A_p: 0.0123         # m^2, piston area
+      C: 10000.0          # N s/m, damper coefficient
+      d_a: 0.215          # m
+      d_d: 0.23           # m
+      d_s: 0.535          # m
+      d_T: 0.93           # m, half-track width
+      I_arb: 6.10         # kg m^2
+      I_p: 9500.0         # kg m^2
+      k_s: 2.37e5         # N/m
+      K_arb: 1.02e6       # N m/rad
+      K_h: 1.1033e7       # N/m
+      K_pe: 4.21e-11      # (m^3/s)/(N/m^2)
+      K_x: 2.5            # (m^3/s)/m
+      L: 0.552            # m
+      M_t: 65.9816        # kg
+      B_p: 539.6201
+      P_s: 210.0          # bar
+      V_t: 0.0014         # m^3
+      mgh: 9.176e4        # N m, not printed in the paper
+      transducer_ratio: false
+reduction:
+  order: 2
+  criterion: l1
+  ga:
+    seed: 1
+  published:
+    paper:
+      num: [-1.848, 21.17]
+      den: [1, 1.293, 0.3648]
+      error: 4.7147225
+      criterion: l1
+      source: "paper eq. (9); L1 error as printed in section 3.3"
+control:
+  sampling_time: 0.1
+  delay: 0
+  designs:
+    studio:                # the paper's specification on studio's hybrid ROM (the robust design's centre)
+      type: pole_placement
+      model: rom
+      closed_loop:
+        plant_poles: true  # P = A (1 - 0.5 q^-1)
+        auxiliary: [0.5]
+      integrator: true
+      tracking:
+        reference_model:
+          poles: [0.8187, 0.5]
+    robust:                # hand-tuned Youla-Kucera refinement (as in antiroll_bar_uncertain.yaml)
+      type: robust
+      central: studio
+      fir_length: 6
+      modulus_margin: 0.5
+      delay_margin: 0.1
+      hom_robustness: true
+      tracking:
+        reference_model:
+          poles: [0.8187, 0.5]
+        notch_frequencies: [11.08]
+    tuned:                 # synthesised from goals: no pole, FIR length or margin picked by hand
+      type: synthesis
+      model: rom
+      integrator: true
+      goals:
+        modulus_margin: 0.5
+        delay_margin: 0.1  # s
+        sup_max_db: 20     # bound on |Sup|: actuator effort and measurement noise
+      objective: disturbance_rejection
+      robust_over: [rom, hom, uncertainty]
+      scenarios: 200
+      validation_samples: 2000
+      tracking:
+        reference_model:
+          poles: [0.8187, 0.5]
+        notch_frequencies: [11.08]
+simulation:
+  duration: 10.0
+uncertainty:
+  samples: 1000
+  seed: 7
+  sampling: latin_hypercube
+  parameters:
+    mgh: {relative: 0.3}       # payload m.g.h, +-30 %
+    beta_e: {relative: 0.2}    # oil bulk modulus (temperature, entrained air), +-20 %
+    K_h: {relative: 0.1}       # hydraulic stiffness, +-10 %
+  redesign: false

@@ -1,0 +1,290 @@
+"""The synthesis design of the control stage: the search, the chosen controller, its scores.
+
+:mod:`studio.control.synthesis` holds the numerics (the inner cone program, the objectives,
+the certificate, the scenario bound); this module builds their data from the stage's models,
+runs the candidates (through ``map_candidates``: serially, or on the sweep engine's workers),
+picks the best and scores it on every model exactly (closed-loop eigenvalues and margins).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from studio.control import polynomials as poly
+from studio.control.margins import analyse_loop, frequency_grid
+from studio.control.rst import RST, reference_model
+from studio.control.synthesis import (
+    MAXIMISED, OBJECTIVE_UNITS, Candidate, Outcome, SynthesisData, blocking_goal, central_controller, closed_loop_for,
+    controller_of, evaluate, scenario_bound,
+)
+from studio.errors import ProblemError
+from studio.problem.schema import SynthesisDesign
+
+# the goals are imposed on the design grid 0.2 % tighter than asked: between grid points a
+# binding constraint dips by up to ~1e-4 (measured on the test corpus), and the exact check
+# afterwards, on every model, must find the goal met
+GRID_ALLOWANCE = 2e-3
+SCENARIO_GRID_POINTS = 600  # the exact check on each scenario plant (as a sweep's)
+MapCandidates = Callable  # (evaluate, data, list of candidate lists) -> list of outcome lists
+
+
+@dataclass(frozen=True)
+class ScenarioPlant:
+    """One plant drawn from the uncertainty section, sampled: (A, B) ascending q^-1."""
+
+    index: int
+    parameters: dict
+    A: np.ndarray
+    B: np.ndarray
+
+
+@dataclass(frozen=True)
+class SynthesisResult:
+    controller: RST
+    candidate: Candidate
+    fir_length: int
+    q: np.ndarray
+    objective: float
+    outcomes: tuple[Outcome, ...]
+    data: SynthesisData
+    seconds: float
+    grid_points: int
+
+
+def resolved_robust_over(spec: SynthesisDesign, models: dict) -> list[str]:
+    """``robust_over`` as given, or by default the ROM (where there is one) and the HOM."""
+    if spec.robust_over is not None:
+        return list(spec.robust_over)
+    return [m for m in ("rom", "hom") if m == "hom" or m in models or m == spec.model]
+
+
+def serial_map(fn, data, chunks):
+    return [fn(data, chunk) for chunk in chunks]
+
+
+def synthesise_design(
+    spec: SynthesisDesign, name: str, A, B, delay: int, ts: float, models: dict, scenarios: tuple[ScenarioPlant, ...],
+    hom, hom_polynomials, map_candidates: MapCandidates | None = None, chunks: int = 1,
+) -> SynthesisResult:
+    """Search P and Q for ``spec`` on the design model (A, B).
+
+    Parameters
+    ----------
+    models : dict
+        name -> (A, B) of every polynomial model ``robust_over`` may name (the design model aside).
+    scenarios : tuple of ScenarioPlant
+        The scenario plants (``robust_over`` holding ``uncertainty``).
+    hom : SampledStateSpace
+        The sampled HOM (its response for ``robust_over: hom``; the objective's loop).
+    hom_polynomials : (A, B) or None
+        The HOM's coefficients where they are accurate (the objective's simulation is then a filter).
+    """
+    where = f"control.designs.{name}"
+    t0 = time.perf_counter()
+    robust_over = resolved_robust_over(spec, models)
+    if "uncertainty" in robust_over and not scenarios:
+        raise ProblemError(f"{where}.robust_over: 'uncertainty' needs an uncertainty section in the problem file",
+                           key=f"{where}.robust_over")
+    A, B = np.asarray(A, float), np.asarray(B, float)
+    scenario_poles = _representative_poles([poly.roots_z(s.A) for s in scenarios])
+    grid_poles = np.concatenate([hom.poles, poly.roots_z(A), scenario_poles])
+    w = frequency_grid(ts, grid_poles, points=spec.search.grid_points)
+    w = w[w > 0]
+    fr = lambda p: poly.frequency_response(p, w, ts)  # noqa: E731
+    G = fr(poly.shift(B, delay)) / fr(A)
+    G_hom = hom.frequency_response(w) * np.exp(-1j * w * ts * delay)
+
+    labels, deltas = [], []
+    for model in robust_over:
+        if model == spec.model:
+            continue
+        if model == "uncertainty":
+            for s in scenarios:
+                labels.append(f"scenario {s.index} ({_parameters_text(s.parameters)})")
+                deltas.append(fr(poly.shift(s.B, delay)) / fr(s.A) / G - 1)
+        elif model == "hom":
+            labels.append("hom")
+            deltas.append(G_hom / G - 1)
+        elif model in models:
+            Am, Bm = models[model]
+            labels.append(model)
+            deltas.append(fr(poly.shift(Bm, delay)) / fr(Am) / G - 1)
+        else:
+            raise ProblemError(f"{where}.robust_over: no model {model!r} here (have {sorted({*models, 'hom', 'uncertainty'})})",
+                               key=f"{where}.robust_over")
+    H_S = np.array([1.0, -1.0]) if spec.integrator else np.ones(1)
+    tau = spec.goals.delay_margin if spec.goals.delay_margin is not None else ts
+    nyquist = np.pi / ts
+    frequencies = spec.search.natural_frequencies or list(np.geomspace(nyquist / 100, 0.4 * nyquist, 14))
+    horizon = int(min(ITSE_CAP, max(100, math.ceil(6 * 4 / (min(spec.search.dampings + [1.0]) * min(frequencies) * ts)))))
+    data = SynthesisData(
+        A=A, B=B, delay=delay, sampling_time=ts, H_S=H_S, H_R=np.ones(1), w=w,
+        modulus_margin=spec.goals.modulus_margin * (1 + GRID_ALLOWANCE), delay_margin=tau * (1 + GRID_ALLOWANCE),
+        sup_max=10 ** (spec.goals.sup_max_db / 20) / (1 + GRID_ALLOWANCE) if spec.goals.sup_max_db is not None else None,
+        objective=spec.objective, labels=tuple(labels),
+        delta=np.array(deltas) if deltas else np.zeros((0, w.size), complex),
+        hom_polynomials=hom_polynomials, hom_response=G_hom,
+        hom_system=None if hom_polynomials is not None else hom,
+        fir_lengths=tuple(sorted(set(spec.search.fir_lengths))), horizon=horizon,
+    )
+    try:
+        central_controller(data, closed_loop_for(data, Candidate(frequencies[0], spec.search.dampings[0], spec.search.auxiliary[0])))
+    except ProblemError as exc:
+        raise ProblemError(f"{where}: {exc}", key=where) from None
+
+    run = map_candidates or serial_map
+    candidates = [Candidate(float(f), float(z), float(a)) for f in frequencies for z in spec.search.dampings
+                  for a in spec.search.auxiliary]
+    outcomes = _run(run, data, candidates, chunks)
+    feasible = [o for o in outcomes if o.q is not None]
+    if feasible and spec.search.refine:
+        best = _best(feasible, spec.objective)
+        more = [Candidate(float(f), z, a) for f in _between(frequencies, best.candidate.natural_frequency)
+                for z in spec.search.dampings for a in spec.search.auxiliary]
+        outcomes += _run(run, data, more, chunks)
+        feasible = [o for o in outcomes if o.q is not None]
+    if not feasible:
+        raise _infeasible(data, outcomes, spec, where)
+    best = _best(feasible, spec.objective)
+    P = closed_loop_for(data, best.candidate)
+    R, S = controller_of(data, P, best.q)
+    sol = central_controller(data, P)
+    Am, Bm = reference_model(spec.tracking, ts)
+    controller = RST(R=R, S=S, T=P / poly.at_one(B), P=P, Am=Am, Bm=Bm, H_S=H_S, H_R=np.ones(1),
+                     design_model=spec.model, bezout_residual=sol.residual, condition_number=sol.condition_number)
+    return SynthesisResult(controller=controller, candidate=best.candidate, fir_length=best.fir_length, q=best.q,
+                           objective=best.objective, outcomes=tuple(outcomes), data=data,
+                           seconds=time.perf_counter() - t0, grid_points=w.size)
+
+
+ITSE_CAP = 2000
+
+
+def _run(run: MapCandidates, data: SynthesisData, candidates: list[Candidate], chunks: int) -> list[Outcome]:
+    k = max(1, min(chunks, len(candidates)))
+    parts = [candidates[i::k] for i in range(k)]
+    results = run(evaluate, data, parts)
+    by_candidate = {o.candidate: o for part in results for o in part}
+    return [by_candidate[c] for c in candidates]  # the candidates' own order, whatever the workers did
+
+
+def _best(feasible: list[Outcome], objective: str) -> Outcome:
+    sign = -1.0 if objective in MAXIMISED else 1.0
+
+    def rank(o: Outcome):
+        value = o.objective if o.objective is not None and math.isfinite(o.objective) else math.inf * sign
+        return (sign * value, -(o.worst_modulus_margin or 0.0), o.fir_length)
+    return min(feasible, key=rank)
+
+
+def _between(frequencies, best: float) -> list[float]:
+    """Two geometric points between ``best`` and each of its neighbours in the search grid."""
+    f = sorted(frequencies)
+    i = f.index(best) if best in f else int(np.argmin(np.abs(np.log(np.array(f) / best))))
+    out = []
+    for j in (i - 1, i + 1):
+        if 0 <= j < len(f):
+            out += list(np.geomspace(best, f[j], 4)[1:3])
+    return out
+
+
+def _infeasible(data: SynthesisData, outcomes: list[Outcome], spec: SynthesisDesign, where: str) -> ProblemError:
+    """The goal the elastic problem's certificate names, for the candidate that violates the least."""
+    blockings = [blocking_goal(data, c) for c in _spread([o.candidate for o in outcomes])]
+    b = min(blockings, key=lambda x: x.violation if math.isfinite(x.violation) else math.inf)
+    goal_value = getattr(spec.goals, b.goal)
+    if b.goal == "delay_margin" and goal_value is None:
+        goal_value = data.sampling_time
+    c = b.candidate
+    return ProblemError(
+        f"{where}.goals.{b.goal}: cannot be met (got {goal_value:g}) on {b.model}: the constraint binds at "
+        f"{b.frequency:.4g} rad/s (the convex problem's certificate; least violation {b.violation:.3g} at "
+        f"natural frequency {c.natural_frequency:.4g} rad/s, damping {c.damping:g}, auxiliary {c.auxiliary:g}, "
+        f"FIR length {b.fir_length})",
+        key=f"{where}.goals.{b.goal}",
+    )
+
+
+def _spread(candidates: list[Candidate], count: int = 6) -> list[Candidate]:
+    """A few candidates across the search (the elastic problem is solved for each)."""
+    idx = np.unique(np.linspace(0, len(candidates) - 1, min(count, len(candidates))).astype(int))
+    return [candidates[i] for i in idx]
+
+
+def _representative_poles(pole_sets: list[np.ndarray], count: int = 11) -> np.ndarray:
+    """Complex poles at the quantiles of the scenarios' resonance frequencies (the grid densifies there)."""
+    if not pole_sets:
+        return np.empty(0, complex)
+    allp = np.concatenate(pole_sets)
+    allp = allp[(np.abs(allp.imag) > 0) & (allp.imag > 0)]
+    if not allp.size:
+        return np.empty(0, complex)
+    order = np.argsort(np.angle(allp))
+    idx = np.unique(np.linspace(0, allp.size - 1, count).astype(int))
+    return allp[order][idx]
+
+
+def _parameters_text(parameters: dict) -> str:
+    return ", ".join(f"{k}={v:.5g}" for k, v in parameters.items())
+
+
+# ------------------------------------------------------------------------------ scores
+
+
+def goal_scores(analysis, goals: dict) -> dict[str, float]:
+    """systune-style scores (achieved/required, >= 1 met) of one loop; 0 for an unstable loop."""
+    out = {}
+    for goal, required in goals.items():
+        if required is None:
+            continue
+        if not analysis.stable:
+            out[goal] = 0.0
+        elif goal == "modulus_margin":
+            out[goal] = float(analysis.modulus_margin / required)
+        elif goal == "delay_margin":
+            out[goal] = float(min(analysis.delay_margin / required, 1e6))
+        else:
+            out[goal] = float(10 ** ((required - analysis.sup_max_db) / 20))
+    return out
+
+
+def scenario_scores(controller: RST, scenarios: tuple[ScenarioPlant, ...], delay: int, ts: float, goals: dict):
+    """Every scenario plant's exact loop analysis and scores: (scores per scenario, analyses)."""
+    scores, analyses = [], []
+    for s in scenarios:
+        a = analyse_loop(controller.R, controller.S, s.A, s.B, delay, ts, goals["modulus_margin"], goals["delay_margin"],
+                         SCENARIO_GRID_POINTS, refine_peaks=False)
+        analyses.append(a)
+        scores.append(goal_scores(a, goals))
+    return scores, analyses
+
+
+def decision_variables(result: SynthesisResult) -> int:
+    """The inner program's scalar unknowns: q and, for a peak objective, its epigraph variable."""
+    return result.fir_length + (0 if result.data.objective == "disturbance_rejection" else 1)
+
+
+def trade_off(result: SynthesisResult) -> list[dict]:
+    return [{"natural_frequency": o.candidate.natural_frequency, "damping": o.candidate.damping,
+             "auxiliary": o.candidate.auxiliary, "fir_length": o.fir_length,
+             "objective": o.objective if o.objective is not None and math.isfinite(o.objective) else None,
+             "worst_modulus_margin": o.worst_modulus_margin, "feasible": o.q is not None}
+            for o in result.outcomes]
+
+
+def bound(result: SynthesisResult, scenarios: int, beta: float) -> dict:
+    d = decision_variables(result)
+    k = len(result.outcomes)
+    return {"scenarios": scenarios, "decision_variables": d, "candidates": k, "beta": beta,
+            "epsilon": scenario_bound(scenarios, d, beta, k) if scenarios else None,
+            "statement": "with probability at least 1 - beta over the scenarios drawn, a new plant of the uncertainty "
+                         "violates the design's robustness constraints with probability at most epsilon "
+                         "(Campi-Garatti 2008, beta shared by the candidates searched)"}
+
+
+__all__ = ["OBJECTIVE_UNITS", "ScenarioPlant", "SynthesisResult", "synthesise_design"]

@@ -1,0 +1,394 @@
+"""RST synthesis from goals: an outer search over P, an inner convex Youla-Kucera problem per candidate.
+
+For a candidate closed-loop polynomial P (a dominant pair from a natural frequency and a
+damping, every auxiliary pole at one value) the central controller (R0, S0) places P on the
+design model (A, B); every controller keeping P on that model is
+
+    R = R0 + A H_S H_R Q,   S = S0 - q^-d B H_S H_R Q,   Q = q_0 + ... + q_{n-1} q^-(n-1),
+
+and its sensitivities on the design model are affine in q. A model M of ``robust_over`` (the
+HOM, another ROM, each scenario plant) enters through its multiplicative mismatch
+Delta = G_M / G - 1; with 1 + L_M = (1 + L)(1 + T Delta) and T_M = T (1 + Delta)/(1 + T Delta),
+the goals hold on M when, at every grid frequency,
+
+    modulus margin dM:     dM |Syp| + |Delta| |Typ| <= 1         (|1 + L_M| >= dM, |T Delta| < 1)
+    delay margin tau:      |Typ| (|1 + Delta| g(w) + |Delta|) <= 1,  g(w) = 2 sin(min(w tau, pi)/2)
+    |Sup| <= Smax:         |Sup| + Smax |Delta| |Typ| <= Smax    (Sup_M = Sup / (1 + T Delta))
+
+(sufficient conditions; |T Delta| < 1 also keeps M's loop stable when M and the design model
+have as many unstable poles). Each is increasing in |Delta| and |1 + Delta|, so at each frequency
+the model with the largest of them binds for all the others: any number of scenarios costs one
+envelope, and the label of the model that sets it names where a goal binds.
+
+The inner problem is a second-order cone program (cvxpy, Clarabel). Its objective: the time-weighted
+squared output-disturbance step response on the design model (``disturbance_rejection``), the
+peak of |Sup| (``sup_peak``, ``bandwidth``) or of |Syp| (``modulus_margin``). The outer search
+then measures each feasible candidate's objective on the HOM (2 % settling of the
+output-disturbance step, or the -3 dB frequency of |Syp|) or on the grid (the worst |1 + L|).
+
+When no candidate is feasible, the elastic problem (every goal constraint relaxed by s, s
+minimised) of the least-violating candidate is solved; s > 0 proves the goals infeasible for
+that P and FIR length, and its dual multipliers (the certificate) name the constraint, the
+model and the frequency that carry the proof.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from studio.control import polynomials as poly
+from studio.control.bezout import solve_bezout
+from studio.control.poles import continuous_pair_to_discrete
+from studio.errors import ProblemError
+from studio.control.settling import SETTLING_BAND, last_exit
+
+GOALS = ("modulus_margin", "delay_margin", "sup_max_db")
+OBJECTIVE_UNITS = {"disturbance_rejection": "s", "sup_peak": "dB", "modulus_margin": "", "bandwidth": "rad/s"}
+MAXIMISED = {"modulus_margin", "bandwidth"}
+ITSE_HORIZON_CAP = 2000
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One point of the outer search."""
+
+    natural_frequency: float  # rad/s
+    damping: float
+    auxiliary: float  # z-plane, every auxiliary pole
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """A candidate's inner problem and its measured objective (``fir_length`` None: infeasible up to the cap)."""
+
+    candidate: Candidate
+    fir_length: int | None
+    objective: float | None
+    worst_modulus_margin: float | None  # min over the design and every robust_over model of min |1 + L| on the grid
+    q: np.ndarray | None
+    solver_status: str
+    seconds: float
+
+
+@dataclass(frozen=True)
+class SynthesisData:
+    """Everything the search needs, as plain arrays (shipped to sweep workers as is)."""
+
+    A: np.ndarray
+    B: np.ndarray
+    delay: int
+    sampling_time: float
+    H_S: np.ndarray
+    H_R: np.ndarray
+    w: np.ndarray  # the design grid, rad/s, 0 < w <= Nyquist
+    modulus_margin: float
+    delay_margin: float  # s
+    sup_max: float | None  # linear
+    objective: str
+    labels: tuple[str, ...]  # the mismatch models, in the rows of ``delta``
+    delta: np.ndarray  # (models, points) complex: G_M/G - 1 on w
+    hom_polynomials: tuple[np.ndarray, np.ndarray] | None  # (A, B) of the sampled HOM, for the objective
+    hom_response: np.ndarray | None  # G_HOM(e^{jw Ts}) q^-d on w (where its coefficients are not kept)
+    hom_system: object | None = None  # the HOM's SampledStateSpace when it has no coefficient list
+    fir_lengths: tuple[int, ...] = (4, 8, 16)
+    horizon: int = 400  # samples of the disturbance step response
+
+    @property
+    def degree_of_P(self) -> int:
+        """The largest degree of P the minimal Bezout solution reaches."""
+        A1 = poly.trim(poly.mul(self.A, self.H_S))
+        B1 = poly.trim(poly.shift(poly.mul(self.B, self.H_R), self.delay))
+        return A1.size + B1.size - 3
+
+    def design_response(self) -> np.ndarray:
+        fr = lambda p: poly.frequency_response(p, self.w, self.sampling_time)  # noqa: E731
+        return fr(poly.shift(self.B, self.delay)) / fr(self.A)
+
+    def envelopes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """max over models of |Delta| and of |1 + Delta| g + |Delta|, and which model sets each."""
+        if not self.labels:
+            zero = np.zeros(self.w.size)
+            return zero, zero, np.zeros(self.w.size, int), np.zeros(self.w.size, int)
+        mag = np.abs(self.delta)
+        delay_term = np.abs(1 + self.delta) * self.delay_gap() + mag
+        return mag.max(axis=0), delay_term.max(axis=0), mag.argmax(axis=0), delay_term.argmax(axis=0)
+
+    def delay_gap(self) -> np.ndarray:
+        """max over delays up to tau of |e^{-jw theta} - 1| = 2 sin(min(w tau, pi)/2)."""
+        return 2 * np.sin(np.minimum(self.w * self.delay_margin, np.pi) / 2)
+
+
+def closed_loop_for(data: SynthesisData, c: Candidate) -> np.ndarray:
+    """P: the dominant pair (or one real pole where the degree allows no more) and the auxiliary poles."""
+    degree = data.degree_of_P
+    if degree < 1:
+        raise ProblemError("the design model leaves no closed-loop pole to place")
+    if degree == 1:
+        roots = [np.exp(-c.natural_frequency * data.sampling_time)]
+    else:
+        roots = list(continuous_pair_to_discrete(c.natural_frequency, c.damping, data.sampling_time))
+        roots += [c.auxiliary] * (degree - 2)
+    return poly.from_roots(roots)
+
+
+def central_controller(data: SynthesisData, P: np.ndarray):
+    return solve_bezout(data.A, data.B, data.delay, data.H_S, data.H_R, P, where="synthesis")
+
+
+def controller_of(data: SynthesisData, P: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(R, S) of the central controller for P refined by Q = q."""
+    sol = central_controller(data, P)
+    HSR = poly.mul(data.H_S, data.H_R)
+    R = poly.add(sol.R, poly.mul(data.A, HSR, q))
+    S = poly.add(sol.S, -poly.shift(poly.mul(data.B, HSR, q), data.delay))
+    return R, S
+
+
+# ------------------------------------------------------------------------------ the inner problem
+
+
+class InnerProblem:
+    """The cone program of one candidate P and one FIR length.
+
+    Built with its data as constants: cvxpy canonicalises a problem of this size in a few
+    milliseconds, while a parametrised (DPP) one took seconds per FIR length to compile here.
+    """
+
+    def __init__(self, data: SynthesisData, n: int, P: np.ndarray, elastic: bool = False):
+        import cvxpy as cp
+
+        self.data, self.n, self.elastic = data, n, elastic
+        d = data
+        sol = central_controller(d, P)
+        fr = lambda p: poly.frequency_response(p, d.w, d.sampling_time)  # noqa: E731
+        HSR = poly.mul(d.H_S, d.H_R)
+        Pw = fr(P)
+        basis = np.exp(-1j * np.outer(d.w * d.sampling_time, np.arange(n)))
+        ABH = fr(poly.shift(poly.mul(d.A, d.B, HSR), d.delay))
+        self.q = cp.Variable(n)
+        self.s = cp.Variable() if elastic else None
+        q = self.q
+
+        def modulus(c0, c1):
+            p0, p1 = c0 / Pw, (c1 / Pw)[:, None] * basis
+            return cp.norm(cp.vstack([p0.real + p1.real @ q, p0.imag + p1.imag @ q]), 2, axis=0)
+
+        syp = modulus(fr(poly.mul(d.A, sol.S)), -ABH)
+        typ = modulus(fr(poly.shift(poly.mul(d.B, sol.R), d.delay)), ABH)
+        needs_sup = d.sup_max is not None or d.objective in ("sup_peak", "bandwidth")
+        sup = modulus(-fr(poly.mul(d.A, sol.R)), -fr(poly.mul(d.A, d.A, HSR))) if needs_sup else None
+        a1, a2, self.label_modulus, self.label_delay = d.envelopes()
+        gap = d.delay_gap()
+        slack = self.s if elastic else 0
+        dM, smax = d.modulus_margin, d.sup_max
+        self.constraints = {  # (goal, where) -> constraint over the grid
+            ("modulus_margin", "design"): dM * syp <= 1 + slack,
+            ("delay_margin", "design"): cp.multiply(gap, typ) <= 1 + slack,
+        }
+        if smax is not None:
+            self.constraints[("sup_max_db", "design")] = sup / smax <= 1 + slack
+        if d.labels:
+            self.constraints[("modulus_margin", "models")] = dM * syp + cp.multiply(a1, typ) <= 1 + slack
+            self.constraints[("delay_margin", "models")] = cp.multiply(a2, typ) <= 1 + slack
+            if smax is not None:
+                self.constraints[("sup_max_db", "models")] = sup / smax + cp.multiply(a1, typ) <= 1 + slack
+        extra = []
+        if elastic:
+            objective = cp.Minimize(self.s)
+        elif d.objective == "disturbance_rejection":
+            import scipy.signal
+
+            N = d.horizon
+            step = np.ones(N)
+            y0 = scipy.signal.lfilter(poly.mul(d.A, sol.S), P, step)
+            base = scipy.signal.lfilter(poly.shift(poly.mul(d.A, d.B, HSR), d.delay), P, step)
+            M = np.zeros((N, n))
+            for k in range(n):
+                M[k:, k] = -base[: N - k]
+            W = np.arange(1, N + 1) / N  # the time weight of the squared response (ITSE)
+            H = M.T @ (W[:, None] * M)
+            H = (H + H.T) / 2 + 1e-12 * np.trace(H) * np.eye(n)  # symmetric, and PSD to rounding
+            objective = cp.Minimize(cp.quad_form(q, cp.psd_wrap(H)) + 2 * (M.T @ (W * y0)) @ q)
+        else:
+            t = cp.Variable()
+            extra = [(syp if d.objective == "modulus_margin" else sup) <= t]
+            objective = cp.Minimize(t)
+        self.problem = cp.Problem(objective, list(self.constraints.values()) + extra)
+
+    def solve(self) -> str:
+        import cvxpy as cp
+
+        try:
+            self.problem.solve(solver=cp.CLARABEL)
+        except cp.error.SolverError:
+            return "solver_error"
+        return self.problem.status
+
+
+FEASIBLE = ("optimal", "optimal_inaccurate")
+
+
+def evaluate(data: SynthesisData, candidates: list[Candidate]) -> list[Outcome]:
+    """Each candidate's inner problem at the shortest feasible FIR length, and its objective.
+
+    The shortest length is tried first, then the cap: Q of length n is one of length n' > n
+    padded with zeros, so an infeasible cap proves every length infeasible; only a feasible cap
+    sends the search through the lengths between.
+    """
+    import time
+
+    out = []
+    for c in candidates:
+        t0 = time.perf_counter()
+        P = closed_loop_for(data, c)
+        lengths = data.fir_lengths
+        status, q, n_ok = "infeasible", None, None
+        order = [lengths[0]] + ([lengths[-1]] if len(lengths) > 1 else []) + list(lengths[1:-1])
+        try:
+            for i, n in enumerate(order):
+                inner = InnerProblem(data, n, P)
+                status = inner.solve()
+                if status in FEASIBLE and inner.q.value is not None:
+                    if i == 1 and len(lengths) > 2:  # the cap holds: a length between may hold too
+                        q, n_ok = np.asarray(inner.q.value, float), n
+                        continue
+                    q, n_ok = np.asarray(inner.q.value, float), n
+                    break
+                if i == 1:
+                    break  # the cap fails: every length fails
+        except ProblemError as exc:
+            out.append(Outcome(c, None, None, None, None, f"bezout: {exc}", time.perf_counter() - t0))
+            continue
+        objective = worst = None
+        if q is not None:
+            R, S = controller_of(data, P, q)
+            objective = measure_objective(data, R, S, P)
+            worst = worst_modulus_margin(data, R, S)
+        out.append(Outcome(c, n_ok, objective, worst, q, status, time.perf_counter() - t0))
+    return out
+
+
+# ------------------------------------------------------------------------------ measured objectives
+
+
+def measure_objective(data: SynthesisData, R, S, P) -> float:
+    """The objective of one controller: lower is better for s and dB, higher for the others."""
+    if data.objective == "disturbance_rejection":
+        y = disturbance_step(data, R, S, 4 * data.horizon)
+        t = np.arange(y.size) * data.sampling_time
+        if not np.all(np.isfinite(y)) or np.any(np.abs(y[-max(1, y.size // 10):]) > SETTLING_BAND):
+            return math.inf  # not settled within the horizon (or unstable on the HOM)
+        return float(last_exit(t, y, SETTLING_BAND))
+    K = _controller_response(data, R, S)
+    G = data.design_response()
+    if data.objective == "sup_peak":
+        return float(20 * np.log10(np.max(np.abs(K / (1 + G * K)))))
+    if data.objective == "modulus_margin":
+        return worst_modulus_margin(data, R, S)
+    G_hom = _hom_response(data)
+    syp = np.abs(1 / (1 + G_hom * K))
+    above = np.nonzero(syp >= 10 ** (-3 / 20))[0]
+    return float(data.w[above[0]]) if above.size else float(data.w[-1])
+
+
+def disturbance_step(data: SynthesisData, R, S, steps: int) -> np.ndarray:
+    """y + d on the HOM after a unit output-disturbance step, at the sampling instants."""
+    import scipy.signal
+
+    if data.hom_polynomials is not None:
+        A, B = data.hom_polynomials
+        AS = poly.mul(A, S)
+        P = poly.add(AS, poly.shift(poly.mul(B, R), data.delay))
+        with np.errstate(all="ignore"):
+            return scipy.signal.lfilter(AS, P, np.ones(steps))
+    from studio.control.closed_loop import disturbance_step_response
+
+    return disturbance_step_response(R, S, data.hom_system, data.delay, steps)
+
+
+def _controller_response(data: SynthesisData, R, S) -> np.ndarray:
+    fr = lambda p: poly.frequency_response(p, data.w, data.sampling_time)  # noqa: E731
+    return fr(R) / fr(S)
+
+
+def _hom_response(data: SynthesisData) -> np.ndarray:
+    if data.hom_response is not None:
+        return data.hom_response
+    A, B = data.hom_polynomials
+    fr = lambda p: poly.frequency_response(p, data.w, data.sampling_time)  # noqa: E731
+    return fr(poly.shift(B, data.delay)) / fr(A)
+
+
+def worst_modulus_margin(data: SynthesisData, R, S) -> float:
+    """min over the design model and every mismatch model of min |1 + L| on the design grid."""
+    K = _controller_response(data, R, S)
+    G = data.design_response()
+    loops = [G * K] + ([G * (1 + data.delta) * K] if data.labels else [])
+    return float(min(np.min(np.abs(1 + np.atleast_2d(L))) for L in loops))
+
+
+# ------------------------------------------------------------------------------ infeasibility
+
+
+@dataclass(frozen=True)
+class Blocking:
+    """The goal the certificate names: which goal, on which model, at which frequency."""
+
+    goal: str
+    model: str
+    frequency: float
+    violation: float  # s* of the elastic problem: > 0 proves infeasibility
+    fir_length: int
+    candidate: Candidate
+
+
+def blocking_goal(data: SynthesisData, candidate: Candidate) -> Blocking:
+    """Solve the elastic problem at the cap FIR length; its largest dual multiplier names the culprit."""
+    n = data.fir_lengths[-1]
+    inner = InnerProblem(data, n, closed_loop_for(data, candidate), elastic=True)
+    inner.solve()
+    best = (-1.0, "modulus_margin", "design", 0)
+    for (goal, where), con in inner.constraints.items():
+        dual = np.ravel(np.asarray(con.dual_value if con.dual_value is not None else 0.0, float))
+        if dual.size and dual.max() > best[0]:
+            best = (float(dual.max()), goal, where, int(dual.argmax()))
+    _, goal, where, k = best
+    if where == "design":
+        model = "the design model"
+    else:
+        labels = inner.label_delay if goal == "delay_margin" else inner.label_modulus
+        model = data.labels[int(labels[k])]
+    s = float(inner.s.value) if inner.s.value is not None else math.nan
+    return Blocking(goal=goal, model=model, frequency=float(data.w[k]), violation=s, fir_length=n, candidate=candidate)
+
+
+# ------------------------------------------------------------------------------ the scenario bound
+
+
+def scenario_bound(scenarios: int, decision_variables: int, beta: float, candidates: int = 1) -> float | None:
+    """Campi-Garatti: the violation level eps with sum_{i<d} C(N,i) eps^i (1-eps)^(N-i) = beta/K.
+
+    For a convex scenario program with d decision variables and N scenarios, the probability
+    (over the scenarios drawn) that its solution violates the constraint of a new plant with
+    probability above eps is at most beta; the K candidates of the outer search each solve one
+    such program, so beta is shared among them (a union bound). None when N <= d.
+
+    Examples
+    --------
+    >>> round(scenario_bound(100, 1, 0.01), 6) == round(1 - 0.01 ** (1 / 100), 6)
+    True
+    """
+    import scipy.optimize
+    import scipy.stats
+
+    N, d = int(scenarios), int(decision_variables)
+    if N <= d:
+        return None
+    target = beta / max(1, candidates)
+    tail = lambda eps: scipy.stats.binom.cdf(d - 1, N, eps) - target  # noqa: E731
+    if tail(1.0) >= 0:
+        return 1.0
+    return float(scipy.optimize.brentq(tail, 0.0, 1.0, xtol=1e-14, rtol=1e-12))

@@ -1,0 +1,109 @@
+"""Plants drawn from the uncertainty section for a synthesis: its scenarios and its held-out validation.
+
+Both are drawn with the section's sampling and distributions, from seeds derived from its
+``seed`` (one for the scenarios, another for the validation: the held-out plants are
+independent of the ones the design saw). A grid section is drawn by Latin hypercube here: a
+scenario program needs independent draws.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from studio.control import polynomials as poly
+from studio.control.search import ScenarioPlant, goal_scores
+from studio.plant.build import build_plant
+from studio.plant.discretise import zoh
+from studio.problem.schema import Problem
+from studio.uncertainty.parameters import parameter_space, perturbed_problem
+from studio.uncertainty.sampling import draw_samples
+
+SCENARIOS, VALIDATION = 1, 2
+
+
+def derived_seed(seed: int, purpose: int) -> int:
+    """A seed for one purpose, independent of the section's own stream and of the other purpose's."""
+    return int(np.random.SeedSequence([int(seed), 17, purpose]).generate_state(1, np.uint64)[0] >> np.uint64(1))
+
+
+def draw(problem: Problem, count: int, purpose: int) -> tuple[int, list[str], np.ndarray]:
+    """(seed, parameter names, values one row per plant) of ``count`` plants for ``purpose``."""
+    spec = problem.uncertainty
+    seed = derived_seed(spec.seed, purpose)
+    sampling = "latin_hypercube" if spec.sampling == "grid" else spec.sampling
+    own = spec.model_copy(update={"samples": int(count), "seed": seed, "sampling": sampling, "points": None})
+    names, values = draw_samples(own, parameter_space(problem))
+    return seed, names, values
+
+
+def scenario_plants(problem: Problem, count: int) -> tuple[int, tuple[ScenarioPlant, ...]]:
+    """``count`` perturbed plants, ZOH-sampled at the control sampling time (a non-physical draw is skipped)."""
+    from studio.errors import ProblemError
+
+    seed, names, values = draw(problem, count, SCENARIOS)
+    ts = problem.control.sampling_time
+    out = []
+    for i, row in enumerate(values):
+        parameters = dict(zip(names, map(float, row)))
+        try:
+            plant = build_plant(perturbed_problem(problem, parameters).plant)
+        except ProblemError:
+            continue
+        A, B = poly.plant_polynomials(zoh(plant.hom, ts, plant.delay, keep_coefficients=True, measure=False))
+        out.append(ScenarioPlant(index=i, parameters=parameters, A=A, B=B))
+    return seed, tuple(out)
+
+
+def validate(problem: Problem, name: str, controller, goals: dict, samples: int, targets: dict, client=None) -> dict:
+    """The design checked on ``samples`` held-out plants on the sweep engine (:func:`run_chunk`).
+
+    Returns P(stable) and P(all goals) with 95 % Wilson intervals and the worst sample."""
+    from studio.uncertainty.analysis import build_context
+    from studio.uncertainty.engine import chunk_bounds, run_chunk
+    from studio.uncertainty.summary import wilson_interval
+
+    t0 = time.perf_counter()
+    seed, names, values = draw(problem, samples, VALIDATION)
+    context = build_context(problem, {name: controller}, targets)
+    bounds = chunk_bounds(values.shape[0])
+    if client is None:
+        chunks = [run_chunk(context, a, values[a:b], seed) for a, b in bounds]
+    else:
+        futures = [client.submit(run_chunk, context, a, values[a:b], seed, pure=False, retries=3) for a, b in bounds]
+        chunks = client.gather(futures)
+    rows = [r for c in chunks for r in c.rows]
+    analysed = [r for r in rows if r["error"] is None]
+    stable = [r for r in analysed if r[f"{name}.stable"]]
+    met, worst, worst_score = 0, None, np.inf
+    for r in analysed:
+        scores = goal_scores(_Row(r, name), goals)
+        lowest = min(scores.values()) if scores else 1.0
+        met += lowest >= 1 - 1e-9
+        if lowest < worst_score:
+            worst_score, worst = lowest, r
+    n = len(analysed)
+    out = {
+        "samples": samples, "analysed": n, "failed": len(rows) - n, "seed": seed,
+        "stable": len(stable), "p_stable": len(stable) / n if n else None, "p_stable_wilson95": list(wilson_interval(len(stable), n)),
+        "all_goals": int(met), "p_all_goals": met / n if n else None, "p_all_goals_wilson95": list(wilson_interval(int(met), n)),
+        "seconds": time.perf_counter() - t0, "engine": "dask" if client is not None else "in-process",
+    }
+    if worst is not None:
+        out["worst_sample"] = {
+            "sample": int(worst["sample"]), "parameters": {k: float(values[worst["sample"], j]) for j, k in enumerate(names)},
+            "score": float(worst_score), "stable": bool(worst[f"{name}.stable"]),
+            **{k: worst.get(f"{name}.{k}") for k in ("modulus_margin", "delay_margin", "sup_max_db", "disturbance_rejection_time")},
+        }
+    return out
+
+
+class _Row:
+    """A sweep row seen as a loop analysis (for :func:`goal_scores`)."""
+
+    def __init__(self, row: dict, name: str):
+        self.stable = bool(row[f"{name}.stable"])
+        self.modulus_margin = row.get(f"{name}.modulus_margin")
+        self.delay_margin = row.get(f"{name}.delay_margin")
+        self.sup_max_db = row.get(f"{name}.sup_max_db")
