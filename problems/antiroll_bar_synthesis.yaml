@@ -72,6 +72,7 @@ control:
       type: synthesis
       model: rom
       integrator: true
+      open_at_nyquist: true  # H_R = 1 + q^-1: no controller gain at half the sampling frequency
       goals:
         modulus_margin: 0.5
         delay_margin: 0.1  # s

@@ -108,7 +108,7 @@ def _synthesis(summary: dict) -> model.Synthesis:
         natural_frequency=r.candidate.natural_frequency, damping=r.candidate.damping, auxiliary=r.candidate.auxiliary,
         fir_length=r.fir_length, Q=r.q, scores=plain(summary["scores"]), scenarios=plain(summary["scenarios"]),
         scenario_bound=plain(summary["bound"]),
-        search={"candidates": len(r.outcomes), "feasible": feasible, "seconds": r.seconds, "trade_off": plain(trade_off(r))},
+        search={"candidates": len(r.outcomes), "feasible": feasible, "seconds": r.search_seconds, "trade_off": plain(trade_off(r))},
         seconds=r.seconds, grid_points=r.grid_points, worst_scenario=plain(summary["worst_scenario"]),
         validation=summary.get("validation"),
         worst_scenario_curves=_curves(summary["worst_analysis"]) if summary.get("worst_analysis") is not None else None,

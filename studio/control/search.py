@@ -52,8 +52,9 @@ class SynthesisResult:
     objective: float
     outcomes: tuple[Outcome, ...]
     data: SynthesisData
-    seconds: float
+    seconds: float  # the search (and, once scored by the stage, the scoring)
     grid_points: int
+    search_seconds: float = 0.0
 
 
 def resolved_robust_over(spec: SynthesisDesign, models: dict) -> list[str]:
@@ -118,12 +119,13 @@ def synthesise_design(
             raise ProblemError(f"{where}.robust_over: no model {model!r} here (have {sorted({*models, 'hom', 'uncertainty'})})",
                                key=f"{where}.robust_over")
     H_S = np.array([1.0, -1.0]) if spec.integrator else np.ones(1)
+    H_R = np.array([1.0, 1.0]) if spec.open_at_nyquist else np.ones(1)
     tau = spec.goals.delay_margin if spec.goals.delay_margin is not None else ts
     nyquist = np.pi / ts
     frequencies = spec.search.natural_frequencies or list(np.geomspace(nyquist / 100, 0.4 * nyquist, 14))
     horizon = int(min(ITSE_CAP, max(100, math.ceil(6 * 4 / (min(spec.search.dampings + [1.0]) * min(frequencies) * ts)))))
     data = SynthesisData(
-        A=A, B=B, delay=delay, sampling_time=ts, H_S=H_S, H_R=np.ones(1), w=w,
+        A=A, B=B, delay=delay, sampling_time=ts, H_S=H_S, H_R=H_R, w=w,
         modulus_margin=spec.goals.modulus_margin * (1 + GRID_ALLOWANCE), delay_margin=tau * (1 + GRID_ALLOWANCE),
         sup_max=10 ** (spec.goals.sup_max_db / 20) / (1 + GRID_ALLOWANCE) if spec.goals.sup_max_db is not None else None,
         objective=spec.objective, labels=tuple(labels),
@@ -155,11 +157,11 @@ def synthesise_design(
     R, S = controller_of(data, P, best.q)
     sol = central_controller(data, P)
     Am, Bm = reference_model(spec.tracking, ts)
-    controller = RST(R=R, S=S, T=P / poly.at_one(B), P=P, Am=Am, Bm=Bm, H_S=H_S, H_R=np.ones(1),
+    controller = RST(R=R, S=S, T=P / poly.at_one(B), P=P, Am=Am, Bm=Bm, H_S=H_S, H_R=H_R,
                      design_model=spec.model, bezout_residual=sol.residual, condition_number=sol.condition_number)
     return SynthesisResult(controller=controller, candidate=best.candidate, fir_length=best.fir_length, q=best.q,
                            objective=best.objective, outcomes=tuple(outcomes), data=data,
-                           seconds=time.perf_counter() - t0, grid_points=w.size)
+                           seconds=time.perf_counter() - t0, grid_points=w.size, search_seconds=time.perf_counter() - t0)
 
 
 ITSE_CAP = 2000

@@ -48,6 +48,7 @@ class Models:
     plant_delay: float = 0.0  # s, the plant's continuous input delay (in every discrete model already)
     scenarios: tuple = ()  # ScenarioPlant (studio.control.search), drawn from the uncertainty section
     scenario_seed: int | None = None
+    scenario_seconds: float = 0.0  # drawing and sampling them
     map_candidates: object = None  # how a synthesis runs its candidates (None: here, one after the other)
     chunks: int = 1  # candidate lists handed to map_candidates
 
@@ -153,8 +154,12 @@ def _targets(spec: ControlSpec) -> dict:
 
 def _synthesis_summary(design: SynthesisDesign, result, margins: dict, models: Models, d: int, ts: float) -> dict:
     """The search, the chosen poles and Q, and the goals' scores on every model (exact analyses)."""
+    import time
+    from dataclasses import replace
+
     from studio.control import search
 
+    t0 = time.perf_counter()
     goals = {"modulus_margin": design.goals.modulus_margin,
              "delay_margin": design.goals.delay_margin if design.goals.delay_margin is not None else ts,
              "sup_max_db": design.goals.sup_max_db}
@@ -173,10 +178,11 @@ def _synthesis_summary(design: SynthesisDesign, result, margins: dict, models: M
                  "modulus_margin": a.modulus_margin, "delay_margin": a.delay_margin, "sup_max_db": a.sup_max_db}
         scenario_analysis = a
     c = result.candidate
+    result = replace(result, seconds=result.seconds + time.perf_counter() - t0)  # the search and the scoring
     return {
         "result": result, "goals": goals, "robust_over": robust_over, "scores": scores, "worst_scenario": worst, "worst_analysis": scenario_analysis,
-        "scenarios": {"count": len(scenarios),
-                      "meeting_all_goals": met, "seed": models.scenario_seed},
+        "scenarios": {"count": len(scenarios), "meeting_all_goals": met, "seed": models.scenario_seed,
+                      "seconds": models.scenario_seconds if scenarios else 0.0},
         "bound": search.bound(result, len(scenarios), design.confidence),
         "poles": {"natural_frequency": c.natural_frequency, "damping": c.damping, "auxiliary": c.auxiliary},
     }

@@ -41,6 +41,7 @@ class SynthesisDesign(Strict):
     type: Literal["synthesis"]
     model: str = "rom"
     integrator: bool = True
+    open_at_nyquist: bool = False  # H_R = 1 + q^-1: no controller gain at Ts/2 (no chattering u)
     goals: SynthesisGoals = SynthesisGoals()
     objective: Literal["disturbance_rejection", "sup_peak", "modulus_margin", "bandwidth"] = "disturbance_rejection"
     robust_over: list[str] | None = Field(None, max_length=20)  # default: the ROM (if any) and the HOM

@@ -258,7 +258,7 @@ def nyquist(curves_by_model: dict, modulus_target: float) -> str:
             continue
         L = np.asarray(c.loop_re) + 1j * np.asarray(c.loop_im)
         keep = np.abs(1 + L) < 4  # near -1 is what a margin is about; the integrator's branch runs off to infinity
-        colour, ls = styles.get(model, (color(model, i + 2), "-."))
+        colour, ls = styles.get(model, ("#d95f02", "-."))
         shown = np.where(keep, L, np.nan)
         ax.plot(shown.real, shown.imag, color=colour, ls=ls, label=model.upper() if model in styles else model)
         ax.plot(shown.real, -shown.imag, color=colour, ls=ls, lw=0.5, alpha=0.5)

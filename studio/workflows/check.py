@@ -102,3 +102,10 @@ def _check_design_models(problem: Problem, source: str) -> None:
         if model is not None and model not in allowed:
             why = "needs a reduction section" if model == "rom" else f"must be one of {sorted(allowed)}"
             raise ProblemError(f"{source}: control.designs.{name}.model: {why} (got {model!r})")
+        for other in getattr(design, "robust_over", None) or ():
+            if other == "uncertainty" and problem.uncertainty is None:
+                raise ProblemError(f"{source}: control.designs.{name}.robust_over: 'uncertainty' needs an uncertainty "
+                                   "section in the problem file (got 'uncertainty')")
+            if other != "uncertainty" and other not in allowed:
+                why = "needs a reduction section" if other == "rom" else f"must name one of {sorted(allowed | {'uncertainty'})}"
+                raise ProblemError(f"{source}: control.designs.{name}.robust_over: {why} (got {other!r})")

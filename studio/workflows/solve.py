@@ -14,6 +14,7 @@ from importlib import metadata
 import numpy as np
 
 from studio.compare import compare_coefficients
+from studio.errors import ProblemError
 from studio.infra.version import __version__
 from studio.model.control import Discrete, DiscreteModel
 from studio.plant.discretise import zoh, zoh_coefficients_check, zoh_dc_check
@@ -85,8 +86,15 @@ def solve(
         if problem.control.designs:
             say(f"RST designs: {', '.join(problem.control.designs)}")
             with _timed(timings, "control"):
-                parts["control"] = _control(problem, plant, hom_d, rom, rom_d, published_d, client, say)
+                try:
+                    parts["control"] = _control(problem, plant, hom_d, rom, rom_d, published_d, client, say)
+                except ProblemError as exc:  # a design's own error names its key; the file goes in front
+                    if str(exc).startswith(f"{source}:"):
+                        raise
+                    raise ProblemError(f"{source}: {exc}", key=exc.key) from None
 
+    if parts.get("control") is not None:
+        checks += [{"stage": "control", **c} for c in _control_checks(parts["control"])]
     parts["checks"] = tuple(checks)
     failed = [c for c in checks if c.get("passed") is False]
     if failed:
@@ -113,18 +121,20 @@ def _control(problem: Problem, plant, hom_d, rom, rom_d, published_d, client=Non
     if plant.chain is not None:
         outputs = {"actuator_extension": plant.chain.actuator_extension, "roll_moment": plant.chain.roll_moment}
     synthesis = {n: d for n, d in problem.control.designs.items() if isinstance(d, SynthesisDesign)}
-    scenarios, scenario_seed = (), None
+    scenarios, scenario_seed, scenario_seconds = (), None, 0.0
     wanted = max((d.scenarios for d in synthesis.values() if "uncertainty" in (d.robust_over or ())), default=0)
     if wanted and problem.uncertainty is not None:
         from studio.uncertainty.scenarios import scenario_plants
 
         say(f"drawing {wanted} scenario plants from the uncertainty section")
+        t0 = time.perf_counter()
         scenario_seed, scenarios = scenario_plants(problem, wanted)
+        scenario_seconds = time.perf_counter() - t0
     map_candidates, chunks = None, 1
     if client is not None and synthesis:
         map_candidates, chunks = _client_map(client), 4 * max(1, len(client.scheduler_info().get("workers", {})))
     models = Models(hom=plant.hom, hom_d=hom_d, rom=rom, rom_d=rom_d, outputs=outputs, published=published_d,
-                    plant_delay=plant.delay, scenarios=scenarios, scenario_seed=scenario_seed,
+                    plant_delay=plant.delay, scenarios=scenarios, scenario_seed=scenario_seed, scenario_seconds=scenario_seconds,
                     map_candidates=map_candidates, chunks=chunks)
     if synthesis:
         say(f"synthesis from goals: {', '.join(synthesis)}" + (f" on {chunks // 4} Dask workers" if client is not None else ""))
@@ -136,6 +146,26 @@ def _control(problem: Problem, plant, hom_d, rom, rom_d, published_d, client=Non
         controllers = {name: d.controller for name, d in control.designs.items()}
         simulations = simulate_designs(controllers, models, problem.simulation, control.sampling_time, control.delay, rng)
     return control_record(control, simulations)
+
+
+def _control_checks(control) -> list[dict]:
+    """Each stable loop's disk margin against the bound its modulus margin implies
+    (|S - T|/2 = |S - 1/2| <= 1/dM + 1/2, so alpha >= 2 dM/(2 + dM)), and each synthesis's goals."""
+    out = []
+    for name, d in control.designs.items():
+        for model, m in d.margins.items():
+            if m.disk_margin is None or m.modulus_margin is None:
+                continue
+            bound = 2 * m.modulus_margin / (2 + m.modulus_margin)
+            out.append({"model": f"{name}.{model}", "name": "disk_margin_bound", "passed": bool(m.disk_margin >= bound * (1 - 1e-9)),
+                        "value": m.disk_margin, "limit": bound,
+                        "detail": f"disk margin {m.disk_margin:.6g} against 2 dM/(2 + dM) = {bound:.6g} (dM = {m.modulus_margin:.6g})"})
+        if d.synthesis is not None:
+            lowest = min(((v, f"{model} {goal}") for model, sc in d.synthesis.scores.items() for goal, v in sc.items()),
+                         default=(None, ""))
+            out.append({"model": name, "name": "synthesis_goals", "passed": d.synthesis.all_goals_met, "value": lowest[0],
+                        "limit": 1.0, "detail": f"the lowest goal score (achieved/required) is {lowest[1]}'s"})
+    return out
 
 
 def _client_map(client):

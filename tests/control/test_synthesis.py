@@ -142,6 +142,9 @@ def test_the_synthesised_design_meets_its_goals_on_the_hom_by_an_independent_che
     _, dm, _, _ = _check(A, B, d.R, d.S)
     assert d.scores["hom"]["modulus_margin"] == pytest.approx(dm / goals["modulus_margin"], rel=2e-3)
     assert d.synthesis.search["feasible"] >= 1 and d.synthesis.fir_length in SEARCH.get("fir_lengths", [4, 8, 16])
+    checks = {(c["model"], c["name"]): c for c in res.checks if c["stage"] == "control"}
+    assert checks[("tuned", "synthesis_goals")]["passed"] is True
+    assert checks[("tuned.hom", "disk_margin_bound")]["passed"] is True
 
 
 @pytest.mark.parametrize("name", [n for n, (_, design, _) in CORPUS.items() if "uncertainty" in design.get("robust_over", [])])
@@ -236,7 +239,7 @@ def test_uncertainty_in_robust_over_without_an_uncertainty_section_is_refused():
 
 def test_an_unknown_model_in_robust_over_is_refused():
     problem = _problem("unknown", _tf([1.0], [1.0, 1.0]), {"robust_over": ["hom", "nope"]})
-    with pytest.raises(ProblemError, match=r"robust_over: no model 'nope' here"):
+    with pytest.raises(ProblemError, match=r"robust_over: must name one of \['hom', 'uncertainty'\] \(got 'nope'\)"):
         studio.solve(problem)
 
 
@@ -302,6 +305,11 @@ def test_synthesise_takes_a_python_control_plant_and_returns_a_design_with_score
     _meets(A, B, d, d.synthesis.goals, "synthesise on a control.TransferFunction")
     with pytest.raises(ProblemError, match="sampling_time is needed"):
         studio.synthesise(control.tf([1.0], [1.0, 1.0]))
+    bare = studio.parse_problem({"name": "bare", "plant": {"transfer_function": {"num": [1.0], "den": [1.0, 1.0]}}})
+    with pytest.raises(ProblemError, match="no control section: give sampling_time"):
+        studio.synthesise(bare)
+    with pytest.raises(ProblemError, match="must be SISO|expected a control"):
+        studio.synthesise("not a plant".split(), sampling_time=TS)
 
 
 def test_the_search_on_a_dask_cluster_gives_the_same_design_as_in_process():
@@ -313,3 +321,43 @@ def test_the_search_on_a_dask_cluster_gives_the_same_design_as_in_process():
     np.testing.assert_array_equal(here.R, there.R)
     np.testing.assert_array_equal(here.S, there.S)
     assert here.synthesis.validation["all_goals"] == there.synthesis.validation["all_goals"]
+
+
+# ------------------------------------------------------------------------------ the command line
+
+
+def _cli(tmp_path, capsys, design: dict, extra: str = ""):
+    import yaml
+
+    from studio import cli
+
+    tuned = {"type": "synthesis", "model": "hom", "search": SEARCH, **design}
+    data = {"name": "cli_synthesis", "plant": {"transfer_function": {"num": [1.0], "den": [1.0, 1.0, -2.0]}},
+            "control": {"sampling_time": TS, "designs": {"tuned": tuned}}, "report": {"formats": []}}
+    path = tmp_path / "p.yaml"
+    path.write_text(yaml.safe_dump(data) + extra)
+    out = tmp_path / "out"
+    code = cli.main(["solve", str(path), "--out", str(out), "--workers", "1"])
+    return code, capsys.readouterr(), out
+
+
+def test_the_cli_ends_infeasible_goals_with_exit_2_and_one_line_naming_the_goal(tmp_path, capsys):
+    code, captured, out = _cli(tmp_path, capsys, {"goals": {"modulus_margin": 0.95, "delay_margin": 3.0}})
+    assert code == 2
+    lines = [ln for ln in captured.err.splitlines() if ln.strip() and not ln.startswith("  ")]  # progress lines are indented
+    assert len(lines) == 1 and "Traceback" not in captured.err, captured.err
+    assert "p.yaml" in lines[0] and "control.designs.tuned.goals." in lines[0] and "cannot be met" in lines[0]
+    assert not out.exists()
+
+
+def test_the_cli_refuses_uncertainty_in_robust_over_without_the_section_before_any_work(tmp_path, capsys):
+    code, captured, out = _cli(tmp_path, capsys, {"robust_over": ["uncertainty"]})
+    assert code == 2 and "control.designs.tuned.robust_over" in captured.err and "Traceback" not in captured.err
+    assert not out.exists()
+
+
+def test_the_cli_prints_the_synthesis_line(tmp_path, capsys):
+    code, captured, out = _cli(tmp_path, capsys, {"goals": {"modulus_margin": 0.4}})
+    assert code == 0, captured.err
+    assert "tuned: synthesised: natural frequency" in captured.out + captured.err
+    assert (out / "results.json").is_file()
