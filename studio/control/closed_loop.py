@@ -81,8 +81,12 @@ def disturbance_step_response(R, S, plant: SampledStateSpace, delay: int, steps:
     C = np.concatenate([(1 - e * Dk * Dp) * Cp, -e * Dp * Ck]) if n + Ak.shape[0] else np.zeros(0)
     D = 1 + Dp * u_d
     z = np.zeros(M.shape[0])
-    y = np.empty(steps)
-    for k in range(steps):
-        y[k] = C @ z + D
-        z = M @ z + N
+    y = np.full(steps, np.nan)  # NaN from where an unstable loop has diverged
+    with np.errstate(over="ignore", invalid="ignore"):
+        for k in range(steps):
+            y[k] = C @ z + D
+            if not np.isfinite(y[k]) or abs(y[k]) > 1e150:
+                y[k] = np.nan
+                break
+            z = M @ z + N
     return y

@@ -23,8 +23,9 @@ envelope, and the label of the model that sets it names where a goal binds.
 The inner problem is a second-order cone program (cvxpy, Clarabel). Its objective: the time-weighted
 squared output-disturbance step response on the design model (``disturbance_rejection``), the
 peak of |Sup| (``sup_peak``, ``bandwidth``) or of |Syp| (``modulus_margin``). The outer search
-then measures each feasible candidate's objective on the HOM (2 % settling of the
-output-disturbance step, or the -3 dB frequency of |Syp|) or on the grid (the worst |1 + L|).
+then measures each feasible candidate's objective on the HOM (the 2 % settling of y + d after a
+unit output-disturbance step, about its final value, or the -3 dB frequency of |Syp|) or on the
+grid (the worst |1 + L|).
 
 When no candidate is feasible, the elastic problem (every goal constraint relaxed by s, s
 minimised) of the least-violating candidate is solved; s > 0 proves the goals infeasible for
@@ -279,9 +280,10 @@ def measure_objective(data: SynthesisData, R, S, P) -> float:
     if data.objective == "disturbance_rejection":
         y = disturbance_step(data, R, S, 4 * data.horizon)
         t = np.arange(y.size) * data.sampling_time
-        if not np.all(np.isfinite(y)) or np.any(np.abs(y[-max(1, y.size // 10):]) > SETTLING_BAND):
+        final = disturbance_final_value(data, R, S)
+        if not np.all(np.isfinite(y)) or np.any(np.abs(y[-max(1, y.size // 10):] - final) > SETTLING_BAND):
             return math.inf  # not settled within the horizon (or unstable on the HOM)
-        return float(last_exit(t, y, SETTLING_BAND))
+        return float(last_exit(t, y - final, SETTLING_BAND))
     K = _controller_response(data, R, S)
     G = data.design_response()
     if data.objective == "sup_peak":
@@ -292,6 +294,22 @@ def measure_objective(data: SynthesisData, R, S, P) -> float:
     syp = np.abs(1 / (1 + G_hom * K))
     above = np.nonzero(syp >= 10 ** (-3 / 20))[0]
     return float(data.w[above[0]]) if above.size else float(data.w[-1])
+
+
+def disturbance_final_value(data: SynthesisData, R, S) -> float:
+    """y + d once a unit output-disturbance step has settled: Syp_HOM(z = 1) = 1/(1 + G(1) K(1))
+    (0 with an integrator in S or in the plant)."""
+    S1, R1 = poly.at_one(S), poly.at_one(R)
+    if abs(S1) <= 1e-12 * max(1.0, float(np.sum(np.abs(S)))):
+        return 0.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if data.hom_polynomials is not None:
+            A, B = data.hom_polynomials
+            G1 = poly.at_one(B) / poly.at_one(A)
+        else:
+            G1 = complex(data.hom_system.response(np.array([1.0 + 0j]))[0]).real
+        value = 1 / (1 + G1 * R1 / S1)
+    return float(value) if np.isfinite(value) else 0.0
 
 
 def disturbance_step(data: SynthesisData, R, S, steps: int) -> np.ndarray:

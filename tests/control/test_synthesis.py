@@ -361,3 +361,55 @@ def test_the_cli_prints_the_synthesis_line(tmp_path, capsys):
     assert code == 0, captured.err
     assert "tuned: synthesised: natural frequency" in captured.out + captured.err
     assert (out / "results.json").is_file()
+
+
+def test_the_validation_matches_a_sweep_of_the_same_plants(solved, tmp_path):
+    """``studio sweep`` of the synthesised controller (given as R, S, T) over an uncertainty
+    section with the validation's seed and count draws the same plants: the same counts."""
+    problem, res = solved("gain_uncertainty")
+    d = res.designs["tuned"]
+    v = d.synthesis.validation
+    data = problem.model_dump(exclude_none=True)
+    data["control"]["designs"] = {"tuned": {"type": "given", "model": "hom", "R": d.R.tolist(), "S": d.S.tolist(),
+                                            "T": d.T.tolist()}}
+    data["uncertainty"] = {**data["uncertainty"], "seed": v["seed"], "samples": v["samples"]}
+    summary = studio.sweep(studio.parse_problem(data), tmp_path / "sweep", workers=1, formats=())
+    e = summary["designs"]["tuned"]
+    assert e["analysed"] == v["analysed"] and e["stable"] == v["stable"]
+    assert e["p_stable_wilson95"] == v["p_stable_wilson95"]
+    assert e["worst"]["modulus_margin"] == pytest.approx(v["worst_sample"]["modulus_margin"], rel=1e-9)
+
+
+def test_a_state_space_hom_without_a_coefficient_list_is_measured_on_its_state_space(tmp_path):
+    """A flexible structure of 15 modes (1..60 rad/s, damping 0.03) sampled at 0.01 s keeps no
+    coefficient list: the objective's disturbance response runs on the closed-loop state matrix,
+    and python-control's own ZOH and feedback of the 30 states give the same response and settling."""
+    from studio.control.synthesis import SynthesisData, disturbance_step, measure_objective
+    from studio.plant.build import build_plant
+    from studio.plant.discretise import zoh
+
+    ts = 0.01
+    w = np.geomspace(1.0, 60.0, 15)
+    import scipy.linalg
+
+    A = scipy.linalg.block_diag(*[np.array([[0.0, 1.0], [-wk**2, -0.06 * wk]]) for wk in w])
+    B = np.tile([[0.0], [1.0]], (15, 1))
+    C = np.zeros((1, 30))
+    C[0, 0::2] = w**2 / np.arange(1, 16)
+    np.savez(tmp_path / "flex.npz", A=A, B=B, C=C)
+    plant = build_plant(studio.parse_problem({"name": "flex", "plant": {"state_space": {"file": str(tmp_path / "flex.npz")}}}).plant)
+    hom = zoh(plant.hom, ts, 0.0)
+    assert hom.num is None  # no coefficient list: the state-space path
+    R, S = np.array([3e-4]), np.array([1.0, -1.0])  # slow integral action, stable on every mode
+    data = SynthesisData(A=np.array([1.0, -0.5]), B=np.array([0.0, 1.0]), delay=0, sampling_time=ts, H_S=S, H_R=np.ones(1),
+                         w=np.array([1.0]), modulus_margin=0.5, delay_margin=ts, sup_max=None, objective="disturbance_rejection",
+                         labels=(), delta=np.zeros((0, 1), complex), hom_polynomials=None, hom_response=None,
+                         hom_system=hom.ss, horizon=2000)
+    y = disturbance_step(data, R, S, 8000)
+    G = control.c2d(control.ss(A, B, C, 0.0), ts, "zoh")
+    loop = control.feedback(control.ss([], [], [], 1.0, ts), G * control.ss(control.tf([R[0], 0.0], [1.0, -1.0], ts)))
+    reference = control.forced_response(loop, U=np.ones(8000)).outputs
+    np.testing.assert_allclose(y, reference, atol=1e-9)
+    outside = np.nonzero(np.abs(reference) > 0.02)[0]
+    assert measure_objective(data, R, S, None) == pytest.approx((outside[-1] + 1) * ts)
+    assert 10 < measure_objective(data, R, S, None) < 79
