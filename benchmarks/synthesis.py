@@ -70,7 +70,11 @@ def main() -> None:
               f"whole solve {r['wall']:.1f} s")
         print(f"  validation on {v['analysed']} held-out plants: P(stable) {v['p_stable']:.5f}, P(all goals) "
               f"{v['p_all_goals']:.5f}, Wilson 95 % lower bound {lo:.5f} (floor >= 0.999) "
-              f"{'ok' if lo >= 0.999 else 'BELOW THE FLOOR'}; worst sample score {v['worst_sample']['score']:.4f}")
+              f"{'ok' if lo >= 0.999 else 'BELOW THE FLOOR'}")
+        w = v["worst_sample"]
+        print(f"  worst held-out sample {w['sample']}: score {w['score']:.4f}, ΔM {w['modulus_margin']:.4f}, "
+              f"Δτ {w['delay_margin']:.4f} s, |Sup| {w['sup_max_db']:.2f} dB, parameters "
+              + ", ".join(f"{k} = {x:.5g}" for k, x in w["parameters"].items()))
     res = runs[next(iter(runs))]["result"]
     s = res.designs["tuned"].synthesis
     hom = res.designs["tuned"].plants["hom"]
