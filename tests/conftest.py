@@ -41,7 +41,10 @@ def fast_copy(tmp_path: Path, name: str = "antiroll_bar", report: bool = False, 
         if design.get("type") == "synthesis":  # a narrower search, fewer scenarios and held-out plants
             design["scenarios"] = min(design.get("scenarios", 200), 20)
             design["validation_samples"] = min(design.get("validation_samples", 2000), 50)
-            design["search"] = {**design.get("search", {}), "dampings": [1.0], "auxiliary": [0.2], "refine": False}
+            nyquist = 3.141592653589793 / data["control"]["sampling_time"]
+            frequencies = [nyquist / 100 * (40 ** (k / 4)) for k in range(5)]  # 5 of the default range's values
+            design["search"] = {**design.get("search", {}), "natural_frequencies": frequencies, "dampings": [1.0],
+                                "auxiliary": [0.2], "refine": False}
     path = tmp_path / f"{name}.yaml"
     path.write_text(yaml.safe_dump(data))
     return path

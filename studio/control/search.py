@@ -18,9 +18,10 @@ import numpy as np
 from studio.control import polynomials as poly
 from studio.control.margins import analyse_loop, frequency_grid
 from studio.control.rst import RST, reference_model
+from studio.control.certificates import blocking_goal, scenario_bound
 from studio.control.synthesis import (
-    MAXIMISED, OBJECTIVE_UNITS, Candidate, Outcome, SynthesisData, blocking_goal, central_controller, closed_loop_for,
-    controller_of, evaluate, scenario_bound,
+    MAXIMISED, OBJECTIVE_UNITS, Candidate, Outcome, SynthesisData, central_controller, closed_loop_for, controller_of,
+    evaluate,
 )
 from studio.errors import ProblemError
 from studio.problem.schema import SynthesisDesign

@@ -27,24 +27,21 @@ then measures each feasible candidate's objective on the HOM (the 2 % settling o
 unit output-disturbance step, about its final value, or the -3 dB frequency of |Syp|) or on the
 grid (the worst |1 + L|).
 
-When no candidate is feasible, the elastic problem (every goal constraint relaxed by s, s
-minimised) of the least-violating candidate is solved; s > 0 proves the goals infeasible for
-that P and FIR length, and its dual multipliers (the certificate) name the constraint, the
-model and the frequency that carry the proof.
+The measured objectives live in :mod:`studio.control.objectives`; the certificate of goals
+that cannot be met and the scenario bound in :mod:`studio.control.certificates`.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from studio.control import polynomials as poly
 from studio.control.bezout import solve_bezout
+from studio.control.objectives import measure_objective, worst_modulus_margin
 from studio.control.poles import continuous_pair_to_discrete
 from studio.errors import ProblemError
-from studio.control.settling import SETTLING_BAND, last_exit
 
 GOALS = ("modulus_margin", "delay_margin", "sup_max_db")
 OBJECTIVE_UNITS = {"disturbance_rejection": "s", "sup_peak": "dB", "modulus_margin": "", "bandwidth": "rad/s"}
@@ -270,143 +267,3 @@ def evaluate(data: SynthesisData, candidates: list[Candidate]) -> list[Outcome]:
             worst = worst_modulus_margin(data, R, S)
         out.append(Outcome(c, n_ok, objective, worst, q, status, time.perf_counter() - t0))
     return out
-
-
-# ------------------------------------------------------------------------------ measured objectives
-
-
-def measure_objective(data: SynthesisData, R, S, P) -> float:
-    """The objective of one controller: lower is better for s and dB, higher for the others."""
-    if data.objective == "disturbance_rejection":
-        y = disturbance_step(data, R, S, 4 * data.horizon)
-        t = np.arange(y.size) * data.sampling_time
-        final = disturbance_final_value(data, R, S)
-        if not np.all(np.isfinite(y)) or np.any(np.abs(y[-max(1, y.size // 10):] - final) > SETTLING_BAND):
-            return math.inf  # not settled within the horizon (or unstable on the HOM)
-        return float(last_exit(t, y - final, SETTLING_BAND))
-    K = _controller_response(data, R, S)
-    G = data.design_response()
-    if data.objective == "sup_peak":
-        return float(20 * np.log10(np.max(np.abs(K / (1 + G * K)))))
-    if data.objective == "modulus_margin":
-        return worst_modulus_margin(data, R, S)
-    G_hom = _hom_response(data)
-    syp = np.abs(1 / (1 + G_hom * K))
-    above = np.nonzero(syp >= 10 ** (-3 / 20))[0]
-    return float(data.w[above[0]]) if above.size else float(data.w[-1])
-
-
-def disturbance_final_value(data: SynthesisData, R, S) -> float:
-    """y + d once a unit output-disturbance step has settled: Syp_HOM(z = 1) = 1/(1 + G(1) K(1))
-    (0 with an integrator in S or in the plant)."""
-    S1, R1 = poly.at_one(S), poly.at_one(R)
-    if abs(S1) <= 1e-12 * max(1.0, float(np.sum(np.abs(S)))):
-        return 0.0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        if data.hom_polynomials is not None:
-            A, B = data.hom_polynomials
-            G1 = poly.at_one(B) / poly.at_one(A)
-        else:
-            G1 = complex(data.hom_system.response(np.array([1.0 + 0j]))[0]).real
-        value = 1 / (1 + G1 * R1 / S1)
-    return float(value) if np.isfinite(value) else 0.0
-
-
-def disturbance_step(data: SynthesisData, R, S, steps: int) -> np.ndarray:
-    """y + d on the HOM after a unit output-disturbance step, at the sampling instants."""
-    import scipy.signal
-
-    if data.hom_polynomials is not None:
-        A, B = data.hom_polynomials
-        AS = poly.mul(A, S)
-        P = poly.add(AS, poly.shift(poly.mul(B, R), data.delay))
-        with np.errstate(all="ignore"):
-            return scipy.signal.lfilter(AS, P, np.ones(steps))
-    from studio.control.closed_loop import disturbance_step_response
-
-    return disturbance_step_response(R, S, data.hom_system, data.delay, steps)
-
-
-def _controller_response(data: SynthesisData, R, S) -> np.ndarray:
-    fr = lambda p: poly.frequency_response(p, data.w, data.sampling_time)  # noqa: E731
-    return fr(R) / fr(S)
-
-
-def _hom_response(data: SynthesisData) -> np.ndarray:
-    if data.hom_response is not None:
-        return data.hom_response
-    A, B = data.hom_polynomials
-    fr = lambda p: poly.frequency_response(p, data.w, data.sampling_time)  # noqa: E731
-    return fr(poly.shift(B, data.delay)) / fr(A)
-
-
-def worst_modulus_margin(data: SynthesisData, R, S) -> float:
-    """min over the design model and every mismatch model of min |1 + L| on the design grid."""
-    K = _controller_response(data, R, S)
-    G = data.design_response()
-    loops = [G * K] + ([G * (1 + data.delta) * K] if data.labels else [])
-    return float(min(np.min(np.abs(1 + np.atleast_2d(L))) for L in loops))
-
-
-# ------------------------------------------------------------------------------ infeasibility
-
-
-@dataclass(frozen=True)
-class Blocking:
-    """The goal the certificate names: which goal, on which model, at which frequency."""
-
-    goal: str
-    model: str
-    frequency: float
-    violation: float  # s* of the elastic problem: > 0 proves infeasibility
-    fir_length: int
-    candidate: Candidate
-
-
-def blocking_goal(data: SynthesisData, candidate: Candidate) -> Blocking:
-    """Solve the elastic problem at the cap FIR length; its largest dual multiplier names the culprit."""
-    n = data.fir_lengths[-1]
-    inner = InnerProblem(data, n, closed_loop_for(data, candidate), elastic=True)
-    inner.solve()
-    best = (-1.0, "modulus_margin", "design", 0)
-    for (goal, where), con in inner.constraints.items():
-        dual = np.ravel(np.asarray(con.dual_value if con.dual_value is not None else 0.0, float))
-        if dual.size and dual.max() > best[0]:
-            best = (float(dual.max()), goal, where, int(dual.argmax()))
-    _, goal, where, k = best
-    if where == "design":
-        model = "the design model"
-    else:
-        labels = inner.label_delay if goal == "delay_margin" else inner.label_modulus
-        model = data.labels[int(labels[k])]
-    s = float(inner.s.value) if inner.s.value is not None else math.nan
-    return Blocking(goal=goal, model=model, frequency=float(data.w[k]), violation=s, fir_length=n, candidate=candidate)
-
-
-# ------------------------------------------------------------------------------ the scenario bound
-
-
-def scenario_bound(scenarios: int, decision_variables: int, beta: float, candidates: int = 1) -> float | None:
-    """Campi-Garatti: the violation level eps with sum_{i<d} C(N,i) eps^i (1-eps)^(N-i) = beta/K.
-
-    For a convex scenario program with d decision variables and N scenarios, the probability
-    (over the scenarios drawn) that its solution violates the constraint of a new plant with
-    probability above eps is at most beta; the K candidates of the outer search each solve one
-    such program, so beta is shared among them (a union bound). None when N <= d.
-
-    Examples
-    --------
-    >>> round(scenario_bound(100, 1, 0.01), 6) == round(1 - 0.01 ** (1 / 100), 6)
-    True
-    """
-    import scipy.optimize
-    import scipy.stats
-
-    N, d = int(scenarios), int(decision_variables)
-    if N <= d:
-        return None
-    target = beta / max(1, candidates)
-    tail = lambda eps: scipy.stats.binom.cdf(d - 1, N, eps) - target  # noqa: E731
-    if tail(1.0) >= 0:
-        return 1.0
-    return float(scipy.optimize.brentq(tail, 0.0, 1.0, xtol=1e-14, rtol=1e-12))

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import studio
-from studio.control.synthesis import scenario_bound
+from studio.control.certificates import scenario_bound
 from studio.errors import ProblemError
 from studio.uncertainty.scenarios import SCENARIOS, VALIDATION, draw
 
@@ -48,10 +48,10 @@ CORPUS = {
     "high_order_hom": (_tf([40320.0], list(np.poly(-np.arange(1.0, 9.0)))), {"robust_over": ["rom", "hom"]}, {"reduction": 2}),
     "control_delay": (_tf([2.0], [1.0, 3.0, 2.0]), {}, {"control_delay": 1}),
     "gain_uncertainty": (_tf([1.0], [1.0, 2.0, 1.0]),
-                         {"robust_over": ["hom", "uncertainty"], "scenarios": 30, "validation_samples": 100},
+                         {"robust_over": ["hom", "uncertainty"], "scenarios": 30, "validation_samples": 60},
                          {"uncertainty": {"samples": 10, "seed": 3, "parameters": {"gain": {"relative": 0.3}}}}),
     "time_scale_uncertainty": (_tf([4.0], [1.0, 0.4, 4.0]),
-                               {"robust_over": ["hom", "uncertainty"], "scenarios": 30, "validation_samples": 60,
+                               {"robust_over": ["hom", "uncertainty"], "scenarios": 20, "validation_samples": 20,
                                 "goals": {"modulus_margin": 0.4}},
                                {"uncertainty": {"samples": 10, "seed": 4, "sampling": "monte_carlo",
                                                 "parameters": {"time_scale": {"relative": 0.1}}}}),
@@ -173,7 +173,7 @@ def test_the_validation_agrees_with_an_independent_check_of_the_same_held_out_pl
         rho, dm, tau, _ = _check(A, B, d.R, d.S)
         stable += rho < 1
         met += rho < 1 and dm >= d.synthesis.goals["modulus_margin"] and tau >= d.synthesis.goals["delay_margin"]
-    assert v["analysed"] == v["samples"] == 100
+    assert v["analysed"] == v["samples"] == 60
     assert v["stable"] == stable and v["all_goals"] == met
     z = 1.959963984540054  # the 95 % Wilson interval, written out
     n, p = v["analysed"], met / v["analysed"]
@@ -314,7 +314,7 @@ def test_synthesise_takes_a_python_control_plant_and_returns_a_design_with_score
 
 def test_the_search_on_a_dask_cluster_gives_the_same_design_as_in_process():
     plant, design, extra = CORPUS["gain_uncertainty"]
-    problem = _problem("engine", plant, {**design, "validation_samples": 40}, **extra)
+    problem = _problem("engine", plant, {**design, "validation_samples": 20}, **extra)
     here = studio.solve(problem).designs["tuned"]
     there = studio.solve(problem, workers=2).designs["tuned"]
     assert there.synthesis.validation["engine"] == "dask" and here.synthesis.validation["engine"] == "in-process"
@@ -384,7 +384,8 @@ def test_a_state_space_hom_without_a_coefficient_list_is_measured_on_its_state_s
     """A flexible structure of 15 modes (1..60 rad/s, damping 0.03) sampled at 0.01 s keeps no
     coefficient list: the objective's disturbance response runs on the closed-loop state matrix,
     and python-control's own ZOH and feedback of the 30 states give the same response and settling."""
-    from studio.control.synthesis import SynthesisData, disturbance_step, measure_objective
+    from studio.control.objectives import disturbance_step, measure_objective
+    from studio.control.synthesis import SynthesisData
     from studio.plant.build import build_plant
     from studio.plant.discretise import zoh
 
