@@ -3,7 +3,8 @@ the report rendering alone, on this machine.
 
     python benchmarks/report.py
 
-Floors (issue 5): report rendering <= 5 s; the whole solve <= 20 s.
+Floors (issue 18): the report (HTML + PDF) <= 1.5 s; the whole solve <= 5 s; ``studio report DIR``
+(a new process) <= 2 s. (Issue 5's were 5 s and 20 s.)
 """
 
 from __future__ import annotations
@@ -39,6 +40,11 @@ def main():
             t = time.perf_counter()
             write_report(read_results(results), out)
             renders.append(time.perf_counter() - t)
+        commands = []
+        for _ in range(3):
+            t = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "studio", "report", str(out)], check=True, capture_output=True)
+            commands.append(time.perf_counter() - t)
         pages = len(__import__("pypdf").PdfReader(out / "report.pdf").pages)
         html_kb = (out / "report.html").stat().st_size / 1024
     print("| measurement | seconds |")
@@ -46,7 +52,9 @@ def main():
     print(f"| whole `studio solve problems/antiroll_bar.yaml` (new process, imports included) | {whole:.2f} |")
     for k, v in stages.items():
         print(f"| stage: {k} | {v:.3f} |")
-    print(f"| report rendering alone (HTML + PDF), median of 3 | {statistics.median(renders):.2f} |")
+    print(f"| report rendering alone (HTML + PDF), median of 3 (floor 1.5) | {statistics.median(renders):.2f} |")
+    print(f"| `studio report DIR`, new process, median of 3 (floor 2) | {statistics.median(commands):.2f} |")
+    print(f"| whole solve floor | 5 |")
     print(f"\nPDF pages: {pages}; HTML size: {html_kb:.0f} kB")
 
 

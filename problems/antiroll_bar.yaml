@@ -92,15 +92,90 @@ paper:
     num: [-0.07184, 0.2704]
     den: [1, -1.875, 0.8787]
   closed_loop_polynomial: [1, -2.3818, 1.8260, -0.4425]   # section 4.2, as printed
-  values:                  # section 5, as printed
-    settling_time: 1.5                     # s, "second order damped response in 15 samples"
-    disturbance_rejection_time_rom: 0.6    # s, Fig. 7(a)
-    disturbance_rejection_time_hom: 2.5    # s, Fig. 7(a)
-    steady_state_error: 0.050              # section 3.3, ROM vs HOM
-    l1_error: 4.7147225                    # section 3.3
-    roll_moment_steady: 105                # N m, Fig. 6(e)
-    actuator_extension_steady: 0.022       # m, Fig. 6(f)
-    roll_moment_peak_disturbed: 1.4e5      # N m, Fig. 7(e)
-    roll_moment_steady_disturbed: 1.22e5   # N m, Fig. 7(e)
-    actuator_extension_peak_disturbed: 0.0275     # m, Fig. 7(f)
-    actuator_extension_steady_disturbed: 0.0255   # m, Fig. 7(f)
+  claims:                  # every printed number against studio's own (paths into results.json)
+    - quantity: reduction.baselines.paper.error
+      label: "L1 error of the paper's ROM, eq. (9)"
+      printed: 4.7147225
+      source: "section 3.3"
+      tolerance: 1.0e-4
+      note: "studio's value is the accurate L1 of eq. (9): the paper integrated with a coarse trapezoid"
+    - quantity: reduction.hybrid.error
+      label: "L1 error, best ROM found (hybrid)"
+      printed: 4.7147225
+      source: "section 3.3"
+      tolerance: 1.0e-4
+      note: "below the printed figure: studio's hybrid ROM beats the paper's"
+    - quantity: reduction.norms.paper.steady_state_error
+      label: "steady-state error G(0) - Gr(0) of eq. (9)"
+      printed: 0.050
+      source: "section 3.3"
+      note: "the printed 0.050 does not follow from eq. (9)"
+    - quantity: discrete.hom.num[1:]
+      label: "ZOH HOM numerator, b7 .. b0"
+      printed: [0.00442, 0.07371, 0.1494, 0.1155, 0.05587, 0.008015, 7.793e-5, 8.359e-8]
+      source: "section 4.1"
+    - quantity: discrete.hom.den
+      label: "ZOH HOM denominator"
+      printed: [1, -2.093, 2.088, -1.453, 0.6484, -0.5521, 0.3659, 0.0024, 4.98e-6]
+      source: "section 4.1"
+    - quantity: discrete.rom.paper.num.studio
+      label: "ZOH of eq. (9), numerator"
+      printed: [-0.07184, 0.2704]
+      source: "section 4.1"
+    - quantity: discrete.rom.paper.den.studio
+      label: "ZOH of eq. (9), denominator"
+      printed: [1, -1.875, 0.8787]
+      source: "section 4.1"
+    - quantity: control.designs.paper.P
+      label: "P = A (1 - 0.5 q^-1), coefficients"
+      printed: [1, -2.3818, 1.8260, -0.4425]
+      source: "section 4.2"
+      tolerance: 1.0e-3
+      note: "the printed P is not the product of the printed A and (1 - 0.5 q^-1)"
+    - quantity: control.designs.paper.R
+      label: "R, printed against computed"
+      printed: [2.6357, -4.9599, 2.3328]
+      source: "section 4.2"
+    - quantity: control.designs.paper.S
+      label: "S, printed against computed"
+      printed: [1, -0.4539, -0.5461]
+      source: "section 4.2"
+    - quantity: control.designs.paper.T
+      label: "T, printed against computed"
+      printed: [5.2715, -12.5556, 9.6255, -2.3328]
+      source: "section 4.2"
+    - quantity: control.designs.printed.bezout_against.residual
+      label: "Bezout residual of the printed R, S (max |A S + B R - P|)"
+      printed: 0
+      source: "section 4.2 (R, S are said to solve eq. (11))"
+      tolerance: 1.0e-3
+      note: "the printed R, S do not satisfy the paper's own Bezout equation"
+    - quantity: control.designs.paper.bezout_residual
+      label: "Bezout residual of the computed R, S"
+      printed: 0
+      source: "eq. (11)"
+      tolerance: 1.0e-9
+    - quantity: control.designs.paper.margins.hom.stable
+      label: "paper-mode controller stabilises the discretised HOM"
+      printed: true
+      source: "section 5 (the HOM loop is simulated as working)"
+    - quantity: control.designs.printed.margins.hom.stable
+      label: "printed controller stabilises the discretised HOM"
+      printed: true
+      source: "section 5"
+    - quantity: control.designs.paper.simulation.rom.nominal.metrics.settling_time
+      label: "settling time (2 %), paper-mode design on the ROM"
+      printed: 1.5
+      unit: s
+      source: "section 5, 'second order damped response in 15 samples'"
+    - quantity: control.designs.paper.simulation.rom.disturbed.metrics.disturbance_rejection_time
+      label: "disturbance rejection time, paper-mode design on the ROM"
+      printed: 0.6
+      unit: s
+      source: "Fig. 7(a)"
+    - quantity: control.designs.paper.simulation.hom.disturbed.metrics.disturbance_rejection_time
+      label: "disturbance rejection time, paper-mode design on the HOM"
+      printed: 2.5
+      unit: s
+      source: "Fig. 7(a)"
+      note: "null when the loop never settles (unstable or oscillating)"

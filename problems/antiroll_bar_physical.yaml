@@ -90,15 +90,144 @@ simulation:
 paper:
   source: "seed/000, sections 4-5"
   closed_loop_polynomial: [1, -2.3818, 1.8260, -0.4425]   # section 4.2, as printed
-  values:                  # section 5, as printed
-    settling_time: 1.5                     # s, "second order damped response in 15 samples"
-    disturbance_rejection_time_rom: 0.6    # s, Fig. 7(a)
-    disturbance_rejection_time_hom: 2.5    # s, Fig. 7(a)
-    steady_state_error: 0.050              # section 3.3, ROM vs HOM
-    l1_error: 4.7147225                    # section 3.3
-    roll_moment_steady: 105                # N m, Fig. 6(e)
-    actuator_extension_steady: 0.022       # m, Fig. 6(f)
-    roll_moment_peak_disturbed: 1.4e5      # N m, Fig. 7(e)
-    roll_moment_steady_disturbed: 1.22e5   # N m, Fig. 7(e)
-    actuator_extension_peak_disturbed: 0.0275     # m, Fig. 7(f)
-    actuator_extension_steady_disturbed: 0.0255   # m, Fig. 7(f)
+  claims:                  # every printed number against studio's own (paths into results.json)
+    - quantity: reduction.baselines.paper.error
+      label: "L1 error of the paper's ROM, eq. (9)"
+      printed: 4.7147225
+      source: "section 3.3"
+      tolerance: 1.0e-4
+      note: "studio's value is the accurate L1 of eq. (9): the paper integrated with a coarse trapezoid"
+    - quantity: reduction.hybrid.error
+      label: "L1 error, best ROM found (hybrid)"
+      printed: 4.7147225
+      source: "section 3.3"
+      tolerance: 1.0e-4
+      note: "below the printed figure: studio's hybrid ROM beats the paper's"
+    - quantity: reduction.norms.paper.steady_state_error
+      label: "steady-state error G(0) - Gr(0) of eq. (9)"
+      printed: 0.050
+      source: "section 3.3"
+      note: "the printed 0.050 does not follow from eq. (9)"
+    - quantity: control.designs.paper.P
+      label: "P = A (1 - 0.5 q^-1), coefficients"
+      printed: [1, -2.3818, 1.8260, -0.4425]
+      source: "section 4.2"
+      tolerance: 1.0e-3
+      note: "the printed P is not the product of the printed A and (1 - 0.5 q^-1)"
+    - quantity: control.designs.paper.R
+      label: "R, printed against computed"
+      printed: [2.6357, -4.9599, 2.3328]
+      source: "section 4.2"
+    - quantity: control.designs.paper.S
+      label: "S, printed against computed"
+      printed: [1, -0.4539, -0.5461]
+      source: "section 4.2"
+    - quantity: control.designs.paper.T
+      label: "T, printed against computed"
+      printed: [5.2715, -12.5556, 9.6255, -2.3328]
+      source: "section 4.2"
+    - quantity: control.designs.printed.bezout_against.residual
+      label: "Bezout residual of the printed R, S (max |A S + B R - P|)"
+      printed: 0
+      source: "section 4.2 (R, S are said to solve eq. (11))"
+      tolerance: 1.0e-3
+      note: "the printed R, S do not satisfy the paper's own Bezout equation"
+    - quantity: control.designs.paper.bezout_residual
+      label: "Bezout residual of the computed R, S"
+      printed: 0
+      source: "eq. (11)"
+      tolerance: 1.0e-9
+    - quantity: control.designs.paper.margins.hom.stable
+      label: "paper-mode controller stabilises the discretised HOM"
+      printed: true
+      source: "section 5 (the HOM loop is simulated as working)"
+    - quantity: control.designs.printed.margins.hom.stable
+      label: "printed controller stabilises the discretised HOM"
+      printed: true
+      source: "section 5"
+    - quantity: control.designs.paper.simulation.rom.nominal.metrics.settling_time
+      label: "settling time (2 %), paper-mode design on the ROM"
+      printed: 1.5
+      unit: s
+      source: "section 5, 'second order damped response in 15 samples'"
+    - quantity: control.designs.paper.simulation.rom.disturbed.metrics.disturbance_rejection_time
+      label: "disturbance rejection time, paper-mode design on the ROM"
+      printed: 0.6
+      unit: s
+      source: "Fig. 7(a)"
+    - quantity: control.designs.paper.simulation.hom.disturbed.metrics.disturbance_rejection_time
+      label: "disturbance rejection time, paper-mode design on the HOM"
+      printed: 2.5
+      unit: s
+      source: "Fig. 7(a)"
+      note: "null when the loop never settles (unstable or oscillating)"
+    - quantity: control.designs.paper.simulation.hom.nominal.signals.roll_moment[-1]
+      label: "roll moment, steady state (HOM, paper design)"
+      printed: 105
+      unit: "N·m"
+      source: "Fig. 6(e)"
+      note: "the paper-mode loop is unstable on the HOM: its values diverge"
+    - quantity: control.designs.robust.simulation.hom.nominal.signals.roll_moment[-1]
+      label: "roll moment, steady state (HOM, robust design)"
+      printed: 105
+      unit: "N·m"
+      source: "Fig. 6(e)"
+    - quantity: control.designs.paper.simulation.hom.nominal.signals.actuator_extension[-1]
+      label: "actuator extension, steady state (HOM, paper design)"
+      printed: 0.022
+      unit: "m"
+      source: "Fig. 6(f)"
+      note: "the paper-mode loop is unstable on the HOM: its values diverge"
+    - quantity: control.designs.robust.simulation.hom.nominal.signals.actuator_extension[-1]
+      label: "actuator extension, steady state (HOM, robust design)"
+      printed: 0.022
+      unit: "m"
+      source: "Fig. 6(f)"
+    - quantity: control.designs.paper.simulation.hom.disturbed.signals.roll_moment
+      label: "roll moment, peak with disturbance (HOM, paper design)"
+      printed: 1.4e5
+      unit: "N·m"
+      source: "Fig. 7(e)"
+      statistic: peak
+      note: "the paper-mode loop is unstable on the HOM: its values diverge"
+    - quantity: control.designs.robust.simulation.hom.disturbed.signals.roll_moment
+      label: "roll moment, peak with disturbance (HOM, robust design)"
+      printed: 1.4e5
+      unit: "N·m"
+      source: "Fig. 7(e)"
+      statistic: peak
+    - quantity: control.designs.paper.simulation.hom.disturbed.signals.roll_moment[-1]
+      label: "roll moment, steady with disturbance (HOM, paper design)"
+      printed: 1.22e5
+      unit: "N·m"
+      source: "Fig. 7(e)"
+      note: "the paper-mode loop is unstable on the HOM: its values diverge"
+    - quantity: control.designs.robust.simulation.hom.disturbed.signals.roll_moment[-1]
+      label: "roll moment, steady with disturbance (HOM, robust design)"
+      printed: 1.22e5
+      unit: "N·m"
+      source: "Fig. 7(e)"
+    - quantity: control.designs.paper.simulation.hom.disturbed.signals.actuator_extension
+      label: "actuator extension, peak with disturbance (HOM, paper design)"
+      printed: 0.0275
+      unit: "m"
+      source: "Fig. 7(f)"
+      statistic: peak
+      note: "the paper-mode loop is unstable on the HOM: its values diverge"
+    - quantity: control.designs.robust.simulation.hom.disturbed.signals.actuator_extension
+      label: "actuator extension, peak with disturbance (HOM, robust design)"
+      printed: 0.0275
+      unit: "m"
+      source: "Fig. 7(f)"
+      statistic: peak
+    - quantity: control.designs.paper.simulation.hom.disturbed.signals.actuator_extension[-1]
+      label: "actuator extension, steady with disturbance (HOM, paper design)"
+      printed: 0.0255
+      unit: "m"
+      source: "Fig. 7(f)"
+      note: "the paper-mode loop is unstable on the HOM: its values diverge"
+    - quantity: control.designs.robust.simulation.hom.disturbed.signals.actuator_extension[-1]
+      label: "actuator extension, steady with disturbance (HOM, robust design)"
+      printed: 0.0255
+      unit: "m"
+      source: "Fig. 7(f)"

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import studio
 
-# the stages (numpy, scipy, casadi, cvxpy, matplotlib, WeasyPrint) load when a command runs,
+# the stages (numpy, scipy, casadi, cvxpy, matplotlib, Typst) load when a command runs,
 # so that ``studio --help`` answers at once
 FLAGS = {"uncertainty.samples": "--samples", "out": "--out", "scheduler": "--scheduler"}
 

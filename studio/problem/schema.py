@@ -314,6 +314,25 @@ class DiscreteCoefficients(Strict):
     den: list[Finite] = Field(min_length=1)
 
 
+class Claim(Strict):
+    """One printed number and the results.json value it is checked against (issue 18).
+
+    ``quantity`` is a results.json path: keys joined by dots, list items by ``[i]`` (``[-1]``
+    the last), e.g. ``control.designs.paper.simulation.hom.nominal.signals.roll_moment[-1]``.
+    ``printed``: a number, a list (compared item by item: the largest difference), or a bool.
+    ``statistic: peak`` takes the signed value of largest magnitude of a list first.
+    """
+
+    quantity: str = Field(min_length=1, max_length=300)
+    printed: Finite | bool | list[Finite] = Field(union_mode="left_to_right")
+    source: str = Field("", max_length=300)
+    tolerance: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.01  # relative (absolute where printed is 0)
+    note: str = Field("", max_length=1000)
+    unit: str = Field("", max_length=40)
+    statistic: Literal["value", "peak"] = "value"
+    label: str = Field("", max_length=200)  # what the report calls it (default: the path)
+
+
 class PaperValues(Strict):
     """Numbers a paper prints, carried so the studio can set its own values beside them."""
 
@@ -321,7 +340,8 @@ class PaperValues(Strict):
     discrete_hom: DiscreteCoefficients | None = None
     discrete_rom: DiscreteCoefficients | None = None
     closed_loop_polynomial: list[Finite] | None = None  # printed P, ascending q^-1
-    values: dict[str, Finite] = {}  # other printed figures, by the names in docs/problem-file.md
+    values: dict[str, Finite] = {}  # printed figures kept for reference only (``claims`` are checked)
+    claims: list[Claim] = Field([], max_length=500)
 
 
 class Problem(Strict):

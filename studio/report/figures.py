@@ -24,6 +24,7 @@ plt.rcParams.update(
         "lines.linewidth": 1.2,
         "figure.dpi": 100,
         "svg.hashsalt": "studio",  # deterministic ids
+        "axes.titley": 1.0,  # a fixed title position: the automatic one measures every axes' tick labels (a quarter of the time)
     }
 )
 
@@ -43,7 +44,7 @@ def color(name: str, i: int = 0) -> str:
 
 def to_svg(fig) -> str:
     """The figure as an inline <svg> element, stripped of its XML prologue and metadata."""
-    for ax in fig.axes:  # minor ticks of log axes are a third of all SVG nodes, and slow WeasyPrint
+    for ax in fig.axes:  # minor ticks of log axes are a third of all SVG nodes
         for axis in (ax.xaxis, ax.yaxis):
             axis.set_minor_locator(NullLocator())
             if axis.get_scale() in ("log", "symlog"):  # plain text, not mathtext: a third of the drawing time

@@ -46,8 +46,8 @@ def bode_overlay(models: dict, w: np.ndarray, title: str | None = None) -> str:
     return to_svg(fig)
 
 
-def time_overlay(models: dict, t: np.ndarray, kind: str) -> str:
-    fig, ax = figure(6.5, 2.6)
+def time_overlay(models: dict, t: np.ndarray, kind: str, height: float = 2.6) -> str:
+    fig, ax = figure(6.5, height)
     ax = ax[0, 0]
     fn = impulse if kind == "impulse" else step
     for i, (name, tf) in enumerate(models.items()):

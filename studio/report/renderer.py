@@ -1,10 +1,11 @@
 """A report process started before the solve, so the report's imports cost no wall time.
 
 ``studio solve`` spends most of its time on one core (the GA, IPOPT, the designs); the
-report's stack (matplotlib, Jinja2, WeasyPrint and its fonts) takes a second to import and warm
+report's stack (matplotlib, Jinja2, Typst and the fonts) takes a second to import and warm
 up. :class:`ReportRenderer` forks a process at start-up that loads and warms that stack on the
 idle core, then waits for the results and renders them (its own figure workers are forked from
-it, with matplotlib already loaded). Where ``fork`` is not available it renders in-process.
+it, with matplotlib already loaded; they never run Typst). Where ``fork`` is not available, or
+Typst has already run in this process, it renders in-process.
 """
 
 from __future__ import annotations
@@ -23,7 +24,11 @@ class ReportRenderer:
 
     def __init__(self):
         self._proc = None
-        if sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods() and not multiprocessing.current_process().daemon:
+        # a fork copies no threads: a child of a process whose Typst compiler has run (its thread
+        # pool) could deadlock in its own compile, so that process renders in-process instead
+        typst_loaded = "typst" in sys.modules
+        if (sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
+                and not multiprocessing.current_process().daemon and not typst_loaded):
             ctx = multiprocessing.get_context("fork")
             self._conn, child = ctx.Pipe()
             self._proc = ctx.Process(target=_serve, args=(child,), name="studio-report", daemon=False)
@@ -99,17 +104,13 @@ def _serve(conn) -> None:
 
 
 def _warm_up() -> None:
-    """Import the report stack and let matplotlib and WeasyPrint load their fonts."""
-    import logging
-
-    import weasyprint
-
+    """Import the report stack, let matplotlib load its fonts and Typst compile once."""
     from studio.report import plots, render, write  # noqa: F401
+    from studio.report.document import Report, Section
     from studio.report.figures import figure, to_svg
+    from studio.report.typeset import render_pdf
 
-    logging.getLogger("weasyprint").setLevel(logging.ERROR)
-    logging.getLogger("fontTools").setLevel(logging.ERROR)
     fig, ax = figure(2.0, 1.0)
     ax[0, 0].semilogx([1.0, 10.0], [0.0, 1.0], label="x")
     ax[0, 0].legend()
-    weasyprint.HTML(string=f"<p>warm</p>{to_svg(fig)}").write_pdf()
+    render_pdf(Report(name="warm", description=None, sections=[Section("summary", "Summary")], targets=[]), None, [to_svg(fig)])

@@ -1,8 +1,8 @@
-"""Lossless compaction of matplotlib's SVG for the PDF renderer.
+"""Lossless compaction of matplotlib's SVG (smaller HTML and PDF, faster to draw in a browser).
 
-WeasyPrint draws SVG in Python, node by node, and matches every CSS rule against every node,
-so its time grows with the number of nodes and of ``style`` declarations, not with what is
-drawn. The rewrite below draws the same picture with fewer, simpler nodes:
+A renderer's time grows with the number of SVG nodes and of ``style`` declarations, not with
+what is drawn (WeasyPrint, the PDF engine before Typst, was the case in point). The rewrite
+below draws the same picture with fewer, simpler nodes:
 
 * the document-wide ``* {stroke-linejoin; stroke-linecap}`` rule becomes attributes on the
   elements that do not set their own (inline style always won over it);

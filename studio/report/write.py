@@ -7,7 +7,8 @@ from pathlib import Path
 
 from studio.report.model import build_report
 from studio.report.pool import FigurePool, all_figures
-from studio.report.render import figure_placeholder, render_html, render_pdf
+from studio.report.render import render_html
+from studio.report.typeset import render_pdf
 from studio.infra.atomic import write_atomic
 
 
@@ -16,26 +17,22 @@ def write_report(results, out: Path, formats=("html", "pdf"), workers: int | Non
 
     ``results`` is a :class:`studio.results.ResultsRecord`; ``sweep`` (from :func:`studio.workflows.sweep.load_sweep`) adds the uncertainty section.
 
-    The figures are drawn on worker processes while the PDF is laid out: ``report_pdf`` is the
-    time in WeasyPrint (it includes waiting for figures not drawn yet), ``report_html`` the rest.
+    The figures are drawn on worker processes first (``report_figures``, included in
+    ``report_html``), then the HTML is rendered and the PDF typeset by Typst (``report_pdf``).
     """
     t0 = time.perf_counter()
     report = build_report(results, draw=False, sweep=sweep)
     problem_file = results.provenance.get("problem_file")
     figures = list(all_figures(report.sections))
-    pdf_seconds = 0.0
     with FigurePool(figures, workers) as pool:
-        if "pdf" in formats:
-            for i, f in enumerate(figures):
-                f.svg = figure_placeholder(i)
-            t1 = time.perf_counter()
-            pdf = render_pdf(render_html(report, problem_file), figures=pool.svg)
-            pdf_seconds = time.perf_counter() - t1
-            write_atomic(out / "report.pdf", pdf)
         pool.fill()
+    t1 = time.perf_counter()
     if "html" in formats:
         write_atomic(out / "report.html", render_html(report, problem_file))
-    timings = {"report_html": time.perf_counter() - t0 - pdf_seconds}
+    timings = {"report_html": time.perf_counter() - t0}
     if "pdf" in formats:
-        timings["report_pdf"] = pdf_seconds
+        t2 = time.perf_counter()
+        write_atomic(out / "report.pdf", render_pdf(report, problem_file, [f.svg for f in figures]))
+        timings["report_pdf"] = time.perf_counter() - t2
+    timings["report_figures"] = t1 - t0
     return timings

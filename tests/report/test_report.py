@@ -47,12 +47,28 @@ def test_html_is_self_contained(solved):
 
 
 def test_html_parses(solved):
-    import tinyhtml5  # WeasyPrint's own HTML5 parser, a dependency already
+    from html.parser import HTMLParser
 
-    tree = tinyhtml5.parse((solved / "report.html").read_text())
-    ns = "{http://www.w3.org/1999/xhtml}"
-    assert tree.find(f".//{ns}body") is not None
-    assert len(tree.findall(f".//{ns}section")) >= len(SECTIONS)
+    class Tags(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.open, self.seen = [], []
+
+        def handle_starttag(self, tag, attrs):
+            self.seen.append(tag)
+            if tag in ("section", "body", "table", "figure"):
+                self.open.append(tag)
+
+        def handle_endtag(self, tag):
+            if tag in ("section", "body", "table", "figure"):
+                assert self.open and self.open[-1] == tag, f"</{tag}> closes <{self.open[-1] if self.open else None}>"
+                self.open.pop()
+
+    parser = Tags()
+    parser.feed((solved / "report.html").read_text())
+    parser.close()
+    assert "body" in parser.seen and not parser.open
+    assert parser.seen.count("section") >= len(SECTIONS)
 
 
 def test_pdf_has_the_pages_and_the_key_numbers(solved):
@@ -155,3 +171,19 @@ def test_report_renders_in_headless_chromium(solved, tmp_path):
     assert probe_result == {"figures": n_figures, "hidden": 0, "errors": []}
     console = [line for line in proc.stderr.splitlines() if "CONSOLE" in line or "Uncaught" in line]
     assert not [line for line in console if re.search(r"error|uncaught|failed", line, re.I)], console
+
+
+def test_a_solve_after_a_render_in_the_same_process_does_not_hang(solved, tmp_path):
+    """Typst's compiler runs threads; a process forked after it has run must not compile again
+    (a fork copies no threads): the report process is then not forked, and the solve finishes."""
+    import sys
+
+    script = (
+        "import studio\n"
+        f"studio.render_report({str(solved)!r})\n"
+        f"studio.solve({str(fast_copy(tmp_path, report=True))!r}, out={str(tmp_path / 'again')!r})\n"
+        "print('done')\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=180)
+    assert proc.returncode == 0 and "done" in proc.stdout, proc.stderr[-2000:]
+    assert (tmp_path / "again" / "report.pdf").stat().st_size > 0

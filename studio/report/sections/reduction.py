@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from studio.report import plots
-from studio.report.document import Figure, Section, Table, fmt, poly_s
+from studio.report.document import Figure, Math, Rich, Section, Table, fmt, poly_s, sigma
 from studio.report.responses import tf_of
 from studio.report.sections.hom import bode_grid
 
@@ -28,8 +28,9 @@ def reduction_section(results) -> Section:
     s.tables.append(Table(["model", "numerator", "denominator"],
                           [[plots.label(k), poly_s(m.num), poly_s(m.den)] for k, m in models.items()], caption="Reduced models"))
     if red.lower_bound is not None:
-        s.text.append(f"Lower bound: σ_{red.order + 1} = {fmt(red.lower_bound)} ≤ ‖G − G_r‖∞ ≤ ‖g − g_r‖₁ for every "
-                      f"order-{red.order} model; the hybrid is {100 * red.gap:.1f}% above it.")
+        s.text.append(Rich(("Lower bound: ", sigma(red.order + 1), f" = {fmt(red.lower_bound)} ",
+                            Math("≤ ‖G − Gᵣ‖∞ ≤ ‖g − gᵣ‖₁", "<= norm(G - G_r)_oo <= norm(g - g_r)_1"),
+                            f" for every order-{red.order} model; the hybrid is {100 * red.gap:.1f}% above it.")))
     if red.hybrid is not None:
         hy, ip = red.hybrid, red.hybrid.ipopt
         s.text.append(f"IPOPT: {ip.status}, {ip.iterations} iterations in {ip.rounds} rounds, {ip.seconds:.3f} s; "
@@ -43,13 +44,19 @@ def reduction_section(results) -> Section:
                             "GA convergence, then the IPOPT refinement steps (accurate criterion)"))
     hom = tf_of(results.analysis)
     tfs = {"hom": hom, **{k: tf_of(m) for k, m in models.items()}}
-    horizon = red.norms.get("hybrid", red.norms["ga"]).horizon or 30.0
-    decays = np.abs(np.real(np.asarray(results.analysis.poles)))
-    decays = decays[decays > 0]
-    t = np.linspace(0, min(horizon, 10 / max(float(decays.min()) if decays.size else 1.0, 1e-3)), 600)
+    t = response_times(results)
     s.figures.append(Figure("time_overlay", (tfs, t, "impulse"), "Impulse responses (paper fig. 2)"))
     s.figures.append(Figure("time_overlay", (tfs, t, "step"), "Step responses (paper fig. 3)"))
     s.figures.append(Figure("bode_overlay", (tfs, bode_grid([hom])), "Bode plots (paper fig. 4)"))
     roms = {k: tfs[k] for k in ("hybrid", "paper") if k in tfs} or {"ga": tfs["ga"]}
     s.figures.append(Figure("error_signal", (hom, roms, t), "Impulse-response error e(t)"))
     return s
+
+
+def response_times(results) -> np.ndarray:
+    """The time grid of the reduction's response figures: the norms' horizon, or ten slowest time constants."""
+    red = results.reduction
+    horizon = red.norms.get("hybrid", red.norms["ga"]).horizon or 30.0
+    decays = np.abs(np.real(np.asarray(results.analysis.poles)))
+    decays = decays[decays > 0]
+    return np.linspace(0, min(horizon, 10 / max(float(decays.min()) if decays.size else 1.0, 1e-3)), 600)

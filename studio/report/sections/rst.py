@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from studio.report.document import Figure, Section, Table, fmt, poly_str
+from studio.report.document import Figure, Math, Rich, Section, Table, fmt, poly_str
 
 
 def rst_section(results) -> Section:
@@ -33,8 +33,8 @@ def _design(name: str, d, tg) -> Section:
     sub.tables.append(Table(["polynomial", "ascending powers of q⁻¹"],
                             [[k, poly_str(getattr(d, k))] for k in ("R", "S", "T", "P", "Am", "Bm", "H_S", "H_R")]))
     if d.bezout_residual is not None and np.isfinite(d.bezout_residual):
-        sub.text.append(f"Bezout residual max|A S + q^-d B R − P| = {fmt(d.bezout_residual, 3)}; "
-                        f"Sylvester condition number {fmt(d.sylvester_condition_number, 3)}.")
+        sub.text.append(Rich(("Bezout residual ", Math("max|A S + q⁻ᵈ B R − P|", "max abs(A S + q^(-d) B R - P)"),
+                              f" = {fmt(d.bezout_residual, 3)}; Sylvester condition number {fmt(d.sylvester_condition_number, 3)}.")))
     if d.bezout_against is not None:
         sub.text.append(f"Against the P of design '{d.bezout_against.design}': residual {fmt(d.bezout_against.residual, 4)}.")
     if d.robust is not None:

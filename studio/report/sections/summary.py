@@ -5,7 +5,7 @@ from __future__ import annotations
 import html
 
 from studio.report import plots
-from studio.report.document import Section, Table, fmt
+from studio.report.document import Figure, Rich, Section, Table, fmt, sigma
 
 
 def targets(results) -> list[tuple[str, bool, str]]:
@@ -47,13 +47,20 @@ def summary_section(results, goals) -> Section:
         for name, b in red.baselines.items():
             rows.append([f"… {plots.label(name)}", fmt(b.error)])
         if red.lower_bound is not None:
-            rows.append(["Hankel lower bound σ_{r+1} (gap of the hybrid)", f"{fmt(red.lower_bound)} ({100 * red.gap:.1f}%)"])
+            rows.append([Rich(("Hankel lower bound ", sigma("r+1"), " (gap of the hybrid)")), f"{fmt(red.lower_bound)} ({100 * red.gap:.1f}%)"])
     if results.control is not None:
         for name, d in results.control.designs.items():
             hm = d.margins.get("hom")
             if hm:
                 rows.append([f"design '{name}' on the HOM", "stable" if hm.stable else f"UNSTABLE (max |pole| {hm.max_pole_modulus:.4f})"])
     s.tables.append(Table(["headline", "value"], rows, caption=f"Problem '{results.problem.name}'"))
+    if red is not None:
+        from studio.report.responses import tf_of
+        from studio.report.sections.reduction import response_times
+
+        rom = red.chosen
+        s.figures.append(Figure("time_overlay", ({"hom": tf_of(results.analysis), red.rom_name: tf_of(rom)}, response_times(results),
+                                                 "step", 2.0), "Headline: step responses of the HOM and the ROM the designs use"))
     s.tables.append(Table(["target", "result", "detail"], [[t, "pass" if ok else "fail", d] for t, ok, d in goals],
                           status=["pass" if ok else "fail" for _, ok, _ in goals], caption="Targets"))
     checks = results.checks

@@ -32,6 +32,13 @@ S(1)); the ROM grid of servo_integrator no longer reaches down to 1.4e-8 rad/s (
 and S are taken apart: their product split the integrator's double root at z = 1); the 2x2
 blocks' exp(At) in closed form moved servo_integrator's IPOPT path (170 iterations, was 160)
 with the reduction's numbers equal to 1e-7.
+
+Regenerated for issue 18 (antiroll_bar and antiroll_bar_physical only), after the gate test
+listed the differences: ``paper_comparison`` is now built from the problem files' new
+``paper.claims`` (rows keyed by results.json paths, findings "consistent"/"differs by ..."
+followed by the claim's note, lists compared item by item) instead of sentences in
+studio/paper.py, and the problem echo has ``paper.claims`` in place of ``paper.values``.
+Every other key (every ROM, controller, margin and simulation number) was unchanged.
 """
 
 import gzip
