@@ -121,7 +121,7 @@ def _solve(args, console) -> int:
     for name, d in (results.designs or {}).items():
         if d.synthesis is not None:
             console.print(f"  {_escape(name)}: {_synthesis_line(d.synthesis)}", soft_wrap=True)
-    for name in ["results.json"] + [f"report.{f}" for f in results.formats]:
+    for name in ["results.json"] + [f"report.{f}" for f in results.formats] + (["curves.parquet"] if results.formats else []):
         console.print(f"[green]wrote[/] {_escape(results.folder / name)}", soft_wrap=True)
     return 0
 
@@ -154,7 +154,7 @@ def _sweep(args, console) -> int:
     rate = summary.get("samples_per_second")
     console.print(f"  {summary['samples']} samples, {summary['failed']} failed" + (f", {rate:.0f} samples/s" if rate else ""))
     formats = tuple(problem.report.formats) if problem.report is not None else ("html", "pdf")
-    for name in ["results.json", "sweep/samples.parquet", "sweep/sweep.json"] + [f"report.{f}" for f in formats]:
+    for name in ["results.json", "sweep/samples.parquet", "sweep/sweep.json"] + [f"report.{f}" for f in formats] + (["curves.parquet"] if formats else []):
         console.print(f"[green]wrote[/] {_escape(out / name)}", soft_wrap=True)
     return 0
 

@@ -90,7 +90,10 @@ class Results(ResultsRecord):
         red = self.reduction
         tail = f", {red.criterion} error {red.error:.6g}" if red is not None and red.error is not None else ""
         designs = list(self.control.designs) if self.control is not None else []
-        return f"<studio.Results {self.problem.name!r}: HOM order {self.analysis.order}{tail}, designs {designs}>"
+        passed = sum(c.get("passed") is True for c in self.checks)
+        failed = sum(c.get("passed") is False for c in self.checks)
+        return (f"<studio.Results {self.problem.name!r}: HOM order {self.analysis.order}{tail}, designs {designs}, "
+                f"checks {passed} passed, {failed} failed>")
 
 
 def output_folder(problem: Problem, out: str | Path | None = None) -> Path:

@@ -22,7 +22,7 @@ from pathlib import Path
 
 from studio.errors import ProblemError
 
-STUDIO_FILES = {"results.json", "report.html", "report.pdf", "sweep"}
+STUDIO_FILES = {"results.json", "report.html", "report.pdf", "curves.parquet", "sweep"}
 _RENAME_EXCHANGE = 2
 _AT_FDCWD = -100
 

@@ -42,8 +42,46 @@ def color(name: str, i: int = 0) -> str:
     return COLORS.get(name, _PALETTE[i % len(_PALETTE)])
 
 
-def to_svg(fig) -> str:
-    """The figure as an inline <svg> element, stripped of its XML prologue and metadata."""
+class FigureSvg(str):
+    """An inline SVG string that also carries the figure's curves as drawn (:func:`curves_of`)."""
+
+    curves: list
+
+
+def curves_of(fig) -> list[dict]:
+    """Every curve the figure draws, as data: one dict per line, scatter or bar series of each
+    axes, with the axes' labels (their units in parentheses) and scales."""
+    out = []
+    for panel, ax in enumerate(fig.axes):
+        x_label = ax.get_xlabel() or next((a.get_xlabel() for a in ax.get_shared_x_axes().get_siblings(ax) if a.get_xlabel()), "")
+        base = {"panel": panel, "panel_title": ax.get_title(), "x_label": x_label, "y_label": ax.get_ylabel(),
+                "x_scale": ax.get_xscale(), "y_scale": ax.get_yscale()}
+        for k, line in enumerate(ax.get_lines()):
+            label = line.get_label()
+            x = np.asarray(line.get_xdata(), float).ravel()
+            y = np.asarray(line.get_ydata(), float).ravel()
+            if x.size == y.size and x.size:
+                out.append({**base, "curve": label if not label.startswith("_") else f"line {k}", "x": x, "y": y})
+        for k, collection in enumerate(ax.collections):
+            offsets = np.asarray(collection.get_offsets(), float)
+            if offsets.ndim == 2 and offsets.shape[0] and offsets.shape[1] == 2:
+                label = collection.get_label()
+                out.append({**base, "curve": label if label and not label.startswith("_") else f"points {k}",
+                            "x": offsets[:, 0], "y": offsets[:, 1]})
+        for k, container in enumerate(ax.containers):
+            patches = [p for p in container if hasattr(p, "get_height")]
+            if patches:
+                label = container.get_label()
+                out.append({**base, "curve": label if label and not label.startswith("_") else f"bars {k}",
+                            "x": np.array([p.get_x() + p.get_width() / 2 for p in patches]),
+                            "y": np.array([p.get_height() for p in patches])})
+    return out
+
+
+def to_svg(fig) -> FigureSvg:
+    """The figure as an inline <svg> element, stripped of its XML prologue and metadata, with
+    its curves (:func:`curves_of`) attached."""
+    curves = curves_of(fig)
     for ax in fig.axes:  # minor ticks of log axes are a third of all SVG nodes
         for axis in (ax.xaxis, ax.yaxis):
             axis.set_minor_locator(NullLocator())
@@ -57,7 +95,9 @@ def to_svg(fig) -> str:
     svg = re.sub(r"<metadata>.*?</metadata>", "", svg, flags=re.S)
     svg = re.sub(r'\s+xmlns(:xlink)?="[^"]*"', "", svg)
     svg = svg.replace("xlink:href", "href")
-    return compact_svg(svg.replace("<svg", '<svg class="figure" role="img"', 1))
+    out = FigureSvg(compact_svg(svg.replace("<svg", '<svg class="figure" role="img"', 1)))
+    out.curves = curves
+    return out
 
 
 _SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")

@@ -189,3 +189,14 @@ def test_repr_of_a_reduction_is_one_line_per_model():
     failed = sum(c["passed"] is False for c in red.checks)
     assert f"checks: {passed} passed, {failed} failed" in lines[-1]
     assert "detail" not in text and len(text) < 600
+
+
+def test_repr_of_results_is_one_line_with_the_checks_counted():
+    import studio
+    from tests.conftest import MINIMAL
+
+    res = studio.solve(studio.parse_problem(MINIMAL))
+    text = repr(res)
+    passed = sum(c.get("passed") is True for c in res.checks)
+    failed = sum(c.get("passed") is False for c in res.checks)
+    assert "\n" not in text and text.endswith(f"checks {passed} passed, {failed} failed>")

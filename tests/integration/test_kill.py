@@ -37,7 +37,7 @@ def test_kill_minus_9_never_mixes_two_runs(tmp_path):
             os.kill(proc.pid, signal.SIGKILL)
         proc.wait()
         names = sorted(p.name for p in out.iterdir())
-        assert names == ["report.html", "report.pdf", "results.json"], names
+        assert names == ["curves.parquet", "report.html", "report.pdf", "results.json"], names
         run = json.loads((out / "results.json").read_text())["problem"]["description"]
         assert run in ("first-run", "second-run")
         assert run in (out / "report.html").read_text(encoding="utf-8")  # the report of the same run

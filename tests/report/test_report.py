@@ -117,7 +117,8 @@ def test_hostile_text_is_escaped(tmp_path):
     assert "&lt;script&gt;alert(1)" in html and "&lt;b&gt;bold&lt;/b&gt; &amp;" in html
 
 
-@pytest.mark.parametrize("formats, expected", [([], set()), (["html"], {"report.html"}), (["pdf"], {"report.pdf"})])
+@pytest.mark.parametrize("formats, expected", [([], set()), (["html"], {"report.html", "curves.parquet"}),
+                                               (["pdf"], {"report.pdf", "curves.parquet"})])
 def test_report_formats(tmp_path, formats, expected):
     path = _variant(tmp_path, report={"formats": formats})
     out = tmp_path / "out"
@@ -187,3 +188,49 @@ def test_a_solve_after_a_render_in_the_same_process_does_not_hang(solved, tmp_pa
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=180)
     assert proc.returncode == 0 and "done" in proc.stdout, proc.stderr[-2000:]
     assert (tmp_path / "again" / "report.pdf").stat().st_size > 0
+
+
+def test_curves_parquet_holds_every_curve_of_every_figure(solved):
+    """One row per point: every line, scatter and bar series the figures draw, with its figure,
+    panel, axis labels and units; the Bode magnitude of the HOM redrawn from it matches the
+    record's HOM evaluated independently at those frequencies."""
+    import numpy as np
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(solved / "curves.parquet")
+    assert set(table.column_names) >= {"figure", "curve", "x", "y", "x_unit", "y_unit", "panel"}
+    html = (solved / "report.html").read_text()
+    captions = set(table.column("figure").to_pylist())
+    assert len(set(table.column("figure_index").to_pylist())) == html.count("<figure>")  # every figure has curves
+    assert any("Bode" in c for c in captions)
+    rows = table.to_pylist()
+    hom = [r for r in rows if r["figure"].startswith("Bode plots (paper fig. 4)") and r["panel"] == 0 and r["curve"] == "HOM"]
+    assert hom and hom[0]["x_unit"] == "rad/s" and hom[0]["y_unit"] == "dB"
+    results = json.loads((solved / "results.json").read_text())
+    num, den = results["hom"]["num"], results["hom"]["den"]
+    w = np.array([r["x"] for r in hom])
+    g = np.polyval(num, 1j * w) / np.polyval(den, 1j * w)
+    np.testing.assert_allclose([r["y"] for r in hom], 20 * np.log10(np.abs(g)), atol=1e-6)
+
+
+def test_html_and_pdf_show_the_same_numbers(solved):
+    """Both formats render the one report model: every number of every table of the summary and
+    the RST margin table appears in the HTML and in the PDF's text."""
+    import html as html_lib
+
+    from studio.report.model import build_report
+    from studio.results import read_results
+
+    record = read_results(json.loads((solved / "results.json").read_text()))
+    report = build_report(record, draw=False)
+    sections = {s.id: s for s in report.sections}
+    numbers = set()
+    for table in sections["summary"].tables + sections["rst"].tables[:1]:
+        for row in table.rows:
+            for cell in row:
+                numbers |= set(re.findall(r"\d+\.\d+", str(cell)))
+    assert len(numbers) > 30
+    page = html_lib.unescape(re.sub(r"<[^>]+>", " ", (solved / "report.html").read_text()))
+    pdf = " ".join(" ".join(p.extract_text() for p in pypdf.PdfReader(solved / "report.pdf").pages).split())
+    assert [n for n in numbers if n not in page] == []
+    assert [n for n in numbers if n not in pdf] == []

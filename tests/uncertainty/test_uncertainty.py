@@ -460,3 +460,23 @@ def test_sweep_needs_an_uncertainty_section_and_a_grid_takes_no_samples_option(t
     code, err = _run(["sweep", str(grid), "--samples", "10", "--out", str(tmp_path / "o")], capsys)
     assert code == 2 and "--samples" in err and "grid" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "o").exists()
+
+
+def test_a_design_unstable_on_every_sample_gets_one_line_not_figures(tmp_path, in_process_client):
+    """Issue 18: a report that respects attention. A proportional gain of 50 on the plant (DC gain 1,
+    poles -1, -2, -5) is unstable on every perturbed plant; the section says so once."""
+    from studio.problem.schema import ReportSpec
+    from studio.workflows.sweep import run_campaign
+
+    p = load_problem(SMALL)
+    designs = {**p.control.designs, "wild": {"type": "given", "model": "hom", "R": [50.0], "S": [1.0]}}
+    data = p.model_dump(exclude_none=True)
+    data["control"]["designs"] = {k: (v if isinstance(v, dict) else v.model_dump(exclude_none=True)) for k, v in designs.items()}
+    p = studio.parse_problem(data).model_copy(update={"report": ReportSpec(formats=["html"])})
+    out = tmp_path / "r"
+    _, summary = run_campaign(p, out, source="test", client=in_process_client, formats=("html",))
+    assert summary["designs"]["wild"]["stable"] == 0 and summary["designs"]["pp"]["stable"] > 0
+    html = (out / "report.html").read_text()
+    assert "&#39;wild&#39; is unstable on every one of the 24 samples" in html
+    assert "&#39;wild&#39;: the samples coloured by stability" not in html
+    assert "&#39;pp&#39;: the samples coloured by stability" in html

@@ -42,7 +42,14 @@ def uncertainty_section(sweep) -> Section:
     if summary["failures"]:
         s.tables.append(Table(["sample", "error"], [[f["sample"], f["error"]] for f in summary["failures"]],
                               caption="Failed samples (the first five)"))
-    designs = list(summary["designs"])
+    never = [d for d, e in summary["designs"].items() if e["analysed"] and e["stable"] == 0]
+    for d in never:
+        e = summary["designs"][d]
+        s.text.append(f"'{d}' is unstable on every one of the {e['analysed']} samples: no margin, scatter or envelope "
+                      "to show (its worst sample is in the table above).")
+    designs = [d for d in summary["designs"] if d not in never]
+    if not designs:
+        return s
     margins = {d: _column(table, f"{d}.modulus_margin") for d in designs}
     s.figures.append(Figure("margin_histograms", (margins, _column(table, "error", float_=False)), "Modulus margin per design over the samples"))
     step = max(1, table.num_rows // MAX_SCATTER)
@@ -51,8 +58,9 @@ def uncertainty_section(sweep) -> Section:
         stable = np.array([bool(x) for x in _column(table, f"{d}.stable", float_=False)])[::step]
         s.figures.append(Figure("parameter_scatter", (params, stable, d), f"'{d}': the samples coloured by stability"))
     env = summary["envelopes"]
+    env = {**env, "designs": {d: v for d, v in env["designs"].items() if d in designs}}
     s.figures.append(Figure("envelopes", (env,), "Bode and sensitivity envelopes of the perturbed loops (min-max band, nominal line)"))
-    worst = {d: e["worst"] for d, e in summary["designs"].items() if e["worst"]}
+    worst = {d: e["worst"] for d, e in summary["designs"].items() if e["worst"] and d in designs}
     s.figures.append(Figure("worst_poles", (worst,), "Closed-loop poles of each design's worst sample"))
     return s
 
