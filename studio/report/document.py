@@ -44,6 +44,8 @@ class Figure:
     args: tuple
     caption: str
     svg: str = ""
+    interactive: str = ""  # the Plotly figure as JSON (the HTML), from the drawn figure's curves
+    key: int = 0  # its place in the document
 
 
 @dataclass

@@ -46,35 +46,54 @@ class FigureSvg(str):
     """An inline SVG string that also carries the figure's curves as drawn (:func:`curves_of`)."""
 
     curves: list
+    size: tuple  # inches
 
 
 def curves_of(fig) -> list[dict]:
     """Every curve the figure draws, as data: one dict per line, scatter or bar series of each
     axes, with the axes' labels (their units in parentheses) and scales."""
+    from matplotlib.collections import PolyCollection
+    from matplotlib.colors import to_hex
+
+    def named(label, fallback):
+        return label if label and not label.startswith("_") else fallback
+
     out = []
     for panel, ax in enumerate(fig.axes):
         x_label = ax.get_xlabel() or next((a.get_xlabel() for a in ax.get_shared_x_axes().get_siblings(ax) if a.get_xlabel()), "")
+        box = ax.get_position()
         base = {"panel": panel, "panel_title": ax.get_title(), "x_label": x_label, "y_label": ax.get_ylabel(),
-                "x_scale": ax.get_xscale(), "y_scale": ax.get_yscale()}
+                "x_scale": ax.get_xscale(), "y_scale": ax.get_yscale(), "domain": (box.x0, box.x1, box.y0, box.y1),
+                "x_range": tuple(map(float, ax.get_xlim())), "y_range": tuple(map(float, ax.get_ylim()))}
         for k, line in enumerate(ax.get_lines()):
-            label = line.get_label()
             x = np.asarray(line.get_xdata(), float).ravel()
             y = np.asarray(line.get_ydata(), float).ravel()
             if x.size == y.size and x.size:
-                out.append({**base, "curve": label if not label.startswith("_") else f"line {k}", "x": x, "y": y})
+                style = {"color": to_hex(line.get_color()), "dash": line.get_linestyle(), "marker": line.get_marker(),
+                         "legend": not line.get_label().startswith("_")}
+                out.append({**base, "kind": "line", "curve": named(line.get_label(), f"line {k}"), "x": x, "y": y, **style})
         for k, collection in enumerate(ax.collections):
+            colour = collection.get_facecolor()
+            style = {"color": to_hex(colour[0]) if len(colour) else "#888888", "dash": "-", "marker": "o",
+                     "legend": not collection.get_label().startswith("_")}
+            if isinstance(collection, PolyCollection):  # a filled band: its outline
+                paths = collection.get_paths()
+                if paths and len(paths[0].vertices):
+                    v = np.asarray(paths[0].vertices, float)
+                    out.append({**base, "kind": "band", "curve": named(collection.get_label(), f"band {k}"),
+                                "x": v[:, 0], "y": v[:, 1], **style})
+                continue
             offsets = np.asarray(collection.get_offsets(), float)
             if offsets.ndim == 2 and offsets.shape[0] and offsets.shape[1] == 2:
-                label = collection.get_label()
-                out.append({**base, "curve": label if label and not label.startswith("_") else f"points {k}",
-                            "x": offsets[:, 0], "y": offsets[:, 1]})
+                out.append({**base, "kind": "points", "curve": named(collection.get_label(), f"points {k}"),
+                            "x": offsets[:, 0], "y": offsets[:, 1], **style})
         for k, container in enumerate(ax.containers):
             patches = [p for p in container if hasattr(p, "get_height")]
             if patches:
-                label = container.get_label()
-                out.append({**base, "curve": label if label and not label.startswith("_") else f"bars {k}",
+                out.append({**base, "kind": "bars", "curve": named(container.get_label(), f"bars {k}"),
                             "x": np.array([p.get_x() + p.get_width() / 2 for p in patches]),
-                            "y": np.array([p.get_height() for p in patches])})
+                            "y": np.array([p.get_height() for p in patches]),
+                            "color": to_hex(patches[0].get_facecolor()), "dash": "-", "marker": "", "legend": False})
     return out
 
 
@@ -97,6 +116,7 @@ def to_svg(fig) -> FigureSvg:
     svg = svg.replace("xlink:href", "href")
     out = FigureSvg(compact_svg(svg.replace("<svg", '<svg class="figure" role="img"', 1)))
     out.curves = curves
+    out.size = tuple(map(float, fig.get_size_inches()))
     return out
 
 

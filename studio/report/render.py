@@ -12,10 +12,18 @@ from studio.report.document import Report
 TEMPLATES = Path(__file__).parent / "templates"
 
 
-def render_html(report: Report, problem_file: str | None) -> str:
+def render_html(report: Report, problem_file: str | None, interactive: bool = False) -> str:
+    """The HTML page; with ``interactive``, figures that carry Plotly JSON are drawn by Plotly
+    (its library inlined once), the others by their SVG."""
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(TEMPLATES),
         autoescape=jinja2.select_autoescape(default=True, default_for_string=True),
         undefined=jinja2.StrictUndefined,
     )
-    return env.get_template("report.html.j2").render(report=report, problem_file=problem_file or "(not recorded)")
+    library = ""
+    if interactive:
+        from studio.report.interactive import library as plotly_library
+
+        library = plotly_library()
+    return env.get_template("report.html.j2").render(report=report, problem_file=problem_file or "(not recorded)",
+                                                     interactive=interactive, plotly_js=library)

@@ -29,7 +29,12 @@ def write_report(results, out: Path, formats=("html", "pdf"), workers: int | Non
         pool.fill()
     t1 = time.perf_counter()
     if "html" in formats:
-        write_atomic(out / "report.html", render_html(report, problem_file))
+        from studio.report.interactive import figure_json
+
+        for i, f in enumerate(figures):
+            f.key = i
+            f.interactive = figure_json(f.svg.curves, f.svg.size) if getattr(f.svg, "curves", None) else ""
+        write_atomic(out / "report.html", render_html(report, problem_file, interactive=True))
     timings = {"report_html": time.perf_counter() - t0}
     if "pdf" in formats:
         t2 = time.perf_counter()

@@ -38,12 +38,16 @@ def test_every_section_is_there_in_order(solved):
 
 def test_html_is_self_contained(solved):
     html = (solved / "report.html").read_text()
-    assert not re.search(r"https?://", html)  # no external URL at all, not even a namespace
-    assert "<img" not in html and "<link" not in html and "<script" not in html
-    assert not re.search(r"url\((?!#)", html)  # only in-document references (SVG clip paths)
+    assert "<img" not in html and "<link" not in html and "<iframe" not in html
+    markup = re.sub(r"<script\b.*?</script>", "", html, flags=re.S)  # the page, its inline scripts aside
+    assert not re.search(r"""\b(src|href)\s*=\s*["']?(https?:)?//""", markup)  # nothing fetched (the browser test
+    assert not re.search(r"<script\b[^>]*\bsrc=", html)                           # also resolves no host at all)
     figures = re.findall(r"<figure>", html)
     assert len(figures) >= 20
-    assert len(re.findall(r"<svg\b", html)) == len(figures)  # every figure an inline SVG
+    specs = re.findall(r'<script type="application/json" class="plot-spec" data-target="plot-(\d+)">', html)
+    assert len(specs) == len(figures)  # every figure an interactive plot with its data inline
+    assert len(re.findall(r"<script\b", html)) == len(figures) + 2  # + the library once + the start-up
+    assert html.count("Plotly.newPlot") >= 1 and len(html) > 4_000_000  # plotly.js inlined, once
 
 
 def test_html_parses(solved):
@@ -113,7 +117,8 @@ def test_hostile_text_is_escaped(tmp_path):
     out = tmp_path / "out"
     assert cli.main(["solve", str(path), "--out", str(out), ]) == 0
     html = (out / "report.html").read_text()
-    assert "<script" not in html and "<img" not in html and "<b>bold" not in html
+    assert "<script>alert" not in html and "<img" not in html and "<b>bold" not in html
+    assert len(re.findall(r"<script\b", html)) == html.count("<figure>") + 2  # only studio's own scripts
     assert "&lt;script&gt;alert(1)" in html and "&lt;b&gt;bold&lt;/b&gt; &amp;" in html
 
 
@@ -141,12 +146,16 @@ PROBE = """<script>
 window.__errors = [];
 window.addEventListener('error', function (e) { window.__errors.push(String(e.message || e.type)); }, true);
 window.addEventListener('load', function () {
-  var figs = Array.prototype.slice.call(document.querySelectorAll('figure > svg'));
-  var hidden = figs.filter(function (s) {
-    var r = s.getBoundingClientRect(), st = getComputedStyle(s);
-    return r.width < 50 || r.height < 50 || st.display === 'none' || st.visibility === 'hidden';
-  });
-  document.title = 'PROBE ' + JSON.stringify({figures: figs.length, hidden: hidden.length, errors: window.__errors});
+  setTimeout(function () {
+    var plots = Array.prototype.slice.call(document.querySelectorAll('figure > div.plot'));
+    var empty = plots.filter(function (p) {
+      var r = p.getBoundingClientRect();
+      return !p.classList.contains('js-plotly-plot') || p.querySelectorAll('.trace').length === 0 || r.width < 50 || r.height < 50;
+    });
+    var traces = plots.reduce(function (n, p) { return n + (p.data ? p.data.length : 0); }, 0);
+    document.title = 'PROBE ' + JSON.stringify({figures: plots.length, empty: empty.length, errors: window.__errors,
+                                                 traces: traces});
+  }, 500);
 });
 </script>"""
 
@@ -160,8 +169,9 @@ def test_report_renders_in_headless_chromium(solved, tmp_path):
         [
             CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
             "--disable-background-networking", "--disable-component-update", "--disable-sync",
+            "--host-resolver-rules=MAP * ~NOTFOUND",  # offline: a request for anything would fail and show
             f"--user-data-dir={tmp_path / 'profile'}", "--enable-logging=stderr", "--v=0",
-            "--virtual-time-budget=10000", "--window-size=1280,900", "--dump-dom", probe.as_uri(),
+            "--virtual-time-budget=20000", "--window-size=1280,900", "--dump-dom", probe.as_uri(),
         ],
         capture_output=True, text=True, timeout=120,
     )
@@ -169,7 +179,19 @@ def test_report_renders_in_headless_chromium(solved, tmp_path):
     assert match, proc.stderr[-2000:]
     probe_result = json.loads(match.group(1).replace("&quot;", '"'))
     n_figures = len(re.findall(r"<figure>", html))
-    assert probe_result == {"figures": n_figures, "hidden": 0, "errors": []}
+    specs = [json.loads(m.replace("\\u003c", "<").replace("\\u003e", ">").replace("\\u0026", "&")) for m in
+             re.findall(r'class="plot-spec" data-target="plot-\d+">(.*?)</script>', html, flags=re.S)]
+    assert probe_result == {"figures": n_figures, "empty": 0, "errors": [], "traces": sum(len(s["data"]) for s in specs)}
+    # the data a plot holds are the curves.parquet values, bit for bit (typed arrays, float64)
+    import base64
+
+    import numpy as np
+    import pyarrow.parquet as pq
+
+    curves = pq.read_table(solved / "curves.parquet").to_pylist()
+    first = specs[0]["data"][0]
+    ys = [r["y"] for r in curves if r["figure_index"] == 0 and r["curve"] == first["name"] and r["panel"] == 0]
+    np.testing.assert_array_equal(np.frombuffer(base64.b64decode(first["y"]["bdata"]), "<f8"), ys)
     console = [line for line in proc.stderr.splitlines() if "CONSOLE" in line or "Uncaught" in line]
     assert not [line for line in console if re.search(r"error|uncaught|failed", line, re.I)], console
 

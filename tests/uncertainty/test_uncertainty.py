@@ -363,7 +363,7 @@ def test_report_has_the_uncertainty_section_and_studio_report_keeps_the_sweep(tm
     run_campaign(p, out, source="test", client=in_process_client, formats=("html",))
     html = (out / "report.html").read_text()
     assert '<section id="uncertainty">' in html and "Robustness over uncertainty" in html
-    assert html.count("<svg") >= 5
+    assert html.count("class=\"plot-spec\"") >= 5  # its figures, interactive
     (out / "report.html").unlink()
     code, err = _run(["report", str(out)], capsys)
     assert code == 0, err
