@@ -18,7 +18,7 @@ from studio.uncertainty.scenarios import SCENARIOS, VALIDATION, draw
 
 TS = 0.1
 # a narrower search than the default (14 x 2 x 2 candidates and a refinement): the suite stays fast
-SEARCH = {"natural_frequencies": [0.5, 0.9, 1.6, 2.9, 5.2, 9.4], "dampings": [0.8, 1.0], "auxiliary": [0.3], "refine": False}
+SEARCH = {"natural_frequencies": [0.5, 1.0, 2.0, 4.0, 8.0], "dampings": [0.8, 1.0], "auxiliary": [0.3], "refine": False}
 SMALL_GA = {"population": 30, "generations": 30, "elite": 3, "seed": 2}
 
 

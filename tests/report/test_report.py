@@ -201,10 +201,13 @@ def test_a_solve_after_a_render_in_the_same_process_does_not_hang(solved, tmp_pa
     (a fork copies no threads): the report process is then not forked, and the solve finishes."""
     import sys
 
+    from tests.conftest import MINIMAL, write_problem
+
+    small = write_problem(tmp_path, MINIMAL + "report: {formats: [html, pdf]}\n")
     script = (
         "import studio\n"
         f"studio.render_report({str(solved)!r})\n"
-        f"studio.solve({str(fast_copy(tmp_path, report=True))!r}, out={str(tmp_path / 'again')!r})\n"
+        f"studio.solve({str(small)!r}, out={str(tmp_path / 'again')!r})\n"
         "print('done')\n"
     )
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=180)
