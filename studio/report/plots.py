@@ -22,8 +22,8 @@ def hsv_bars(hsv: np.ndarray, order: int | None) -> str:
     colors = ["#1b9e77" if order is None or i <= order else "#bbbbbb" for i in k]
     ax.bar(k, hsv, color=colors)
     ax.set_yscale("log")
-    ax.set_xlabel("index")
-    ax.set_ylabel("Hankel singular value")
+    ax.set_xlabel("index (–)")
+    ax.set_ylabel("Hankel singular value (output/input)")
     if order is not None and order < hsv.size:
         ax.axhline(hsv[order], color="#d95f02", ls="--", lw=0.8, label=f"σ{order + 1} = {hsv[order]:.4g}: lower bound")
         ax.legend(loc="upper right")
@@ -53,7 +53,7 @@ def time_overlay(models: dict, t: np.ndarray, kind: str, height: float = 2.6) ->
     for i, (name, tf) in enumerate(models.items()):
         ax.plot(t, fn(tf, t), color=color(name, i), ls="-" if name in ("hom", "hybrid") else "--", label=label(name))
     ax.set_xlabel("t (s)")
-    ax.set_ylabel(f"{kind} response")
+    ax.set_ylabel(f"{kind} response (output/input)")
     ax.legend(loc="best", ncol=2)
     return to_svg(fig)
 
@@ -65,7 +65,7 @@ def error_signal(hom, roms: dict, t: np.ndarray) -> str:
     for i, (name, tf) in enumerate(roms.items()):
         ax.plot(t, g - impulse(tf, t), color=color(name, i), label=f"e(t), {label(name)}")
     ax.set_xlabel("t (s)")
-    ax.set_ylabel("g(t) − g_r(t)")
+    ax.set_ylabel("g(t) − g_r(t) (output/input per s)")
     ax.legend(loc="best")
     return to_svg(fig)
 
@@ -83,8 +83,8 @@ def convergence(best: np.ndarray, mean: np.ndarray, ipopt: list[float], criterio
     if finite.size:  # the mean of a GA population spans decades: keep the best readable
         low = min(finite.min(), min(ipopt) if ipopt else np.inf)
         ax.set_ylim(low / 1.5, finite.max() * 30)
-    ax.set_xlabel("generation, then refinement step")
-    ax.set_ylabel(criterion.upper())
+    ax.set_xlabel("generation, then refinement step (–)")
+    ax.set_ylabel(f"{criterion.upper()} error ({'output/input' if criterion in ('l1', 'hinf') else 'squared output/input'})")
     ax.legend(loc="upper right")
     return to_svg(fig)
 
@@ -97,8 +97,8 @@ def pole_zero(poles: np.ndarray, zeros: np.ndarray) -> str:
         ax.plot(zeros.real, zeros.imag, "o", mfc="none", color="#1b9e77", ms=7, label="zeros")
     ax.set_xscale("symlog", linthresh=1.0)
     ax.set_yscale("symlog", linthresh=1.0)
-    ax.set_xlabel("Re (symlog)")
-    ax.set_ylabel("Im (symlog)")
+    ax.set_xlabel("Re s, symlog (rad/s)")
+    ax.set_ylabel("Im s, symlog (rad/s)")
     ax.legend(loc="best")
     return to_svg(fig)
 
@@ -117,6 +117,8 @@ def discrete_pole_map(poles_by_model: dict) -> str:
         ax.set_xlim(-lim, lim)
         ax.set_ylim(-lim, lim)
         ax.set_title(f"closed-loop poles on the {model.upper()}")
+        ax.set_xlabel("Re z (–)")
+        ax.set_ylabel("Im z (–)")
         ax.legend(loc="lower left", fontsize=6)
     return to_svg(fig)
 
@@ -136,6 +138,7 @@ def sensitivities(curves_by_model: dict, modulus_target: float, delay_target: fl
             ax.semilogx(w, 20 * np.log10(ts_w), "r--", lw=0.8, label=f"Δτ = {delay_target:g} s")
         ax.set_title(title)
         ax.set_xlabel("ω (rad/s)")
+        ax.set_ylabel(title)
         ax.set_ylim(max(ax.get_ylim()[0], -60), min(ax.get_ylim()[1], 40))
         ax.legend(loc="lower right", fontsize=6)
     return to_svg(fig)
@@ -166,9 +169,11 @@ def simulation_panel(runs: dict, scenario: str, physical: bool) -> str:
     titles = ["(a) output y", "(b) tracking error, HOM", "(c) tracking error, ROM", "(d) control u"]
     if physical:
         titles += ["(e) roll moment (N·m), HOM", "(f) actuator extension y_a (cm), HOM"]
-    for ax, title in zip(axes[:panels], titles):
+    units = ["y (output units)", "r − y (output units)", "r − y (output units)", "u (input units)", "moment (N·m)", "y_a (cm)"]
+    for ax, title, unit in zip(axes[:panels], titles, units):
         ax.set_title(title, fontsize=8)
         ax.set_xlabel("t (s)")
+        ax.set_ylabel(unit, fontsize=7)
     axes[0].legend(loc="lower right", fontsize=6)
     for ax in axes[panels:]:
         ax.set_visible(False)
@@ -190,8 +195,8 @@ def margin_histograms(margins: dict, errors: list) -> str:
         x = m[np.isfinite(m)]
         unstable = int(np.sum(~np.isfinite(m)))
         ax.hist(x, bins=bins, histtype="step", lw=1.2, color=color(name, i), label=f"{name} ({unstable} unstable or failed)")
-    ax.set_xlabel("modulus margin ΔM")
-    ax.set_ylabel("samples")
+    ax.set_xlabel("modulus margin ΔM (–)")
+    ax.set_ylabel("samples (count)")
     ax.legend(loc="best", fontsize=6)
     return to_svg(fig)
 
@@ -225,6 +230,7 @@ def envelopes(env: dict) -> str:
             if key == "plant_db":
                 break  # the plant is the same for every design
         ax.set_title(title, fontsize=8)
+        ax.set_ylabel("magnitude (dB)" if key != "loop_phase_deg" else "phase (deg)", fontsize=7)
         ax.set_xlabel("ω (rad/s)")
     axes[0, 1].legend(loc="lower left", fontsize=6)
     return to_svg(fig)
@@ -245,6 +251,8 @@ def worst_poles(worst: dict) -> str:
         ax.set_ylim(-lim, lim)
         ax.set_aspect("equal")
         ax.set_title(f"{name}: sample {w['sample']}", fontsize=7)
+        ax.set_xlabel("Re z (–)")
+        ax.set_ylabel("Im z (–)")
     return to_svg(fig)
 
 
@@ -268,8 +276,8 @@ def nyquist(curves_by_model: dict, modulus_target: float) -> str:
     ax.set_xlim(-3, 1.5)
     ax.set_ylim(-2.2, 2.2)
     ax.set_aspect("equal", adjustable="box")
-    ax.set_xlabel("Re L")
-    ax.set_ylabel("Im L")
+    ax.set_xlabel("Re L (–)")
+    ax.set_ylabel("Im L (–)")
     ax.legend(loc="lower right", fontsize=6)
     return to_svg(fig)
 
@@ -286,7 +294,7 @@ def trade_off(points: list[dict], chosen: dict, objective: str, unit: str) -> st
     if chosen.get("objective") is not None:
         ax.scatter([chosen["worst_modulus_margin"]], [chosen["objective"]], s=80, facecolors="none", edgecolors="r",
                    label="chosen")
-    ax.set_xlabel("worst-case ΔM over the models and scenarios (design grid)")
-    ax.set_ylabel(f"{objective.replace('_', ' ')}" + (f" ({unit})" if unit else ""))
+    ax.set_xlabel("worst-case ΔM over the models and scenarios, design grid (–)")
+    ax.set_ylabel(f"{objective.replace('_', ' ')} ({unit or '–'})")
     ax.legend(loc="best", fontsize=6)
     return to_svg(fig)

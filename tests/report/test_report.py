@@ -229,6 +229,8 @@ def test_curves_parquet_holds_every_curve_of_every_figure(solved):
     assert len(set(table.column("figure_index").to_pylist())) == html.count("<figure>")  # every figure has curves
     assert any("Bode" in c for c in captions)
     rows = table.to_pylist()
+    unitless = {(r["figure"], r["panel"]) for r in rows if not r["x_unit"] or not r["y_unit"]}
+    assert not unitless, sorted(unitless)[:5]  # units on every axis ("–" for a pure number)
     hom = [r for r in rows if r["figure"].startswith("Bode plots (paper fig. 4)") and r["panel"] == 0 and r["curve"] == "HOM"]
     assert hom and hom[0]["x_unit"] == "rad/s" and hom[0]["y_unit"] == "dB"
     results = json.loads((solved / "results.json").read_text())
@@ -259,3 +261,15 @@ def test_html_and_pdf_show_the_same_numbers(solved):
     pdf = " ".join(" ".join(p.extract_text() for p in pypdf.PdfReader(solved / "report.pdf").pages).split())
     assert [n for n in numbers if n not in page] == []
     assert [n for n in numbers if n not in pdf] == []
+
+
+def test_the_self_checks_are_listed_by_stage(solved):
+    from studio.report.sections.provenance import STAGES, checks_by_stage
+
+    results = json.loads((solved / "results.json").read_text())
+    table = checks_by_stage(results["checks"])
+    assert len(table.rows) == len(results["checks"])
+    stages = [r[0] for r in table.rows if r[0]]
+    assert stages == [s for s in STAGES if any(c["stage"] == s for c in results["checks"])]  # one group each, in order
+    passed = sum(c.get("passed") is True for c in results["checks"])
+    assert f"{passed} passed" in table.caption and table.caption in (solved / "report.html").read_text().replace("&#39;", "'")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from studio.report.document import Section, Table
+from studio.report.document import Section, Table, fmt
 
 PROBLEM_FILE = "__problem_file__"  # where the template puts the problem file's text
 
@@ -24,5 +24,26 @@ def provenance_section(results) -> Section:
             srows.append([f"cvxpy ({name})", f"{d.robust.solver}: {d.robust.status}"])
     srows += [[f"wall time: {k}", f"{v:.3f} s"] for k, v in p["seconds"].items()]
     s.tables.append(Table(["item", "value"], srows, caption="Seeds, solver statuses, wall times"))
+    s.tables.append(checks_by_stage(results.checks))
     s.text.append(PROBLEM_FILE)
     return s
+
+
+STAGES = ("plant", "reduction", "discretise", "control")
+
+
+def checks_by_stage(checks) -> Table:
+    """Every self-check, grouped by stage in pipeline order (the stage named on its group's first row)."""
+    order = {stage: i for i, stage in enumerate(STAGES)}
+    ranked = sorted(checks, key=lambda c: (order.get(c["stage"], len(STAGES)), c["stage"]))
+    rows, status, last = [], [], None
+    verdict = {True: "pass", False: "fail", None: "–"}
+    for c in ranked:
+        value = c.get("value")
+        rows.append([c["stage"] if c["stage"] != last else "", c.get("model", ""), c["name"], verdict[c.get("passed")],
+                     fmt(value, 4) if isinstance(value, float) else fmt(value), c.get("detail", "")])
+        status.append(verdict[c.get("passed")] if c.get("passed") is not None else None)
+        last = c["stage"]
+    counts = {k: sum(c.get("passed") is v for c in checks) for k, v in (("passed", True), ("failed", False), ("not applicable", None))}
+    caption = "Every self-check, by stage: " + ", ".join(f"{n} {k}" for k, n in counts.items())
+    return Table(["stage", "model", "check", "result", "value", "detail"], rows, status, caption=caption)
