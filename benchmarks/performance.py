@@ -361,7 +361,7 @@ def main(argv=None):
         ["... same, empty kernel cache (compiled in the process)", "-", f"{cold['seconds']:.2f}", "<= 1.5", "yes" if cold["seconds"] <= 1.5 else "NO"],
         ["hybrid (GA 150 x 60 + IPOPT), to within 1e-6 of the best L1", BEFORE["hybrid"], f"{median(hybrid_times):.2f} ({(hybrid_error - best) / best:.1e} above)", "<= 0.4",
          "yes" if median(hybrid_times) <= 0.4 and hybrid_error - best <= 1e-6 else "NO"],
-        ["report rendering (HTML + PDF), new process, imports excluded", BEFORE["report"], f"{rep['seconds']:.2f} (of which WeasyPrint {rep.get('report_pdf', 0):.2f})", "<= 2.5",
+        ["report rendering (HTML + PDF), new process, imports excluded", BEFORE["report"], f"{rep['seconds']:.2f} (of which Typst {rep.get('report_pdf', 0):.2f})", "<= 2.5",
          "yes" if rep["seconds"] <= 2.5 else "NO"],
         ["whole `studio solve problems/antiroll_bar.yaml`, new process", BEFORE["solve"], f"{median(solve):.2f}", "<= 6", "yes" if median(solve) <= 6 else "NO"],
         ["`studio --help`", BEFORE["help"], f"{median(helps):.2f}", "<= 0.5", "yes" if median(helps) <= 0.5 else "NO"],
