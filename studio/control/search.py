@@ -1,7 +1,8 @@
 """The synthesis design of the control stage: the search, the chosen controller, its scores.
 
-:mod:`studio.control.synthesis` holds the numerics (the inner cone program, the objectives,
-the certificate, the scenario bound); this module builds their data from the stage's models,
+:mod:`studio.control.synthesis` holds the inner cone program, :mod:`studio.control.objectives`
+the measured objectives and :mod:`studio.control.certificates` the certificate of unmet goals
+and the scenario bound; this module builds their data from the stage's models,
 runs the candidates (through ``map_candidates``: serially, or on the sweep engine's workers),
 picks the best and scores it on every model exactly (closed-loop eigenvalues and margins).
 """
@@ -31,6 +32,7 @@ from studio.problem.schema import SynthesisDesign
 # afterwards, on every model, must find the goal met
 GRID_ALLOWANCE = 2e-3
 SCENARIO_GRID_POINTS = 600  # the exact check on each scenario plant (as a sweep's)
+ITSE_CAP = 2000  # samples of the inner problem's disturbance step response, at most
 MapCandidates = Callable  # (evaluate, data, list of candidate lists) -> list of outcome lists
 
 
@@ -164,8 +166,6 @@ def synthesise_design(
                            objective=best.objective, outcomes=tuple(outcomes), data=data,
                            seconds=time.perf_counter() - t0, grid_points=w.size, search_seconds=time.perf_counter() - t0)
 
-
-ITSE_CAP = 2000
 
 
 def _run(run: MapCandidates, data: SynthesisData, candidates: list[Candidate], chunks: int) -> list[Outcome]:

@@ -43,10 +43,8 @@ from studio.control.objectives import measure_objective, worst_modulus_margin
 from studio.control.poles import continuous_pair_to_discrete
 from studio.errors import ProblemError
 
-GOALS = ("modulus_margin", "delay_margin", "sup_max_db")
 OBJECTIVE_UNITS = {"disturbance_rejection": "s", "sup_peak": "dB", "modulus_margin": "", "bandwidth": "rad/s"}
 MAXIMISED = {"modulus_margin", "bandwidth"}
-ITSE_HORIZON_CAP = 2000
 
 
 @dataclass(frozen=True)
@@ -264,6 +262,6 @@ def evaluate(data: SynthesisData, candidates: list[Candidate]) -> list[Outcome]:
         if q is not None:
             R, S = controller_of(data, P, q)
             objective = measure_objective(data, R, S, P)
-            worst = worst_modulus_margin(data, R, S)
+            worst = objective if data.objective == "modulus_margin" else worst_modulus_margin(data, R, S)  # the same number
         out.append(Outcome(c, n_ok, objective, worst, q, status, time.perf_counter() - t0))
     return out

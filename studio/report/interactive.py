@@ -29,8 +29,8 @@ def plotly_figure(curves: list[dict], size: tuple[float, float]) -> dict:
         axis = "" if n == 1 else str(n)
         trace = {"x": _plain(c["x"]), "y": _plain(c["y"]), "name": c["curve"], "xaxis": f"x{axis}", "yaxis": f"y{axis}",
                  "showlegend": bool(c.get("legend")) and _first_of(curves, c),
-                 "legendgroup": c["curve"], "hovertemplate": f"{_label(c['x_label'], 'x')} %{{x:.6g}}<br>"
-                 f"{_label(c['y_label'], 'y')} %{{y:.6g}}<extra>{c['curve']}</extra>"}
+                 "legendgroup": c["curve"], "hovertemplate": f"{c['x_label'] or 'x'} %{{x:.6g}}<br>"
+                 f"{c['y_label'] or 'y'} %{{y:.6g}}<extra>{c['curve']}</extra>"}
         kind = c.get("kind", "line")
         if kind == "bars":
             trace.update(type="bar", marker={"color": c.get("color", "#1b9e77")})
@@ -104,7 +104,3 @@ def _range(limits, scale: str):
             return None
         return [math.log10(lo), math.log10(hi)]
     return [lo, hi] if math.isfinite(lo) and math.isfinite(hi) else None
-
-
-def _label(text: str, fallback: str) -> str:
-    return text or fallback
