@@ -1,15 +1,22 @@
-"""Report benchmark: the whole `studio solve problems/antiroll_bar.yaml` (Table 1 GA budget), and
-the report rendering alone, on this machine.
+"""Report benchmark: the whole `studio solve problems/antiroll_bar.yaml` (Table 1 GA budget), the
+report rendering alone, and `studio report DIR`, on this machine.
 
-    python benchmarks/report.py
+    python benchmarks/report.py [--runs N]
 
 Floors (issue 18): the report (HTML + PDF) <= 1.5 s; the whole solve <= 5 s; ``studio report DIR``
 (a new process) <= 2 s. (Issue 5's were 5 s and 20 s.)
+
+Each figure is the median of N runs (default 5): a 2-core VM's wall times vary by +-20 % from one
+run to the next. The commands run as a user runs them, in new processes, with Python's bytecode
+cache on (its default; a PYTHONDONTWRITEBYTECODE=1 in the environment is lifted for the runs, and
+the first, unmeasured run writes the cache); the slowest run is printed beside each median.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -20,41 +27,51 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from studio.report import write_report  # noqa: E402
-from studio.results import read_results  # noqa: E402
+ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+
+def timed(command) -> float:
+    t = time.perf_counter()
+    subprocess.run(command, check=True, capture_output=True, env=ENV, cwd=ROOT)
+    return time.perf_counter() - t
 
 
 def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--runs", type=int, default=5)
+    runs = parser.parse_args().runs
+    from studio.report import write_report
+    from studio.results import read_results
+
+    problem = str(ROOT / "problems" / "antiroll_bar.yaml")
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "antiroll_bar"
-        t0 = time.perf_counter()
-        subprocess.run(
-            [sys.executable, "-m", "studio", "solve", str(ROOT / "problems" / "antiroll_bar.yaml"), "--out", str(out)],
-            check=True, capture_output=True,
-        )
-        whole = time.perf_counter() - t0
+        solve = [sys.executable, "-m", "studio", "solve", problem, "--out", str(out)]
+        timed(solve)  # writes the bytecode cache; not measured
+        wholes, stages = [], []
+        for _ in range(runs):
+            wholes.append(timed(solve))
+            stages.append(json.loads((out / "results.json").read_text())["provenance"]["seconds"])
         results = json.loads((out / "results.json").read_text())
-        stages = results["provenance"]["seconds"]
         renders = []
-        for _ in range(3):
+        for _ in range(runs):
             t = time.perf_counter()
             write_report(read_results(results), out)
             renders.append(time.perf_counter() - t)
-        commands = []
-        for _ in range(3):
-            t = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "studio", "report", str(out)], check=True, capture_output=True)
-            commands.append(time.perf_counter() - t)
+        commands = [timed([sys.executable, "-m", "studio", "report", str(out)]) for _ in range(runs)]
         pages = len(__import__("pypdf").PdfReader(out / "report.pdf").pages)
         html_kb = (out / "report.html").stat().st_size / 1024
-    print("| measurement | seconds |")
-    print("|---|---|")
-    print(f"| whole `studio solve problems/antiroll_bar.yaml` (new process, imports included) | {whole:.2f} |")
-    for k, v in stages.items():
-        print(f"| stage: {k} | {v:.3f} |")
-    print(f"| report rendering alone (HTML + PDF), median of 3 (floor 1.5) | {statistics.median(renders):.2f} |")
-    print(f"| `studio report DIR`, new process, median of 3 (floor 2) | {statistics.median(commands):.2f} |")
-    print(f"| whole solve floor | 5 |")
+    print(f"median of {runs} runs (slowest in brackets)\n")
+    print("| measurement | seconds | floor |")
+    print("|---|---|---|")
+    print(f"| whole `studio solve problems/antiroll_bar.yaml` (new process, imports included) | "
+          f"{statistics.median(wholes):.2f} ({max(wholes):.2f}) | 5 |")
+    for k in stages[0]:
+        values = [s[k] for s in stages if k in s]
+        print(f"| stage: {k} | {statistics.median(values):.3f} | |")
+    print(f"| report rendering alone (HTML + PDF + curves.parquet), in process | "
+          f"{statistics.median(renders):.2f} ({max(renders):.2f}) | 1.5 |")
+    print(f"| `studio report DIR`, new process | {statistics.median(commands):.2f} ({max(commands):.2f}) | 2 |")
     print(f"\nPDF pages: {pages}; HTML size: {html_kb:.0f} kB")
 
 

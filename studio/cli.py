@@ -7,6 +7,7 @@ name problem keys and API arguments, and this module names its own flags instead
 from __future__ import annotations
 
 import argparse
+import gc
 import sys
 import time
 import traceback
@@ -44,6 +45,15 @@ def main(argv: list[str] | None = None) -> int:
             kind = "out of memory" if isinstance(exc, MemoryError) else f"{exc.__class__.__name__}: {message}"
             console.print(f"[bold red]internal error:[/] {_escape(kind)}; rerun with --debug for the traceback", soft_wrap=True)
         return code
+
+
+def run() -> int:
+    """The ``studio`` executable (and ``python -m studio``): :func:`main`, then no garbage
+    collection while the interpreter shuts down. Every output is written and closed by then;
+    collecting the objects of numpy, scipy and matplotlib only to exit took 0.15 s."""
+    code = main()
+    gc.freeze()
+    return code
 
 
 def _flagged(exc: BaseException) -> str:

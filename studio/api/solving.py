@@ -198,7 +198,8 @@ def solve(
     try:
         # the report process loads the report stack on the idle core while the pipeline runs
         with _renderer(formats) as renderer, _engine(problem, workers, scheduler) as client:
-            record = run(problem, source, say, on_generation, text, client)
+            preview = renderer.preview if renderer is not None else None
+            record = run(problem, source, say, on_generation, text, client, on_partial=preview)
             record = write_folder(record, folder, formats, renderer=renderer, on_report=on_report)
     except BaseException:
         folder.abort()

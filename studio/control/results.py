@@ -88,7 +88,13 @@ def disk_margins(alpha: float | None, frequency: float | None) -> dict:
 
 
 def _curves(a: LoopAnalysis) -> model.Curves:
-    idx = np.unique(np.linspace(0, a.frequencies.size - 1, CURVE_POINTS).astype(int))
+    """The analysis grid's curves at CURVE_POINTS frequencies evenly spread over its indices,
+    plus the peak of |Syp| (the modulus margin's point), |Sup| and |Typ| with a neighbour on each
+    side: an index-uniform subset of a grid packed at the resonances would step over them."""
+    n = a.frequencies.size
+    peaks = [int(np.argmax(np.nan_to_num(x, nan=-np.inf))) for x in (a.syp, a.sup, a.typ)]
+    near = np.clip(np.add.outer(peaks, [-1, 0, 1]).ravel(), 0, n - 1)
+    idx = np.unique(np.concatenate([np.linspace(0, n - 1, CURVE_POINTS).astype(int), near]))
     db = lambda x: 20 * np.log10(np.maximum(x[idx], 1e-300))  # noqa: E731
     L = a.loop_response[idx] if a.loop_response is not None else None
     return model.Curves(w=a.frequencies[idx], syp_db=db(a.syp), sup_db=db(a.sup), typ_db=db(a.typ),

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from studio.plant.blocks import BlockModal
+from studio.plant.frequency import resonance_grid
 from studio.reduction.norms import ErrorSignal, automatic_horizon, ise_gramian
 from studio.reduction.rom import RomParametrisation
 
@@ -128,9 +129,4 @@ def ga_time_grid(hom: BlockModal) -> np.ndarray:
 
 def hinf_grid(eigenvalues: np.ndarray, points: int) -> np.ndarray:
     """Log grid from two decades below to one above the poles, packed around each resonance."""
-    mags = np.abs(eigenvalues[eigenvalues != 0])
-    lo, hi = (mags.min() / 100, mags.max() * 10) if mags.size else (1e-3, 1e3)
-    resonant = eigenvalues[eigenvalues.imag > 0]
-    around = [abs(p.imag) + abs(p.real) * np.linspace(-3, 3, 13) for p in resonant]
-    extra = np.concatenate(around) if around else np.empty(0)
-    return np.unique(np.concatenate([[0.0], np.logspace(np.log10(lo), np.log10(hi), points), extra[extra > 0]]))
+    return resonance_grid(eigenvalues, points)

@@ -47,6 +47,13 @@ class Figure:
     interactive: str = ""  # the Plotly figure as JSON (the HTML), from the drawn figure's curves
     key: int = 0  # its place in the document
 
+    @property
+    def width(self) -> float | None:
+        """The drawn figure's width in inches: both formats show it at that size (or narrower),
+        so a small figure keeps the type size of a wide one."""
+        size = getattr(self.svg, "size", None)
+        return float(size[0]) if size else None
+
 
 @dataclass
 class Section:

@@ -5,28 +5,27 @@ from __future__ import annotations
 import io
 import re
 
-import matplotlib
+import matplotlib as mpl
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter, NullLocator
+from matplotlib.transforms import Bbox
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.ticker import FuncFormatter, NullLocator  # noqa: E402
+from studio.report.svg import compact_svg
 
-from studio.report.svg import compact_svg  # noqa: E402
-
-plt.rcParams.update(
-    {
-        "svg.fonttype": "none",  # real text: smaller files, searchable in the PDF
-        "font.family": "DejaVu Sans",
-        "font.size": 8,
-        "axes.grid": True,
-        "grid.alpha": 0.3,
-        "lines.linewidth": 1.2,
-        "figure.dpi": 100,
-        "svg.hashsalt": "studio",  # deterministic ids
-        "axes.titley": 1.0,  # a fixed title position: the automatic one measures every axes' tick labels (a quarter of the time)
-    }
-)
+# the report's look; applied while a figure is made and saved (matplotlib's global rcParams,
+# which a user's own plots read, are left alone)
+STYLE = {
+    "svg.fonttype": "none",  # real text: smaller files, searchable in the PDF
+    "font.family": "DejaVu Sans",
+    "font.size": 8,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "lines.linewidth": 1.2,
+    "figure.dpi": 100,
+    "svg.hashsalt": "studio",  # deterministic ids
+    "axes.titley": 1.0,  # a fixed title position: the automatic one measures every axes' tick labels (a quarter of the time)
+}
 
 COLORS = {
     "hom": "#222222",
@@ -107,8 +106,9 @@ def to_svg(fig) -> FigureSvg:
             if axis.get_scale() in ("log", "symlog"):  # plain text, not mathtext: a third of the drawing time
                 axis.set_major_formatter(_POWER_LABELS)
     buf = io.StringIO()
-    fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": None})  # fixed margins: bbox "tight" doubles the time
-    plt.close(fig)
+    with mpl.rc_context(STYLE):
+        fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": None})  # fixed margins: bbox "tight" doubles the time
+    _SPARE[fig.layout] = fig
     svg = buf.getvalue()
     svg = svg[svg.index("<svg") :]
     svg = re.sub(r"<metadata>.*?</metadata>", "", svg, flags=re.S)
@@ -140,19 +140,81 @@ def power_label(value: float, _position=None) -> str:
 _POWER_LABELS = FuncFormatter(power_label)
 
 
+_SPARE: dict[tuple, Figure] = {}
+
+
 def figure(width: float = 6.5, height: float = 2.6, ncols: int = 1, nrows: int = 1, **kw):
-    fig, axes = plt.subplots(nrows, ncols, figsize=(width, height), squeeze=False, **kw)
-    # fixed margins in inches, so every figure lays out alike without a tight-layout pass
+    """A figure of ``nrows`` x ``ncols`` axes (a 2-D array) with fixed margins in inches, so
+    every figure lays out alike without a tight-layout pass.
+
+    A figure :func:`to_svg` has saved is kept and handed out again, emptied, for the next one of
+    the same layout: making the axes and their ticks is most of matplotlib's time, and the
+    emptied figure draws exactly as a new one (a test compares the SVG of every report figure).
+    """
+    layout = (width, height, ncols, nrows, tuple(sorted(kw.items())))
+    fig = _SPARE.pop(layout, None)
+    if fig is not None:
+        _empty(fig)
+        return fig, np.asarray(fig.axes, dtype=object).reshape(nrows, ncols)
+    with mpl.rc_context(STYLE):
+        fig = Figure(figsize=(width, height))
+        axes = fig.subplots(nrows, ncols, squeeze=False, **kw)
     fig.subplots_adjust(
         left=0.75 / width, right=1 - 0.15 / width, bottom=0.45 / height, top=1 - 0.3 / height,
         wspace=0.35 if ncols > 1 else 0.2, hspace=0.55 if nrows > 1 else 0.2,
     )
+    fig.layout = layout
     return fig, axes
 
 
-def log_decimate(x: np.ndarray, *ys, points: int = 500):
-    """Keep at most ``points`` samples (SVG size and PDF rendering time)."""
+def _empty(fig: Figure) -> None:
+    """Back to the state of a new figure of its layout: no artists, legend, titles or labels;
+    linear scales, automatic limits, auto aspect, visible, the colour cycle restarted."""
+    with mpl.rc_context(STYLE):
+        for ax in fig.axes:
+            for artist in [*ax.lines, *ax.collections, *ax.patches, *ax.texts, *ax.images, *ax.tables, *ax.artists]:
+                artist.remove()
+            ax.containers.clear()
+            if ax.get_legend() is not None:
+                ax.get_legend().remove()
+            for loc in ("left", "center", "right"):
+                ax.set_title("", loc=loc)
+            for axis in (ax.xaxis, ax.yaxis):
+                axis.set_label_text("")
+                axis.label.set_fontsize(mpl.rcParams["axes.labelsize"])
+            ax.set_xscale("linear")
+            ax.set_yscale("linear")
+            ax.set_aspect("auto")
+            ax.set_visible(True)
+            ax.set_prop_cycle(None)
+            ax.dataLim.set_points(Bbox.null().get_points())
+            ax.ignore_existing_data_limits = True
+            ax.set_xlim(0, 1, auto=True)
+            ax.set_ylim(0, 1, auto=True)
+
+
+def decimate(x: np.ndarray, *ys, points: int = 500):
+    """At most about ``points`` samples of ``x`` and the curves ``ys`` (SVG size and PDF time),
+    keeping in each run of consecutive samples its first, and the largest and smallest value of
+    every curve: a resonance's peak, an overshoot, a spike of u survive, wherever they fall.
+
+    >>> x = np.arange(1000.0); y = np.zeros(1000); y[777] = 5.0
+    >>> xd, yd = decimate(x, y, points=50)
+    >>> xd.size <= 50, float(yd.max()), float(xd[np.argmax(yd)])
+    (True, 5.0, 777.0)
+    """
+    x = np.asarray(x)
     if x.size <= points:
         return (x, *ys)
-    idx = np.unique(np.linspace(0, x.size - 1, points).astype(int))
+    ys = [np.asarray(y) for y in ys]
+    runs = max(1, (points - 1) // (1 + 2 * len(ys)))
+    edges = np.linspace(0, x.size, runs + 1).astype(int)
+    keep = [edges[:-1], [x.size - 1]]
+    for y in ys:
+        finite = np.where(np.isfinite(y), y, np.nan)
+        for lo, hi in zip(edges[:-1], edges[1:]):
+            run = finite[lo:hi]
+            if np.any(np.isfinite(run)):
+                keep.append([lo + int(np.nanargmax(run)), lo + int(np.nanargmin(run))])
+    idx = np.unique(np.concatenate([np.asarray(k, int) for k in keep]))
     return (x[idx], *(y[idx] for y in ys))

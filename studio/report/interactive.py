@@ -9,6 +9,7 @@ inlined once (no network request: the page opens offline); each figure's data is
 from __future__ import annotations
 
 import base64
+import functools
 import json
 import math
 
@@ -70,8 +71,9 @@ def figure_json(curves: list[dict], size) -> str:
     return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
 
 
+@functools.lru_cache(maxsize=1)
 def library() -> str:
-    """Plotly's JavaScript, inlined once per page."""
+    """Plotly's JavaScript, inlined once per page (read once per process)."""
     import plotly.offline
 
     return plotly.offline.get_plotlyjs()

@@ -24,7 +24,7 @@ SECTIONS = ("summary", "hom", "reduction", "discrete", "rst", "simulations", "pa
 def build_report(results, workers: int | None = None, draw: bool = True, sweep=None) -> Report:
     """Build the report model from a results record, drawing its figures on ``workers``
     processes (default: one per core, at most 4); ``draw=False`` leaves them to the caller
-    (:class:`studio.report.pool.FigurePool`). ``sweep`` (a :class:`studio.workflows.sweep.SweepData`,
+    (:class:`studio.report.pool.FigurePool`). ``sweep`` (a :class:`studio.workflows.sweep_folder.SweepData`,
     duck-typed: ``summary`` and ``table``) adds the "Robustness over uncertainty" section."""
     goals = targets(results)
     sections = [

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from studio.report.figures import _PALETTE, color, figure, log_decimate, to_svg
+from studio.report.figures import _PALETTE, color, decimate, figure, to_svg
 from studio.report.responses import bode, impulse, step
 
 LABELS = {"hom": "HOM", "ga": "GA only", "hybrid": "hybrid (GA + IPOPT)", "balanced_truncation": "balanced truncation",
@@ -33,10 +33,10 @@ def hsv_bars(hsv: np.ndarray, order: int | None) -> str:
 def bode_overlay(models: dict, w: np.ndarray, title: str | None = None) -> str:
     fig, axes = figure(6.5, 3.8, nrows=2, sharex=True)
     for i, (name, tf) in enumerate(models.items()):
-        mag, ph = bode(tf, w)
+        wd, mag, ph = decimate(w, *bode(tf, w), points=1500)
         style = {"color": color(name, i), "ls": "-" if name in ("hom", "hybrid") else "--", "label": label(name)}
-        axes[0, 0].semilogx(w, mag, **style)
-        axes[1, 0].semilogx(w, ph, **style)
+        axes[0, 0].semilogx(wd, mag, **style)
+        axes[1, 0].semilogx(wd, ph, **style)
     axes[0, 0].set_ylabel("magnitude (dB)")
     axes[1, 0].set_ylabel("phase (deg)")
     axes[1, 0].set_xlabel("ω (rad/s)")
@@ -73,7 +73,7 @@ def error_signal(hom, roms: dict, t: np.ndarray) -> str:
 def convergence(best: np.ndarray, mean: np.ndarray, ipopt: list[float], criterion: str) -> str:
     fig, ax = figure(6.5, 2.6)
     ax = ax[0, 0]
-    g, mean_d, best_d = log_decimate(np.arange(best.size), mean, best)
+    g, mean_d, best_d = decimate(np.arange(best.size), mean, best)
     ax.semilogy(g, mean_d, color="#bbbbbb", label="GA mean (internal fitness)")
     ax.semilogy(g, best_d, color="#d95f02", label="GA best (internal fitness)")
     if ipopt:
@@ -128,9 +128,9 @@ def sensitivities(curves_by_model: dict, modulus_target: float, delay_target: fl
     names = (("syp_db", "|Syp| (dB)"), ("sup_db", "|Sup| (dB)"), ("typ_db", "|Typ| (dB)"))
     for ax, (key, title) in zip(axes[0], names):
         for i, (model, c) in enumerate(curves_by_model.items()):
-            w, values = log_decimate(np.asarray(c.w), np.asarray(getattr(c, key)), points=250)
+            w, values = decimate(np.asarray(c.w), np.asarray(getattr(c, key)), points=250)
             ax.semilogx(w, values, color=["#1b9e77", "#222222", "#7570b3"][i % 3], label=model.upper())
-        w = log_decimate(np.asarray(next(iter(curves_by_model.values())).w), points=250)[0]
+        w = decimate(np.asarray(next(iter(curves_by_model.values())).w), points=250)[0]
         if key == "syp_db":
             ax.semilogx(w, np.full(w.size, -20 * np.log10(modulus_target)), "r--", lw=0.8, label=f"ΔM = {modulus_target}")
         if key == "typ_db":
@@ -155,12 +155,12 @@ def simulation_panel(runs: dict, scenario: str, physical: bool) -> str:
             continue
         s = run.signals
         t, y, u, e = (np.asarray(s[k]) for k in ("t", "y", "u", "error"))
-        t, y, u, e = log_decimate(t, y, u, e, points=300)
+        t, y, u, e = decimate(t, y, u, e, points=600)
         axes[0].plot(t, y, label=model.upper(), **style)
         axes[1 if model == "hom" else 2].plot(t, e, **style)
         axes[3].step(t, u, where="post", label=model.upper(), **style)
         if physical and model == "hom" and "roll_moment" in s:
-            tt, m, ya = log_decimate(np.asarray(s["t"]), np.asarray(s["roll_moment"]), np.asarray(s["actuator_extension"]), points=300)
+            tt, m, ya = decimate(np.asarray(s["t"]), np.asarray(s["roll_moment"]), np.asarray(s["actuator_extension"]), points=600)
             axes[4].plot(tt, m, **style)
             axes[5].plot(tt, ya * 100, **style)
     ref = next((runs[m][scenario].signals for m in ("rom", "hom") if scenario in runs.get(m, {})), None)

@@ -25,5 +25,7 @@ def render_html(report: Report, problem_file: str | None, interactive: bool = Fa
         from studio.report.interactive import library as plotly_library
 
         library = plotly_library()
+    from studio.report.interactive import PIXELS_PER_INCH
+
     return env.get_template("report.html.j2").render(report=report, problem_file=problem_file or "(not recorded)",
-                                                     interactive=interactive, plotly_js=library)
+                                                     interactive=interactive, plotly_js=library, pixels_per_inch=PIXELS_PER_INCH)

@@ -4,14 +4,18 @@
 report's stack (matplotlib, Jinja2, Typst and the fonts) takes a second to import and warm
 up. :class:`ReportRenderer` forks a process at start-up that loads and warms that stack on the
 idle core, then waits for the results and renders them (its own figure workers are forked from
-it, with matplotlib already loaded; they never run Typst). Where ``fork`` is not available, or
-Typst has already run in this process, it renders in-process.
+it, with matplotlib already loaded; they never run Typst). A stage that finishes early can send
+the record so far (:meth:`ReportRenderer.preview`): the process draws that record's figures
+while the later stages run, and the final render takes every figure whose plot and arguments
+are unchanged from those. Where ``fork`` is not available, or Typst has already run in this
+process, it renders in-process (and previews nothing).
 """
 
 from __future__ import annotations
 
 import multiprocessing
 import sys
+import time
 from pathlib import Path
 
 from studio.errors import NumericalError, ProblemError
@@ -35,13 +39,23 @@ class ReportRenderer:
             self._proc.start()
             child.close()
 
+    def preview(self, results) -> None:
+        """Start drawing the figures of ``results``, the record of the stages finished so far;
+        returns at once. A figure the final record draws alike is then not drawn again."""
+        if self._proc is None:
+            return
+        try:
+            self._conn.send(("preview", results))
+        except (OSError, BrokenPipeError):
+            pass  # the render itself reports a dead process
+
     def render(self, results, out: Path, formats, sweep=None) -> dict[str, float]:
         if self._proc is None:
             from studio.report.write import write_report
 
             return write_report(results, out, formats, sweep=sweep)
         try:
-            self._conn.send((results, str(out), tuple(formats), sweep))
+            self._conn.send(("render", (results, str(out), tuple(formats), sweep)))
             ok, payload = self._conn.recv()
         except (EOFError, OSError, BrokenPipeError) as exc:
             raise NumericalError(f"the report process ended unexpectedly ({exc.__class__.__name__})") from None
@@ -85,32 +99,63 @@ def _serve(conn) -> None:
         _warm_up()
     except Exception:  # noqa: BLE001 - warming is an optimisation; a real failure shows when rendering
         pass
-    try:
-        message = conn.recv()
-    except (EOFError, OSError):
-        return
-    if message is None:
-        return
-    results, out, formats, sweep = message
-    try:
-        from studio.report.write import write_report
+    drawn: dict[bytes, str] = {}
+    ahead = 0.0  # seconds spent drawing ahead, while the pipeline ran
+    while True:
+        try:
+            message = conn.recv()
+        except (EOFError, OSError):
+            return
+        if message is None:
+            return
+        kind, payload = message
+        if kind == "preview":
+            t0 = time.perf_counter()
+            try:
+                _draw_ahead(payload, drawn, conn)
+            except Exception:  # noqa: BLE001 - drawing ahead is an optimisation: the render draws what is missing
+                pass
+            ahead += time.perf_counter() - t0
+            continue
+        results, out, formats, sweep = payload
+        try:
+            from studio.report.write import write_report
 
-        timings = write_report(results, Path(out), formats, sweep=sweep)
-        conn.send((True, timings))
-    except BaseException as exc:  # noqa: BLE001 - handed back to the parent, which decides
-        conn.send((False, (exc.__class__.__name__, one_line(exc))))
-    finally:
-        conn.close()
+            timings = write_report(results, Path(out), formats, sweep=sweep, drawn=drawn)
+            if drawn:
+                timings["report_figures_ahead"] = ahead
+            conn.send((True, timings))
+        except BaseException as exc:  # noqa: BLE001 - handed back to the parent, which decides
+            conn.send((False, (exc.__class__.__name__, one_line(exc))))
+        finally:
+            conn.close()
+        return
+
+
+def _draw_ahead(results, drawn: dict[bytes, str], conn) -> None:
+    """Draw the figures of a partial record into ``drawn``, until the next message arrives."""
+    from studio.report.model import build_report
+    from studio.report.pool import all_figures, draw, figure_key
+
+    for f in all_figures(build_report(results, draw=False).sections):
+        if conn.poll():  # the final results (or the end): render now with what is drawn
+            return
+        key = figure_key(f)
+        if key not in drawn:
+            drawn[key] = draw(f.plot, f.args)
 
 
 def _warm_up() -> None:
     """Import the report stack, let matplotlib load its fonts and Typst compile once."""
     from studio.report import plots, render, write  # noqa: F401
     from studio.report.document import Report, Section
-    from studio.report.figures import figure, to_svg
+    import matplotlib as mpl
+
+    from studio.report.figures import STYLE, figure, to_svg
     from studio.report.typeset import render_pdf
 
-    fig, ax = figure(2.0, 1.0)
-    ax[0, 0].semilogx([1.0, 10.0], [0.0, 1.0], label="x")
-    ax[0, 0].legend()
+    with mpl.rc_context(STYLE):
+        fig, ax = figure(2.0, 1.0)
+        ax[0, 0].semilogx([1.0, 10.0], [0.0, 1.0], label="x")
+        ax[0, 0].legend()
     render_pdf(Report(name="warm", description=None, sections=[Section("summary", "Summary")], targets=[]), None, [to_svg(fig)])

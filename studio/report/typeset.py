@@ -74,11 +74,20 @@ def _section_body(s: Section, counter, problem_file, level: int = 1, figures_fir
                        f"text(6.5pt, raw({_string(problem_file or '(not recorded)')})))\n")
         else:
             out.append(f"#par({_inline(para)})\n")
-    figures = [f"#figure(image(\"figure-{next(counter)}.svg\", width: 100%), caption: {_inline(f.caption)})\n" for f in s.figures]
+    figures = [f"#figure(image(\"figure-{next(counter)}.svg\", width: {_width(f)}), caption: {_inline(f.caption)})\n"
+               for f in s.figures]
     tables = [_table(t) for t in s.tables]
     out += figures + tables if figures_first else tables + figures
     out += [_section(sub, level + 1, counter, problem_file) for sub in s.subsections]
     return "\n".join(out)
+
+
+TEXT_WIDTH_IN = (210 - 2 * 14) / 25.4  # A4 less the page's 14 mm side margins (PREAMBLE)
+
+
+def _width(f) -> str:
+    """A figure at its drawn size, never wider than the text."""
+    return "100%" if f.width is None else f"{min(f.width, TEXT_WIDTH_IN):.3f}in"
 
 
 def _table(t: Table) -> str:

@@ -1,75 +1,107 @@
-"""Write report.html and report.pdf next to results.json, atomically."""
+"""Write report.html, report.pdf and curves.parquet next to results.json, atomically."""
 
 from __future__ import annotations
 
+import concurrent.futures
 import re
 import time
 from pathlib import Path
 
+import numpy as np
+
+from studio.infra.atomic import write_atomic, write_parquet
 from studio.report.model import build_report
 from studio.report.pool import FigurePool, all_figures
-from studio.report.render import render_html
-from studio.report.typeset import render_pdf
-from studio.infra.atomic import write_atomic, write_parquet
+
+CURVES_FILE = "curves.parquet"
+_UNIT = re.compile(r"\(([^()]*)\)\s*$")
+_TEXT_COLUMNS = ("figure", "panel_title", "curve", "x_label", "y_label", "x_unit", "y_unit", "x_scale", "y_scale")
 
 
-def write_report(results, out: Path, formats=("html", "pdf"), workers: int | None = None, sweep=None) -> dict[str, float]:
+def write_report(results, out: Path, formats=("html", "pdf"), workers: int | None = None, sweep=None,
+                 drawn: dict[bytes, str] | None = None) -> dict[str, float]:
     """Render the formats asked for into ``out``; returns the seconds each step took.
 
-    ``results`` is a :class:`studio.results.ResultsRecord`; ``sweep`` (from :func:`studio.workflows.sweep.load_sweep`) adds the uncertainty section.
+    ``results`` is a :class:`studio.results.ResultsRecord`; ``sweep`` (from
+    :func:`studio.workflows.sweep_folder.load_sweep`) adds the uncertainty section; ``drawn``
+    holds figures drawn before (:class:`studio.report.pool.FigurePool`).
 
-    The figures are drawn on worker processes first (``report_figures``, included in
-    ``report_html``), then the HTML is rendered and the PDF typeset by Typst (``report_pdf``).
+    The figures are drawn on worker processes (``report_figures``); meanwhile this process
+    loads the renderers and turns each finished figure into its Plotly plot and its rows of
+    curves.parquet. Then Typst typesets the PDF on a thread (it releases the GIL:
+    ``report_pdf``) while the HTML (``report_html``, counted from the start) and the Parquet
+    file are written.
     """
     t0 = time.perf_counter()
     report = build_report(results, draw=False, sweep=sweep)
     problem_file = results.provenance.get("problem_file")
     figures = list(all_figures(report.sections))
-    with FigurePool(figures, workers) as pool:
-        pool.fill()
-    t1 = time.perf_counter()
-    if "html" in formats:
-        from studio.report.interactive import figure_json
+    html = "html" in formats
+    with FigurePool(figures, workers, drawn) as pool:
+        # while the figures are drawn, this process loads the writers and plotly.js
+        import pyarrow.compute  # noqa: F401 - curves_table's, loaded here to overlap
+        import pyarrow.parquet  # noqa: F401
 
-        for i, f in enumerate(figures):
+        from studio.report.interactive import figure_json, library
+        from studio.report.render import render_html
+        from studio.report.typeset import render_pdf
+
+        if html:
+            library()
+        for i in pool.completed():
+            f = figures[i]
             f.key = i
-            f.interactive = figure_json(f.svg.curves, f.svg.size) if getattr(f.svg, "curves", None) else ""
-        write_atomic(out / "report.html", render_html(report, problem_file, interactive=True))
-    timings = {"report_html": time.perf_counter() - t0}
-    if "pdf" in formats:
-        t2 = time.perf_counter()
-        write_atomic(out / "report.pdf", render_pdf(report, problem_file, [f.svg for f in figures]))
-        timings["report_pdf"] = time.perf_counter() - t2
-    if formats:
-        write_parquet(out / CURVES_FILE, curves_table(figures))
-    timings["report_figures"] = t1 - t0
+            if html:
+                f.interactive = figure_json(f.svg.curves, f.svg.size) if getattr(f.svg, "curves", None) else ""
+    t1 = time.perf_counter()
+    timings = {"report_figures": t1 - t0}
+    with concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="studio-typst") as typesetter:
+        pdf = typesetter.submit(_timed, render_pdf, report, problem_file, [f.svg for f in figures]) if "pdf" in formats else None
+        if html:
+            write_atomic(out / "report.html", render_html(report, problem_file, interactive=True))
+            timings["report_html"] = time.perf_counter() - t0
+        if formats:
+            write_parquet(out / CURVES_FILE, curves_table(figures))
+        if pdf is not None:
+            document, timings["report_pdf"] = pdf.result()
+            write_atomic(out / "report.pdf", document)
     return timings
 
 
-CURVES_FILE = "curves.parquet"
-_UNIT = re.compile(r"\(([^()]*)\)\s*$")
+def _timed(fn, *args):
+    t = time.perf_counter()
+    return fn(*args), time.perf_counter() - t
 
 
 def curves_table(figures):
     """Every curve of every figure, one row per point: ``figure`` (its caption), ``figure_index``,
-    ``panel``, ``panel_title``, ``curve``, ``x``, ``y``, the axes' labels, units and scales."""
+    ``panel``, ``panel_title``, ``curve``, ``point``, ``x``, ``y``, the axes' labels, units and
+    scales."""
     import pyarrow as pa
+    import pyarrow.compute as pc
 
-    columns = {k: [] for k in ("figure", "figure_index", "panel", "panel_title", "curve", "point", "x", "y",
-                               "x_label", "y_label", "x_unit", "y_unit", "x_scale", "y_scale")}
-    for i, f in enumerate(figures):
-        for c in getattr(f.svg, "curves", ()):
-            n = len(c["x"])
-            fixed = {"figure": f.caption, "figure_index": i, "panel": c["panel"], "panel_title": c["panel_title"],
-                     "curve": c["curve"], "x_label": c["x_label"], "y_label": c["y_label"],
-                     "x_unit": _unit(c["x_label"]), "y_unit": _unit(c["y_label"]), "x_scale": c["x_scale"], "y_scale": c["y_scale"]}
-            for k, v in fixed.items():
-                columns[k].extend([v] * n)
-            columns["point"].extend(range(n))
-            columns["x"].extend(map(float, c["x"]))
-            columns["y"].extend(map(float, c["y"]))
-    types = {"figure_index": pa.int32(), "panel": pa.int32(), "point": pa.int32(), "x": pa.float64(), "y": pa.float64()}
-    return pa.table({k: pa.array(v, types.get(k, pa.string())) for k, v in columns.items()})
+    curves = [(i, f.caption, c) for i, f in enumerate(figures) for c in getattr(f.svg, "curves", ())]
+    counts = np.array([len(c["x"]) for _, _, c in curves], dtype=np.int64)
+    columns = {}
+    texts = {k: [] for k in _TEXT_COLUMNS}
+    for _, caption, c in curves:
+        row = {"figure": caption, "x_unit": _unit(c["x_label"]), "y_unit": _unit(c["y_label"])}
+        for k in _TEXT_COLUMNS:
+            texts[k].append(row[k] if k in row else c[k])
+    for k in ("figure_index", "panel"):
+        values = [i for i, _, _ in curves] if k == "figure_index" else [c["panel"] for _, _, c in curves]
+        columns[k] = pa.array(np.repeat(np.asarray(values, dtype=np.int32), counts))
+    curve_of_row = np.repeat(np.arange(len(curves)), counts)
+    for k in _TEXT_COLUMNS:  # one string per curve, repeated per point by Arrow
+        columns[k] = pc.take(pa.array(texts[k], pa.string()), pa.array(curve_of_row))
+    starts = np.cumsum(counts) - counts
+    columns["point"] = pa.array((np.arange(counts.sum()) - np.repeat(starts, counts)).astype(np.int32))
+    for k in ("x", "y"):
+        parts = [np.asarray(c[k], dtype=np.float64).ravel() for _, _, c in curves]
+        columns[k] = pa.array(np.concatenate(parts) if parts else np.empty(0))
+    order = ("figure", "figure_index", "panel", "panel_title", "curve", "point", "x", "y",
+             "x_label", "y_label", "x_unit", "y_unit", "x_scale", "y_scale")
+    return pa.table({k: columns[k] for k in order})
 
 
 def _unit(label: str) -> str:

@@ -9,7 +9,7 @@ from studio.errors import ProblemError
 from studio.infra.output import staged_output
 from studio.problem.load import read_text_file
 from studio.results import read_results
-from studio.workflows.sweep import SWEEP_DIR, load_sweep
+from studio.workflows.sweep_folder import SWEEP_DIR, load_sweep
 
 MAX_RESULTS_BYTES = 256 * 1024 * 1024
 

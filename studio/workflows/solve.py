@@ -32,13 +32,15 @@ _DEPENDENCIES = ("numpy", "scipy", "control", "slycot", "casadi", "cvxpy", "pyda
 
 def solve(
     problem: Problem, source: str = "<problem>", progress: Progress | None = None, on_generation: OnGeneration | None = None,
-    problem_file: str | None = None, client=None,
+    problem_file: str | None = None, client=None, on_partial: Callable[[ResultsRecord], None] | None = None,
 ) -> ResultsRecord:
     """Run every stage the problem asks for.
 
     ``progress(line)`` receives a line per stage; ``on_generation(generation, generations, best)``
     is called once per GA generation; ``problem_file`` (the file's text) goes into the provenance;
-    ``client`` (a Dask client) runs a synthesis's candidates and its validation on its workers.
+    ``client`` (a Dask client) runs a synthesis's candidates and its validation on its workers;
+    ``on_partial(record)`` receives the record of the plant and the reduction before the
+    control stage starts (the report draws their figures meanwhile).
     """
     say = progress or (lambda _line: None)
     timings: dict[str, float] = {}
@@ -70,6 +72,8 @@ def solve(
         checks += [{"stage": "reduction", **c} for c in reduction.checks]
 
     if problem.control is not None:
+        if on_partial is not None:
+            on_partial(ResultsRecord(problem=problem, **parts, provenance=_provenance(timings)))
         ts, tau = problem.control.sampling_time, plant.delay
         with _timed(timings, "discretise"):
             say(f"ZOH discretisation at Ts = {ts:g} s")

@@ -21,18 +21,8 @@ from studio.problem.schema import MAX_SAMPLES, Problem
 from studio.results import ResultsRecord
 from studio.workflows.check import prepare_plant
 from studio.workflows.solve import solve
+from studio.workflows.sweep_folder import SWEEP_DIR, SweepData, load_sweep  # noqa: F401 - re-exported
 from studio.workflows.write import with_timings, write_folder
-
-SWEEP_DIR = "sweep"
-
-
-@dataclass(frozen=True)
-class SweepData:
-    """What the report needs of a finished sweep."""
-
-    summary: dict
-    table: object  # pyarrow.Table
-
 
 def with_samples(problem: Problem, samples: int | None, source: str) -> Problem:
     """The problem with its ``uncertainty.samples`` overridden (validated like the file's own key)."""
@@ -125,22 +115,3 @@ def run_campaign(
         raise
     PartsFolder.remove_for(out)
     return results, summary
-
-
-def load_sweep(folder: Path) -> SweepData | None:
-    """The sweep a results folder holds, if any (``studio report`` picks it up)."""
-    path = Path(folder) / SWEEP_DIR
-    if not (path / "sweep.json").is_file() or not (path / "samples.parquet").is_file():
-        return None
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    try:
-        summary = json.loads((path / "sweep.json").read_text(encoding="utf-8"))
-        table = pq.read_table(path / "samples.parquet")
-        for key in ("samples", "parameters", "designs", "envelopes", "failures", "sampling", "seed"):
-            if key not in summary:
-                raise ValueError(f"sweep.json has no key {key!r}")
-    except (OSError, ValueError, UnicodeDecodeError, pa.ArrowException) as exc:
-        raise ProblemError(f"{path}: not readable sweep results: {one_line(exc, 200)}") from None
-    return SweepData(summary, table)

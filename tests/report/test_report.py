@@ -42,7 +42,7 @@ def test_html_is_self_contained(solved):
     markup = re.sub(r"<script\b.*?</script>", "", html, flags=re.S)  # the page, its inline scripts aside
     assert not re.search(r"""\b(src|href)\s*=\s*["']?(https?:)?//""", markup)  # nothing fetched (the browser test
     assert not re.search(r"<script\b[^>]*\bsrc=", html)                           # also resolves no host at all)
-    figures = re.findall(r"<figure>", html)
+    figures = re.findall(r"<figure[ >]", html)
     assert len(figures) >= 20
     specs = re.findall(r'<script type="application/json" class="plot-spec" data-target="plot-(\d+)">', html)
     assert len(specs) == len(figures)  # every figure an interactive plot with its data inline
@@ -118,7 +118,7 @@ def test_hostile_text_is_escaped(tmp_path):
     assert cli.main(["solve", str(path), "--out", str(out), ]) == 0
     html = (out / "report.html").read_text()
     assert "<script>alert" not in html and "<img" not in html and "<b>bold" not in html
-    assert len(re.findall(r"<script\b", html)) == html.count("<figure>") + 2  # only studio's own scripts
+    assert len(re.findall(r"<script\b", html)) == len(re.findall(r"<figure[ >]", html)) + 2  # only studio's own scripts
     assert "&lt;script&gt;alert(1)" in html and "&lt;b&gt;bold&lt;/b&gt; &amp;" in html
 
 
@@ -178,7 +178,7 @@ def test_report_renders_in_headless_chromium(solved, tmp_path):
     match = re.search(r"<title>PROBE (\{.*?\})</title>", proc.stdout)
     assert match, proc.stderr[-2000:]
     probe_result = json.loads(match.group(1).replace("&quot;", '"'))
-    n_figures = len(re.findall(r"<figure>", html))
+    n_figures = len(re.findall(r"<figure[ >]", html))
     specs = [json.loads(m.replace("\\u003c", "<").replace("\\u003e", ">").replace("\\u0026", "&")) for m in
              re.findall(r'class="plot-spec" data-target="plot-\d+">(.*?)</script>', html, flags=re.S)]
     assert probe_result == {"figures": n_figures, "empty": 0, "errors": [], "traces": sum(len(s["data"]) for s in specs)}
@@ -226,7 +226,7 @@ def test_curves_parquet_holds_every_curve_of_every_figure(solved):
     assert set(table.column_names) >= {"figure", "curve", "x", "y", "x_unit", "y_unit", "panel"}
     html = (solved / "report.html").read_text()
     captions = set(table.column("figure").to_pylist())
-    assert len(set(table.column("figure_index").to_pylist())) == html.count("<figure>")  # every figure has curves
+    assert len(set(table.column("figure_index").to_pylist())) == len(re.findall(r"<figure[ >]", html))  # every figure has curves
     assert any("Bode" in c for c in captions)
     rows = table.to_pylist()
     unitless = {(r["figure"], r["panel"]) for r in rows if not r["x_unit"] or not r["y_unit"]}

@@ -4,17 +4,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from studio.plant.frequency import resonance_grid
 from studio.report.document import Figure, Section, Table, cz, fmt
 from studio.report.responses import tf_of
 
 
 def bode_grid(tfs) -> np.ndarray:
-    """A log grid two decades around the models' poles."""
-    mags = np.concatenate([np.abs(t.poles()) for t in tfs])
-    mags = mags[(mags > 0) & np.isfinite(mags)]  # integrators have no frequency of their own
-    if not mags.size:
-        mags = np.ones(1)
-    return np.logspace(np.log10(mags.min() / 30), np.log10(mags.max() * 10), 500)
+    """A log grid from 1/30 of the models' slowest pole frequency to 10 x their fastest, packed
+    with 41 points across each lightly damped pole's peak (the 100 least damped), so that a
+    zoom into the interactive plot shows the true peak."""
+    poles = np.concatenate([np.asarray(t.poles(), complex) for t in tfs])
+    poles = poles[np.isfinite(poles)]
+    w = resonance_grid(poles, 500, below=30.0, spread=4.0, per_mode=41, modes=100)
+    return w[w > 0]
 
 
 def hom_section(results) -> Section:

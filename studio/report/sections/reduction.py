@@ -47,7 +47,7 @@ def reduction_section(results) -> Section:
     t = response_times(results)
     s.figures.append(Figure("time_overlay", (tfs, t, "impulse"), "Impulse responses (paper fig. 2)"))
     s.figures.append(Figure("time_overlay", (tfs, t, "step"), "Step responses (paper fig. 3)"))
-    s.figures.append(Figure("bode_overlay", (tfs, bode_grid([hom])), "Bode plots (paper fig. 4)"))
+    s.figures.append(Figure("bode_overlay", (tfs, bode_grid(list(tfs.values()))), "Bode plots (paper fig. 4)"))
     roms = {k: tfs[k] for k in ("hybrid", "paper") if k in tfs} or {"ga": tfs["ga"]}
     s.figures.append(Figure("error_signal", (hom, roms, t), "Impulse-response error e(t)"))
     return s

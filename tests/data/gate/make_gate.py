@@ -39,6 +39,13 @@ listed the differences: ``paper_comparison`` is now built from the problem files
 followed by the claim's note, lists compared item by item) instead of sentences in
 studio/paper.py, and the problem echo has ``paper.claims`` in place of ``paper.values``.
 Every other key (every ROM, controller, margin and simulation number) was unchanged.
+
+Regenerated for issue 18's resonance-dense curves (antiroll_bar, antiroll_bar_physical,
+antiroll_bar_uncertain, servo_integrator: the problems whose designs' curves moved): each
+design's ``curves`` now also hold the analysis grid's peak of |Syp|, |Sup| and |Typ| with a
+neighbour on each side (400 -> 403..409 points). Checked before writing: every earlier point
+(frequency and every curve's value) is in the new arrays unchanged, to 1e-9; a plotted peak rose
+by at most 0.01 dB; every key outside ``curves`` was unchanged.
 """
 
 import gzip
