@@ -154,14 +154,17 @@ def simulation_panel(runs: dict, scenario: str, physical: bool) -> str:
         if run is None:
             continue
         s = run.signals
-        t, y, u, e = (np.asarray(s[k]) for k in ("t", "y", "u", "error"))
-        t, y, u, e = decimate(t, y, u, e, points=600)
-        axes[0].plot(t, y, label=model.upper(), **style)
-        axes[1 if model == "hom" else 2].plot(t, e, **style)
-        axes[3].step(t, u, where="post", label=model.upper(), **style)
+        t = np.asarray(s["t"])
+
+        def shown(key, t=t, s=s):  # each signal thinned on its own, keeping its own extremes
+            return decimate(t, np.asarray(s[key]), points=300)
+
+        axes[0].plot(*shown("y"), label=model.upper(), **style)
+        axes[1 if model == "hom" else 2].plot(*shown("error"), **style)
+        axes[3].step(*shown("u"), where="post", label=model.upper(), **style)
         if physical and model == "hom" and "roll_moment" in s:
-            tt, m, ya = decimate(np.asarray(s["t"]), np.asarray(s["roll_moment"]), np.asarray(s["actuator_extension"]), points=600)
-            axes[4].plot(tt, m, **style)
+            axes[4].plot(*shown("roll_moment"), **style)
+            tt, ya = shown("actuator_extension")
             axes[5].plot(tt, ya * 100, **style)
     ref = next((runs[m][scenario].signals for m in ("rom", "hom") if scenario in runs.get(m, {})), None)
     if ref is not None:

@@ -9,6 +9,7 @@ last to finish is a small one.
 from __future__ import annotations
 
 import concurrent.futures
+import gc
 import hashlib
 import multiprocessing
 import os
@@ -57,9 +58,10 @@ def batches(figures: list[Figure], size: int = BATCH) -> list[list[int]]:
     return sorted(out, key=lambda b: -COST.get(figures[b[0]].plot, 1) * len(b))
 
 
-def die_with_parent() -> None:
+def die_with_parent(parent: int | None = None) -> None:
     """Pool workers end with the process that started them, even on kill -9 (Linux prctl
-    PR_SET_PDEATHSIG); elsewhere they end when their task queue closes."""
+    PR_SET_PDEATHSIG); elsewhere they end when their task queue closes. ``parent``: the pid
+    that forked this process; if it died before the prctl took effect, end now."""
     try:
         import ctypes
         import signal
@@ -67,6 +69,8 @@ def die_with_parent() -> None:
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # 1 = PR_SET_PDEATHSIG
     except (OSError, AttributeError):
         pass
+    if parent is not None and os.getppid() != parent:
+        os._exit(0)
 
 
 class FigurePool:
@@ -93,10 +97,17 @@ class FigurePool:
         self._pool = None
         if workers > 1 and len(todo) > 4 and not nested:
             context = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
-            self._pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=context, initializer=die_with_parent)
+            self._pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=context, initializer=die_with_parent,
+                                                                     initargs=(os.getpid(),))
             sub = [figures[i] for i in todo]
-            self._futures = [([todo[k] for k in b], self._pool.submit(_draw_batch, [(sub[k].plot, sub[k].args) for k in b]))
-                             for b in batches(sub)]
+            # the workers are forked at the first submit: with this process's objects frozen, their
+            # garbage collections skip the inherited heap (7 % of the drawing time) and leave its pages shared
+            gc.freeze()
+            try:
+                self._futures = [([todo[k] for k in b], self._pool.submit(_draw_batch, [(sub[k].plot, sub[k].args) for k in b]))
+                                 for b in batches(sub)]
+            finally:
+                gc.unfreeze()
 
     def completed(self):
         """Put each figure's SVG into the model as it is drawn, yielding its index."""

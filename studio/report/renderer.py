@@ -14,6 +14,7 @@ process, it renders in-process (and previews nothing).
 from __future__ import annotations
 
 import multiprocessing
+import os
 import sys
 import time
 from pathlib import Path
@@ -35,7 +36,7 @@ class ReportRenderer:
                 and not multiprocessing.current_process().daemon and not typst_loaded):
             ctx = multiprocessing.get_context("fork")
             self._conn, child = ctx.Pipe()
-            self._proc = ctx.Process(target=_serve, args=(child,), name="studio-report", daemon=False)
+            self._proc = ctx.Process(target=_serve, args=(child, self._conn, os.getpid()), name="studio-report", daemon=False)
             self._proc.start()
             child.close()
 
@@ -91,10 +92,11 @@ class ReportRenderer:
         self._stop()
 
 
-def _serve(conn) -> None:
+def _serve(conn, parent_end, parent: int) -> None:
     from studio.report.pool import die_with_parent
 
-    die_with_parent()
+    parent_end.close()  # this process's copy of the other end: recv() sees the parent's end close
+    die_with_parent(parent)
     try:
         _warm_up()
     except Exception:  # noqa: BLE001 - warming is an optimisation; a real failure shows when rendering

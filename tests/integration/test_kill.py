@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 from tests.conftest import MINIMAL, write_problem
 
@@ -17,6 +18,18 @@ control:
     pp: {type: pole_placement, closed_loop: {continuous: [{natural_frequency: 2.0, damping: 0.8}]}}
 report: {formats: [html, pdf]}
 """
+
+
+def _running(path) -> list[int]:
+    """Processes whose command line names ``path`` (Linux /proc; empty elsewhere)."""
+    found = []
+    for entry in Path("/proc").glob("[0-9]*"):
+        try:
+            if str(path).encode() in (entry / "cmdline").read_bytes():
+                found.append(int(entry.name))
+        except OSError:
+            continue
+    return found
 
 
 def _solve(path, out):
@@ -45,4 +58,9 @@ def test_kill_minus_9_never_mixes_two_runs(tmp_path):
     # a killed run leaves its staging folder; the next run removes it
     assert _solve(second, out).wait(timeout=240) == 0
     assert not [p.name for p in tmp_path.iterdir() if p.name.startswith(".")]
+    # and no process of a killed run outlives it (the report process and its figure workers)
+    deadline = time.monotonic() + 10
+    while _running(second) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not _running(second), _running(second)
     assert json.loads((out / "results.json").read_text())["problem"]["description"] == "second-run"
