@@ -6,10 +6,12 @@ report rendering alone, and `studio report DIR`, on this machine.
 Floors (issue 18): the report (HTML + PDF) <= 1.5 s; the whole solve <= 5 s; ``studio report DIR``
 (a new process) <= 2 s. (Issue 5's were 5 s and 20 s.)
 
-Each figure is the median of N runs (default 5): a 2-core VM's wall times vary by +-20 % from one
-run to the next. The commands run as a user runs them, in new processes, with Python's bytecode
-cache on (its default; a PYTHONDONTWRITEBYTECODE=1 in the environment is lifted for the runs, and
-the first, unmeasured run writes the cache); the slowest run is printed beside each median.
+Each figure is the median of N runs (default 5), with the fastest and the slowest beside it: this
+2-core VM's speed drifts (the same pure-Python loop, timed before every run and printed as the
+"reference", has varied by 60 % back to back), so the fastest run is the code's own speed and the
+median that of the machine as it was. The commands run as a user runs them, in new processes, with
+Python's bytecode cache on (its default; a PYTHONDONTWRITEBYTECODE=1 in the environment is lifted
+for the runs, and a first, unmeasured run writes the cache).
 """
 
 from __future__ import annotations
@@ -36,6 +38,19 @@ def timed(command) -> float:
     return time.perf_counter() - t
 
 
+def reference() -> float:
+    """Seconds of a fixed pure-Python loop: how fast the machine is right now."""
+    t = time.perf_counter()
+    total = 0
+    for i in range(3_000_000):
+        total += i
+    return time.perf_counter() - t
+
+
+def spread(xs) -> str:
+    return f"{statistics.median(xs):.2f} ({min(xs):.2f} – {max(xs):.2f})"
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--runs", type=int, default=5)
@@ -48,30 +63,34 @@ def main():
         out = Path(tmp) / "antiroll_bar"
         solve = [sys.executable, "-m", "studio", "solve", problem, "--out", str(out)]
         timed(solve)  # writes the bytecode cache; not measured
-        wholes, stages = [], []
+        wholes, stages, references = [], [], []
         for _ in range(runs):
+            references.append(reference())
             wholes.append(timed(solve))
             stages.append(json.loads((out / "results.json").read_text())["provenance"]["seconds"])
         results = json.loads((out / "results.json").read_text())
         renders = []
         for _ in range(runs):
+            references.append(reference())
             t = time.perf_counter()
             write_report(read_results(results), out)
             renders.append(time.perf_counter() - t)
-        commands = [timed([sys.executable, "-m", "studio", "report", str(out)]) for _ in range(runs)]
+        commands = []
+        for _ in range(runs):
+            references.append(reference())
+            commands.append(timed([sys.executable, "-m", "studio", "report", str(out)]))
         pages = len(__import__("pypdf").PdfReader(out / "report.pdf").pages)
         html_kb = (out / "report.html").stat().st_size / 1024
-    print(f"median of {runs} runs (slowest in brackets)\n")
+    print(f"median of {runs} runs (fastest – slowest)\n")
     print("| measurement | seconds | floor |")
     print("|---|---|---|")
-    print(f"| whole `studio solve problems/antiroll_bar.yaml` (new process, imports included) | "
-          f"{statistics.median(wholes):.2f} ({max(wholes):.2f}) | 5 |")
+    print(f"| whole `studio solve problems/antiroll_bar.yaml` (new process, imports included) | {spread(wholes)} | 5 |")
     for k in stages[0]:
         values = [s[k] for s in stages if k in s]
         print(f"| stage: {k} | {statistics.median(values):.3f} | |")
-    print(f"| report rendering alone (HTML + PDF + curves.parquet), in process | "
-          f"{statistics.median(renders):.2f} ({max(renders):.2f}) | 1.5 |")
-    print(f"| `studio report DIR`, new process | {statistics.median(commands):.2f} ({max(commands):.2f}) | 2 |")
+    print(f"| report rendering alone (HTML + PDF + curves.parquet), in process | {spread(renders)} | 1.5 |")
+    print(f"| `studio report DIR`, new process | {spread(commands)} | 2 |")
+    print(f"| reference: a fixed pure-Python loop, before each run | {spread(references)} | |")
     print(f"\nPDF pages: {pages}; HTML size: {html_kb:.0f} kB")
 
 

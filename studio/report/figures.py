@@ -7,6 +7,7 @@ import re
 
 import matplotlib as mpl
 import numpy as np
+import matplotlib.backends.backend_svg  # noqa: F401 - loaded before the figure workers fork, not in each
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, NullLocator
 from matplotlib.transforms import Bbox
@@ -161,7 +162,7 @@ def figure(width: float = 6.5, height: float = 2.6, ncols: int = 1, nrows: int =
         axes = fig.subplots(nrows, ncols, squeeze=False, **kw)
     fig.subplots_adjust(
         left=0.75 / width, right=1 - 0.15 / width, bottom=0.45 / height, top=1 - 0.3 / height,
-        wspace=0.35 if ncols > 1 else 0.2, hspace=0.55 if nrows > 1 else 0.2,
+        wspace=0.35 if ncols > 1 else 0.2, hspace=(0.4 if kw.get("sharex") else 0.55) if nrows > 1 else 0.2,
     )
     fig.layout = layout
     return fig, axes

@@ -147,7 +147,8 @@ def sensitivities(curves_by_model: dict, modulus_target: float, delay_target: fl
 def simulation_panel(runs: dict, scenario: str, physical: bool) -> str:
     """Fig. 6/7 layout: response, HOM error, ROM error, u, and (physical) roll moment and y_a."""
     panels = 6 if physical else 4
-    fig, axes = figure(6.5, 4.6 if physical else 3.6, ncols=2, nrows=3 if physical else 2)
+    rows = 3 if physical else 2
+    fig, axes = figure(6.5, 4.6 if physical else 3.6, ncols=2, nrows=rows, sharex=True)  # t on every panel: labelled once per column
     axes = axes.ravel()
     for model, style in (("rom", {"color": "#1b9e77"}), ("hom", {"color": "#222222", "ls": "--"})):
         run = runs.get(model, {}).get(scenario)
@@ -173,9 +174,10 @@ def simulation_panel(runs: dict, scenario: str, physical: bool) -> str:
     if physical:
         titles += ["(e) roll moment (N·m), HOM", "(f) actuator extension y_a (cm), HOM"]
     units = ["y (output units)", "r − y (output units)", "r − y (output units)", "u (input units)", "moment (N·m)", "y_a (cm)"]
-    for ax, title, unit in zip(axes[:panels], titles, units):
+    for k, (ax, title, unit) in enumerate(zip(axes[:panels], titles, units)):
         ax.set_title(title, fontsize=8)
-        ax.set_xlabel("t (s)")
+        if k >= panels - 2:
+            ax.set_xlabel("t (s)")
         ax.set_ylabel(unit, fontsize=7)
     axes[0].legend(loc="lower right", fontsize=6)
     for ax in axes[panels:]:
@@ -184,7 +186,8 @@ def simulation_panel(runs: dict, scenario: str, physical: bool) -> str:
         lo, hi = ax.get_ylim()
         if hi - lo > 50:  # a diverging loop: keep the axes readable, say so
             ax.set_ylim(-5, 5)
-            ax.text(0.5, 0.9, "diverges (clipped)", transform=ax.transAxes, ha="center", color="#d62728")
+            ax.text(0.5, 0.88, "diverges (clipped)", transform=ax.transAxes, ha="center", color="#d62728",
+                    bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.85, "pad": 1.5})
     return to_svg(fig)
 
 

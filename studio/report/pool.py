@@ -21,7 +21,7 @@ from studio.report import plots
 from studio.report.document import Figure
 from studio.report.figures import STYLE
 
-BATCH = 4  # figures of a kind drawn by one worker in a row (the rest goes to another)
+BATCH = 8  # figures of a kind drawn by one worker in a row (the rest goes to another)
 # relative drawing cost of a figure by kind (about the number of axes); unnamed kinds count 1
 COST = {"simulation_panel": 6, "envelopes": 4, "sensitivities": 3, "discrete_pole_map": 2, "worst_poles": 2,
         "parameter_scatter": 2, "bode_overlay": 2}

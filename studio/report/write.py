@@ -39,8 +39,7 @@ def write_report(results, out: Path, formats=("html", "pdf"), workers: int | Non
     html = "html" in formats
     with FigurePool(figures, workers, drawn) as pool:
         # while the figures are drawn, this process loads the writers and plotly.js
-        import pyarrow.compute  # noqa: F401 - curves_table's, loaded here to overlap
-        import pyarrow.parquet  # noqa: F401
+        import pyarrow.parquet  # noqa: F401 - write_parquet's, loaded here to overlap
 
         from studio.report.interactive import figure_json, library
         from studio.report.render import render_html
@@ -78,7 +77,6 @@ def curves_table(figures):
     ``panel``, ``panel_title``, ``curve``, ``point``, ``x``, ``y``, the axes' labels, units and
     scales."""
     import pyarrow as pa
-    import pyarrow.compute as pc
 
     curves = [(i, f.caption, c) for i, f in enumerate(figures) for c in getattr(f.svg, "curves", ())]
     counts = np.array([len(c["x"]) for _, _, c in curves], dtype=np.int64)
@@ -91,9 +89,8 @@ def curves_table(figures):
     for k in ("figure_index", "panel"):
         values = [i for i, _, _ in curves] if k == "figure_index" else [c["panel"] for _, _, c in curves]
         columns[k] = pa.array(np.repeat(np.asarray(values, dtype=np.int32), counts))
-    curve_of_row = np.repeat(np.arange(len(curves)), counts)
-    for k in _TEXT_COLUMNS:  # one string per curve, repeated per point by Arrow
-        columns[k] = pc.take(pa.array(texts[k], pa.string()), pa.array(curve_of_row))
+    for k in _TEXT_COLUMNS:  # one string per curve, repeated per point (the same str objects)
+        columns[k] = pa.array(np.repeat(np.array(texts[k], dtype=object), counts), pa.string())
     starts = np.cumsum(counts) - counts
     columns["point"] = pa.array((np.arange(counts.sum()) - np.repeat(starts, counts)).astype(np.int32))
     for k in ("x", "y"):

@@ -222,8 +222,15 @@ def test_curves_parquet_holds_every_curve_of_every_figure(solved):
     import numpy as np
     import pyarrow.parquet as pq
 
+    import pyarrow as pa
+
     table = pq.read_table(solved / "curves.parquet")
     assert set(table.column_names) >= {"figure", "curve", "x", "y", "x_unit", "y_unit", "panel"}
+    types = {f.name: f.type for f in table.schema}
+    assert types["x"] == types["y"] == pa.float64() and types["point"] == types["panel"] == pa.int32()
+    assert all(types[k] == pa.string() for k in ("figure", "curve", "panel_title", "x_unit", "y_unit", "x_scale"))
+    point = table.column("point").to_numpy()
+    assert point[0] == 0 and np.all((point[1:] == 0) | (point[1:] == point[:-1] + 1))  # each curve's points 0, 1, 2, ...
     html = (solved / "report.html").read_text()
     captions = set(table.column("figure").to_pylist())
     assert len(set(table.column("figure_index").to_pylist())) == len(re.findall(r"<figure[ >]", html))  # every figure has curves
