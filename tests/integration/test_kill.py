@@ -43,7 +43,7 @@ def test_kill_minus_9_never_mixes_two_runs(tmp_path):
     assert _solve(first, out).wait(timeout=240) == 0
     second = write_problem(tmp_path, PROBLEM.replace("RUN", "second-run"), "second.yaml")
     seen = set()
-    for delay in (0.5, 1.5, 3.0, 4.5, 6.0):
+    for delay in (0.4, 0.9, 1.4, 1.9, 2.3):  # the solve takes about 2.4 s: start-up, pipeline, report, writing
         proc = _solve(second, out)
         time.sleep(delay)
         if proc.poll() is None:
