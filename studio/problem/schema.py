@@ -305,6 +305,7 @@ class SimulationSpec(Strict):
 
 class ReportSpec(Strict):
     formats: list[Literal["html", "pdf"]] = ["html", "pdf"]
+    interactive: bool = True  # report.html's figures as Plotly plots (about 6 MB), or as the PDF's SVGs (well under 1 MB)
 
 
 class DiscreteCoefficients(Strict):

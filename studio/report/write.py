@@ -12,6 +12,7 @@ import numpy as np
 from studio.infra.atomic import write_atomic, write_parquet
 from studio.report.model import build_report
 from studio.report.pool import FigurePool, all_figures
+from studio.results.record import report_interactive
 
 CURVES_FILE = "curves.parquet"
 _UNIT = re.compile(r"\(([^()]*)\)\s*$")
@@ -37,6 +38,7 @@ def write_report(results, out: Path, formats=("html", "pdf"), workers: int | Non
     problem_file = results.provenance.get("problem_file")
     figures = list(all_figures(report.sections))
     html = "html" in formats
+    interactive = html and report_interactive(results.problem)
     with FigurePool(figures, workers, drawn) as pool:
         # while the figures are drawn, this process loads the writers and plotly.js
         import pyarrow.parquet  # noqa: F401 - write_parquet's, loaded here to overlap
@@ -45,19 +47,19 @@ def write_report(results, out: Path, formats=("html", "pdf"), workers: int | Non
         from studio.report.render import render_html
         from studio.report.typeset import render_pdf
 
-        if html:
+        if interactive:
             library()
         for i in pool.completed():
             f = figures[i]
             f.key = i
-            if html:
+            if interactive:
                 f.interactive = figure_json(f.svg.curves, f.svg.size) if getattr(f.svg, "curves", None) else ""
     t1 = time.perf_counter()
     timings = {"report_figures": t1 - t0}
     with concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="studio-typst") as typesetter:
         pdf = typesetter.submit(_timed, render_pdf, report, problem_file, [f.svg for f in figures]) if "pdf" in formats else None
         if html:
-            write_atomic(out / "report.html", render_html(report, problem_file, interactive=True))
+            write_atomic(out / "report.html", render_html(report, problem_file, interactive=interactive))
             timings["report_html"] = time.perf_counter() - t0
         if formats:
             write_parquet(out / CURVES_FILE, curves_table(figures))

@@ -63,6 +63,11 @@ def report_formats(problem: Problem) -> tuple[str, ...]:
     return tuple(problem.report.formats) if problem.report is not None else DEFAULT_FORMATS
 
 
+def report_interactive(problem: Problem) -> bool:
+    """Whether report.html draws its figures with Plotly (``report.interactive``, default true)."""
+    return problem.report.interactive if problem.report is not None else True
+
+
 def dump_results(results) -> str:
     """results.json text (strict JSON: no NaN) of a record or of its plain mapping."""
     data = results if isinstance(results, dict) else to_json(results)

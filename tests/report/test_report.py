@@ -131,6 +131,25 @@ def test_report_formats(tmp_path, formats, expected):
     assert {p.name for p in out.iterdir()} == {"results.json"} | expected
 
 
+def test_a_static_report_html_when_asked(tmp_path):
+    """report.interactive: false: the figures as the PDF's SVGs, no Plotly (a small file to mail)."""
+    path = _variant(tmp_path, report={"formats": ["html"], "interactive": False})
+    out = tmp_path / "out"
+    assert cli.main(["solve", str(path), "--out", str(out)]) == 0
+    html = (out / "report.html").read_text()
+    figures = len(re.findall(r"<figure[ >]", html))
+    assert figures >= 5 and len(re.findall(r'<svg class="figure"', html)) == figures
+    assert "Plotly" not in html and "plot-spec" not in html and len(html) < 1_500_000
+    assert (out / "curves.parquet").stat().st_size > 0
+
+
+def test_report_interactive_must_be_a_boolean(tmp_path, capsys):
+    path = _variant(tmp_path, report={"interactive": "often"})
+    assert cli.main(["check", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "report.interactive" in err and "often" in err and "Traceback" not in err
+
+
 def test_report_without_control_or_reduction(tmp_path):
     from tests.conftest import MINIMAL, write_problem
 
