@@ -16,6 +16,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -29,6 +30,7 @@ class ReportRenderer:
 
     def __init__(self):
         self._proc = None
+        self._sending = None  # the thread sending a preview, if any
         # a fork copies no threads: a child of a process whose Typst compiler has run (its thread
         # pool) could deadlock in its own compile, so that process renders in-process instead
         typst_loaded = "typst" in sys.modules
@@ -42,19 +44,31 @@ class ReportRenderer:
 
     def preview(self, results) -> None:
         """Start drawing the figures of ``results``, the record of the stages finished so far;
-        returns at once. A figure the final record draws alike is then not drawn again."""
-        if self._proc is None:
+        returns at once (a large record is sent on a thread while the process may still be
+        warming up). A figure the final record draws alike is then not drawn again."""
+        if self._proc is None or self._sending is not None:
             return
-        try:
-            self._conn.send(("preview", results))
-        except (OSError, BrokenPipeError):
-            pass  # the render itself reports a dead process
+
+        def send():
+            try:
+                self._conn.send(("preview", results))
+            except (OSError, BrokenPipeError):
+                pass  # the render itself reports a dead process
+
+        self._sending = threading.Thread(target=send, name="studio-report-preview", daemon=True)
+        self._sending.start()
+
+    def _sent(self, timeout: float | None = None) -> None:
+        """Wait for a preview still being sent (one message at a time on the pipe)."""
+        if self._sending is not None:
+            self._sending.join(timeout)
 
     def render(self, results, out: Path, formats, sweep=None) -> dict[str, float]:
         if self._proc is None:
             from studio.report.write import write_report
 
             return write_report(results, out, formats, sweep=sweep)
+        self._sent()
         try:
             self._conn.send(("render", (results, str(out), tuple(formats), sweep)))
             ok, payload = self._conn.recv()
@@ -74,6 +88,9 @@ class ReportRenderer:
     def _stop(self) -> None:
         if self._proc is None:
             return
+        self._sent(timeout=5)
+        if self._sending is not None and self._sending.is_alive():  # a process that stopped reading
+            self._proc.kill()
         try:
             self._conn.send(None)
         except (OSError, BrokenPipeError):
