@@ -6,8 +6,8 @@ import io
 import re
 
 import matplotlib as mpl
-import numpy as np
 import matplotlib.backends.backend_svg  # noqa: F401 - loaded before the figure workers fork, not in each
+import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, NullLocator
 from matplotlib.transforms import Bbox

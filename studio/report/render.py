@@ -20,12 +20,9 @@ def render_html(report: Report, problem_file: str | None, interactive: bool = Fa
         autoescape=jinja2.select_autoescape(default=True, default_for_string=True),
         undefined=jinja2.StrictUndefined,
     )
-    library = ""
-    if interactive:
-        from studio.report.interactive import library as plotly_library
-
-        library = plotly_library()
     from studio.report.interactive import PIXELS_PER_INCH
+    from studio.report.interactive import library as plotly_library
 
+    library = plotly_library() if interactive else ""
     return env.get_template("report.html.j2").render(report=report, problem_file=problem_file or "(not recorded)",
                                                      interactive=interactive, plotly_js=library, pixels_per_inch=PIXELS_PER_INCH)

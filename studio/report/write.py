@@ -28,8 +28,7 @@ def write_report(results, out: Path, formats=("html", "pdf"), workers: int | Non
     holds figures drawn before (:class:`studio.report.pool.FigurePool`).
 
     The figures are drawn on worker processes (``report_figures``); meanwhile this process
-    loads the renderers and turns each finished figure into its Plotly plot and its rows of
-    curves.parquet. Then Typst typesets the PDF on a thread (it releases the GIL:
+    loads the renderers and turns each finished figure into its Plotly plot. Then Typst typesets the PDF on a thread (it releases the GIL:
     ``report_pdf``) while the HTML (``report_html``, counted from the start) and the Parquet
     file are written.
     """
@@ -88,9 +87,8 @@ def curves_table(figures):
         row = {"figure": caption, "x_unit": _unit(c["x_label"]), "y_unit": _unit(c["y_label"])}
         for k in _TEXT_COLUMNS:
             texts[k].append(row[k] if k in row else c[k])
-    for k in ("figure_index", "panel"):
-        values = [i for i, _, _ in curves] if k == "figure_index" else [c["panel"] for _, _, c in curves]
-        columns[k] = pa.array(np.repeat(np.asarray(values, dtype=np.int32), counts))
+    columns["figure_index"] = pa.array(np.repeat(np.array([i for i, _, _ in curves], dtype=np.int32), counts))
+    columns["panel"] = pa.array(np.repeat(np.array([c["panel"] for _, _, c in curves], dtype=np.int32), counts))
     for k in _TEXT_COLUMNS:  # one string per curve, repeated per point (the same str objects)
         columns[k] = pa.array(np.repeat(np.array(texts[k], dtype=object), counts), pa.string())
     starts = np.cumsum(counts) - counts

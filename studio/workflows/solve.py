@@ -6,6 +6,7 @@ and turns each into its record (the results.json block it becomes).
 
 from __future__ import annotations
 
+import functools
 import platform
 import time
 from collections.abc import Callable
@@ -225,13 +226,21 @@ def _printed_against(printed, model) -> dict:
 
 
 def _provenance(timings: dict[str, float]) -> dict:
-    versions = {}
+    return {"studio_version": __version__, "python": platform.python_version(), "dependencies": dict(_versions()),
+            "seconds": timings}
+
+
+@functools.lru_cache(maxsize=1)
+def _versions() -> tuple[tuple[str, str | None], ...]:
+    """The dependencies' installed versions, looked up once per process (the record of the
+    plant and reduction sent to the report carries a provenance too)."""
+    found = []
     for name in _DEPENDENCIES:
         try:
-            versions[name] = metadata.version(name)
+            found.append((name, metadata.version(name)))
         except metadata.PackageNotFoundError:
-            versions[name] = None
-    return {"studio_version": __version__, "python": platform.python_version(), "dependencies": versions, "seconds": timings}
+            found.append((name, None))
+    return tuple(found)
 
 
 class _timed:

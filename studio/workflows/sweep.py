@@ -9,19 +9,18 @@ from __future__ import annotations
 import contextlib
 import json
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from pathlib import Path
 
 from studio.control.rst import RST
 from studio.errors import ProblemError
 from studio.infra.atomic import write_atomic, write_parquet
-from studio.infra.messages import one_line
 from studio.infra.output import OutputFolder
 from studio.problem.schema import MAX_SAMPLES, Problem
 from studio.results import ResultsRecord
 from studio.workflows.check import prepare_plant
 from studio.workflows.solve import solve
-from studio.workflows.sweep_folder import SWEEP_DIR, SweepData, load_sweep  # noqa: F401 - re-exported
+from studio.workflows.sweep_folder import SWEEP_DIR, SweepData
 from studio.workflows.write import with_timings, write_folder
 
 def with_samples(problem: Problem, samples: int | None, source: str) -> Problem:

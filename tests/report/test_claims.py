@@ -8,7 +8,7 @@ import pytest
 
 import studio
 from studio.errors import ProblemError
-from studio.paper import paper_comparison, resolve
+from studio.paper import resolve
 from tests.conftest import ROOT
 
 

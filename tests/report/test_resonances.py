@@ -10,7 +10,6 @@ import scipy.optimize
 import studio
 from studio.plant.frequency import resonance_grid
 from studio.plant.transfer import TransferFunction
-from studio.report import plots
 from studio.report.figures import decimate
 from studio.report.pool import draw
 from studio.report.sections.hom import bode_grid
