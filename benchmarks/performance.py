@@ -45,8 +45,14 @@ BEFORE = {"report": "6.7 (HTML 2.0 + PDF 4.7)", "solve": "15.6-16.5", "help": "0
 
 def new_process(code: str, env: dict | None = None) -> dict:
     """Run ``code`` in a fresh interpreter; it prints one JSON line."""
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT,
-                         env={**os.environ, **(env or {})})
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd=ROOT,
+        env={**os.environ, **(env or {})},
+    )
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -59,7 +65,7 @@ from studio.workflows.check import prepare_plant
 from studio.reduction.fitness import BatchFitness
 from studio.reduction.ga import run_ga
 from studio.reduction.rom import RomParametrisation
-from studio.reduction.stage import _initial_range
+from studio.reduction.stage import initial_range
 from studio.reduction.target import build_target
 baseline = {baseline!r}
 if baseline:
@@ -72,7 +78,7 @@ stable = build_target(plant.hom).stable
 param = RomParametrisation(2)
 t0 = time.perf_counter()
 fitness = BatchFitness.build(stable, param, "l1")
-res = run_ga(fitness, _initial_range(stable, param), problem.reduction.ga, np.random.default_rng(problem.reduction.ga.seed))
+res = run_ga(fitness, initial_range(stable, param), problem.reduction.ga, np.random.default_rng(problem.reduction.ga.seed))
 print(json.dumps({{"seconds": time.perf_counter() - t0, "best": res.best_fitness, "evaluations": res.evaluations}}))
 """
 
@@ -104,11 +110,11 @@ def ga_rows(repeat: int):
 
 
 def hybrid_rows(repeat: int):
-    from studio.workflows.check import prepare_plant
     from studio.plant import TransferFunction
     from studio.problem import load_problem
     from studio.problem.schema import ReductionSpec
     from studio.reduction import reduce_model
+    from studio.workflows.check import prepare_plant
 
     problem = load_problem(PROBLEM)
     plant, hom = prepare_plant(problem)
@@ -127,12 +133,11 @@ def hybrid_rows(repeat: int):
 def best_known_l1(reduction) -> tuple[float, object]:
     """The best accurate L1 we know: an independent Nelder-Mead polish of the hybrid."""
     from studio.plant import TransferFunction  # noqa: F401
-    from studio.reduction.norms import error_norms
+    from studio.problem import load_problem
+    from studio.reduction.target import error_norms
     from studio.reduction.rom import RomParametrisation
     from studio.reduction.target import build_target, rescale_tf
-
     from studio.workflows.check import prepare_plant
-    from studio.problem import load_problem
 
     plant, _ = prepare_plant(load_problem(PROBLEM))
     g = plant.hom
@@ -147,7 +152,9 @@ def best_known_l1(reduction) -> tuple[float, object]:
         return float(value) if value is not None and np.isfinite(value) else np.inf
 
     x0 = param.from_transfer_function(rescale_tf(reduction.hybrid.tf, 1 / target.time_scale, 1 / target.gain_scale))
-    polished = scipy.optimize.minimize(accurate, x0, method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-13, "maxfev": 3000})
+    polished = scipy.optimize.minimize(
+        accurate, x0, method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-13, "maxfev": 3000}
+    )
     return min(polished.fun, reduction.hybrid.error), accurate
 
 
@@ -207,9 +214,20 @@ def run_de(f_batch, lo, hi, trace, seed=1):
         return trace.elapsed() > CAP or trace.best <= trace.stop_at
 
     res = scipy.optimize.differential_evolution(
-        lambda X: f_batch(np.atleast_2d(X.T)), list(zip(lo, hi)), vectorized=True, updating="deferred", popsize=15,
-        strategy="best1bin", mutation=(0.5, 1.0), recombination=0.9, maxiter=100000, tol=0, atol=0, polish=True,
-        seed=seed, callback=cb,
+        lambda X: f_batch(np.atleast_2d(X.T)),
+        list(zip(lo, hi)),
+        vectorized=True,
+        updating="deferred",
+        popsize=15,
+        strategy="best1bin",
+        mutation=(0.5, 1.0),
+        recombination=0.9,
+        maxiter=100000,
+        tol=0,
+        atol=0,
+        polish=True,
+        seed=seed,
+        callback=cb,
     )
     trace.offer(res.x, res.fun)
 
@@ -226,11 +244,25 @@ def run_pygad(f_batch, lo, hi, trace, seed=1):
         return "stop" if trace.elapsed() > CAP or trace.best <= trace.stop_at else None
 
     ga = pygad.GA(
-        num_generations=100000, num_parents_mating=60, sol_per_pop=150, num_genes=lo.size, fitness_func=fitness,
-        fitness_batch_size=150, init_range_low=lo, init_range_high=hi, keep_elitism=10, parent_selection_type="tournament",
-        K_tournament=3, crossover_type="scattered", mutation_type="random", mutation_percent_genes=50,
-        random_mutation_min_val=-0.1 * (hi - lo).max(), random_mutation_max_val=0.1 * (hi - lo).max(), random_seed=seed,
-        on_generation=on_generation, suppress_warnings=True,
+        num_generations=100000,
+        num_parents_mating=60,
+        sol_per_pop=150,
+        num_genes=lo.size,
+        fitness_func=fitness,
+        fitness_batch_size=150,
+        init_range_low=lo,
+        init_range_high=hi,
+        keep_elitism=10,
+        parent_selection_type="tournament",
+        K_tournament=3,
+        crossover_type="scattered",
+        mutation_type="random",
+        mutation_percent_genes=50,
+        random_mutation_min_val=-0.1 * (hi - lo).max(),
+        random_mutation_max_val=0.1 * (hi - lo).max(),
+        random_seed=seed,
+        on_generation=on_generation,
+        suppress_warnings=True,
     )
     ga.run()
 
@@ -300,11 +332,17 @@ def run_pymoo(f_batch, lo, hi, trace, seed=1):
             if trace.elapsed() > CAP or trace.best <= trace.stop_at:
                 algorithm.termination.force_termination = True
 
-    minimize(L1(), GA(pop_size=150, eliminate_duplicates=True), ("time", CAP), seed=seed, callback=Record(), verbose=False)
+    minimize(
+        L1(), GA(pop_size=150, eliminate_duplicates=True), ("time", CAP), seed=seed, callback=Record(), verbose=False
+    )
 
 
-LIBRARIES = {"scipy differential_evolution (vectorised, polish)": run_de, "pygad (batch fitness)": run_pygad,
-             "DEAP (batch evaluation)": run_deap, "pymoo GA (vectorised problem)": run_pymoo}
+LIBRARIES = {
+    "scipy differential_evolution (vectorised, polish)": run_de,
+    "pygad (batch fitness)": run_pygad,
+    "DEAP (batch evaluation)": run_deap,
+    "pymoo GA (vectorised problem)": run_pymoo,
+}
 
 
 def compare(f_batch, lo, hi, target, ours_seconds, label):
@@ -319,7 +357,14 @@ def compare(f_batch, lo, hi, target, ours_seconds, label):
             continue
         reached = trace.time_to(target)
         if reached is None:
-            rows.append([name, f"not reached in {trace.elapsed():.1f} s", f"{trace.best:.10g}", f"> {trace.elapsed() / ours_seconds:.0f}x"])
+            rows.append(
+                [
+                    name,
+                    f"not reached in {trace.elapsed():.1f} s",
+                    f"{trace.best:.10g}",
+                    f"> {trace.elapsed() / ours_seconds:.0f}x",
+                ]
+            )
         else:
             rows.append([name, f"{reached:.2f}", f"{trace.best:.10g}", f"{reached / ours_seconds:.0f}x"])
         print(f"  {' | '.join(str(c) for c in rows[-1])}", flush=True)
@@ -347,29 +392,73 @@ def main(argv=None):
         solve = []
         for _ in range(n):
             t0 = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "studio", "solve", str(PROBLEM), "--out", str(out)], check=True, capture_output=True, cwd=ROOT)
+            subprocess.run(
+                [sys.executable, "-m", "studio", "solve", str(PROBLEM), "--out", str(out)],
+                check=True,
+                capture_output=True,
+                cwd=ROOT,
+            )
             solve.append(time.perf_counter() - t0)
         stages = json.loads((out / "results.json").read_text())["provenance"]["seconds"]
-        reports = [new_process(REPORT_CODE.format(root=str(ROOT), results=str(out / "results.json"), out=str(out))) for _ in range(n)]
+        reports = [
+            new_process(REPORT_CODE.format(root=str(ROOT), results=str(out / "results.json"), out=str(out)))
+            for _ in range(n)
+        ]
     helps = cli_time(["--help"], n + 2)
     checks = cli_time(["check", str(PROBLEM)], n + 2)
 
     ga_s = median([w["seconds"] for w in warm])
     rep = sorted(reports, key=lambda r: r["seconds"])[len(reports) // 2]
     rows = [
-        ["GA, Table 1 budget (150 x 1500), new process, kernel cache present", f"{median([b['seconds'] for b in base]):.2f} (numpy fitness)", f"{ga_s:.2f}", "<= 1.5", "yes" if ga_s <= 1.5 else "NO"],
-        ["... same, empty kernel cache (compiled in the process)", "-", f"{cold['seconds']:.2f}", "<= 1.5", "yes" if cold["seconds"] <= 1.5 else "NO"],
-        ["hybrid (GA 150 x 60 + IPOPT), to within 1e-6 of the best L1", BEFORE["hybrid"], f"{median(hybrid_times):.2f} ({(hybrid_error - best) / best:.1e} above)", "<= 0.4",
-         "yes" if median(hybrid_times) <= 0.4 and hybrid_error - best <= 1e-6 else "NO"],
-        ["report rendering (HTML + PDF), new process, imports excluded", BEFORE["report"], f"{rep['seconds']:.2f} (of which Typst {rep.get('report_pdf', 0):.2f})", "<= 2.5",
-         "yes" if rep["seconds"] <= 2.5 else "NO"],
-        ["whole `studio solve problems/antiroll_bar.yaml`, new process", BEFORE["solve"], f"{median(solve):.2f}", "<= 6", "yes" if median(solve) <= 6 else "NO"],
+        [
+            "GA, Table 1 budget (150 x 1500), new process, kernel cache present",
+            f"{median([b['seconds'] for b in base]):.2f} (numpy fitness)",
+            f"{ga_s:.2f}",
+            "<= 1.5",
+            "yes" if ga_s <= 1.5 else "NO",
+        ],
+        [
+            "... same, empty kernel cache (compiled in the process)",
+            "-",
+            f"{cold['seconds']:.2f}",
+            "<= 1.5",
+            "yes" if cold["seconds"] <= 1.5 else "NO",
+        ],
+        [
+            "hybrid (GA 150 x 60 + IPOPT), to within 1e-6 of the best L1",
+            BEFORE["hybrid"],
+            f"{median(hybrid_times):.2f} ({(hybrid_error - best) / best:.1e} above)",
+            "<= 0.4",
+            "yes" if median(hybrid_times) <= 0.4 and hybrid_error - best <= 1e-6 else "NO",
+        ],
+        [
+            "report rendering (HTML + PDF), new process, imports excluded",
+            BEFORE["report"],
+            f"{rep['seconds']:.2f} (of which Typst {rep.get('report_pdf', 0):.2f})",
+            "<= 2.5",
+            "yes" if rep["seconds"] <= 2.5 else "NO",
+        ],
+        [
+            "whole `studio solve problems/antiroll_bar.yaml`, new process",
+            BEFORE["solve"],
+            f"{median(solve):.2f}",
+            "<= 6",
+            "yes" if median(solve) <= 6 else "NO",
+        ],
         ["`studio --help`", BEFORE["help"], f"{median(helps):.2f}", "<= 0.5", "yes" if median(helps) <= 0.5 else "NO"],
-        ["`studio check problems/antiroll_bar.yaml`", BEFORE["check"], f"{median(checks):.2f}", "<= 0.8", "yes" if median(checks) <= 0.8 else "NO"],
+        [
+            "`studio check problems/antiroll_bar.yaml`",
+            BEFORE["check"],
+            f"{median(checks):.2f}",
+            "<= 0.8",
+            "yes" if median(checks) <= 0.8 else "NO",
+        ],
     ]
     table("issue 10 floors (antiroll_bar)", ["figure", "before", "now", "floor", "met"], rows)
-    print(f"\nGA best internal fitness identical across runs: {same}; internal best {warm[0]['best']:.12g} "
-          f"(numpy baseline {base[0]['best']:.12g}); hybrid L1 {hybrid_error:.12f}; best known {best:.12f}")
+    print(
+        f"\nGA best internal fitness identical across runs: {same}; internal best {warm[0]['best']:.12g} "
+        f"(numpy baseline {base[0]['best']:.12g}); hybrid L1 {hybrid_error:.12f}; best known {best:.12f}"
+    )
     print("stages of the last solve (s): " + ", ".join(f"{k} {v:.2f}" for k, v in stages.items()))
 
     if not args.quick:
@@ -378,40 +467,67 @@ def main(argv=None):
 
 def comparison(hybrid_times, reduction, best, accurate, ga_best):
     if True:
+        from studio.problem import load_problem
         from studio.reduction.fitness import BatchFitness
         from studio.reduction.rom import RomParametrisation
-        from studio.reduction.stage import _initial_range
+        from studio.reduction.stage import initial_range
         from studio.reduction.target import build_target
         from studio.workflows.check import prepare_plant
-        from studio.problem import load_problem
 
         plant, _ = prepare_plant(load_problem(PROBLEM))
         stable = build_target(plant.hom).stable
         param = RomParametrisation(2)
-        lo, hi = _initial_range(stable, param)
+        lo, hi = initial_range(stable, param)
         ours = median(hybrid_times)
-        compare(lambda X: np.array([accurate(x) for x in X]), lo, hi, best + 1e-3, ours,
-                f"(A) time to an accurate L1 within 1e-3 of {best:.6f}; studio's hybrid: {ours:.2f} s")
+        compare(
+            lambda X: np.array([accurate(x) for x in X]),
+            lo,
+            hi,
+            best + 1e-3,
+            ours,
+            f"(A) time to an accurate L1 within 1e-3 of {best:.6f}; studio's hybrid: {ours:.2f} s",
+        )
         fitness = BatchFitness.build(stable, param, "l1")
-        internal_best = min(ga_best if ga_best is not None else np.inf, scipy.optimize.minimize(
-            lambda x: fitness(x[None])[0], param.from_transfer_function(
-                __import__("studio.reduction.target", fromlist=["rescale_tf"]).rescale_tf(
-                    reduction.hybrid.tf, 1 / build_target(plant.hom).time_scale, 1 / build_target(plant.hom).gain_scale)),
-            method="Nelder-Mead", options={"xatol": 1e-12, "fatol": 1e-15, "maxfev": 20000}).fun)
+        internal_best = min(
+            ga_best if ga_best is not None else np.inf,
+            scipy.optimize.minimize(
+                lambda x: fitness(x[None])[0],
+                param.from_transfer_function(
+                    __import__("studio.reduction.target", fromlist=["rescale_tf"]).rescale_tf(
+                        reduction.hybrid.tf,
+                        1 / build_target(plant.hom).time_scale,
+                        1 / build_target(plant.hom).gain_scale,
+                    )
+                ),
+                method="Nelder-Mead",
+                options={"xatol": 1e-12, "fatol": 1e-15, "maxfev": 20000},
+            ).fun,
+        )
         target = internal_best * (1 + 1e-3)
         from studio.reduction.ga import run_ga
 
         problem = load_problem(PROBLEM)
         stamps = []
         t0 = time.perf_counter()
-        run_ga(fitness, (lo, hi), problem.reduction.ga, np.random.default_rng(problem.reduction.ga.seed),
-               on_generation=lambda g, G, b: stamps.append((time.perf_counter() - t0, b)))
+        run_ga(
+            fitness,
+            (lo, hi),
+            problem.reduction.ga,
+            np.random.default_rng(problem.reduction.ga.seed),
+            on_generation=lambda g, G, b: stamps.append((time.perf_counter() - t0, b)),
+        )
         ours_internal = next((t for t, b in stamps if b <= target), None)
         if ours_internal is None:
             print(f"\nstudio's GA did not bring the internal fitness within 1e-3 of {internal_best:.8g}")
         else:
-            compare(fitness, lo, hi, target, ours_internal,
-                    f"(B) time to the internal GA fitness within 1e-3 (relative) of {internal_best:.8g}; studio's GA: {ours_internal:.3f} s")
+            compare(
+                fitness,
+                lo,
+                hi,
+                target,
+                ours_internal,
+                f"(B) time to the internal GA fitness within 1e-3 (relative) of {internal_best:.8g}; studio's GA: {ours_internal:.3f} s",
+            )
 
 
 if __name__ == "__main__":

@@ -24,17 +24,20 @@ import scipy.optimize
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from studio.workflows.check import prepare_plant  # noqa: E402
 from studio.plant import TransferFunction, analyse_hom  # noqa: E402
 from studio.problem import load_problem  # noqa: E402
-from studio.problem.schema import GASettings, ReductionSpec  # noqa: E402
+from studio.problem.schema import ReductionSpec  # noqa: E402
 from studio.reduction import reduce_model  # noqa: E402
 from studio.reduction.fitness import BatchFitness  # noqa: E402
 from studio.reduction.ga import run_ga  # noqa: E402
-from studio.reduction.target import error_norms  # noqa: E402
 from studio.reduction.rom import RomParametrisation  # noqa: E402
-from studio.reduction.stage import _initial_range  # noqa: E402
-from studio.reduction.target import build_target, rescale_tf  # noqa: E402
+from studio.reduction.stage import initial_range  # noqa: E402
+from studio.reduction.target import (  # noqa: E402
+    build_target,
+    error_norms,  # noqa: E402
+    rescale_tf,
+)
+from studio.workflows.check import prepare_plant  # noqa: E402
 
 
 def table(title, header, rows):
@@ -64,7 +67,7 @@ def main(argv=None):
     target = build_target(g)  # the stage's own normalised stable part: genes live in its units
     fitness = BatchFitness.build(target.stable, param, "l1")
     accurate = lambda genes: error_norms(g, target.to_user(param.transfer_function(genes)), only="l1").l1  # noqa: E731
-    lo, hi = _initial_range(target.stable, param)
+    lo, hi = initial_range(target.stable, param)
 
     # --- GA at the full Table 1 budget -------------------------------------------------
     tracemalloc.start()
@@ -78,9 +81,14 @@ def main(argv=None):
     hybrid, hybrid_s = timed(reduce_model, g, hom.hankel_singular_values, short)
     full, full_s = timed(reduce_model, g, hom.hankel_singular_values, spec)
     # the best L1 we know: an independent Nelder-Mead polish of both hybrids
-    starts = [param.from_transfer_function(rescale_tf(r.hybrid.tf, 1 / target.time_scale, 1 / target.gain_scale)) for r in (hybrid, full)]
+    starts = [
+        param.from_transfer_function(rescale_tf(r.hybrid.tf, 1 / target.time_scale, 1 / target.gain_scale))
+        for r in (hybrid, full)
+    ]
     polished = [
-        scipy.optimize.minimize(accurate, x, method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-13, "maxfev": 3000})
+        scipy.optimize.minimize(
+            accurate, x, method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-13, "maxfev": 3000}
+        )
         for x in starts
     ]
     best = min([p.fun for p in polished] + [hybrid.hybrid.error, full.hybrid.error])
@@ -88,7 +96,13 @@ def main(argv=None):
     bt_l1 = hybrid.baselines["balanced_truncation"].error
 
     rows = [
-        ["GA, Table 1 budget (150 x 1500)", f"{ga_s:.2f}", ga.evaluations, f"{ga_l1:.10f}", f"{(ga_l1 - best) / best:.2e}"],
+        [
+            "GA, Table 1 budget (150 x 1500)",
+            f"{ga_s:.2f}",
+            ga.evaluations,
+            f"{ga_l1:.10f}",
+            f"{(ga_l1 - best) / best:.2e}",
+        ],
         [
             "hybrid: GA 150 x 60 + IPOPT",
             f"{hybrid_s:.2f}",
@@ -108,8 +122,10 @@ def main(argv=None):
     ]
     table("antiroll_bar, L1, order 2", ["method", "wall s", "evaluations", "accurate L1", "rel. above best"], rows)
     print(f"\nbest L1 known: {best:.12f} (Nelder-Mead polish of the hybrids)")
-    print(f"IPOPT (short hybrid): {hybrid.refinement.status}, {hybrid.refinement.iterations} iterations, "
-          f"{hybrid.refinement.rounds} trust-region rounds, {hybrid.refinement.seconds:.3f} s")
+    print(
+        f"IPOPT (short hybrid): {hybrid.refinement.status}, {hybrid.refinement.iterations} iterations, "
+        f"{hybrid.refinement.rounds} trust-region rounds, {hybrid.refinement.seconds:.3f} s"
+    )
     print(f"GA peak traced memory: {ga_peak / 2**20:.1f} MB")
 
     # --- the same fitness, the same budget, per-individual optimisers -------------------
@@ -119,26 +135,60 @@ def main(argv=None):
         de_pop = 15
         de_iters = budget // (de_pop * lo.size) - 1
         de, de_s = timed(
-            scipy.optimize.differential_evolution, one, list(zip(lo, hi)), popsize=de_pop, maxiter=de_iters,
-            polish=True, seed=1, tol=0, atol=0,
+            scipy.optimize.differential_evolution,
+            one,
+            list(zip(lo, hi)),
+            popsize=de_pop,
+            maxiter=de_iters,
+            polish=True,
+            seed=1,
+            tol=0,
+            atol=0,
         )
         de_l1 = accurate(de.x)
-        rows = [["studio hybrid (GA 150 x 60 + IPOPT)", f"{hybrid_s:.2f}", hybrid.ga_run.evaluations, f"{hybrid.hybrid.error:.10f}", "1.0"]]
-        rows.append(["scipy differential_evolution + polish", f"{de_s:.2f}", de.nfev, f"{de_l1:.10f}", f"{de_s / hybrid_s:.1f}"])
+        rows = [
+            [
+                "studio hybrid (GA 150 x 60 + IPOPT)",
+                f"{hybrid_s:.2f}",
+                hybrid.ga_run.evaluations,
+                f"{hybrid.hybrid.error:.10f}",
+                "1.0",
+            ]
+        ]
+        rows.append(
+            ["scipy differential_evolution + polish", f"{de_s:.2f}", de.nfev, f"{de_l1:.10f}", f"{de_s / hybrid_s:.1f}"]
+        )
         try:
             import pygad
 
             sol_gens = spec.ga.generations
             ga_instance = pygad.GA(
-                num_generations=sol_gens, num_parents_mating=40, sol_per_pop=spec.ga.population, num_genes=lo.size,
-                fitness_func=lambda inst, x, i: -one(x), init_range_low=lo, init_range_high=hi,
-                keep_elitism=spec.ga.elite, crossover_type="scattered", mutation_type="random",
-                mutation_percent_genes=50, random_seed=1, suppress_warnings=True,
+                num_generations=sol_gens,
+                num_parents_mating=40,
+                sol_per_pop=spec.ga.population,
+                num_genes=lo.size,
+                fitness_func=lambda inst, x, i: -one(x),
+                init_range_low=lo,
+                init_range_high=hi,
+                keep_elitism=spec.ga.elite,
+                crossover_type="scattered",
+                mutation_type="random",
+                mutation_percent_genes=50,
+                random_seed=1,
+                suppress_warnings=True,
             )
             _, pg_s = timed(ga_instance.run)
             x, _, _ = ga_instance.best_solution()
             pg_l1 = accurate(x)
-            rows.append([f"pygad {pygad.__version__} (same budget)", f"{pg_s:.2f}", budget, f"{pg_l1:.10f}", f"{pg_s / hybrid_s:.1f}"])
+            rows.append(
+                [
+                    f"pygad {pygad.__version__} (same budget)",
+                    f"{pg_s:.2f}",
+                    budget,
+                    f"{pg_l1:.10f}",
+                    f"{pg_s / hybrid_s:.1f}",
+                ]
+            )
         except ImportError:
             rows.append(["pygad", "not installed (pip install '.[benchmark]')", "-", "-", "-"])
         table("same fitness, same budget", ["optimiser", "wall s", "evaluations", "accurate L1", "time / hybrid"], rows)
@@ -153,7 +203,18 @@ def main(argv=None):
             s = ReductionSpec(order=r, ga={"population": 150, "generations": 150, "elite": 10, "seed": 1})
             res, secs = timed(reduce_model, hom_tf, hsv, s)
             bt = res.baselines["balanced_truncation"].error
-            rows.append([n, r, f"{secs:.2f}", f"{res.ga.error:.5g}", f"{res.hybrid.error:.5g}", f"{bt:.5g}", f"{hsv[r]:.4g}", res.refinement.status])
+            rows.append(
+                [
+                    n,
+                    r,
+                    f"{secs:.2f}",
+                    f"{res.ga.error:.5g}",
+                    f"{res.hybrid.error:.5g}",
+                    f"{bt:.5g}",
+                    f"{hsv[r]:.4g}",
+                    res.refinement.status,
+                ]
+            )
     table(
         "scaling: random stable HOMs (seed 2026), L1, GA 150 x 150 + IPOPT",
         ["HOM order", "ROM order", "wall s", "GA L1", "hybrid L1", "BT L1", "sigma_r+1", "IPOPT"],

@@ -17,8 +17,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from studio.workflows.solve import solve  # noqa: E402
 from studio.problem import load_problem  # noqa: E402
+from studio.workflows.solve import solve  # noqa: E402
 
 
 def main():
@@ -44,8 +44,10 @@ def main():
     for name, d in control["designs"].items():
         for model, runs in d["simulation"].items():
             m = runs["disturbed"]["metrics"]
-            print(f"| {name} | {model} | {fmt(m['settling_time'])} | {m['overshoot']:.3g} | "
-                  f"{fmt(m['disturbance_rejection_time'])} | {m['peak_u']:.4g} |")
+            print(
+                f"| {name} | {model} | {fmt(m['settling_time'])} | {m['overshoot']:.3g} | "
+                f"{fmt(m['disturbance_rejection_time'])} | {m['peak_u']:.4g} |"
+            )
     robust = control["designs"]["robust"]["robust"]
     plant, reduction = reduced(problem)
     reps = []
@@ -53,15 +55,17 @@ def main():
         t = time.perf_counter()
         control_stage(problem, plant, reduction)
         reps.append(time.perf_counter() - t)
-    print(f"\nrobust design (cvxpy {robust['solver']}, {robust['grid_points']} frequencies, status {robust['status']}): "
-          f"{robust['seconds']:.3f} s inside the pipeline")
+    print(
+        f"\nrobust design (cvxpy {robust['solver']}, {robust['grid_points']} frequencies, status {robust['status']}): "
+        f"{robust['seconds']:.3f} s inside the pipeline"
+    )
     print(f"whole control stage (all designs, margins, simulations): median {np.median(reps):.3f} s over 5 runs")
     print(f"whole solve including the Table 1 GA: {total:.2f} s")
 
 
 def reduced(problem):
-    from studio.workflows.check import prepare_plant
     from studio.reduction import reduce_model
+    from studio.workflows.check import prepare_plant
 
     plant, hom = prepare_plant(problem)
     spec = problem.reduction.model_copy(update={"ga": problem.reduction.ga.model_copy(update={"generations": 60})})
@@ -74,8 +78,13 @@ def control_stage(problem, plant, reduction):
     from studio.plant import zoh
 
     ts = problem.control.sampling_time
-    models = Models(hom=plant.hom, hom_d=zoh(plant.hom, ts), rom=reduction.rom, rom_d=zoh(reduction.rom, ts),
-                    published={"paper": zoh(reduction.baselines["paper"].tf, ts)})
+    models = Models(
+        hom=plant.hom,
+        hom_d=zoh(plant.hom, ts),
+        rom=reduction.rom,
+        rom_d=zoh(reduction.rom, ts),
+        published={"paper": zoh(reduction.baselines["paper"].tf, ts)},
+    )
     return design_controllers(problem.control, models, problem.simulation, np.random.default_rng(0))
 
 

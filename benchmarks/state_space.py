@@ -76,12 +76,15 @@ def solve(name: str, problem: Path | None = None) -> tuple[float, str]:
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         path = problem if problem is not None else ROOT / "problems" / f"{name}.yaml"
-        subprocess.run([sys.executable, "-m", "studio", "solve", str(path), "--out", tmp],
-                       check=True, capture_output=True)
+        subprocess.run(
+            [sys.executable, "-m", "studio", "solve", str(path), "--out", tmp], check=True, capture_output=True
+        )
         seconds = time.perf_counter() - t0
         red = json.loads((Path(tmp) / "results.json").read_text())["reduction"]
-    line = (f"hybrid {red['hybrid']['error']:.6g} vs BT {red['baselines']['balanced_truncation']['error']:.6g}, "
-            f"GA {red['ga']['error']:.6g}, sigma_(r+1) {red['lower_bound']:.6g}")
+    line = (
+        f"hybrid {red['hybrid']['error']:.6g} vs BT {red['baselines']['balanced_truncation']['error']:.6g}, "
+        f"GA {red['ga']['error']:.6g}, sigma_(r+1) {red['lower_bound']:.6g}"
+    )
     return seconds, line
 
 

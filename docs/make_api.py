@@ -23,7 +23,9 @@ def public_members(cls) -> list[tuple[str, str]]:
     """Public properties and methods defined by the class or its studio bases, with their summary line."""
     out = []
     for name, value in inspect.getmembers(cls):
-        if name.startswith("_") or not (isinstance(inspect.getattr_static(cls, name), property) or inspect.isfunction(value)):
+        if name.startswith("_") or not (
+            isinstance(inspect.getattr_static(cls, name), property) or inspect.isfunction(value)
+        ):
             continue
         owner = next((k for k in cls.__mro__ if name in vars(k)), None)
         if owner is None or not owner.__module__.startswith("studio"):

@@ -19,8 +19,10 @@ G = control.tf(
 # %% GA + IPOPT (the hybrid) to second order by L1; a small GA budget keeps this quick
 red = studio.reduce(G, order=2, criterion="l1", seed=1, ga={"population": 60, "generations": 60})
 print("ROM:", red.rom)
-print(f"L1 error {red.error:.6f} (GA alone {red.ga.error:.6f}, balanced truncation "
-      f"{red.baselines['balanced_truncation'].error:.6f}, Hankel lower bound {red.lower_bound:.4f})")
+print(
+    f"L1 error {red.error:.6f} (GA alone {red.ga.error:.6f}, balanced truncation "
+    f"{red.baselines['balanced_truncation'].error:.6f}, Hankel lower bound {red.lower_bound:.4f})"
+)
 
 # %% ZOH at Ts = 0.1 s with python-control, then RST pole placement on the ROM
 Ts = 0.1
@@ -32,17 +34,25 @@ print("R =", np.round(ctrl.R, 5), " S =", np.round(ctrl.S, 5))
 # %% the loop's margins on the ROM and on the discretised HOM (the real plant)
 for name, plant in (("ROM", Gd), ("HOM", control.c2d(G, Ts))):
     info = studio.analyse_loop(plant, ctrl)
-    print(f"{name}: stable {info.stable}, max |pole| {info.max_pole_modulus:.4f}, "
-          f"modulus margin {info.modulus_margin}, delay margin {info.delay_margin} s")
+    print(
+        f"{name}: stable {info.stable}, max |pole| {info.max_pole_modulus:.4f}, "
+        f"modulus margin {info.modulus_margin}, delay margin {info.delay_margin} s"
+    )
 
 # %% the whole problem file, with the robust (Youla, cvxpy) design the file asks for
 problem = studio.load_problem("problems/antiroll_bar.yaml")
-problem = studio.parse_problem({**problem.model_dump(mode="json"), "reduction": {
-    **problem.reduction.model_dump(mode="json"), "ga": {"population": 60, "generations": 60}}})
+problem = studio.parse_problem(
+    {
+        **problem.model_dump(mode="json"),
+        "reduction": {**problem.reduction.model_dump(mode="json"), "ga": {"population": 60, "generations": 60}},
+    }
+)
 res = studio.solve(problem)
 robust = res.designs["robust"]
 m = robust.margins["hom"]
-print(f"robust design on the HOM: stable {m.stable}, modulus margin {m.modulus_margin:.3f}, "
-      f"delay margin {m.delay_margin:.3f} s")
+print(
+    f"robust design on the HOM: stable {m.stable}, modulus margin {m.modulus_margin:.3f}, "
+    f"delay margin {m.delay_margin:.3f} s"
+)
 print("open loop L(z) on the HOM:", robust.loop("hom").dt, "s sampling")
-res  # in Jupyter this cell shows the report's summary (Results._repr_html_)
+res  # noqa: B018 -- in Jupyter this cell shows the report's summary (Results._repr_html_)

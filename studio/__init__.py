@@ -20,12 +20,29 @@ The public API (see ``docs/api.md``)::
     tuned = studio.synthesise("problems/antiroll_bar_synthesis.yaml", goals={"modulus_margin": 0.5})
 """
 
-from studio.infra.version import __version__
+from studio.infra.version import __version__ as __version__
 
 _API = {
-    "Controller", "Design", "LoopInfo", "Margins", "ReducedModel", "Reduction", "Results",
-    "analyse_loop", "batch", "check", "exit_status", "load_problem", "output_folder", "parse_problem",
-    "place_rst", "reduce", "render_report", "solve", "sweep", "synthesise",
+    "Controller",
+    "Design",
+    "LoopInfo",
+    "Margins",
+    "ReducedModel",
+    "Reduction",
+    "Results",
+    "analyse_loop",
+    "batch",
+    "check",
+    "exit_status",
+    "load_problem",
+    "output_folder",
+    "parse_problem",
+    "place_rst",
+    "reduce",
+    "render_report",
+    "solve",
+    "sweep",
+    "synthesise",
 }
 _ERRORS = {"NumericalError", "ProblemError", "StudioError"}
 

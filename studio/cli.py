@@ -43,7 +43,9 @@ def main(argv: list[str] | None = None) -> int:
                 traceback.print_exc()
             message = " ".join(str(exc).split())[:300]
             kind = "out of memory" if isinstance(exc, MemoryError) else f"{exc.__class__.__name__}: {message}"
-            console.print(f"[bold red]internal error:[/] {_escape(kind)}; rerun with --debug for the traceback", soft_wrap=True)
+            console.print(
+                f"[bold red]internal error:[/] {_escape(kind)}; rerun with --debug for the traceback", soft_wrap=True
+            )
         return code
 
 
@@ -81,7 +83,9 @@ def _parser() -> argparse.ArgumentParser:
     _engine_options(solve_cmd, "(a synthesis's search and validation) ")
     solve_cmd.set_defaults(run=_solve)
 
-    report_cmd = commands.add_parser("report", help="re-render report.html/report.pdf from a results folder or results.json")
+    report_cmd = commands.add_parser(
+        "report", help="re-render report.html/report.pdf from a results folder or results.json"
+    )
     report_cmd.add_argument("path", type=Path, help="folder holding results.json, or the results.json file")
     report_cmd.set_defaults(run=_report)
 
@@ -89,14 +93,20 @@ def _parser() -> argparse.ArgumentParser:
     check_cmd.add_argument("file", type=Path, help="YAML problem file")
     check_cmd.set_defaults(run=_check)
 
-    sweep_cmd = commands.add_parser("sweep", help="solve, then analyse every design over the problem's uncertainty (Dask)")
+    sweep_cmd = commands.add_parser(
+        "sweep", help="solve, then analyse every design over the problem's uncertainty (Dask)"
+    )
     sweep_cmd.add_argument("file", type=Path, help="YAML problem file with an uncertainty section")
-    sweep_cmd.add_argument("--samples", type=int, default=None, help="number of samples (overrides uncertainty.samples)")
+    sweep_cmd.add_argument(
+        "--samples", type=int, default=None, help="number of samples (overrides uncertainty.samples)"
+    )
     sweep_cmd.add_argument("--out", type=Path, default=None, help="output folder (default: reports/<name>/)")
     _engine_options(sweep_cmd)
     sweep_cmd.set_defaults(run=_sweep)
 
-    batch_cmd = commands.add_parser("batch", help="solve many problem files on one Dask engine, each into reports/<name>/")
+    batch_cmd = commands.add_parser(
+        "batch", help="solve many problem files on one Dask engine, each into reports/<name>/"
+    )
     batch_cmd.add_argument("files", type=Path, nargs="+", help="YAML problem files")
     _engine_options(batch_cmd)
     batch_cmd.set_defaults(run=_batch)
@@ -106,9 +116,15 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _engine_options(cmd, what: str = "") -> None:
-    cmd.add_argument("--workers", type=_positive_int, default=None,
-                     help=f"worker processes of the embedded cluster {what}(default: cores)")
-    cmd.add_argument("--scheduler", default=None, metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://host:8786")
+    cmd.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=None,
+        help=f"worker processes of the embedded cluster {what}(default: cores)",
+    )
+    cmd.add_argument(
+        "--scheduler", default=None, metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://host:8786"
+    )
 
 
 def _positive_int(text: str) -> int:
@@ -124,14 +140,22 @@ def _positive_int(text: str) -> int:
 def _solve(args, console) -> int:
     say = _say(console)
     with _Bar("GA", "best {task.fields[best]}", best="-") as bar:
-        results = studio.solve(args.file, out=args.out if args.out is not None else None, write=True, progress=say,
-                               on_generation=bar.generation,
-                               on_report=lambda formats: say(f"rendering the report ({', '.join(formats)})"),
-                               workers=args.workers, scheduler=args.scheduler)
+        results = studio.solve(
+            args.file,
+            out=args.out if args.out is not None else None,
+            write=True,
+            progress=say,
+            on_generation=bar.generation,
+            on_report=lambda formats: say(f"rendering the report ({', '.join(formats)})"),
+            workers=args.workers,
+            scheduler=args.scheduler,
+        )
     for name, d in (results.designs or {}).items():
         if d.synthesis is not None:
             console.print(f"  {_escape(name)}: {_synthesis_line(d.synthesis)}", soft_wrap=True)
-    for name in ["results.json"] + [f"report.{f}" for f in results.formats] + (["curves.parquet"] if results.formats else []):
+    for name in (
+        ["results.json"] + [f"report.{f}" for f in results.formats] + (["curves.parquet"] if results.formats else [])
+    ):
         console.print(f"[green]wrote[/] {_escape(results.folder / name)}", soft_wrap=True)
     return 0
 
@@ -139,8 +163,12 @@ def _solve(args, console) -> int:
 def _synthesis_line(s) -> str:
     value = f"{s.objective_value:.4g} {s.objective_unit}".strip() if s.objective_value is not None else "–"
     worst = min((v for sc in s.scores.values() for v in sc.values()), default=None)
-    line = (f"synthesised: natural frequency {s.natural_frequency:.4g} rad/s, damping {s.damping:g}, FIR {s.fir_length}; "
-            f"{s.objective.replace('_', ' ')} {value}; lowest goal score {worst:.3f}" if worst is not None else "")
+    line = (
+        f"synthesised: natural frequency {s.natural_frequency:.4g} rad/s, damping {s.damping:g}, FIR {s.fir_length}; "
+        f"{s.objective.replace('_', ' ')} {value}; lowest goal score {worst:.3f}"
+        if worst is not None
+        else ""
+    )
     v = s.validation
     if v and v.get("p_all_goals") is not None:
         lo, hi = v["p_all_goals_wilson95"]
@@ -152,9 +180,20 @@ def _sweep(args, console) -> int:
     say = _say(console)
     problem = studio.load_problem(args.file)
     out = studio.output_folder(problem, args.out)
-    with _Bar("GA", "best {task.fields[best]}", best="-") as ga, _Bar("sweep", "failed {task.fields[failed]}", failed=0) as bar:
-        summary = studio.sweep(args.file, out, samples=args.samples, workers=args.workers, scheduler=args.scheduler,
-                               progress=say, on_generation=ga.generation, on_samples=bar.samples)
+    with (
+        _Bar("GA", "best {task.fields[best]}", best="-") as ga,
+        _Bar("sweep", "failed {task.fields[failed]}", failed=0) as bar,
+    ):
+        summary = studio.sweep(
+            args.file,
+            out,
+            samples=args.samples,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            progress=say,
+            on_generation=ga.generation,
+            on_samples=bar.samples,
+        )
     for name, d in summary["designs"].items():
         lo, hi = d["p_stable_wilson95"]
         q = d["quantiles"]["modulus_margin"]
@@ -162,9 +201,15 @@ def _sweep(args, console) -> int:
         p = f"{d['p_stable']:.4f} [{lo:.4f}, {hi:.4f}]" if d["p_stable"] is not None else "– (no sample analysed)"
         console.print(f"  {_escape(name)}: P(stable) {p}, {dm}", soft_wrap=True)
     rate = summary.get("samples_per_second")
-    console.print(f"  {summary['samples']} samples, {summary['failed']} failed" + (f", {rate:.0f} samples/s" if rate else ""))
+    console.print(
+        f"  {summary['samples']} samples, {summary['failed']} failed" + (f", {rate:.0f} samples/s" if rate else "")
+    )
     formats = tuple(problem.report.formats) if problem.report is not None else ("html", "pdf")
-    for name in ["results.json", "sweep/samples.parquet", "sweep/sweep.json"] + [f"report.{f}" for f in formats] + (["curves.parquet"] if formats else []):
+    for name in (
+        ["results.json", "sweep/samples.parquet", "sweep/sweep.json"]
+        + [f"report.{f}" for f in formats]
+        + (["curves.parquet"] if formats else [])
+    ):
         console.print(f"[green]wrote[/] {_escape(out / name)}", soft_wrap=True)
     return 0
 
@@ -210,9 +255,17 @@ class _Bar:
         from rich.console import Console
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-        self.progress = Progress(TextColumn(f"  {self.label}"), BarColumn(), MofNCompleteColumn(), TextColumn(self.field),
-                                 TextColumn("{task.fields[rate]}"), TimeElapsedColumn(), console=Console(stderr=True),
-                                 transient=True, auto_refresh=False)  # a refresh thread would contend for the GIL
+        self.progress = Progress(
+            TextColumn(f"  {self.label}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn(self.field),
+            TextColumn("{task.fields[rate]}"),
+            TimeElapsedColumn(),
+            console=Console(stderr=True),
+            transient=True,
+            auto_refresh=False,
+        )  # a refresh thread would contend for the GIL
         self.task = self.progress.add_task(self.label, total=total, rate="", **self.fields)
         self.progress.start()
 

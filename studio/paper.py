@@ -25,14 +25,38 @@ _VALUES = {
     "l1_error": ("reduction.baselines.paper.error", "", "value"),
     "steady_state_error": ("reduction.norms.paper.steady_state_error", "", "value"),
     "settling_time": ("control.designs.paper.simulation.rom.nominal.metrics.settling_time", "s", "value"),
-    "disturbance_rejection_time_rom": ("control.designs.paper.simulation.rom.disturbed.metrics.disturbance_rejection_time", "s", "value"),
-    "disturbance_rejection_time_hom": ("control.designs.paper.simulation.hom.disturbed.metrics.disturbance_rejection_time", "s", "value"),
+    "disturbance_rejection_time_rom": (
+        "control.designs.paper.simulation.rom.disturbed.metrics.disturbance_rejection_time",
+        "s",
+        "value",
+    ),
+    "disturbance_rejection_time_hom": (
+        "control.designs.paper.simulation.hom.disturbed.metrics.disturbance_rejection_time",
+        "s",
+        "value",
+    ),
     "roll_moment_steady": ("control.designs.paper.simulation.hom.nominal.signals.roll_moment[-1]", "N·m", "value"),
-    "actuator_extension_steady": ("control.designs.paper.simulation.hom.nominal.signals.actuator_extension[-1]", "m", "value"),
+    "actuator_extension_steady": (
+        "control.designs.paper.simulation.hom.nominal.signals.actuator_extension[-1]",
+        "m",
+        "value",
+    ),
     "roll_moment_peak_disturbed": ("control.designs.paper.simulation.hom.disturbed.signals.roll_moment", "N·m", "peak"),
-    "roll_moment_steady_disturbed": ("control.designs.paper.simulation.hom.disturbed.signals.roll_moment[-1]", "N·m", "value"),
-    "actuator_extension_peak_disturbed": ("control.designs.paper.simulation.hom.disturbed.signals.actuator_extension", "m", "peak"),
-    "actuator_extension_steady_disturbed": ("control.designs.paper.simulation.hom.disturbed.signals.actuator_extension[-1]", "m", "value"),
+    "roll_moment_steady_disturbed": (
+        "control.designs.paper.simulation.hom.disturbed.signals.roll_moment[-1]",
+        "N·m",
+        "value",
+    ),
+    "actuator_extension_peak_disturbed": (
+        "control.designs.paper.simulation.hom.disturbed.signals.actuator_extension",
+        "m",
+        "peak",
+    ),
+    "actuator_extension_steady_disturbed": (
+        "control.designs.paper.simulation.hom.disturbed.signals.actuator_extension[-1]",
+        "m",
+        "value",
+    ),
 }
 
 
@@ -44,8 +68,16 @@ def claims_of(problem: Problem) -> list[Claim]:
     for name, printed in paper.values.items():
         path, unit, statistic = _VALUES.get(name, (None, "", "value"))
         if path is not None and path not in named:
-            claims.append(Claim(quantity=path, printed=float(printed), unit=unit, statistic=statistic, label=name,
-                                source=paper.source or "paper.values"))
+            claims.append(
+                Claim(
+                    quantity=path,
+                    printed=float(printed),
+                    unit=unit,
+                    statistic=statistic,
+                    label=name,
+                    source=paper.source or "paper.values",
+                )
+            )
     return claims
 
 
@@ -76,11 +108,12 @@ def resolve(data, path: str, where: str = "quantity"):
             elif index:
                 value = value[int(index)]
             else:
-                value = list(value)[int(start) if start else None: int(stop) if stop else None]
+                value = list(value)[int(start) if start else None : int(stop) if stop else None]
         except (KeyError, IndexError, TypeError):
             shown = key or (f"[{index}]" if index else f"[{start}:{stop}]")
-            raise ProblemError(f"paper.claims: {where}: results.json has no {shown!r} along the path (got {path!r})",
-                               key=where) from None
+            raise ProblemError(
+                f"paper.claims: {where}: results.json has no {shown!r} along the path (got {path!r})", key=where
+            ) from None
     return value
 
 
@@ -89,17 +122,34 @@ def _row(claim: Claim, data, i: int) -> dict:
     try:
         value = resolve(data, claim.quantity, where)
     except ProblemError as exc:  # a path this run did not produce: a row that says so, the solve stands
-        return {"quantity": claim.label or claim.quantity, "path": claim.quantity, "paper": claim.printed, "studio": None,
-                "unit": claim.unit, "relative_difference": None, "finding": f"not in results.json ({exc})",
-                "source": claim.source, "note": claim.note}
+        return {
+            "quantity": claim.label or claim.quantity,
+            "path": claim.quantity,
+            "paper": claim.printed,
+            "studio": None,
+            "unit": claim.unit,
+            "relative_difference": None,
+            "finding": f"not in results.json ({exc})",
+            "source": claim.source,
+            "note": claim.note,
+        }
     if claim.statistic == "peak":
         series = np.asarray(value, float)
         value = float(series[np.argmax(np.abs(series))]) if series.size else None
     studio, rel, finding = _compare(claim, value, where)
     if claim.note:
         finding = f"{finding}; {claim.note}" if finding else claim.note
-    return {"quantity": claim.label or claim.quantity, "path": claim.quantity, "paper": claim.printed, "studio": studio,
-            "unit": claim.unit, "relative_difference": rel, "finding": finding, "source": claim.source, "note": claim.note}
+    return {
+        "quantity": claim.label or claim.quantity,
+        "path": claim.quantity,
+        "paper": claim.printed,
+        "studio": studio,
+        "unit": claim.unit,
+        "relative_difference": rel,
+        "finding": finding,
+        "source": claim.source,
+        "note": claim.note,
+    }
 
 
 def _compare(claim: Claim, value, where: str):
@@ -107,7 +157,9 @@ def _compare(claim: Claim, value, where: str):
     printed = claim.printed
     if isinstance(printed, bool):
         if not isinstance(value, bool):
-            raise ProblemError(f"paper.claims: {where}: printed is true/false but the value there is {value!r}", key=where)
+            raise ProblemError(
+                f"paper.claims: {where}: printed is true/false but the value there is {value!r}", key=where
+            )
         return value, None, "consistent" if value == printed else "differs: the paper says the opposite"
     if value is None:
         return None, None, "not computed (null in results.json)"
@@ -120,11 +172,17 @@ def _compare(claim: Claim, value, where: str):
         scale = np.where(theirs[:k] != 0, np.abs(theirs[:k]), 1.0)
         gaps = np.abs(ours[:k] - theirs[:k]) / scale
         worst = float(np.max(gaps))
-        finding = "consistent" if worst <= claim.tolerance else f"differs by up to {100 * worst:.3g}% (item {int(np.argmax(gaps))})"
+        finding = (
+            "consistent"
+            if worst <= claim.tolerance
+            else f"differs by up to {100 * worst:.3g}% (item {int(np.argmax(gaps))})"
+        )
         return [float(x) for x in ours[:k]], worst, finding
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ProblemError(f"paper.claims: {where}: the value at {claim.quantity!r} is not a number (got {type(value).__name__})",
-                           key=where)
+        raise ProblemError(
+            f"paper.claims: {where}: the value at {claim.quantity!r} is not a number (got {type(value).__name__})",
+            key=where,
+        )
     value = float(value)
     if not math.isfinite(value):
         return value, None, "not finite"

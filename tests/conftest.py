@@ -31,7 +31,13 @@ def fast_copy(tmp_path: Path, name: str = "antiroll_bar", report: bool = False, 
     if not report:
         data["report"] = {"formats": []}
     if "reduction" in data:
-        data["reduction"]["ga"] = {**data["reduction"].get("ga", {}), "population": 40, "generations": 40, "elite": 4, **ga}
+        data["reduction"]["ga"] = {
+            **data["reduction"].get("ga", {}),
+            "population": 40,
+            "generations": 40,
+            "elite": 4,
+            **ga,
+        }
     ss = data.get("plant", {}).get("state_space", {})
     if "file" in ss:  # the copy lives elsewhere: the model file by its absolute path
         ss["file"] = str((PROBLEMS / ss["file"]).resolve())
@@ -43,8 +49,13 @@ def fast_copy(tmp_path: Path, name: str = "antiroll_bar", report: bool = False, 
             design["validation_samples"] = min(design.get("validation_samples", 2000), 50)
             nyquist = 3.141592653589793 / data["control"]["sampling_time"]
             frequencies = [nyquist / 100 * (40 ** (k / 4)) for k in range(5)]  # 5 of the default range's values
-            design["search"] = {**design.get("search", {}), "natural_frequencies": frequencies, "dampings": [1.0],
-                                "auxiliary": [0.2], "refine": False}
+            design["search"] = {
+                **design.get("search", {}),
+                "natural_frequencies": frequencies,
+                "dampings": [1.0],
+                "auxiliary": [0.2],
+                "refine": False,
+            }
     path = tmp_path / f"{name}.yaml"
     path.write_text(yaml.safe_dump(data))
     return path

@@ -15,7 +15,24 @@ from studio.model.control import Design, Margins
 from studio.model.reduction import ReducedModel, Reduction
 
 __all__ = [
-    "Controller", "Design", "LoopInfo", "Margins", "ReducedModel", "Reduction", "Results", "analyse_loop", "batch",
-    "check", "exit_status", "load_problem", "output_folder", "parse_problem", "place_rst", "reduce", "render_report",
-    "solve", "sweep", "synthesise",
+    "Controller",
+    "Design",
+    "LoopInfo",
+    "Margins",
+    "ReducedModel",
+    "Reduction",
+    "Results",
+    "analyse_loop",
+    "batch",
+    "check",
+    "exit_status",
+    "load_problem",
+    "output_folder",
+    "parse_problem",
+    "place_rst",
+    "reduce",
+    "render_report",
+    "solve",
+    "sweep",
+    "synthesise",
 ]

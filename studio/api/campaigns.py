@@ -71,15 +71,24 @@ def sweep(
     >>> summary["designs"]["robust"]["p_stable"]  # doctest: +SKIP
     1.0
     """
-    from studio.api.solving import _printer
+    from studio.api.solving import printer
     from studio.workflows.sweep import run_campaign, with_samples
     from studio.workflows.write import output_folder
 
     problem, source, text = as_problem(problem, "sweep")
     problem = with_samples(problem, samples, source)
     _, summary = run_campaign(
-        problem, output_folder(problem, out), source=source, problem_file=text, workers=workers, scheduler=scheduler,
-        client=client, formats=formats, say=_printer(progress), on_generation=on_generation, on_samples=on_samples,
+        problem,
+        output_folder(problem, out),
+        source=source,
+        problem_file=text,
+        workers=workers,
+        scheduler=scheduler,
+        client=client,
+        formats=formats,
+        say=printer(progress),
+        on_generation=on_generation,
+        on_samples=on_samples,
     )
     return summary
 

@@ -55,7 +55,9 @@ def _discrete_plant(plant_d, where: str = "plant_d") -> tuple[np.ndarray, np.nda
 def _check_discrete(plant_d, kinds: tuple, where: str) -> None:
     """A SISO discrete python-control system of one of ``kinds``, or a ProblemError saying why not."""
     if not isinstance(plant_d, kinds):
-        raise ProblemError(f"{where}: expected a discrete control.TransferFunction or StateSpace, got {type(plant_d).__name__}")
+        raise ProblemError(
+            f"{where}: expected a discrete control.TransferFunction or StateSpace, got {type(plant_d).__name__}"
+        )
     if plant_d.ninputs != 1 or plant_d.noutputs != 1:
         raise ProblemError(f"{where}: must be SISO")
     if plant_d.dt in (0, None) or plant_d.dt is True:
@@ -135,7 +137,9 @@ def place_rst(plant_d, poles, integrator: bool = True, auxiliary=None, delay: in
     return Controller(R=sol.R, S=sol.S, T=T, P=np.asarray(P, float), condition_number=sol.condition_number)
 
 
-def analyse_loop(plant_d, ctrl: Controller, delay: int = 0, modulus_margin: float = 0.5, delay_margin: float | None = None) -> Margins:
+def analyse_loop(
+    plant_d, ctrl: Controller, delay: int = 0, modulus_margin: float = 0.5, delay_margin: float | None = None
+) -> Margins:
     """Closed-loop poles and margins of an RST controller on a discrete plant.
 
     The definitions and the record are those of results.json (``control.designs.<d>.margins``):

@@ -10,7 +10,7 @@ from studio.errors import ProblemError
 from studio.model.reduction import Reduction
 
 
-def _as_coefficients(plant, where: str = "plant") -> tuple[list[float], list[float]]:
+def as_coefficients(plant, where: str = "plant") -> tuple[list[float], list[float]]:
     """A continuous SISO control.TransferFunction / StateSpace or (num, den) -> coefficient lists."""
     import control
 
@@ -24,7 +24,9 @@ def _as_coefficients(plant, where: str = "plant") -> tuple[list[float], list[flo
         tf = control.ss2tf(plant) if isinstance(plant, control.StateSpace) else plant
         num, den = np.ravel(tf.num[0][0]).astype(float), np.ravel(tf.den[0][0]).astype(float)
     else:
-        raise ProblemError(f"{where}: expected a control.TransferFunction, control.StateSpace or (num, den), got {type(plant).__name__}")
+        raise ProblemError(
+            f"{where}: expected a control.TransferFunction, control.StateSpace or (num, den), got {type(plant).__name__}"
+        )
     return [float(x) for x in num], [float(x) for x in den]
 
 
@@ -83,12 +85,14 @@ def reduce(
     from studio.reduction.results import reduction_record
     from studio.workflows.check import prepare_plant
 
-    num, den = _as_coefficients(plant)
+    num, den = as_coefficients(plant)
     spec = {"order": order, "criterion": criterion, "match_dc_gain": match_dc_gain, "ga": {**(ga or {}), "seed": seed}}
     if horizon is not None:
         spec["horizon"] = horizon
     spec["refine"] = dict(refine) if isinstance(refine, Mapping) else {"enabled": bool(refine)}
     # the same validation as a problem file's plant.transfer_function and reduction
-    problem = validate_mapping({"name": "api", "plant": {"transfer_function": {"num": num, "den": den}}, "reduction": spec}, "reduce")
+    problem = validate_mapping(
+        {"name": "api", "plant": {"transfer_function": {"num": num, "den": den}}, "reduction": spec}, "reduce"
+    )
     built, hom = prepare_plant(problem, source="reduce")
     return reduction_record(reduce_model(built.hom, hom.hankel_singular_values, problem.reduction))

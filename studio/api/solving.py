@@ -92,8 +92,10 @@ class Results(ResultsRecord):
         designs = list(self.control.designs) if self.control is not None else []
         passed = sum(c.get("passed") is True for c in self.checks)
         failed = sum(c.get("passed") is False for c in self.checks)
-        return (f"<studio.Results {self.problem.name!r}: HOM order {self.analysis.order}{tail}, designs {designs}, "
-                f"checks {passed} passed, {failed} failed>")
+        return (
+            f"<studio.Results {self.problem.name!r}: HOM order {self.analysis.order}{tail}, designs {designs}, "
+            f"checks {passed} passed, {failed} failed>"
+        )
 
 
 def output_folder(problem: Problem, out: str | Path | None = None) -> Path:
@@ -120,7 +122,7 @@ def output_folder(problem: Problem, out: str | Path | None = None) -> Path:
     return folder(problem, out)
 
 
-def _printer(progress) -> Callable[[str], None] | None:
+def printer(progress) -> Callable[[str], None] | None:
     if progress is True:
         return lambda line: print(f"  {line}", file=sys.stderr, flush=True)
     return progress if callable(progress) else None
@@ -183,7 +185,7 @@ def solve(
     from studio.workflows.solve import solve as run
 
     problem, source, text = as_problem(problem, "solve")
-    say = _printer(progress)
+    say = printer(progress)
     if not (write or out is not None):
         with _engine(problem, workers, scheduler) as client:
             return Results.of(run(problem, source, say, on_generation, text, client))

@@ -75,8 +75,8 @@ def synthesise(
     (True, True)
     """
     from studio.api.problems import as_problem
-    from studio.problem.load import validate_mapping
     from studio.api.solving import solve
+    from studio.problem.load import validate_mapping
 
     if isinstance(problem_or_plant, (Problem, str, Path)):
         problem, _, _ = as_problem(problem_or_plant, "synthesise")
@@ -84,18 +84,25 @@ def synthesise(
         if "control" not in base and sampling_time is None:
             raise ProblemError("synthesise: the problem has no control section: give sampling_time")
     else:
-        from studio.api.reduce import _as_coefficients
+        from studio.api.reduce import as_coefficients
 
         if sampling_time is None:
             raise ProblemError("synthesise: sampling_time is needed for a plant")
-        num, den = _as_coefficients(problem_or_plant)
+        num, den = as_coefficients(problem_or_plant)
         base = {"name": name, "plant": {"transfer_function": {"num": num, "den": den}}}
     has_rom = "reduction" in base
     control = dict(base.get("control", {}))
     if sampling_time is not None:
         control["sampling_time"] = sampling_time
-    design = {"type": "synthesis", "model": model or ("rom" if has_rom else "hom"), "integrator": integrator,
-              "goals": goals or {}, "objective": objective, "scenarios": scenarios, "validation_samples": validation_samples}
+    design = {
+        "type": "synthesis",
+        "model": model or ("rom" if has_rom else "hom"),
+        "integrator": integrator,
+        "goals": goals or {},
+        "objective": objective,
+        "scenarios": scenarios,
+        "validation_samples": validation_samples,
+    }
     if robust_over is None:
         robust_over = (["rom", "hom"] if has_rom else ["hom"]) + (["uncertainty"] if "uncertainty" in base else [])
     design["robust_over"] = robust_over

@@ -23,6 +23,7 @@ def __getattr__(name: str):
         return getattr(import_module(_LAZY[name]), name)
     raise AttributeError(f"module 'studio.control' has no attribute {name!r}")
 
+
 __all__ = [
     "RST",
     "BezoutSolution",

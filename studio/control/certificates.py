@@ -17,7 +17,6 @@ import numpy as np
 from studio.control.synthesis import Candidate, InnerProblem, SynthesisData, closed_loop_for
 
 
-
 @dataclass(frozen=True)
 class Blocking:
     """The goal the certificate names: which goal, on which model, at which frequency."""

@@ -14,7 +14,7 @@ import numpy as np
 
 from studio.control import polynomials as poly
 from studio.control.settling import SETTLING_BAND, last_exit
-
+from studio.control.synthesis_data import SynthesisData
 
 
 def measure_objective(data: SynthesisData, R, S, P) -> float:
@@ -23,7 +23,7 @@ def measure_objective(data: SynthesisData, R, S, P) -> float:
         y = disturbance_step(data, R, S, 4 * data.horizon)
         t = np.arange(y.size) * data.sampling_time
         final = disturbance_final_value(data, R, S)
-        if not np.all(np.isfinite(y)) or np.any(np.abs(y[-max(1, y.size // 10):] - final) > SETTLING_BAND):
+        if not np.all(np.isfinite(y)) or np.any(np.abs(y[-max(1, y.size // 10) :] - final) > SETTLING_BAND):
             return math.inf  # not settled within the horizon (or unstable on the HOM)
         return float(last_exit(t, y - final, SETTLING_BAND))
     K = _controller_response(data, R, S)

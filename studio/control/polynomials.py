@@ -42,10 +42,47 @@ def frequency_response(p, w: np.ndarray, sampling_time: float) -> np.ndarray:
     return np.polyval(np.asarray(p, float)[::-1], q)
 
 
+def frequency_response_error(p, w: np.ndarray) -> np.ndarray:
+    """A bound of the rounding error of :func:`frequency_response` on the unit circle (Horner's:
+    2n u sum |p_k|, Higham, Accuracy and Stability, eq. 5.3)."""
+    p = np.asarray(p, float)
+    return np.full(np.shape(w), 2 * max(p.size, 1) * np.finfo(float).eps * float(np.sum(np.abs(p))))
+
+
 def roots_z(p) -> np.ndarray:
     """The z-plane roots of p(q^-1): the roots of z^n p(z^-1), i.e. of the same list read descending."""
     p = np.trim_zeros(np.asarray(p, float), "b")
     return np.roots(p).astype(complex) if p.size > 1 else np.empty(0, complex)
+
+
+def root_error_bounds(p, roots: np.ndarray, magnitudes=None) -> np.ndarray:
+    """First-order bounds of the rounding error of the z-plane roots of p(q^-1) (Wilkinson:
+    |dz| <= 2n u sum m_k |z|^(n-k) / |p'(z)|, the polynomial read in descending z); infinite for
+    a multiple root, whose computed copies rounding can split either way.
+
+    ``magnitudes`` m_k are what each coefficient was computed from (for P = A S + B R:
+    |A| * |S| + |B| * |R|, which a cancellation leaves large); |p_k| by default.
+    """
+    p = np.trim_zeros(np.asarray(p, float), "b")
+    m = np.abs(p) if magnitudes is None else np.asarray(magnitudes, float)[: p.size]
+    roots = np.asarray(roots, complex)
+    if p.size < 2 or roots.size == 0:
+        return np.zeros(roots.shape)
+    n = p.size - 1
+    size = np.polyval(m, np.abs(roots))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        bound = 2 * n * np.finfo(float).eps * size / np.abs(np.polyval(np.polyder(p), roots))
+    return np.where(np.isfinite(bound), bound, np.inf)
+
+
+def decided_roots(p, magnitudes=None) -> np.ndarray:
+    """The z-plane roots of p(q^-1) with what rounding decides of them only: a root within its
+    error bound of the real axis is real, one within it of z = 0 is 0 (for decisions such as
+    where a frequency grid needs points; stability is read from the roots themselves)."""
+    roots = roots_z(p)
+    bound = root_error_bounds(p, roots, magnitudes)
+    roots = np.where(np.abs(roots.imag) <= bound, roots.real + 0j, roots)
+    return np.where(np.abs(roots) <= bound, 0j, roots)
 
 
 def from_roots(roots) -> np.ndarray:

@@ -28,12 +28,28 @@ def _design(d: DesignResult, targets: model.Targets, simulation) -> model.Design
     robust = None
     if d.robust is not None:
         r = d.robust
-        robust = model.Robust(status=r.status, solver=r.solver, seconds=r.seconds, Q=r.Q, sup_peak_db=r.sup_peak_db,
-                              grid_points=r.grid_points)
+        robust = model.Robust(
+            status=r.status,
+            solver=r.solver,
+            seconds=r.seconds,
+            Q=r.Q,
+            sup_peak_db=r.sup_peak_db,
+            grid_points=r.grid_points,
+        )
     synthesis = _synthesis(d.synthesis) if d.synthesis is not None else None
     return model.Design(
-        kind=d.kind, design_model=ctl.design_model, R=ctl.R, S=ctl.S, T=ctl.T, P=ctl.P, Am=ctl.Am, Bm=ctl.Bm,
-        H_S=ctl.H_S, H_R=ctl.H_R, bezout_residual=ctl.bezout_residual, sylvester_condition_number=ctl.condition_number,
+        kind=d.kind,
+        design_model=ctl.design_model,
+        R=ctl.R,
+        S=ctl.S,
+        T=ctl.T,
+        P=ctl.P,
+        Am=ctl.Am,
+        Bm=ctl.Bm,
+        H_S=ctl.H_S,
+        H_R=ctl.H_R,
+        bezout_residual=ctl.bezout_residual,
+        sylvester_condition_number=ctl.condition_number,
         margins={m: margins_record(a, targets.modulus_margin, targets.delay_margin) for m, a in d.margins.items()},
         curves={m: _curves(a) for m, a in d.margins.items()},
         bezout_against=model.BezoutAgainst(**d.bezout_against) if d.bezout_against is not None else None,
@@ -82,9 +98,12 @@ def disk_margins(alpha: float | None, frequency: float | None) -> dict:
     if alpha is None:
         return {}
     high = (2 + alpha) / (2 - alpha) if alpha < 2 else np.inf
-    return {"disk_margin": alpha, "disk_margin_frequency": frequency,
-            "disk_gain_margin": np.array([(2 - alpha) / (2 + alpha) if alpha < 2 else 0.0, high]),
-            "disk_phase_margin": float(np.degrees(2 * np.arctan(alpha / 2)))}
+    return {
+        "disk_margin": alpha,
+        "disk_margin_frequency": frequency,
+        "disk_gain_margin": np.array([(2 - alpha) / (2 + alpha) if alpha < 2 else 0.0, high]),
+        "disk_phase_margin": float(np.degrees(2 * np.arctan(alpha / 2))),
+    }
 
 
 def _curves(a: LoopAnalysis) -> model.Curves:
@@ -97,8 +116,14 @@ def _curves(a: LoopAnalysis) -> model.Curves:
     idx = np.unique(np.concatenate([np.linspace(0, n - 1, CURVE_POINTS).astype(int), near]))
     db = lambda x: 20 * np.log10(np.maximum(x[idx], 1e-300))  # noqa: E731
     L = a.loop_response[idx] if a.loop_response is not None else None
-    return model.Curves(w=a.frequencies[idx], syp_db=db(a.syp), sup_db=db(a.sup), typ_db=db(a.typ),
-                        loop_re=L.real if L is not None else None, loop_im=L.imag if L is not None else None)
+    return model.Curves(
+        w=a.frequencies[idx],
+        syp_db=db(a.syp),
+        sup_db=db(a.sup),
+        typ_db=db(a.typ),
+        loop_re=L.real if L is not None else None,
+        loop_im=L.imag if L is not None else None,
+    )
 
 
 def _synthesis(summary: dict) -> model.Synthesis:
@@ -109,13 +134,28 @@ def _synthesis(summary: dict) -> model.Synthesis:
     r = summary["result"]
     feasible = sum(o.q is not None for o in r.outcomes)
     return model.Synthesis(
-        objective=r.data.objective, objective_value=finite_or_none(r.objective), objective_unit=OBJECTIVE_UNITS[r.data.objective],
-        goals=plain(summary["goals"]), robust_over=list(summary["robust_over"]),
-        natural_frequency=r.candidate.natural_frequency, damping=r.candidate.damping, auxiliary=r.candidate.auxiliary,
-        fir_length=r.fir_length, Q=r.q, scores=plain(summary["scores"]), scenarios=plain(summary["scenarios"]),
+        objective=r.data.objective,
+        objective_value=finite_or_none(r.objective),
+        objective_unit=OBJECTIVE_UNITS[r.data.objective],
+        goals=plain(summary["goals"]),
+        robust_over=list(summary["robust_over"]),
+        natural_frequency=r.candidate.natural_frequency,
+        damping=r.candidate.damping,
+        auxiliary=r.candidate.auxiliary,
+        fir_length=r.fir_length,
+        Q=r.q,
+        scores=plain(summary["scores"]),
+        scenarios=plain(summary["scenarios"]),
         scenario_bound=plain(summary["bound"]),
-        search={"candidates": len(r.outcomes), "feasible": feasible, "seconds": r.search_seconds, "trade_off": plain(trade_off(r))},
-        seconds=r.seconds, grid_points=r.grid_points, worst_scenario=plain(summary["worst_scenario"]),
+        search={
+            "candidates": len(r.outcomes),
+            "feasible": feasible,
+            "seconds": r.search_seconds,
+            "trade_off": plain(trade_off(r)),
+        },
+        seconds=r.seconds,
+        grid_points=r.grid_points,
+        worst_scenario=plain(summary["worst_scenario"]),
         validation=summary.get("validation"),
         worst_scenario_curves=_curves(summary["worst_analysis"]) if summary.get("worst_analysis") is not None else None,
     )

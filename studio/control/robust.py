@@ -30,9 +30,9 @@ import numpy as np
 
 from studio.control import polynomials as poly
 from studio.control.margins import frequency_grid
-from studio.plant.sampled import SampledStateSpace
 from studio.control.rst import RST, reference_model
 from studio.errors import NumericalError, ProblemError
+from studio.plant.sampled import SampledStateSpace
 from studio.problem.schema import RobustDesign
 
 
@@ -50,7 +50,12 @@ class RobustResult:
 def robust_design(
     central: RST,
     spec: RobustDesign,
-    A, B, hom: SampledStateSpace, delay: int, sampling_time: float, where: str,
+    A,
+    B,
+    hom: SampledStateSpace,
+    delay: int,
+    sampling_time: float,
+    where: str,
 ) -> RobustResult:
     """Solve the convex Youla-Kucera problem around ``central`` (``hom``: the sampled HOM, for
     ``hom_robustness``; its response comes from the state space, never from coefficients)."""
@@ -119,13 +124,26 @@ def robust_design(
     S = poly.add(central.S, -poly.shift(poly.mul(B, HSR, Q), delay))
     Am, Bm = reference_model(spec.tracking, sampling_time) if spec.tracking is not None else (central.Am, central.Bm)
     controller = RST(
-        R=R, S=S, T=central.T, P=central.P, Am=Am, Bm=Bm, H_S=central.H_S, H_R=central.H_R,
-        design_model=central.design_model, bezout_residual=central.bezout_residual,
+        R=R,
+        S=S,
+        T=central.T,
+        P=central.P,
+        Am=Am,
+        Bm=Bm,
+        H_S=central.H_S,
+        H_R=central.H_R,
+        design_model=central.design_model,
+        bezout_residual=central.bezout_residual,
         condition_number=central.condition_number,
     )
     return RobustResult(
-        controller=controller, Q=Q, status=problem.status, solver=problem.solver_stats.solver_name,
-        seconds=time.perf_counter() - t0, sup_peak_db=float(20 * np.log10(gamma.value)), grid_points=w.size,
+        controller=controller,
+        Q=Q,
+        status=problem.status,
+        solver=problem.solver_stats.solver_name,
+        seconds=time.perf_counter() - t0,
+        sup_peak_db=float(20 * np.log10(gamma.value)),
+        grid_points=w.size,
     )
 
 

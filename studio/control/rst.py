@@ -85,8 +85,17 @@ def pole_placement(spec: PolePlacementDesign, A, B, delay: int, sampling_time: f
     sol, T = place(A, B, P, H_S, H_R, delay, where)
     Am, Bm = reference_model(spec.tracking, sampling_time)
     return RST(
-        R=sol.R, S=sol.S, T=T, P=P, Am=Am, Bm=Bm, H_S=H_S, H_R=H_R, design_model=spec.model,
-        bezout_residual=sol.residual, condition_number=sol.condition_number,
+        R=sol.R,
+        S=sol.S,
+        T=T,
+        P=P,
+        Am=Am,
+        Bm=Bm,
+        H_S=H_S,
+        H_R=H_R,
+        design_model=spec.model,
+        bezout_residual=sol.residual,
+        condition_number=sol.condition_number,
     )
 
 

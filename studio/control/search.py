@@ -17,11 +17,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from studio.control import polynomials as poly
+from studio.control.certificates import blocking_goal, scenario_bound
 from studio.control.margins import analyse_loop, frequency_grid
 from studio.control.rst import RST, reference_model
-from studio.control.certificates import blocking_goal, scenario_bound
 from studio.control.synthesis import (
-    MAXIMISED, OBJECTIVE_UNITS, Candidate, Outcome, SynthesisData, central_controller, closed_loop_for, controller_of,
+    MAXIMISED,
+    OBJECTIVE_UNITS,
+    Candidate,
+    Outcome,
+    SynthesisData,
+    central_controller,
+    closed_loop_for,
+    controller_of,
     evaluate,
 )
 from studio.errors import ProblemError
@@ -72,8 +79,18 @@ def serial_map(fn, data, chunks):
 
 
 def synthesise_design(
-    spec: SynthesisDesign, name: str, A, B, delay: int, ts: float, models: dict, scenarios: tuple[ScenarioPlant, ...],
-    hom, hom_polynomials, map_candidates: MapCandidates | None = None, chunks: int = 1,
+    spec: SynthesisDesign,
+    name: str,
+    A,
+    B,
+    delay: int,
+    ts: float,
+    models: dict,
+    scenarios: tuple[ScenarioPlant, ...],
+    hom,
+    hom_polynomials,
+    map_candidates: MapCandidates | None = None,
+    chunks: int = 1,
 ) -> SynthesisResult:
     """Search P and Q for ``spec`` on the design model (A, B).
 
@@ -92,8 +109,10 @@ def synthesise_design(
     t0 = time.perf_counter()
     robust_over = resolved_robust_over(spec, models)
     if "uncertainty" in robust_over and not scenarios:
-        raise ProblemError(f"{where}.robust_over: 'uncertainty' needs an uncertainty section in the problem file",
-                           key=f"{where}.robust_over")
+        raise ProblemError(
+            f"{where}.robust_over: 'uncertainty' needs an uncertainty section in the problem file",
+            key=f"{where}.robust_over",
+        )
     A, B = np.asarray(A, float), np.asarray(B, float)
     scenario_poles = _representative_poles([poly.roots_z(s.A) for s in scenarios])
     grid_poles = np.concatenate([hom.poles, poly.roots_z(A), scenario_poles])
@@ -119,38 +138,64 @@ def synthesise_design(
             labels.append(model)
             deltas.append(fr(poly.shift(Bm, delay)) / fr(Am) / G - 1)
         else:
-            raise ProblemError(f"{where}.robust_over: no model {model!r} here (have {sorted({*models, 'hom', 'uncertainty'})})",
-                               key=f"{where}.robust_over")
+            raise ProblemError(
+                f"{where}.robust_over: no model {model!r} here (have {sorted({*models, 'hom', 'uncertainty'})})",
+                key=f"{where}.robust_over",
+            )
     H_S = np.array([1.0, -1.0]) if spec.integrator else np.ones(1)
     H_R = np.array([1.0, 1.0]) if spec.open_at_nyquist else np.ones(1)
     tau = spec.goals.delay_margin if spec.goals.delay_margin is not None else ts
     nyquist = np.pi / ts
     frequencies = spec.search.natural_frequencies or list(np.geomspace(nyquist / 100, 0.4 * nyquist, 14))
-    horizon = int(min(ITSE_CAP, max(100, math.ceil(6 * 4 / (min(spec.search.dampings + [1.0]) * min(frequencies) * ts)))))
+    horizon = int(
+        min(ITSE_CAP, max(100, math.ceil(6 * 4 / (min(spec.search.dampings + [1.0]) * min(frequencies) * ts))))
+    )
     data = SynthesisData(
-        A=A, B=B, delay=delay, sampling_time=ts, H_S=H_S, H_R=H_R, w=w,
-        modulus_margin=spec.goals.modulus_margin * (1 + GRID_ALLOWANCE), delay_margin=tau * (1 + GRID_ALLOWANCE),
-        sup_max=10 ** (spec.goals.sup_max_db / 20) / (1 + GRID_ALLOWANCE) if spec.goals.sup_max_db is not None else None,
-        objective=spec.objective, labels=tuple(labels),
+        A=A,
+        B=B,
+        delay=delay,
+        sampling_time=ts,
+        H_S=H_S,
+        H_R=H_R,
+        w=w,
+        modulus_margin=spec.goals.modulus_margin * (1 + GRID_ALLOWANCE),
+        delay_margin=tau * (1 + GRID_ALLOWANCE),
+        sup_max=10 ** (spec.goals.sup_max_db / 20) / (1 + GRID_ALLOWANCE)
+        if spec.goals.sup_max_db is not None
+        else None,
+        objective=spec.objective,
+        labels=tuple(labels),
         delta=np.array(deltas) if deltas else np.zeros((0, w.size), complex),
-        hom_polynomials=hom_polynomials, hom_response=G_hom,
+        hom_polynomials=hom_polynomials,
+        hom_response=G_hom,
         hom_system=None if hom_polynomials is not None else hom,
-        fir_lengths=tuple(sorted(set(spec.search.fir_lengths))), horizon=horizon,
+        fir_lengths=tuple(sorted(set(spec.search.fir_lengths))),
+        horizon=horizon,
     )
     try:
-        central_controller(data, closed_loop_for(data, Candidate(frequencies[0], spec.search.dampings[0], spec.search.auxiliary[0])))
+        central_controller(
+            data, closed_loop_for(data, Candidate(frequencies[0], spec.search.dampings[0], spec.search.auxiliary[0]))
+        )
     except ProblemError as exc:
         raise ProblemError(f"{where}: {exc}", key=where) from None
 
     run = map_candidates or serial_map
-    candidates = [Candidate(float(f), float(z), float(a)) for f in frequencies for z in spec.search.dampings
-                  for a in spec.search.auxiliary]
+    candidates = [
+        Candidate(float(f), float(z), float(a))
+        for f in frequencies
+        for z in spec.search.dampings
+        for a in spec.search.auxiliary
+    ]
     outcomes = _run(run, data, candidates, chunks)
     feasible = [o for o in outcomes if o.q is not None]
     if feasible and spec.search.refine:
         best = _best(feasible, spec.objective)
-        more = [Candidate(float(f), z, a) for f in _between(frequencies, best.candidate.natural_frequency)
-                for z in spec.search.dampings for a in spec.search.auxiliary]
+        more = [
+            Candidate(float(f), z, a)
+            for f in _between(frequencies, best.candidate.natural_frequency)
+            for z in spec.search.dampings
+            for a in spec.search.auxiliary
+        ]
         outcomes += _run(run, data, more, chunks)
         feasible = [o for o in outcomes if o.q is not None]
     if not feasible:
@@ -160,12 +205,31 @@ def synthesise_design(
     R, S = controller_of(data, P, best.q)
     sol = central_controller(data, P)
     Am, Bm = reference_model(spec.tracking, ts)
-    controller = RST(R=R, S=S, T=P / poly.at_one(B), P=P, Am=Am, Bm=Bm, H_S=H_S, H_R=H_R,
-                     design_model=spec.model, bezout_residual=sol.residual, condition_number=sol.condition_number)
-    return SynthesisResult(controller=controller, candidate=best.candidate, fir_length=best.fir_length, q=best.q,
-                           objective=best.objective, outcomes=tuple(outcomes), data=data,
-                           seconds=time.perf_counter() - t0, grid_points=w.size, search_seconds=time.perf_counter() - t0)
-
+    controller = RST(
+        R=R,
+        S=S,
+        T=P / poly.at_one(B),
+        P=P,
+        Am=Am,
+        Bm=Bm,
+        H_S=H_S,
+        H_R=H_R,
+        design_model=spec.model,
+        bezout_residual=sol.residual,
+        condition_number=sol.condition_number,
+    )
+    return SynthesisResult(
+        controller=controller,
+        candidate=best.candidate,
+        fir_length=best.fir_length,
+        q=best.q,
+        objective=best.objective,
+        outcomes=tuple(outcomes),
+        data=data,
+        seconds=time.perf_counter() - t0,
+        grid_points=w.size,
+        search_seconds=time.perf_counter() - t0,
+    )
 
 
 def _run(run: MapCandidates, data: SynthesisData, candidates: list[Candidate], chunks: int) -> list[Outcome]:
@@ -182,6 +246,7 @@ def _best(feasible: list[Outcome], objective: str) -> Outcome:
     def rank(o: Outcome):
         value = o.objective if o.objective is not None and math.isfinite(o.objective) else math.inf * sign
         return (sign * value, -(o.worst_modulus_margin or 0.0), o.fir_length)
+
     return min(feasible, key=rank)
 
 
@@ -260,8 +325,18 @@ def scenario_scores(controller: RST, scenarios: tuple[ScenarioPlant, ...], delay
     """Every scenario plant's exact loop analysis and scores: (scores per scenario, analyses)."""
     scores, analyses = [], []
     for s in scenarios:
-        a = analyse_loop(controller.R, controller.S, s.A, s.B, delay, ts, goals["modulus_margin"], goals["delay_margin"],
-                         SCENARIO_GRID_POINTS, refine_peaks=False)
+        a = analyse_loop(
+            controller.R,
+            controller.S,
+            s.A,
+            s.B,
+            delay,
+            ts,
+            goals["modulus_margin"],
+            goals["delay_margin"],
+            SCENARIO_GRID_POINTS,
+            refine_peaks=False,
+        )
         analyses.append(a)
         scores.append(goal_scores(a, goals))
     return scores, analyses
@@ -273,21 +348,33 @@ def decision_variables(result: SynthesisResult) -> int:
 
 
 def trade_off(result: SynthesisResult) -> list[dict]:
-    return [{"natural_frequency": o.candidate.natural_frequency, "damping": o.candidate.damping,
-             "auxiliary": o.candidate.auxiliary, "fir_length": o.fir_length,
-             "objective": o.objective if o.objective is not None and math.isfinite(o.objective) else None,
-             "worst_modulus_margin": o.worst_modulus_margin, "feasible": o.q is not None}
-            for o in result.outcomes]
+    return [
+        {
+            "natural_frequency": o.candidate.natural_frequency,
+            "damping": o.candidate.damping,
+            "auxiliary": o.candidate.auxiliary,
+            "fir_length": o.fir_length,
+            "objective": o.objective if o.objective is not None and math.isfinite(o.objective) else None,
+            "worst_modulus_margin": o.worst_modulus_margin,
+            "feasible": o.q is not None,
+        }
+        for o in result.outcomes
+    ]
 
 
 def bound(result: SynthesisResult, scenarios: int, beta: float) -> dict:
     d = decision_variables(result)
     k = len(result.outcomes)
-    return {"scenarios": scenarios, "decision_variables": d, "candidates": k, "beta": beta,
-            "epsilon": scenario_bound(scenarios, d, beta, k) if scenarios else None,
-            "statement": "with probability at least 1 - beta over the scenarios drawn, a new plant of the uncertainty "
-                         "violates the design's robustness constraints with probability at most epsilon "
-                         "(Campi-Garatti 2008, beta shared by the candidates searched)"}
+    return {
+        "scenarios": scenarios,
+        "decision_variables": d,
+        "candidates": k,
+        "beta": beta,
+        "epsilon": scenario_bound(scenarios, d, beta, k) if scenarios else None,
+        "statement": "with probability at least 1 - beta over the scenarios drawn, a new plant of the uncertainty "
+        "violates the design's robustness constraints with probability at most epsilon "
+        "(Campi-Garatti 2008, beta shared by the candidates searched)",
+    }
 
 
 __all__ = ["OBJECTIVE_UNITS", "ScenarioPlant", "SynthesisResult", "synthesise_design"]

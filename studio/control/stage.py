@@ -78,7 +78,9 @@ def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
             raise ProblemError(f"control.designs.{name}.model: no such model here (got {model!r})")
         return design_models[model]
 
-    order = sorted(spec.designs, key=lambda n: ("pole_placement", "given", "robust", "synthesis").index(spec.designs[n].type))
+    order = sorted(
+        spec.designs, key=lambda n: ("pole_placement", "given", "robust", "synthesis").index(spec.designs[n].type)
+    )
     controllers: dict[str, RST] = {}
     robust_results: dict[str, RobustResult] = {}
     syntheses = {}
@@ -103,8 +105,20 @@ def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
             A, B = plant_of(name, design.model)
             others = {k: v for k, v in design_models.items() if k != design.model}
             scenarios = models.scenarios[: design.scenarios] if "uncertainty" in (design.robust_over or ()) else ()
-            result = synthesise_design(design, name, A, B, d, ts, others, scenarios, models.hom_d.ss,
-                                       discrete.get("hom"), models.map_candidates, models.chunks)
+            result = synthesise_design(
+                design,
+                name,
+                A,
+                B,
+                d,
+                ts,
+                others,
+                scenarios,
+                models.hom_d.ss,
+                discrete.get("hom"),
+                models.map_candidates,
+                models.chunks,
+            )
             syntheses[name] = result
             controllers[name] = result.controller
 
@@ -120,7 +134,9 @@ def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
             points = max(GRID_POINTS, 10 * design.search.grid_points)
         tm, td = targets["modulus_margin"], targets["delay_margin"]
         margins = {}
-        extra = [m for m in (design.robust_over or ()) if m in design_models] if isinstance(design, SynthesisDesign) else []
+        extra = (
+            [m for m in (design.robust_over or ()) if m in design_models] if isinstance(design, SynthesisDesign) else []
+        )
         for model in dict.fromkeys((*discrete, ctl.design_model, *extra, "hom")):  # the HOM on its sampled state space
             if model == "hom":
                 margins[model] = analyse_sampled_loop(ctl.R, ctl.S, models.hom_d.ss, d, tm, td, points)
@@ -136,8 +152,13 @@ def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
         if name in syntheses:
             summary = _synthesis_summary(design, syntheses[name], margins, models, d, ts)
         designs[name] = DesignResult(
-            name=name, kind=design.type, controller=ctl, margins=margins,
-            robust=robust_results.get(name), bezout_against=against, synthesis=summary,
+            name=name,
+            kind=design.type,
+            controller=ctl,
+            margins=margins,
+            robust=robust_results.get(name),
+            bezout_against=against,
+            synthesis=summary,
         )
     return ControlResult(sampling_time=ts, delay=d, designs=designs, targets=targets)
 
@@ -160,9 +181,11 @@ def _synthesis_summary(design: SynthesisDesign, result, margins: dict, models: M
     from studio.control import search
 
     t0 = time.perf_counter()
-    goals = {"modulus_margin": design.goals.modulus_margin,
-             "delay_margin": design.goals.delay_margin if design.goals.delay_margin is not None else ts,
-             "sup_max_db": design.goals.sup_max_db}
+    goals = {
+        "modulus_margin": design.goals.modulus_margin,
+        "delay_margin": design.goals.delay_margin if design.goals.delay_margin is not None else ts,
+        "sup_max_db": design.goals.sup_max_db,
+    }
     robust_over = search.resolved_robust_over(design, {m: None for m in margins})
     on = [design.model] + [m for m in robust_over if m not in ("uncertainty", design.model)]
     scores = {m: search.goal_scores(margins[m], goals) for m in on if m in margins}
@@ -174,15 +197,30 @@ def _synthesis_summary(design: SynthesisDesign, result, margins: dict, models: M
         met = sum(all(v >= 1 - 1e-9 for v in sc.values()) for sc in per)
         s, a = scenarios[k], analyses[k]
         scores["worst_scenario"] = per[k]
-        worst = {"index": s.index, "parameters": dict(s.parameters), "stable": bool(a.stable),
-                 "modulus_margin": a.modulus_margin, "delay_margin": a.delay_margin, "sup_max_db": a.sup_max_db}
+        worst = {
+            "index": s.index,
+            "parameters": dict(s.parameters),
+            "stable": bool(a.stable),
+            "modulus_margin": a.modulus_margin,
+            "delay_margin": a.delay_margin,
+            "sup_max_db": a.sup_max_db,
+        }
         scenario_analysis = a
     c = result.candidate
     result = replace(result, seconds=result.seconds + time.perf_counter() - t0)  # the search and the scoring
     return {
-        "result": result, "goals": goals, "robust_over": robust_over, "scores": scores, "worst_scenario": worst, "worst_analysis": scenario_analysis,
-        "scenarios": {"count": len(scenarios), "meeting_all_goals": met, "seed": models.scenario_seed,
-                      "seconds": models.scenario_seconds if scenarios else 0.0},
+        "result": result,
+        "goals": goals,
+        "robust_over": robust_over,
+        "scores": scores,
+        "worst_scenario": worst,
+        "worst_analysis": scenario_analysis,
+        "scenarios": {
+            "count": len(scenarios),
+            "meeting_all_goals": met,
+            "seed": models.scenario_seed,
+            "seconds": models.scenario_seconds if scenarios else 0.0,
+        },
         "bound": search.bound(result, len(scenarios), design.confidence),
         "poles": {"natural_frequency": c.natural_frequency, "damping": c.damping, "auxiliary": c.auxiliary},
     }

@@ -19,7 +19,9 @@ def checked_regular_file(path: Path, where: str, limit: int, missing: str = "") 
     except FileNotFoundError:
         raise ProblemError(f"{where}: no such file{missing}") from None
     except OSError as exc:
-        raise ProblemError(f"{where}: cannot read: {exc.__class__.__name__}: {one_line(exc.strerror or exc, None)}") from None
+        raise ProblemError(
+            f"{where}: cannot read: {exc.__class__.__name__}: {one_line(exc.strerror or exc, None)}"
+        ) from None
     if stat.S_ISDIR(info.st_mode):
         raise ProblemError(f"{where}: is a folder, not a file")
     if not stat.S_ISREG(info.st_mode):

@@ -51,7 +51,9 @@ class OutputFolder:
             _remove_stale(parent, self.target.name[:40])
             self.staging = Path(tempfile.mkdtemp(prefix=self._prefix, suffix=".staging", dir=parent))
         except OSError as exc:
-            raise ProblemError(f"out {_shown(self.target)}: cannot create the output folder: {exc.strerror or exc}", key="out") from None
+            raise ProblemError(
+                f"out {_shown(self.target)}: cannot create the output folder: {exc.strerror or exc}", key="out"
+            ) from None
         for name in keep:  # files and folders of the previous set carried into the new one (``studio report``)
             source = self.target / name
             if source.is_file():

@@ -13,7 +13,25 @@ from studio.model.hom import Hom, Minimality, Mode, Polynomials
 from studio.model.reduction import Baseline, GaModel, HybridModel, Ipopt, Norms, ReducedModel, Reduction
 
 __all__ = [
-    "Baseline", "Control", "Curves", "Design", "GaModel", "Hom", "HybridModel", "Ipopt", "Margins", "Metrics",
-    "Minimality", "Mode", "Norms", "Polynomials", "ReducedModel", "Reduction", "Robust", "SimulationRun", "Targets",
-    "from_json", "to_json",
+    "Baseline",
+    "Control",
+    "Curves",
+    "Design",
+    "GaModel",
+    "Hom",
+    "HybridModel",
+    "Ipopt",
+    "Margins",
+    "Metrics",
+    "Minimality",
+    "Mode",
+    "Norms",
+    "Polynomials",
+    "ReducedModel",
+    "Reduction",
+    "Robust",
+    "SimulationRun",
+    "Targets",
+    "from_json",
+    "to_json",
 ]

@@ -206,7 +206,9 @@ def _array(data, kind: str, path: str, source: str) -> np.ndarray:
     try:
         if kind == "real":
             return np.array([np.nan if x is None else float(x) for x in data], float)
-        return np.array([complex(np.nan if p[0] is None else p[0], np.nan if p[1] is None else p[1]) for p in data], complex)
+        return np.array(
+            [complex(np.nan if p[0] is None else p[0], np.nan if p[1] is None else p[1]) for p in data], complex
+        )
     except (TypeError, ValueError, IndexError):
         _fail(source, path, "must be a list of " + ("numbers" if kind == "real" else "[re, im] pairs"))
 

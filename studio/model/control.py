@@ -260,6 +260,8 @@ class Control:
                 plants["hom"] = discrete.hom.polynomials
             if discrete.rom is not None and discrete.rom.polynomials is not None:
                 plants["rom"] = discrete.rom.polynomials
-        designs = {n: replace(d, name=n, sampling_time=self.sampling_time, delay=self.delay, plants=plants)
-                   for n, d in self.designs.items()}
+        designs = {
+            n: replace(d, name=n, sampling_time=self.sampling_time, delay=self.delay, plants=plants)
+            for n, d in self.designs.items()
+        }
         return replace(self, designs=designs)

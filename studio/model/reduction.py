@@ -173,5 +173,7 @@ class Reduction:
         failed = sum(1 for c in self.checks if c.get("passed") is False)
         skipped = sum(1 for c in self.checks if c.get("passed") is None)
         bound = f"lower bound sigma_(r+1) {self.lower_bound:.6g}; " if self.lower_bound is not None else ""
-        lines.append(f"  {bound}checks: {passed} passed, {failed} failed, {skipped} skipped; {len(self.notes)} note(s)>")
+        lines.append(
+            f"  {bound}checks: {passed} passed, {failed} failed, {skipped} skipped; {len(self.notes)} note(s)>"
+        )
         return "\n".join(lines)

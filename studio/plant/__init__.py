@@ -5,7 +5,13 @@ from studio.plant.antiroll_bar import ActuatorChain, antiroll_bar_actuator
 from studio.plant.build import Plant, build_plant
 from studio.plant.discretise import DiscreteTransferFunction, zoh
 from studio.plant.gramians import gramians, hankel_singular_values
-from studio.plant.realisation import StateSpace, block_realisation, companion_realisation, modal_realisation, stable_split
+from studio.plant.realisation import (
+    StateSpace,
+    block_realisation,
+    companion_realisation,
+    modal_realisation,
+    stable_split,
+)
 from studio.plant.transfer import TransferFunction
 
 __all__ = [

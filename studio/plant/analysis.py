@@ -7,7 +7,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from studio.plant.gramians import gramians, hankel_singular_values, hsv_check, hsv_second_method
-from studio.plant.realisation import StateSpace, block_realisation, companion_realisation, modal_realisation, stable_split
+from studio.plant.realisation import (
+    StateSpace,
+    block_realisation,
+    companion_realisation,
+    modal_realisation,
+    stable_split,
+)
 from studio.plant.transfer import TransferFunction
 
 NEAR_CANCELLATION = 1e-6  # relative pole-zero distance that counts as a cancellation
@@ -66,7 +72,11 @@ def analyse_hom(tf: TransferFunction) -> HomAnalysis:
     split = stable_split(tf)
     bm = block_realisation(tf)
     modes = tuple(
-        Mode(pole=complex(p), natural_frequency=float(abs(p)), damping=float(-p.real / abs(p)) if p != 0 else float("nan"))
+        Mode(
+            pole=complex(p),
+            natural_frequency=float(abs(p)),
+            damping=float(-p.real / abs(p)) if p != 0 else float("nan"),
+        )
         for p in poles
     )
     hsv, checks = None, []
@@ -74,7 +84,9 @@ def analyse_hom(tf: TransferFunction) -> HomAnalysis:
         # of the stable part (all of it for a stable plant), as MATLAB's hsvd reports the stable ones
         A, B, C, D = split.stable.state_space()
         stable_part = StateSpace(A, B, C, D, realisation.form)
-        if stable and all(np.array_equal(x, y) for x, y in zip((A, B, C), (realisation.A, realisation.B, realisation.C))):
+        if stable and all(
+            np.array_equal(x, y) for x, y in zip((A, B, C), (realisation.A, realisation.B, realisation.C))
+        ):
             stable_part = realisation  # the same matrices: its Gramians are solved once, for the HSV and the verdict
         hsv = hankel_singular_values(stable_part)
         if stable:
@@ -87,14 +99,20 @@ def analyse_hom(tf: TransferFunction) -> HomAnalysis:
         modes=modes,
         hankel_singular_values=hsv,
         realisation=realisation,
-        minimality=_minimality(tf, poles, zeros, realisation, hsv, stable),
+        minimality=_minimality(tf, poles, zeros, realisation, hsv, stable, _hsv_error(checks)),
         unstable_order=split.unstable_order,
         realisation_condition=bm.condition,
         checks=tuple(checks),
     )
 
 
-def _minimality(tf, poles, zeros, realisation, hsv, stable: bool) -> Minimality:
+def _hsv_error(checks: list) -> float:
+    """The HSV's relative accuracy (of sigma_1): the two methods' disagreement, at least n eps."""
+    gaps = [c.get("value") for c in checks if c.get("name") == "hsv_two_methods" and c.get("value") is not None]
+    return max([float(np.finfo(float).eps), *gaps])
+
+
+def _minimality(tf, poles, zeros, realisation, hsv, stable: bool, hsv_error: float = 0.0) -> Minimality:
     if zeros.size:
         distance = np.min(np.abs(poles[:, None] - zeros[None, :]), axis=1) / np.maximum(np.abs(poles), 1.0)
     else:
@@ -116,7 +134,9 @@ def _minimality(tf, poles, zeros, realisation, hsv, stable: bool) -> Minimality:
 
     closest = int(np.argmin(distance)) if distance.size else None
     cancels = bool(distance.size and distance[closest] < NEAR_CANCELLATION)
-    negligible = hsv_ratio is not None and hsv_ratio < NEGLIGIBLE_HSV
+    # negligible only beyond the HSV's own error: a small sigma_min known to 1e-8 of sigma_1
+    # is not evidence of a missing state (rounding would decide the verdict)
+    negligible = hsv_ratio is not None and hsv_ratio + hsv_error < NEGLIGIBLE_HSV
     minimal = not cancels and not negligible
     parts = []
     if distance.size and np.isfinite(distance[closest]):

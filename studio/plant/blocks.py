@@ -21,7 +21,8 @@ import numpy as np
 import scipy.linalg
 import scipy.linalg.lapack as lapack
 
-from studio.plant.block_time import expm_response, block_response
+from studio.plant.block_time import block_response, expm_response
+from studio.plant.rounding import LARGE_BLOCK, solve_response_error
 
 SEPARATION = 100.0  # largest ‖X‖ of an accepted decoupling: the split costs at most ~4 digits
 MAX_CONDITION = 1e6  # bound on the product of the splits' condition numbers: beyond it the rest stays one block
@@ -29,7 +30,7 @@ PAIR_CONDITION = 100.0  # a 2x2 block whose eigenvectors are worse conditioned s
 
 
 CANCELLATION = 1e4  # parts' responses this much larger than their sum (geometric mean): cancelling residues
-LARGE_BLOCK = 64  # above this size a block's frequency response goes through its complex Schur form
+
 
 @dataclass(frozen=True)
 class Block:
@@ -66,6 +67,11 @@ class Block:
         for i, si in enumerate(s):
             out[i] = ct @ scipy.linalg.solve_triangular(si * eye - T, bt, check_finite=False)
         return out
+
+    def response_error(self, s: np.ndarray) -> np.ndarray:
+        """A first-order bound of the rounding error of :meth:`response` at the points ``s``
+        (:func:`studio.plant.rounding.solve_response_error`)."""
+        return solve_response_error(self.A, self.b, self.c, s, self.eigenvalues)
 
     @cached_property
     def complex_schur(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -124,7 +130,9 @@ class BlockModal:
         return np.concatenate(parts).astype(complex) if parts else np.empty(0, complex)
 
     def __neg__(self) -> BlockModal:
-        return BlockModal(self.poles, -self.residues, tuple(Block(b.A, b.b, -b.c) for b in self.blocks), -self.D, self.condition)
+        return BlockModal(
+            self.poles, -self.residues, tuple(Block(b.A, b.b, -b.c) for b in self.blocks), -self.D, self.condition
+        )
 
     def __add__(self, other: BlockModal) -> BlockModal:
         """Parallel connection (the blocks side by side)."""

@@ -43,7 +43,11 @@ class DiscreteTransferFunction:
     def zeros(self) -> np.ndarray:
         if self.num is None:
             return self.ss.zeros()
-        return np.roots(np.trim_zeros(self.num, "f")).astype(complex) if np.count_nonzero(self.num) > 1 else np.empty(0, complex)
+        return (
+            np.roots(np.trim_zeros(self.num, "f")).astype(complex)
+            if np.count_nonzero(self.num) > 1
+            else np.empty(0, complex)
+        )
 
     def __call__(self, z) -> np.ndarray:
         z = np.asarray(z, dtype=complex)
@@ -56,8 +60,13 @@ COEFFICIENT_TOLERANCE = 1e-6  # relative to the peak of |G(e^{jw})|: beyond it t
 MAX_COEFFICIENT_ORDER = 100  # the expansion is not even tried above this order (it cannot be accurate)
 
 
-def zoh(tf: TransferFunction, sampling_time: float, delay: float = 0.0, keep_coefficients: bool = False,
-        measure: bool = True) -> DiscreteTransferFunction:
+def zoh(
+    tf: TransferFunction,
+    sampling_time: float,
+    delay: float = 0.0,
+    keep_coefficients: bool = False,
+    measure: bool = True,
+) -> DiscreteTransferFunction:
     """ZOH-discretise ``e^{-s delay} tf`` at ``sampling_time`` seconds.
 
     ``keep_coefficients`` keeps num/den even where they disagree with the state space (a design
@@ -102,10 +111,21 @@ def zoh(tf: TransferFunction, sampling_time: float, delay: float = 0.0, keep_coe
         B1 = (Phi_rest @ Btheta)[:, 0]
     extra = d + (1 if theta else 0)
     poles_d = np.concatenate([np.exp(bm.eigenvalues * sampling_time), np.zeros(extra)]).astype(complex)
-    ss = SampledStateSpace(Phi=Ad, Gamma0=B0[:, 0], Gamma1=B1, C_x=C[0], D_x=float(D), sizes=tuple(sizes),
-                           samples=d, sampling_time=sampling_time, poles=poles_d)
+    ss = SampledStateSpace(
+        Phi=Ad,
+        Gamma0=B0[:, 0],
+        Gamma1=B1,
+        C_x=C[0],
+        D_x=float(D),
+        sizes=tuple(sizes),
+        samples=d,
+        sampling_time=sampling_time,
+        poles=poles_d,
+    )
     if n + extra > MAX_COEFFICIENT_ORDER and not keep_coefficients:
-        return DiscreteTransferFunction(num=None, den=None, sampling_time=sampling_time, ss=ss, coefficient_error=float("inf"))
+        return DiscreteTransferFunction(
+            num=None, den=None, sampling_time=sampling_time, ss=ss, coefficient_error=float("inf")
+        )
     with np.errstate(over="ignore", invalid="ignore"):
         den = np.real(np.poly(poles_d)) if n + extra else np.ones(1)
     num = _numerator_by_fft(ss, den)
@@ -188,20 +208,29 @@ def zoh_coefficients_check(gd: DiscreteTransferFunction) -> dict:
     error = gd.coefficient_error
     if kept and not error <= COEFFICIENT_TOLERANCE:
         return {
-            "name": "zoh_coefficients", "passed": False, "value": error, "limit": COEFFICIENT_TOLERANCE,
+            "name": "zoh_coefficients",
+            "passed": False,
+            "value": error,
+            "limit": COEFFICIENT_TOLERANCE,
             "detail": f"num/den (kept: the design needs its polynomials) are off by {error:.2g} of the peak on the unit "
-                      "circle against the sampled state space",
+            "circle against the sampled state space",
         }
     return {
         "name": "zoh_coefficients",
         "passed": bool(kept),
         "value": error if np.isfinite(error) else None,
         "limit": COEFFICIENT_TOLERANCE,
-        "detail": (f"num/den agree with the sampled state space to {error:.2g} of the peak on the unit circle" if kept else
-                   ("num/den not formed (order above {}): poles, zeros, margins and closed loops come from the sampled state "
-                    "space".format(MAX_COEFFICIENT_ORDER) if not np.isfinite(error) else
-                    f"num/den would be off by {error:.2g} of the peak on the unit circle (poles crowded near z = 1): "
-                    "dropped; poles, zeros, margins and closed loops come from the sampled state space")),
+        "detail": (
+            f"num/den agree with the sampled state space to {error:.2g} of the peak on the unit circle"
+            if kept
+            else (
+                f"num/den not formed (order above {MAX_COEFFICIENT_ORDER}): poles, zeros, margins and closed loops come from the sampled state "
+                "space"
+                if not np.isfinite(error)
+                else f"num/den would be off by {error:.2g} of the peak on the unit circle (poles crowded near z = 1): "
+                "dropped; poles, zeros, margins and closed loops come from the sampled state space"
+            )
+        ),
     }
 
 

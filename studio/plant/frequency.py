@@ -5,8 +5,15 @@ from __future__ import annotations
 import numpy as np
 
 
-def resonance_grid(poles: np.ndarray, points: int, below: float = 100.0, above: float = 10.0, spread: float = 3.0,
-                   per_mode: int = 13, modes: int | None = None) -> np.ndarray:
+def resonance_grid(
+    poles: np.ndarray,
+    points: int,
+    below: float = 100.0,
+    above: float = 10.0,
+    spread: float = 3.0,
+    per_mode: int = 13,
+    modes: int | None = None,
+) -> np.ndarray:
     """0, a log grid of ``points`` from the slowest pole's frequency / ``below`` to the fastest's
     x ``above``, and ``per_mode`` points within ``spread`` half-bandwidths |Re p| of each complex
     pole's damped frequency |Im p| (``modes``: only that many, the least damped), sorted.

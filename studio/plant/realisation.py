@@ -282,8 +282,16 @@ def transmission_zeros(A, B, C, D: float) -> np.ndarray:
     n = A.shape[0]
     if n == 0:
         return np.empty(0, complex)
-    nu, *_, Af, Bf = ab08nd(n, 1, 1, np.asarray(A, float), np.asarray(B, float).reshape(n, 1),
-                            np.asarray(C, float).reshape(1, n), np.array([[float(D)]]), equil="S")
+    nu, *_, Af, Bf = ab08nd(
+        n,
+        1,
+        1,
+        np.asarray(A, float),
+        np.asarray(B, float).reshape(n, 1),
+        np.asarray(C, float).reshape(1, n),
+        np.array([[float(D)]]),
+        equil="S",
+    )
     if nu == 0:
         return np.empty(0, complex)
     return scipy.linalg.eigvals(Af[:nu, :nu], Bf[:nu, :nu]).astype(complex)

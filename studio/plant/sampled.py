@@ -13,6 +13,7 @@ from functools import cached_property
 import numpy as np
 
 from studio.plant.blocks import Block
+from studio.plant.rounding import ROUNDING
 
 
 @dataclass(frozen=True)
@@ -121,6 +122,35 @@ class SampledStateSpace:
                 g = g * flat ** (-float(self.samples))
         return g.reshape(z.shape)
 
+    def response_error(self, z) -> np.ndarray:
+        """A first-order bound of the rounding error of :meth:`response` at the points ``z``
+        (the solves' componentwise bounds, block by block; see :meth:`Block.response_error`)."""
+        flat = np.asarray(z, dtype=complex).ravel()
+        err = np.zeros(flat.shape)
+        singles = np.array([sl.start for sl, _, _ in self._blocks if sl.stop - sl.start == 1], dtype=int)
+        if singles.size:  # the dense blocks' bound for m = 1: |c g| (|z| + |phi| + |z - phi|) / |z - phi|^2
+            phi = self.Phi[singles, singles]
+            with np.errstate(divide="ignore"):
+                gap = np.abs(flat[:, None] - phi[None, :])
+                formed = np.abs(flat)[:, None] + np.abs(phi)[None, :]
+                factor = np.where(ROUNDING * formed < 0.5 * gap, (formed + gap) / gap**2, np.inf)
+            gains = np.abs(self.Gamma0[singles]) + (np.abs(self.Gamma1[singles]) if self.Gamma1 is not None else 0.0)
+            err += ROUNDING * factor @ (np.abs(self.C_x[singles]) * gains)
+        for sl, blk, blk_late in self._blocks:
+            if sl.stop - sl.start == 1:
+                continue
+            err += blk.response_error(flat)
+            if blk_late is not None:
+                err += blk_late.response_error(flat) / np.abs(flat)
+        err += ROUNDING * abs(self.D_x)
+        if self.samples:
+            err = err * np.abs(flat) ** (-float(self.samples))
+        return err.reshape(np.shape(z))
+
+    def frequency_response_error(self, w) -> np.ndarray:
+        """:meth:`response_error` at e^{j w Ts}."""
+        return self.response_error(np.exp(1j * np.asarray(w, float) * self.sampling_time))
+
     def frequency_response(self, w) -> np.ndarray:
         """G(e^{j w Ts}) at the angular frequencies ``w`` (rad/s)."""
         return self.response(np.exp(1j * np.asarray(w, float) * self.sampling_time))
@@ -186,9 +216,18 @@ def sampled_state_space(A, B, C, D: float, sampling_time: float, samples: int = 
     Ab, Bb, Cb, Db = bm.state_space()
     sizes = block_sizes(bm)
     poles = np.concatenate([bm.eigenvalues, np.zeros(int(samples))]).astype(complex)
-    return SampledStateSpace(Phi=Ab, Gamma0=Bb[:, 0], Gamma1=None, C_x=Cb[0], D_x=float(Db), sizes=sizes,
-                             samples=int(samples), sampling_time=float(sampling_time), poles=poles,
-                             given=(A, B, C, float(D)))
+    return SampledStateSpace(
+        Phi=Ab,
+        Gamma0=Bb[:, 0],
+        Gamma1=None,
+        C_x=Cb[0],
+        D_x=float(Db),
+        sizes=sizes,
+        samples=int(samples),
+        sampling_time=float(sampling_time),
+        poles=poles,
+        given=(A, B, C, float(D)),
+    )
 
 
 def block_sizes(bm) -> tuple[int, ...]:

@@ -50,7 +50,9 @@ def check_memory(n: int, where: str) -> None:
         )
 
 
-def state_space_matrices(spec: StateSpaceSpec, base: Path | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+def state_space_matrices(
+    spec: StateSpaceSpec, base: Path | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """(A, B, C, D) of the SISO channel the spec names: A n x n, B n x 1, C 1 x n, D a number.
 
     Examples
@@ -94,7 +96,9 @@ def state_space_matrices(spec: StateSpaceSpec, base: Path | None = None) -> tupl
         raise ProblemError(f"{KEY}.output: the model has {p} output(s), numbered from 0 (got {spec.output})")
     b, c = B[:, [spec.input]], C[[spec.output], :]
     if not np.any(b) or not np.any(c):
-        raise ProblemError(f"{where}: the chosen channel has B or C identically zero (input {spec.input}, output {spec.output})")
+        raise ProblemError(
+            f"{where}: the chosen channel has B or C identically zero (input {spec.input}, output {spec.output})"
+        )
     return A, b, c, float(D[spec.output, spec.input])
 
 
@@ -118,7 +122,9 @@ def _read_npz(path: Path, where: str) -> dict:
             return {k: data[k] for k in ("A", "B", "C", "D") if k in data.files}
     except ValueError as exc:
         if "allow_pickle" in str(exc):
-            raise ProblemError(f"{where}: holds an object array, which is never unpickled: store numeric arrays") from None
+            raise ProblemError(
+                f"{where}: holds an object array, which is never unpickled: store numeric arrays"
+            ) from None
         raise ProblemError(f"{where}: not a readable .npz archive: {one_line(exc, 200)}") from None
     except (OSError, zipfile.BadZipFile, EOFError) as exc:
         raise ProblemError(f"{where}: not a readable .npz archive: {exc.__class__.__name__}") from None

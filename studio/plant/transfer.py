@@ -106,9 +106,7 @@ class TransferFunction:
             return _ratio(self.num, self.den, s)
 
     def __mul__(self, other: TransferFunction) -> TransferFunction:
-        return TransferFunction.from_coefficients(
-            np.polymul(self.num, other.num), np.polymul(self.den, other.den)
-        )
+        return TransferFunction.from_coefficients(np.polymul(self.num, other.num), np.polymul(self.den, other.den))
 
 
 def _ratio(num: np.ndarray, den: np.ndarray, s: np.ndarray) -> np.ndarray:

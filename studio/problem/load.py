@@ -47,9 +47,7 @@ class _Loader(yaml.SafeLoader):
             except TypeError:
                 continue  # an unhashable key: the base constructor reports it
             if duplicate:
-                raise yaml.constructor.ConstructorError(
-                    None, None, f"duplicate key {_shown(key)}", key_node.start_mark
-                )
+                raise yaml.constructor.ConstructorError(None, None, f"duplicate key {_shown(key)}", key_node.start_mark)
             seen.add(key)
         return super().construct_mapping(node, deep=deep)
 
@@ -109,7 +107,9 @@ def read_text_file(path: Path, limit: int) -> str:
         with open(path, "rb") as handle:
             data = handle.read(limit + 1)
     except OSError as exc:
-        raise ProblemError(f"{where}: cannot read: {exc.__class__.__name__}: {_flat(exc.strerror or str(exc))}") from None
+        raise ProblemError(
+            f"{where}: cannot read: {exc.__class__.__name__}: {_flat(exc.strerror or str(exc))}"
+        ) from None
     if len(data) > limit:
         raise ProblemError(f"{where}: file above the {limit}-byte limit")
     try:

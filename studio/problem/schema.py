@@ -10,14 +10,26 @@ from typing import Annotated, Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from studio.problem.types import (  # noqa: F401 - re-exported: the schema's public names
-    COEFFICIENT_LIMIT, Coefficient, Finite, Fraction, NonNegative, Positive, Seed, Strict,
-)
-from studio.problem.uncertainty import (  # noqa: F401
-    MAX_SAMPLES, NormalDistribution, NormalParameters, RelativeRange, UncertaintySpec, UniformRange,
-)
 from studio.problem.poles import ClosedLoopPoles, ContinuousPair, Tracking  # noqa: F401
 from studio.problem.synthesis import SynthesisDesign, SynthesisGoals, SynthesisSearch  # noqa: F401
+from studio.problem.types import (  # noqa: F401 - re-exported: the schema's public names
+    COEFFICIENT_LIMIT,
+    Coefficient,
+    Finite,
+    Fraction,
+    NonNegative,
+    Positive,
+    Seed,
+    Strict,
+)
+from studio.problem.uncertainty import (  # noqa: F401
+    MAX_SAMPLES,
+    NormalDistribution,
+    NormalParameters,
+    RelativeRange,
+    UncertaintySpec,
+    UniformRange,
+)
 
 
 class Polynomials(Strict):
@@ -169,7 +181,9 @@ class PlantSpec(Strict):
     def _exactly_one(self) -> PlantSpec:
         given = [k for k in ("transfer_function", "zpk", "state_space", "physical") if getattr(self, k) is not None]
         if len(given) != 1:
-            raise ValueError(f"give exactly one of transfer_function, zpk, state_space or physical, got {given or 'none'}")
+            raise ValueError(
+                f"give exactly one of transfer_function, zpk, state_space or physical, got {given or 'none'}"
+            )
         order = None
         if self.transfer_function is not None:
             order = len(self.transfer_function.den) - 1
@@ -305,7 +319,9 @@ class SimulationSpec(Strict):
 
 class ReportSpec(Strict):
     formats: list[Literal["html", "pdf"]] = ["html", "pdf"]
-    interactive: bool = True  # report.html's figures as Plotly plots (about 6 MB), or as the PDF's SVGs (well under 1 MB)
+    interactive: bool = (
+        True  # report.html's figures as Plotly plots (about 6 MB), or as the PDF's SVGs (well under 1 MB)
+    )
 
 
 class DiscreteCoefficients(Strict):

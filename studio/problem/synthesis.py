@@ -29,7 +29,9 @@ class SynthesisSearch(Strict):
 
     natural_frequencies: list[Positive] | None = Field(None, min_length=1, max_length=200)
     dampings: list[Positive] = Field([0.7, 1.0], min_length=1, max_length=20)
-    auxiliary: list[Annotated[float, Field(gt=-1, lt=1, allow_inf_nan=False)]] = Field([0.2, 0.5], min_length=1, max_length=20)
+    auxiliary: list[Annotated[float, Field(gt=-1, lt=1, allow_inf_nan=False)]] = Field(
+        [0.2, 0.5], min_length=1, max_length=20
+    )
     fir_lengths: list[Annotated[int, Field(ge=1, le=60)]] = Field([4, 8, 16], min_length=1, max_length=10)
     grid_points: int = Field(300, ge=20, le=20000)
     refine: bool = True  # a second pass at intermediate natural frequencies around the best

@@ -8,6 +8,7 @@ from pydantic import Discriminator, Field, Tag, model_validator
 
 from studio.problem.types import Finite, Seed, Strict
 
+
 class RelativeRange(Strict):
     """Uniform within ±``relative`` (a fraction) of the nominal value."""
 
@@ -40,9 +41,14 @@ def _distribution(value) -> str | None:
 
 
 UncertainParameter = Annotated[
-    Annotated[RelativeRange, Tag("relative")] | Annotated[UniformRange, Tag("uniform")] | Annotated[NormalDistribution, Tag("normal")],
-    Discriminator(_distribution, custom_error_type="distribution",
-                  custom_error_message="give one of {relative: r}, {uniform: [low, high]} or {normal: {mean, std}}"),
+    Annotated[RelativeRange, Tag("relative")]
+    | Annotated[UniformRange, Tag("uniform")]
+    | Annotated[NormalDistribution, Tag("normal")],
+    Discriminator(
+        _distribution,
+        custom_error_type="distribution",
+        custom_error_message="give one of {relative: r}, {uniform: [low, high]} or {normal: {mean, std}}",
+    ),
 ]
 MAX_SAMPLES = 10_000_000
 

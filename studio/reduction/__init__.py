@@ -3,10 +3,10 @@
 from studio.reduction.baselines import balanced_truncation, hankel_lower_bound
 from studio.reduction.ga import GAResult, run_ga
 from studio.reduction.norms import ErrorSignal, Norms, l1_norm
-from studio.reduction.target import error_norms
 from studio.reduction.refine import RefineResult, refine
 from studio.reduction.rom import RomParametrisation
 from studio.reduction.stage import ReducedModel, Reduction, reduce_model
+from studio.reduction.target import error_norms
 
 __all__ = [
     "ErrorSignal",

@@ -35,41 +35,75 @@ def reduction_checks(norms: dict[str, Norms], hsv: np.ndarray | None, models: di
         if hsv is not None and hinf is not None:
             k = models[name].order - n_u
             bound = hankel_lower_bound(hsv, k)
-            out.append(check(
-                "hankel_bound", bool(bound <= hinf * (1 + SLACK)),
-                f"sigma_{k + 1} = {bound:.6g} <= ||G - G_r||_inf = {hinf:.6g} (Glover)", name, hinf, bound,
-            ))
+            out.append(
+                check(
+                    "hankel_bound",
+                    bool(bound <= hinf * (1 + SLACK)),
+                    f"sigma_{k + 1} = {bound:.6g} <= ||G - G_r||_inf = {hinf:.6g} (Glover)",
+                    name,
+                    hinf,
+                    bound,
+                )
+            )
         if hinf is not None and n.l1 is not None:
             tail = n.l1_tail_bound or 0.0
             if tail > TAIL_SHARE * max(n.l1, hinf):
                 # the L1 beyond the horizon is not known well enough for the inequality to say anything
-                out.append(check(
-                    "hinf_below_l1", None,
-                    f"skipped: the L1 tail bound {tail:.3g} is not negligible against L1 = {n.l1:.6g}", name, hinf, n.l1,
-                ))
+                out.append(
+                    check(
+                        "hinf_below_l1",
+                        None,
+                        f"skipped: the L1 tail bound {tail:.3g} is not negligible against L1 = {n.l1:.6g}",
+                        name,
+                        hinf,
+                        n.l1,
+                    )
+                )
             else:
-                out.append(check(
-                    "hinf_below_l1", bool(hinf <= n.l1 * (1 + SLACK) + tail),
-                    f"||G - G_r||_inf = {hinf:.6g} <= ||g - g_r||_1 = {n.l1:.6g}", name, hinf, n.l1,
-                ))
+                out.append(
+                    check(
+                        "hinf_below_l1",
+                        bool(hinf <= n.l1 * (1 + SLACK) + tail),
+                        f"||G - G_r||_inf = {hinf:.6g} <= ||g - g_r||_1 = {n.l1:.6g}",
+                        name,
+                        hinf,
+                        n.l1,
+                    )
+                )
         if hinf is not None and n.hinf_sweep is not None:
-            out.append(check(
-                "hinf_two_methods", bool(n.hinf_sweep <= hinf * (1 + SLACK)),
-                f"frequency sweep {n.hinf_sweep:.6g} <= AB13DD {hinf:.6g}", name, n.hinf_sweep, hinf,
-            ))
+            out.append(
+                check(
+                    "hinf_two_methods",
+                    bool(n.hinf_sweep <= hinf * (1 + SLACK)),
+                    f"frequency sweep {n.hinf_sweep:.6g} <= AB13DD {hinf:.6g}",
+                    name,
+                    n.hinf_sweep,
+                    hinf,
+                )
+            )
         if n.ise is not None and n.ise_gramian is not None:
             gap = abs(n.ise - n.ise_gramian)
             scale = max(abs(n.ise), abs(n.ise_gramian), 1e-300)
-            out.append(check(
-                "ise_two_methods", bool(gap <= ISE_AGREEMENT * scale),
-                f"ISE by Gauss-Legendre quadrature {n.ise:.6g} against the Gramian c P c' {n.ise_gramian:.6g}",
-                name, gap / scale, ISE_AGREEMENT,
-            ))
+            out.append(
+                check(
+                    "ise_two_methods",
+                    bool(gap <= ISE_AGREEMENT * scale),
+                    f"ISE by Gauss-Legendre quadrature {n.ise:.6g} against the Gramian c P c' {n.ise_gramian:.6g}",
+                    name,
+                    gap / scale,
+                    ISE_AGREEMENT,
+                )
+            )
         if n.l1 is not None and n.l1_tail_bound is not None:
             share = n.l1_tail_bound / n.l1 if n.l1 > 0 else (0.0 if n.l1_tail_bound == 0 else np.inf)
-            out.append(check(
-                "l1_horizon", bool(share <= TAIL_SHARE),
-                f"L1 tail beyond the horizon {n.horizon:.4g} s is at most {n.l1_tail_bound:.3g} ({share:.2g} of L1)",
-                name, share, TAIL_SHARE,
-            ))
+            out.append(
+                check(
+                    "l1_horizon",
+                    bool(share <= TAIL_SHARE),
+                    f"L1 tail beyond the horizon {n.horizon:.4g} s is at most {n.l1_tail_bound:.3g} ({share:.2g} of L1)",
+                    name,
+                    share,
+                    TAIL_SHARE,
+                )
+            )
     return out

@@ -14,6 +14,11 @@ One generation, as MATLAB's ``gaoptimset`` documents it:
 6. Gaussian mutation: parent + N(0, sigma_g^2) per gene, sigma_g = scale * (1 - shrink * g/G)
    times the width of the initial range of that gene.
 
+Ranking: scores are ranked to :data:`RANK_DIGITS` significant bits (about nine decimal
+digits), ties by position. A score is accurate to rounding only, and rounding differs between
+BLAS kernels: two near-equal children ranked by their last bits would send the search down a
+different path on another machine.
+
 Stopping: ``generations`` reached, or the best fitness improved on average by at most
 ``function_tolerance`` (relative, per generation) over the last ``stall_generations``.
 Table 1's "mutation fraction" has no meaning for MATLAB's Gaussian mutation (it mutates
@@ -30,6 +35,7 @@ import numpy as np
 from studio.problem.schema import GASettings
 
 BatchFitness = Callable[[np.ndarray], np.ndarray]
+RANK_DIGITS = 30  # binary digits of a score that decide its rank (2^-30 ~ 9e-10 relative)
 
 
 @dataclass(frozen=True)
@@ -83,7 +89,7 @@ def run_ga(
     reason = "maximum generations"
 
     for gen in range(settings.generations):
-        order = np.argsort(scores, kind="stable")
+        order = rank_order(scores)
         pop, scores = pop[order], scores[order]
         best_hist.append(scores[0])
         finite = scores[np.isfinite(scores)]
@@ -108,7 +114,7 @@ def run_ga(
         pop = np.vstack([pop[:n_elite], kids])
         scores = np.concatenate([scores[:n_elite], kid_scores])
     else:
-        order = np.argsort(scores, kind="stable")
+        order = rank_order(scores)
         pop, scores = pop[order], scores[order]
         best_hist.append(scores[0])
         finite = scores[np.isfinite(scores)]
@@ -123,6 +129,20 @@ def run_ga(
         evaluations=evaluations,
         stop_reason=reason,
     )
+
+
+def rank_order(scores: np.ndarray) -> np.ndarray:
+    """Indices that sort ``scores`` by their first :data:`RANK_DIGITS` bits, ties by position.
+
+    Examples
+    --------
+    >>> rank_order(np.array([2.0, 1.0 + 1e-12, 1.0, np.inf])).tolist()
+    [1, 2, 0, 3]
+    """
+    mantissa, exponent = np.frexp(np.asarray(scores, dtype=float))
+    finite = np.isfinite(scores)
+    coarse = np.where(finite, np.ldexp(np.round(np.ldexp(mantissa, RANK_DIGITS)), exponent - RANK_DIGITS), scores)
+    return np.argsort(coarse, kind="stable")
 
 
 def _safe(scores: np.ndarray) -> np.ndarray:

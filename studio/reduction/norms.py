@@ -55,7 +55,7 @@ class ErrorSignal:
         """The stable parts' difference; the unstable parts must cancel (studio's ROMs keep them)."""
         h, r = stable_split(hom), stable_split(rom)
         if h.unstable_order or r.unstable_order:
-            if not _same_unstable_part(h.unstable, r.unstable):
+            if not same_unstable_part(h.unstable, r.unstable):
                 raise NumericalError("the error system is unstable: the ROM does not keep the HOM's unstable part")
         return cls.of(h.stable - r.stable)
 
@@ -107,13 +107,18 @@ def timescales(lam: np.ndarray) -> np.ndarray:
     return np.minimum(1.0 / (-lam.real), period)
 
 
-def _same_unstable_part(a: TransferFunction, b: TransferFunction) -> bool:
+def same_unstable_part(a: TransferFunction, b: TransferFunction) -> bool:
     if a.order != b.order:
         return False
     scale = max(np.max(np.abs(a.num)), 1e-300)
     return bool(
         np.allclose(a.den, b.den, rtol=1e-9, atol=1e-12 * np.max(np.abs(a.den)))
-        and np.allclose(np.pad(a.num, (a.den.size - a.num.size, 0)), np.pad(b.num, (b.den.size - b.num.size, 0)), rtol=1e-9, atol=1e-12 * scale)
+        and np.allclose(
+            np.pad(a.num, (a.den.size - a.num.size, 0)),
+            np.pad(b.num, (b.den.size - b.num.size, 0)),
+            rtol=1e-9,
+            atol=1e-12 * scale,
+        )
     )
 
 
@@ -160,7 +165,9 @@ def automatic_horizon(e: ErrorSignal, tolerance: float = TAIL_TOLERANCE) -> floa
     return T
 
 
-def l1_norm(e: ErrorSignal, horizon: float | None = None, grid: np.ndarray | None = None) -> tuple[float, float, float, int]:
+def l1_norm(
+    e: ErrorSignal, horizon: float | None = None, grid: np.ndarray | None = None
+) -> tuple[float, float, float, int]:
     """Accurate L1 norm of e on [0, horizon] (automatic if None), on ``grid`` if given.
 
     Returns
@@ -215,7 +222,9 @@ def adaptive_grid(e: ErrorSignal, horizon: float, per_timescale: int = SAMPLES_P
         If the grid would exceed ``MAX_GRID`` points (an error signal too stiff for the
         horizon, e.g. a ROM pole decades slower than the HOM's fastest oscillation).
     """
-    peak = max(float(np.sum(np.abs(e.residues))) + sum(np.linalg.norm(b.b) * np.linalg.norm(b.c) for b in e.blocks), 1e-300)
+    peak = max(
+        float(np.sum(np.abs(e.residues))) + sum(np.linalg.norm(b.b) * np.linalg.norm(b.c) for b in e.blocks), 1e-300
+    )
     decay = -e.poles.real
     fade = list(np.log(np.maximum(np.abs(e.residues) / (1e-16 * peak), 1.0)) / decay) if e.poles.size else []
     scales = list(timescales(e.poles))
@@ -333,7 +342,7 @@ def error_norms_between(
     """
     e = ErrorSignal.of(hom - rom)
     sse = float(e.system(np.zeros(1))[0].real)
-    want = (lambda name: only is None or only == name)
+    want = lambda name: only is None or only == name
     failures: list[tuple[str, str]] = []
 
     def guarded(names: tuple[str, ...], compute):

@@ -113,11 +113,13 @@ def _refine_l1(hom, rom, x0, criterion, accurate_error, max_iterations, toleranc
     current = np.clip(x0, *_bounds(rom, hom))
     err = accurate_error(current)
     radius, iterations, status, rounds = 0.5, 0, "Solve_Succeeded", 0
-    for rounds in range(1, MAX_ROUNDS + 1):
+    for rounds in range(1, MAX_ROUNDS + 1):  # noqa: B007 -- the count of rounds run is returned
         model = _l1_model(hom, rom, current, horizon, impulse_fn, d_impulse)
         lower = np.maximum(current - radius * (1 + np.abs(current)), model.lbx)
         upper = np.minimum(current + radius * (1 + np.abs(current)), model.ubx)
-        solver = ca.nlpsol("l1_model", "ipopt", model.nlp, {**_IPOPT, "ipopt.max_iter": max_iterations, "ipopt.tol": tolerance})
+        solver = ca.nlpsol(
+            "l1_model", "ipopt", model.nlp, {**_IPOPT, "ipopt.max_iter": max_iterations, "ipopt.tol": tolerance}
+        )
         sol = solver(x0=current, lbx=lower, ubx=upper)
         stats = solver.stats()
         iterations += int(stats["iter_count"])
@@ -200,7 +202,7 @@ def _refine_by_rounds(hom, rom, x0, criterion, accurate_error, max_iterations, t
     err = accurate_error(current)
     iterations, status, rounds = 0, "not run", 0
     extra = np.zeros(0)  # H-infinity: peak frequencies of earlier candidates, kept in the grid
-    for rounds in range(1, HINF_ROUNDS + 1 if criterion == "hinf" else 4):
+    for rounds in range(1, HINF_ROUNDS + 1 if criterion == "hinf" else 4):  # noqa: B007 -- returned
         if criterion == "hinf":
             nlp, lbx, ubx, lbg, ubg, xinit = _hinf_problem(hom, rom, current, extra)
         else:

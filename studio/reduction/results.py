@@ -10,8 +10,13 @@ def reduction_record(r: Reduction, notes: tuple[str, ...] = ()) -> model.Reducti
     """The record results.json's ``reduction`` holds; ``notes`` are appended to the stage's own."""
     run = r.ga_run
     ga = model.GaModel(
-        num=r.ga.tf.num, den=r.ga.tf.den, error=r.ga.error, seconds=r.ga.seconds,
-        evaluations=run.evaluations, generations=run.generations, stop_reason=run.stop_reason,
+        num=r.ga.tf.num,
+        den=r.ga.tf.den,
+        error=r.ga.error,
+        seconds=r.ga.seconds,
+        evaluations=run.evaluations,
+        generations=run.generations,
+        stop_reason=run.stop_reason,
         history=model.History(run.history_best, run.history_mean),
     )
     baselines = {}
@@ -19,7 +24,11 @@ def reduction_record(r: Reduction, notes: tuple[str, ...] = ()) -> model.Reducti
         info = r.published.get(name)
         extra = {}
         if info is not None:
-            extra = {"source": info["source"], "published_error": info["error"], "published_criterion": info["criterion"]}
+            extra = {
+                "source": info["source"],
+                "published_error": info["error"],
+                "published_criterion": info["criterion"],
+            }
             if info["error"] is not None and info["criterion"] == r.criterion and m.error is not None:
                 extra["relative_difference"] = (m.error - info["error"]) / abs(info["error"])
         baselines[name] = model.Baseline(num=m.tf.num, den=m.tf.den, error=m.error, **extra)
@@ -27,9 +36,13 @@ def reduction_record(r: Reduction, notes: tuple[str, ...] = ()) -> model.Reducti
     if r.hybrid is not None:
         ref = r.refinement
         hybrid = model.HybridModel(
-            num=r.hybrid.tf.num, den=r.hybrid.tf.den, error=r.hybrid.error, seconds=r.hybrid.seconds,
+            num=r.hybrid.tf.num,
+            den=r.hybrid.tf.den,
+            error=r.hybrid.error,
+            seconds=r.hybrid.seconds,
             ipopt=model.Ipopt(ref.status, ref.success, ref.iterations, ref.rounds, ref.seconds, list(ref.history)),
-            gradient_norm=ref.gradient_norm, start=r.hybrid_start,
+            gradient_norm=ref.gradient_norm,
+            start=r.hybrid_start,
             improvement_over_ga=(r.ga.error - r.hybrid.error) / r.ga.error if r.ga.error else None,
         )
     return model.Reduction(
@@ -51,7 +64,15 @@ def reduction_record(r: Reduction, notes: tuple[str, ...] = ()) -> model.Reducti
 
 def _norms(n) -> model.Norms:
     return model.Norms(
-        l1=n.l1, ise=n.ise, h2=n.h2, hinf=n.hinf, hinf_frequency=n.hinf_frequency,
-        steady_state_error=n.steady_state_error, l1_tail_bound=n.l1_tail_bound, horizon=n.horizon,
-        zero_crossings=n.zero_crossings, ise_gramian=n.ise_gramian, hinf_sweep=n.hinf_sweep,
+        l1=n.l1,
+        ise=n.ise,
+        h2=n.h2,
+        hinf=n.hinf,
+        hinf_frequency=n.hinf_frequency,
+        steady_state_error=n.steady_state_error,
+        l1_tail_bound=n.l1_tail_bound,
+        horizon=n.horizon,
+        zero_crossings=n.zero_crossings,
+        ise_gramian=n.ise_gramian,
+        hinf_sweep=n.hinf_sweep,
     )

@@ -103,7 +103,9 @@ class RomParametrisation:
             # close (clustered) but distinct poles: residues N(p)/D'(p) from the ROM's own coefficients
             poles = np.roots(tf.den).astype(complex)
             slope = np.polyval(np.polyder(tf.den), poles)
-            if np.any(np.abs(slope) <= 1e-12 * np.max(np.abs(tf.den)) * np.maximum(np.abs(poles), 1.0) ** (tf.order - 1)):
+            if np.any(
+                np.abs(slope) <= 1e-12 * np.max(np.abs(tf.den)) * np.maximum(np.abs(poles), 1.0) ** (tf.order - 1)
+            ):
                 raise ValueError("the ROM has repeated poles: not representable by distinct partial fractions")
             residues = np.polyval(tf.num, poles) / slope
             poles = np.where(np.abs(poles.imag) <= 1e-12 * np.abs(poles), poles.real, poles)

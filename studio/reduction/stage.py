@@ -119,7 +119,13 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
 
     rng = np.random.default_rng(spec.ga.seed)
     t0 = time.perf_counter()
-    ga_run = run_ga(BatchFitness.build(stable, param, criterion), _initial_range(stable, param), spec.ga, rng, on_generation=on_generation)
+    ga_run = run_ga(
+        BatchFitness.build(stable, param, criterion),
+        initial_range(stable, param),
+        spec.ga,
+        rng,
+        on_generation=on_generation,
+    )
     ga_seconds = time.perf_counter() - t0
     ga_stable = param.transfer_function(ga_run.best)
 
@@ -162,15 +168,20 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
                 )
                 continue
             try:
-                runs[name] = refine(stable, param, genes, criterion, accurate, spec.refine.max_iterations, spec.refine.tolerance, horizon)
+                runs[name] = refine(
+                    stable,
+                    param,
+                    genes,
+                    criterion,
+                    accurate,
+                    spec.refine.max_iterations,
+                    spec.refine.tolerance,
+                    horizon,
+                )
             except NumericalError as exc:
                 notes.append(f"the refinement from {name} failed: {exc}")
         if runs:
-            primary = [k for k in ("ga", "balanced_truncation") if k in runs]
-            start = min(primary, key=lambda name: runs[name].error) if primary else next(iter(runs))
-            for name, run in runs.items():  # a published start must be better beyond rounding (1e-9)
-                if name not in primary and run.error < runs[start].error * (1 - TIE):
-                    start = name
+            start = better_start(runs)
             refinement = runs[start]
             hybrid_seconds = ga_seconds + sum(run.seconds for run in runs.values())
             hybrid_stable = param.transfer_function(refinement.genes)
@@ -184,11 +195,14 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
                 )
             if not refinement.success:
                 notes.append(f"IPOPT returned {refinement.status}: the hybrid keeps the best point found before it")
-            if start != "ga" and ("ga" in runs or not skipped_ga):
+            if start != "ga" and (
+                not skipped_ga and "ga" not in runs or "ga" in runs and _beats(runs[start], runs["ga"])
+            ):
                 notes.append(
                     f"the refinement from {start.replace('_', ' ')} ({target.error_to_user(criterion, runs[start].error):.6g}) "
                     f"beat the one from the GA's best ({target.error_to_user(criterion, runs['ga'].error):.6g})"
-                    if "ga" in runs else f"the refinement from the GA's best failed; the hybrid starts from {start.replace('_', ' ')}"
+                    if "ga" in runs
+                    else f"the refinement from the GA's best failed; the hybrid starts from {start.replace('_', ' ')}"
                 )
             # the GA's own model counts too: IPOPT starts inside its box bounds, and a GA best outside
             # them is clipped first, which can make the start (and so the refinement) worse than the GA
@@ -220,7 +234,9 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
         user_models[name] = tf
         stable_models[name] = target.normalised_stable_part(tf)
         if stable_models[name] is None:
-            notes.append(f"the published model {name!r} does not keep the HOM's unstable part: time-domain errors undefined")
+            notes.append(
+                f"the published model {name!r} does not keep the HOM's unstable part: time-domain errors undefined"
+            )
         published[name] = {"source": model.source, "error": model.error, "criterion": model.criterion or criterion}
 
     # every norm of every model, once, in normalised units, then in the user's
@@ -231,8 +247,15 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
         else:
             norms[name] = target.norms_to_user(error_norms_between(stable, system, horizon, required=criterion))
     ga_model = ReducedModel(user_models["ga"], norms["ga"].value(criterion), ga_seconds)
-    hybrid = ReducedModel(user_models["hybrid"], norms["hybrid"].value(criterion), hybrid_seconds) if hybrid_stable is not None else None
-    baselines = {name: ReducedModel(user_models[name], norms[name].value(criterion)) for name in ["balanced_truncation", *spec.published]}
+    hybrid = (
+        ReducedModel(user_models["hybrid"], norms["hybrid"].value(criterion), hybrid_seconds)
+        if hybrid_stable is not None
+        else None
+    )
+    baselines = {
+        name: ReducedModel(user_models[name], norms[name].value(criterion))
+        for name in ["balanced_truncation", *spec.published]
+    }
     best = (hybrid or ga_model).error
     bound = hankel_lower_bound(hsv, order) if hsv is not None and criterion in BOUNDED_BY_HSV else None
     gap = (best - bound) / bound if bound and best is not None else None
@@ -263,7 +286,25 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
     )
 
 
-def _initial_range(hom: BlockModal, param: RomParametrisation) -> tuple[np.ndarray, np.ndarray]:
+def better_start(runs: dict) -> str:
+    """The refinement the hybrid takes: the lowest error, where two are tied (within
+    :data:`TIE`, the refinements' accuracy) the first of balanced truncation, the GA, then the
+    published ROMs. A tie decided by rounding would pick another start on another machine."""
+    preference = [k for k in ("balanced_truncation", "ga") if k in runs] + [
+        k for k in runs if k not in ("balanced_truncation", "ga")
+    ]
+    start = preference[0]
+    for name in preference[1:]:
+        if _beats(runs[name], runs[start]):
+            start = name
+    return start
+
+
+def _beats(run, other) -> bool:
+    return run.error < other.error * (1 - TIE)
+
+
+def initial_range(hom: BlockModal, param: RomParametrisation) -> tuple[np.ndarray, np.ndarray]:
     """Initial population range, scaled to the HOM: a decade either side of its r-th slowest pole."""
     mags = np.sort(np.abs(hom.eigenvalues))
     w = mags[min(param.order, mags.size) - 1]

@@ -18,7 +18,7 @@ import numpy as np
 from studio.plant.blocks import Block, BlockModal
 from studio.plant.realisation import block_realisation, stable_split
 from studio.plant.transfer import TransferFunction
-from studio.reduction.norms import Norms, _same_unstable_part, error_norms_between, unmatched_norms
+from studio.reduction.norms import Norms, error_norms_between, same_unstable_part, unmatched_norms
 
 
 @dataclass(frozen=True)
@@ -49,13 +49,13 @@ class Target:
         """The stable part of a user-unit ROM, normalised; None if it does not keep G_u exactly."""
         split = stable_split(rom)
         if self.unstable_order or split.unstable_order:
-            if not _same_unstable_part(self.unstable, split.unstable):
+            if not same_unstable_part(self.unstable, split.unstable):
                 return None
         return scale_system(split.stable, 1 / self.time_scale, 1 / self.gain_scale, drop_feedthrough=True)
 
     def norms_to_user(self, n: Norms) -> Norms:
         w0, k0 = self.time_scale, self.gain_scale
-        mul = (lambda v, f: None if v is None else v * f)
+        mul = lambda v, f: None if v is None else v * f
         return replace(
             n,
             l1=mul(n.l1, k0),

@@ -5,8 +5,12 @@ The names below load on first use: a process that only starts the report process
 """
 
 _NAMES = {
-    "SECTIONS": "studio.report.model", "Report": "studio.report.model", "build_report": "studio.report.model",
-    "render_html": "studio.report.render", "render_pdf": "studio.report.typeset", "write_report": "studio.report.write",
+    "SECTIONS": "studio.report.model",
+    "Report": "studio.report.model",
+    "build_report": "studio.report.model",
+    "render_html": "studio.report.render",
+    "render_pdf": "studio.report.typeset",
+    "write_report": "studio.report.write",
 }
 
 

@@ -35,11 +35,11 @@ COLORS = {
     "balanced_truncation": "#7570b3",
     "paper": "#e7298a",
 }
-_PALETTE = ["#66a61e", "#e6ab02", "#a6761d", "#1f78b4", "#b2df8a"]
+PALETTE = ["#66a61e", "#e6ab02", "#a6761d", "#1f78b4", "#b2df8a"]
 
 
 def color(name: str, i: int = 0) -> str:
-    return COLORS.get(name, _PALETTE[i % len(_PALETTE)])
+    return COLORS.get(name, PALETTE[i % len(PALETTE)])
 
 
 class FigureSvg(str):
@@ -60,40 +60,85 @@ def curves_of(fig) -> list[dict]:
 
     out = []
     for panel, ax in enumerate(fig.axes):
-        x_label = ax.get_xlabel() or next((a.get_xlabel() for a in ax.get_shared_x_axes().get_siblings(ax) if a.get_xlabel()), "")
+        x_label = ax.get_xlabel() or next(
+            (a.get_xlabel() for a in ax.get_shared_x_axes().get_siblings(ax) if a.get_xlabel()), ""
+        )
         box = ax.get_position()
-        base = {"panel": panel, "panel_title": ax.get_title(), "x_label": x_label, "y_label": ax.get_ylabel(),
-                "x_scale": ax.get_xscale(), "y_scale": ax.get_yscale(), "domain": (box.x0, box.x1, box.y0, box.y1),
-                "x_range": tuple(map(float, ax.get_xlim())), "y_range": tuple(map(float, ax.get_ylim()))}
+        base = {
+            "panel": panel,
+            "panel_title": ax.get_title(),
+            "x_label": x_label,
+            "y_label": ax.get_ylabel(),
+            "x_scale": ax.get_xscale(),
+            "y_scale": ax.get_yscale(),
+            "domain": (box.x0, box.x1, box.y0, box.y1),
+            "x_range": tuple(map(float, ax.get_xlim())),
+            "y_range": tuple(map(float, ax.get_ylim())),
+        }
         for k, line in enumerate(ax.get_lines()):
             x = np.asarray(line.get_xdata(), float).ravel()
             y = np.asarray(line.get_ydata(), float).ravel()
             if x.size == y.size and x.size:
-                style = {"color": to_hex(line.get_color()), "dash": line.get_linestyle(), "marker": line.get_marker(),
-                         "legend": not line.get_label().startswith("_")}
-                out.append({**base, "kind": "line", "curve": named(line.get_label(), f"line {k}"), "x": x, "y": y, **style})
+                style = {
+                    "color": to_hex(line.get_color()),
+                    "dash": line.get_linestyle(),
+                    "marker": line.get_marker(),
+                    "legend": not line.get_label().startswith("_"),
+                }
+                out.append(
+                    {**base, "kind": "line", "curve": named(line.get_label(), f"line {k}"), "x": x, "y": y, **style}
+                )
         for k, collection in enumerate(ax.collections):
             colour = collection.get_facecolor()
-            style = {"color": to_hex(colour[0]) if len(colour) else "#888888", "dash": "-", "marker": "o",
-                     "legend": not collection.get_label().startswith("_")}
+            style = {
+                "color": to_hex(colour[0]) if len(colour) else "#888888",
+                "dash": "-",
+                "marker": "o",
+                "legend": not collection.get_label().startswith("_"),
+            }
             if isinstance(collection, PolyCollection):  # a filled band: its outline
                 paths = collection.get_paths()
                 if paths and len(paths[0].vertices):
                     v = np.asarray(paths[0].vertices, float)
-                    out.append({**base, "kind": "band", "curve": named(collection.get_label(), f"band {k}"),
-                                "x": v[:, 0], "y": v[:, 1], **style})
+                    out.append(
+                        {
+                            **base,
+                            "kind": "band",
+                            "curve": named(collection.get_label(), f"band {k}"),
+                            "x": v[:, 0],
+                            "y": v[:, 1],
+                            **style,
+                        }
+                    )
                 continue
             offsets = np.asarray(collection.get_offsets(), float)
             if offsets.ndim == 2 and offsets.shape[0] and offsets.shape[1] == 2:
-                out.append({**base, "kind": "points", "curve": named(collection.get_label(), f"points {k}"),
-                            "x": offsets[:, 0], "y": offsets[:, 1], **style})
+                out.append(
+                    {
+                        **base,
+                        "kind": "points",
+                        "curve": named(collection.get_label(), f"points {k}"),
+                        "x": offsets[:, 0],
+                        "y": offsets[:, 1],
+                        **style,
+                    }
+                )
         for k, container in enumerate(ax.containers):
             patches = [p for p in container if hasattr(p, "get_height")]
             if patches:
-                out.append({**base, "kind": "bars", "curve": named(container.get_label(), f"bars {k}"),
-                            "x": np.array([p.get_x() + p.get_width() / 2 for p in patches]),
-                            "y": np.array([p.get_height() for p in patches]),
-                            "color": to_hex(patches[0].get_facecolor()), "dash": "-", "marker": "", "legend": False})
+                out.append(
+                    {
+                        **base,
+                        "kind": "bars",
+                        "curve": named(container.get_label(), f"bars {k}"),
+                        "x": np.array([p.get_x() + p.get_width() / 2 for p in patches]),
+                        "y": np.array([p.get_height() for p in patches]),
+                        "color": to_hex(patches[0].get_facecolor()),
+                        "dash": "-",
+                        "marker": "",
+                        "legend": False,
+                    }
+                )
     return out
 
 
@@ -108,7 +153,9 @@ def to_svg(fig) -> FigureSvg:
                 axis.set_major_formatter(_POWER_LABELS)
     buf = io.StringIO()
     with mpl.rc_context(STYLE):
-        fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": None})  # fixed margins: bbox "tight" doubles the time
+        fig.savefig(
+            buf, format="svg", metadata={"Date": None, "Creator": None}
+        )  # fixed margins: bbox "tight" doubles the time
     _SPARE[fig.layout] = fig
     svg = buf.getvalue()
     svg = svg[svg.index("<svg") :]
@@ -161,8 +208,12 @@ def figure(width: float = 6.5, height: float = 2.6, ncols: int = 1, nrows: int =
         fig = Figure(figsize=(width, height))
         axes = fig.subplots(nrows, ncols, squeeze=False, **kw)
     fig.subplots_adjust(
-        left=0.75 / width, right=1 - 0.15 / width, bottom=0.45 / height, top=1 - 0.3 / height,
-        wspace=0.35 if ncols > 1 else 0.2, hspace=(0.4 if kw.get("sharex") else 0.55) if nrows > 1 else 0.2,
+        left=0.75 / width,
+        right=1 - 0.15 / width,
+        bottom=0.45 / height,
+        top=1 - 0.3 / height,
+        wspace=0.35 if ncols > 1 else 0.2,
+        hspace=(0.4 if kw.get("sharex") else 0.55) if nrows > 1 else 0.2,
     )
     fig.layout = layout
     return fig, axes

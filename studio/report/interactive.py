@@ -15,8 +15,16 @@ import math
 
 import numpy as np
 
-DASH = {"-": "solid", "--": "dash", ":": "dot", "-.": "dashdot", "solid": "solid", "dashed": "dash", "dotted": "dot",
-        "dashdot": "dashdot"}
+DASH = {
+    "-": "solid",
+    "--": "dash",
+    ":": "dot",
+    "-.": "dashdot",
+    "solid": "solid",
+    "dashed": "dash",
+    "dotted": "dot",
+    "dashdot": "dashdot",
+}
 PIXELS_PER_INCH = 110
 
 
@@ -28,40 +36,86 @@ def plotly_figure(curves: list[dict], size: tuple[float, float]) -> dict:
         n = c["panel"] + 1
         panels.setdefault(n, c)
         axis = "" if n == 1 else str(n)
-        trace = {"x": _plain(c["x"]), "y": _plain(c["y"]), "name": c["curve"], "xaxis": f"x{axis}", "yaxis": f"y{axis}",
-                 "showlegend": bool(c.get("legend")) and _first_of(curves, c),
-                 "legendgroup": c["curve"], "hovertemplate": f"{c['x_label'] or 'x'} %{{x:.6g}}<br>"
-                 f"{c['y_label'] or 'y'} %{{y:.6g}}<extra>{c['curve']}</extra>"}
+        trace = {
+            "x": _plain(c["x"]),
+            "y": _plain(c["y"]),
+            "name": c["curve"],
+            "xaxis": f"x{axis}",
+            "yaxis": f"y{axis}",
+            "showlegend": bool(c.get("legend")) and _first_of(curves, c),
+            "legendgroup": c["curve"],
+            "hovertemplate": f"{c['x_label'] or 'x'} %{{x:.6g}}<br>"
+            f"{c['y_label'] or 'y'} %{{y:.6g}}<extra>{c['curve']}</extra>",
+        }
         kind = c.get("kind", "line")
         if kind == "bars":
             trace.update(type="bar", marker={"color": c.get("color", "#1b9e77")})
         elif kind == "band":
-            trace.update(type="scatter", mode="lines", fill="toself", line={"width": 0, "color": c.get("color")},
-                         opacity=0.25, hoverinfo="skip")
+            trace.update(
+                type="scatter",
+                mode="lines",
+                fill="toself",
+                line={"width": 0, "color": c.get("color")},
+                opacity=0.25,
+                hoverinfo="skip",
+            )
             trace.pop("hovertemplate")
         else:
             marker = c.get("marker") or "None"
             lines = c.get("dash") not in ("None", "none", " ", "")
             mode = "lines" if lines and marker in ("None", "none", "") else "markers" if not lines else "lines+markers"
-            trace.update(type="scatter", mode=mode, line={"color": c.get("color"), "dash": DASH.get(c.get("dash"), "solid"),
-                                                            "width": 1.4},
-                         marker={"color": c.get("color"), "size": 6, "symbol": "x" if marker == "x" else "circle"})
+            trace.update(
+                type="scatter",
+                mode=mode,
+                line={"color": c.get("color"), "dash": DASH.get(c.get("dash"), "solid"), "width": 1.4},
+                marker={"color": c.get("color"), "size": 6, "symbol": "x" if marker == "x" else "circle"},
+            )
         data.append(trace)
-    layout = {"height": int(size[1] * PIXELS_PER_INCH), "margin": {"l": 60, "r": 20, "t": 30, "b": 45},
-              "legend": {"font": {"size": 10}}, "hovermode": "closest", "annotations": [],
-              "font": {"family": "DejaVu Sans, Helvetica, Arial, sans-serif", "size": 11}, "template": None}
+    layout = {
+        "height": int(size[1] * PIXELS_PER_INCH),
+        "margin": {"l": 60, "r": 20, "t": 30, "b": 45},
+        "legend": {"font": {"size": 10}},
+        "hovermode": "closest",
+        "annotations": [],
+        "font": {"family": "DejaVu Sans, Helvetica, Arial, sans-serif", "size": 11},
+        "template": None,
+    }
     for n, c in panels.items():
         axis = "" if n == 1 else str(n)
         x0, x1, y0, y1 = c["domain"]
-        layout[f"xaxis{axis}"] = {"domain": [x0, x1], "anchor": f"y{axis}", "type": _scale(c["x_scale"]),
-                                  "title": {"text": c["x_label"], "font": {"size": 10}}, "range": _range(c["x_range"], c["x_scale"]),
-                                  "showgrid": True, "zeroline": False, "exponentformat": "power"}
-        layout[f"yaxis{axis}"] = {"domain": [y0, y1], "anchor": f"x{axis}", "type": _scale(c["y_scale"]),
-                                  "title": {"text": c["y_label"], "font": {"size": 10}}, "range": _range(c["y_range"], c["y_scale"]),
-                                  "showgrid": True, "zeroline": False, "exponentformat": "power"}
+        layout[f"xaxis{axis}"] = {
+            "domain": [x0, x1],
+            "anchor": f"y{axis}",
+            "type": _scale(c["x_scale"]),
+            "title": {"text": c["x_label"], "font": {"size": 10}},
+            "range": _range(c["x_range"], c["x_scale"]),
+            "showgrid": True,
+            "zeroline": False,
+            "exponentformat": "power",
+        }
+        layout[f"yaxis{axis}"] = {
+            "domain": [y0, y1],
+            "anchor": f"x{axis}",
+            "type": _scale(c["y_scale"]),
+            "title": {"text": c["y_label"], "font": {"size": 10}},
+            "range": _range(c["y_range"], c["y_scale"]),
+            "showgrid": True,
+            "zeroline": False,
+            "exponentformat": "power",
+        }
         if c["panel_title"]:
-            layout["annotations"].append({"text": c["panel_title"], "xref": "paper", "yref": "paper", "x": (x0 + x1) / 2,
-                                          "y": y1, "yanchor": "bottom", "showarrow": False, "font": {"size": 11}})
+            layout["annotations"].append(
+                {
+                    "text": c["panel_title"],
+                    "xref": "paper",
+                    "yref": "paper",
+                    "x": (x0 + x1) / 2,
+                    "y": y1,
+                    "yanchor": "bottom",
+                    "showarrow": False,
+                    "font": {"size": 11},
+                }
+            )
     return {"data": data, "layout": layout}
 
 

@@ -4,11 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from studio.report.figures import _PALETTE, color, decimate, figure, to_svg
+from studio.report.figures import PALETTE, color, decimate, figure, to_svg
 from studio.report.responses import bode, impulse, step
 
-LABELS = {"hom": "HOM", "ga": "GA only", "hybrid": "hybrid (GA + IPOPT)", "balanced_truncation": "balanced truncation",
-          "paper": "paper eq. (9)"}
+LABELS = {
+    "hom": "HOM",
+    "ga": "GA only",
+    "hybrid": "hybrid (GA + IPOPT)",
+    "balanced_truncation": "balanced truncation",
+    "paper": "paper eq. (9)",
+}
 
 
 def label(name: str) -> str:
@@ -84,7 +89,9 @@ def convergence(best: np.ndarray, mean: np.ndarray, ipopt: list[float], criterio
         low = min(finite.min(), min(ipopt) if ipopt else np.inf)
         ax.set_ylim(low / 1.5, finite.max() * 30)
     ax.set_xlabel("generation, then refinement step (–)")
-    ax.set_ylabel(f"{criterion.upper()} error ({'output/input' if criterion in ('l1', 'hinf') else 'squared output/input'})")
+    ax.set_ylabel(
+        f"{criterion.upper()} error ({'output/input' if criterion in ('l1', 'hinf') else 'squared output/input'})"
+    )
     ax.legend(loc="upper right")
     return to_svg(fig)
 
@@ -132,7 +139,9 @@ def sensitivities(curves_by_model: dict, modulus_target: float, delay_target: fl
             ax.semilogx(w, values, color=["#1b9e77", "#222222", "#7570b3"][i % 3], label=model.upper())
         w = decimate(np.asarray(next(iter(curves_by_model.values())).w), points=250)[0]
         if key == "syp_db":
-            ax.semilogx(w, np.full(w.size, -20 * np.log10(modulus_target)), "r--", lw=0.8, label=f"ΔM = {modulus_target}")
+            ax.semilogx(
+                w, np.full(w.size, -20 * np.log10(modulus_target)), "r--", lw=0.8, label=f"ΔM = {modulus_target}"
+            )
         if key == "typ_db":
             ts_w = 1 / np.maximum(np.abs(np.exp(-1j * w * delay_target) - 1), 1e-12)
             ax.semilogx(w, 20 * np.log10(ts_w), "r--", lw=0.8, label=f"Δτ = {delay_target:g} s")
@@ -148,7 +157,9 @@ def simulation_panel(runs: dict, scenario: str, physical: bool) -> str:
     """Fig. 6/7 layout: response, HOM error, ROM error, u, and (physical) roll moment and y_a."""
     panels = 6 if physical else 4
     rows = 3 if physical else 2
-    fig, axes = figure(6.5, 4.6 if physical else 3.6, ncols=2, nrows=rows, sharex=True)  # t on every panel: labelled once per column
+    fig, axes = figure(
+        6.5, 4.6 if physical else 3.6, ncols=2, nrows=rows, sharex=True
+    )  # t on every panel: labelled once per column
     axes = axes.ravel()
     for model, style in (("rom", {"color": "#1b9e77"}), ("hom", {"color": "#222222", "ls": "--"})):
         run = runs.get(model, {}).get(scenario)
@@ -173,7 +184,14 @@ def simulation_panel(runs: dict, scenario: str, physical: bool) -> str:
     titles = ["(a) output y", "(b) tracking error, HOM", "(c) tracking error, ROM", "(d) control u"]
     if physical:
         titles += ["(e) roll moment (N·m), HOM", "(f) actuator extension y_a (cm), HOM"]
-    units = ["y (output units)", "r − y (output units)", "r − y (output units)", "u (input units)", "moment (N·m)", "y_a (cm)"]
+    units = [
+        "y (output units)",
+        "r − y (output units)",
+        "r − y (output units)",
+        "u (input units)",
+        "moment (N·m)",
+        "y_a (cm)",
+    ]
     for k, (ax, title, unit) in enumerate(zip(axes[:panels], titles, units)):
         ax.set_title(title, fontsize=8)
         if k >= panels - 2:
@@ -182,12 +200,19 @@ def simulation_panel(runs: dict, scenario: str, physical: bool) -> str:
     axes[0].legend(loc="lower right", fontsize=6)
     for ax in axes[panels:]:
         ax.set_visible(False)
-    for ax, run_y in ((axes[0], None), (axes[1], None), (axes[2], None)):
+    for ax in axes[:3]:
         lo, hi = ax.get_ylim()
         if hi - lo > 50:  # a diverging loop: keep the axes readable, say so
             ax.set_ylim(-5, 5)
-            ax.text(0.5, 0.88, "diverges (clipped)", transform=ax.transAxes, ha="center", color="#d62728",
-                    bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.85, "pad": 1.5})
+            ax.text(
+                0.5,
+                0.88,
+                "diverges (clipped)",
+                transform=ax.transAxes,
+                ha="center",
+                color="#d62728",
+                bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.85, "pad": 1.5},
+            )
     return to_svg(fig)
 
 
@@ -200,7 +225,9 @@ def margin_histograms(margins: dict, errors: list) -> str:
     for i, (name, m) in enumerate(margins.items()):
         x = m[np.isfinite(m)]
         unstable = int(np.sum(~np.isfinite(m)))
-        ax.hist(x, bins=bins, histtype="step", lw=1.2, color=color(name, i), label=f"{name} ({unstable} unstable or failed)")
+        ax.hist(
+            x, bins=bins, histtype="step", lw=1.2, color=color(name, i), label=f"{name} ({unstable} unstable or failed)"
+        )
     ax.set_xlabel("modulus margin ΔM (–)")
     ax.set_ylabel("samples (count)")
     ax.legend(loc="best", fontsize=6)
@@ -225,12 +252,19 @@ def parameter_scatter(params: dict, stable: np.ndarray, design: str) -> str:
 
 def envelopes(env: dict) -> str:
     w = np.asarray(env["frequencies"])
-    shown = (("plant_db", "|G| (dB), perturbed HOM"), ("loop_db", "|L| (dB)"), ("syp_db", "|Syp| (dB)"), ("typ_db", "|Typ| (dB)"))
+    shown = (
+        ("plant_db", "|G| (dB), perturbed HOM"),
+        ("loop_db", "|L| (dB)"),
+        ("syp_db", "|Syp| (dB)"),
+        ("typ_db", "|Typ| (dB)"),
+    )
     fig, axes = figure(6.5, 4.4, ncols=2, nrows=2)
     for ax, (key, title) in zip(axes.ravel(), shown):
         for i, (name, curves) in enumerate(env["designs"].items()):
             c = curves[key]
-            lo, hi, nom = (np.array([np.nan if v is None else v for v in c[k]], float) for k in ("min", "max", "nominal"))
+            lo, hi, nom = (
+                np.array([np.nan if v is None else v for v in c[k]], float) for k in ("min", "max", "nominal")
+            )
             ax.fill_between(w, lo, hi, color=color(name, i), alpha=0.2, lw=0)
             ax.semilogx(w, nom, color=color(name, i), lw=0.9, label=name)
             if key == "plant_db":
@@ -267,7 +301,7 @@ def nyquist(curves_by_model: dict, modulus_target: float) -> str:
     fig, ax = figure(4.2, 3.6)
     ax = ax[0, 0]
     styles = {"rom": ("#1b9e77", "-"), "hom": ("#222222", "--")}
-    for i, (model, c) in enumerate(curves_by_model.items()):
+    for model, c in curves_by_model.items():
         if c.loop_re is None:
             continue
         L = np.asarray(c.loop_re) + 1j * np.asarray(c.loop_im)
@@ -277,7 +311,13 @@ def nyquist(curves_by_model: dict, modulus_target: float) -> str:
         ax.plot(shown.real, shown.imag, color=colour, ls=ls, label=model.upper() if model in styles else model)
         ax.plot(shown.real, -shown.imag, color=colour, ls=ls, lw=0.5, alpha=0.5)
     t = np.linspace(0, 2 * np.pi, 200)
-    ax.plot(-1 + modulus_target * np.cos(t), modulus_target * np.sin(t), "r--", lw=0.8, label=f"|1 + L| = ΔM = {modulus_target}")
+    ax.plot(
+        -1 + modulus_target * np.cos(t),
+        modulus_target * np.sin(t),
+        "r--",
+        lw=0.8,
+        label=f"|1 + L| = ΔM = {modulus_target}",
+    )
     ax.plot([-1], [0], "r+", ms=8)
     ax.set_xlim(-3, 1.5)
     ax.set_ylim(-2.2, 2.2)
@@ -295,11 +335,22 @@ def trade_off(points: list[dict], chosen: dict, objective: str, unit: str) -> st
     feasible = [p for p in points if p["feasible"] and p["objective"] is not None]
     for j, z in enumerate(sorted({p["damping"] for p in feasible})):
         group = [p for p in feasible if p["damping"] == z]
-        ax.scatter([p["worst_modulus_margin"] for p in group], [p["objective"] for p in group], s=12,
-                   color=_PALETTE[j % len(_PALETTE)], label=f"damping {z:g}")
+        ax.scatter(
+            [p["worst_modulus_margin"] for p in group],
+            [p["objective"] for p in group],
+            s=12,
+            color=PALETTE[j % len(PALETTE)],
+            label=f"damping {z:g}",
+        )
     if chosen.get("objective") is not None:
-        ax.scatter([chosen["worst_modulus_margin"]], [chosen["objective"]], s=80, facecolors="none", edgecolors="r",
-                   label="chosen")
+        ax.scatter(
+            [chosen["worst_modulus_margin"]],
+            [chosen["objective"]],
+            s=80,
+            facecolors="none",
+            edgecolors="r",
+            label="chosen",
+        )
     ax.set_xlabel("worst-case ΔM over the models and scenarios, design grid (–)")
     ax.set_ylabel(f"{objective.replace('_', ' ')} ({unit or '–'})")
     ax.legend(loc="best", fontsize=6)

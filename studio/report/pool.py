@@ -23,8 +23,15 @@ from studio.report.figures import STYLE
 
 BATCH = 8  # figures of a kind drawn by one worker in a row (the rest goes to another)
 # relative drawing cost of a figure by kind (about the number of axes); unnamed kinds count 1
-COST = {"simulation_panel": 6, "envelopes": 4, "sensitivities": 3, "discrete_pole_map": 2, "worst_poles": 2,
-        "parameter_scatter": 2, "bode_overlay": 2}
+COST = {
+    "simulation_panel": 6,
+    "envelopes": 4,
+    "sensitivities": 3,
+    "discrete_pole_map": 2,
+    "worst_poles": 2,
+    "parameter_scatter": 2,
+    "bode_overlay": 2,
+}
 
 
 def all_figures(sections):
@@ -97,15 +104,18 @@ class FigurePool:
         self._pool = None
         if workers > 1 and len(todo) > 4 and not nested:
             context = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
-            self._pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=context, initializer=die_with_parent,
-                                                                     initargs=(os.getpid(),))
+            self._pool = concurrent.futures.ProcessPoolExecutor(
+                workers, mp_context=context, initializer=die_with_parent, initargs=(os.getpid(),)
+            )
             sub = [figures[i] for i in todo]
             # the workers are forked at the first submit: with this process's objects frozen, their
             # garbage collections skip the inherited heap (7 % of the drawing time) and leave its pages shared
             gc.freeze()
             try:
-                self._futures = [([todo[k] for k in b], self._pool.submit(_draw_batch, [(sub[k].plot, sub[k].args) for k in b]))
-                                 for b in batches(sub)]
+                self._futures = [
+                    ([todo[k] for k in b], self._pool.submit(_draw_batch, [(sub[k].plot, sub[k].args) for k in b]))
+                    for b in batches(sub)
+                ]
             finally:
                 gc.unfreeze()
 

@@ -24,5 +24,10 @@ def render_html(report: Report, problem_file: str | None, interactive: bool = Fa
     from studio.report.interactive import library as plotly_library
 
     library = plotly_library() if interactive else ""
-    return env.get_template("report.html.j2").render(report=report, problem_file=problem_file or "(not recorded)",
-                                                     interactive=interactive, plotly_js=library, pixels_per_inch=PIXELS_PER_INCH)
+    return env.get_template("report.html.j2").render(
+        report=report,
+        problem_file=problem_file or "(not recorded)",
+        interactive=interactive,
+        plotly_js=library,
+        pixels_per_inch=PIXELS_PER_INCH,
+    )

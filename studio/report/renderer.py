@@ -34,11 +34,17 @@ class ReportRenderer:
         # a fork copies no threads: a child of a process whose Typst compiler has run (its thread
         # pool) could deadlock in its own compile, so that process renders in-process instead
         typst_loaded = "typst" in sys.modules
-        if (sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
-                and not multiprocessing.current_process().daemon and not typst_loaded):
+        if (
+            sys.platform.startswith("linux")
+            and "fork" in multiprocessing.get_all_start_methods()
+            and not multiprocessing.current_process().daemon
+            and not typst_loaded
+        ):
             ctx = multiprocessing.get_context("fork")
             self._conn, child = ctx.Pipe()
-            self._proc = ctx.Process(target=_serve, args=(child, self._conn, os.getpid()), name="studio-report", daemon=False)
+            self._proc = ctx.Process(
+                target=_serve, args=(child, self._conn, os.getpid()), name="studio-report", daemon=False
+            )
             self._proc.start()
             child.close()
 
@@ -166,10 +172,10 @@ def _draw_ahead(results, drawn: dict[bytes, str], conn) -> None:
 
 def _warm_up() -> None:
     """Import the report stack, let matplotlib load its fonts and Typst compile once."""
-    from studio.report import plots, render, write  # noqa: F401
-    from studio.report.document import Report, Section
     import matplotlib as mpl
 
+    from studio.report import plots, render, write  # noqa: F401
+    from studio.report.document import Report, Section
     from studio.report.figures import STYLE, figure, to_svg
     from studio.report.typeset import render_pdf
 
@@ -177,4 +183,6 @@ def _warm_up() -> None:
         fig, ax = figure(2.0, 1.0)
         ax[0, 0].semilogx([1.0, 10.0], [0.0, 1.0], label="x")
         ax[0, 0].legend()
-    render_pdf(Report(name="warm", description=None, sections=[Section("summary", "Summary")], targets=[]), None, [to_svg(fig)])
+    render_pdf(
+        Report(name="warm", description=None, sections=[Section("summary", "Summary")], targets=[]), None, [to_svg(fig)]
+    )

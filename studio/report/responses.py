@@ -28,4 +28,3 @@ def step(tf: TransferFunction, t: np.ndarray) -> np.ndarray:
 def bode(tf: TransferFunction, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     h = tf(1j * w)
     return 20 * np.log10(np.maximum(np.abs(h), 1e-300)), np.degrees(np.unwrap(np.angle(h)))
-

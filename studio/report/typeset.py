@@ -16,7 +16,7 @@ from pathlib import Path
 
 from studio.report.document import Math, Report, Rich, Section, Table
 
-VERDICT = {"pass": "rgb(\"#1b7f3b\")", "fail": "rgb(\"#b3261e\")"}
+VERDICT = {"pass": 'rgb("#1b7f3b")', "fail": 'rgb("#b3261e")'}
 
 PREAMBLE = r"""
 #set document(title: TITLE)
@@ -44,16 +44,18 @@ def render_pdf(report: Report, problem_file: str | None, figures: list[str]) -> 
         for i, svg in enumerate(figures):
             (root / f"figure-{i}.svg").write_text(_standalone(svg), encoding="utf-8")
         (root / "report.typ").write_text(markup(report, problem_file), encoding="utf-8")
-        return typst.compile(str(root / "report.typ"), root=str(root), font_paths=[_font_folder()], ignore_system_fonts=True)
+        return typst.compile(
+            str(root / "report.typ"), root=str(root), font_paths=[_font_folder()], ignore_system_fonts=True
+        )
 
 
 def markup(report: Report, problem_file: str | None) -> str:
     """The Typst source of the report (figures referenced as ``figure-<i>.svg``, in order)."""
     counter = iter(range(1_000_000))
     out = [PREAMBLE.replace("TITLE", _string(f"studio report: {report.name}"))]
-    out.append(f"#text(18pt, weight: \"bold\", {_string('studio report: ' + report.name)})\n")
+    out.append(f'#text(18pt, weight: "bold", {_string("studio report: " + report.name)})\n')
     if report.description:
-        out.append(f"#text(fill: rgb(\"#5f6368\"), {_string(report.description)})\n")
+        out.append(f'#text(fill: rgb("#5f6368"), {_string(report.description)})\n')
     summary, rest = report.sections[0], report.sections[1:]
     out.append(_section_body(summary, counter, problem_file, figures_first=True))  # the headline figure on page 1
     out.append("#pagebreak()\n#outline(title: [Contents], depth: 2)\n")
@@ -70,12 +72,16 @@ def _section_body(s: Section, counter, problem_file, level: int = 1, figures_fir
     out = []
     for para in s.text:
         if para == "__problem_file__":
-            out.append(f"{'=' * (level + 1)} Problem file\n#block(fill: rgb(\"#f6f8fa\"), inset: 6pt, width: 100%, "
-                       f"text(6.5pt, raw({_string(problem_file or '(not recorded)')})))\n")
+            out.append(
+                f'{"=" * (level + 1)} Problem file\n#block(fill: rgb("#f6f8fa"), inset: 6pt, width: 100%, '
+                f"text(6.5pt, raw({_string(problem_file or '(not recorded)')})))\n"
+            )
         else:
             out.append(f"#par({_inline(para)})\n")
-    figures = [f"#figure(image(\"figure-{next(counter)}.svg\", width: {_width(f)}), caption: {_inline(f.caption)})\n"
-               for f in s.figures]
+    figures = [
+        f'#figure(image("figure-{next(counter)}.svg", width: {_width(f)}), caption: {_inline(f.caption)})\n'
+        for f in s.figures
+    ]
     tables = [_table(t) for t in s.tables]
     out += figures + tables if figures_first else tables + figures
     out += [_section(sub, level + 1, counter, problem_file) for sub in s.subsections]
@@ -98,12 +104,12 @@ def _table(t: Table) -> str:
         for j, cell in enumerate(row):
             c = _cell(cell)
             if cell in VERDICT:
-                c = f"text(fill: {VERDICT[cell]}, weight: \"bold\", {_string(cell)})"
+                c = f'text(fill: {VERDICT[cell]}, weight: "bold", {_string(cell)})'
             elif j == 0 and status in VERDICT:
                 c = f"table.cell(stroke: (left: 2pt + {VERDICT[status]}), {c})"
             cells.append(c)
     body = ",\n  ".join(cells)
-    caption = f"#block(below: 0.3em, sticky: true, text(weight: \"bold\", {_string(t.caption)}))\n" if t.caption else ""
+    caption = f'#block(below: 0.3em, sticky: true, text(weight: "bold", {_string(t.caption)}))\n' if t.caption else ""
     return f"{caption}#table(columns: {cols},\n  {body})\n"
 
 
@@ -116,7 +122,9 @@ def _inline(value) -> str:
     if isinstance(value, Math):
         return f"[${value.typst}$]"
     if isinstance(value, Rich):
-        return "[" + "".join(f"${v.typst}$" if isinstance(v, Math) else f"#{_string(str(v))}" for v in value.parts) + "]"
+        return (
+            "[" + "".join(f"${v.typst}$" if isinstance(v, Math) else f"#{_string(str(v))}" for v in value.parts) + "]"
+        )
     return _string(str(value))
 
 

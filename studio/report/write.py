@@ -19,8 +19,14 @@ _UNIT = re.compile(r"\(([^()]*)\)\s*$")
 _TEXT_COLUMNS = ("figure", "panel_title", "curve", "x_label", "y_label", "x_unit", "y_unit", "x_scale", "y_scale")
 
 
-def write_report(results, out: Path, formats=("html", "pdf"), workers: int | None = None, sweep=None,
-                 drawn: dict[bytes, str] | None = None) -> dict[str, float]:
+def write_report(
+    results,
+    out: Path,
+    formats=("html", "pdf"),
+    workers: int | None = None,
+    sweep=None,
+    drawn: dict[bytes, str] | None = None,
+) -> dict[str, float]:
     """Render the formats asked for into ``out``; returns the seconds each step took.
 
     ``results`` is a :class:`studio.results.ResultsRecord`; ``sweep`` (from
@@ -56,7 +62,11 @@ def write_report(results, out: Path, formats=("html", "pdf"), workers: int | Non
     t1 = time.perf_counter()
     timings = {"report_figures": t1 - t0}
     with concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="studio-typst") as typesetter:
-        pdf = typesetter.submit(_timed, render_pdf, report, problem_file, [f.svg for f in figures]) if "pdf" in formats else None
+        pdf = (
+            typesetter.submit(_timed, render_pdf, report, problem_file, [f.svg for f in figures])
+            if "pdf" in formats
+            else None
+        )
         if html:
             write_atomic(out / "report.html", render_html(report, problem_file, interactive=interactive))
             timings["report_html"] = time.perf_counter() - t0
@@ -96,8 +106,22 @@ def curves_table(figures):
     for k in ("x", "y"):
         parts = [np.asarray(c[k], dtype=np.float64).ravel() for _, _, c in curves]
         columns[k] = pa.array(np.concatenate(parts) if parts else np.empty(0))
-    order = ("figure", "figure_index", "panel", "panel_title", "curve", "point", "x", "y",
-             "x_label", "y_label", "x_unit", "y_unit", "x_scale", "y_scale")
+    order = (
+        "figure",
+        "figure_index",
+        "panel",
+        "panel_title",
+        "curve",
+        "point",
+        "x",
+        "y",
+        "x_label",
+        "y_label",
+        "x_unit",
+        "y_unit",
+        "x_scale",
+        "y_scale",
+    )
     return pa.table({k: columns[k] for k in order})
 
 

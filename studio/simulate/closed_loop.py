@@ -26,7 +26,6 @@ from studio.plant.realisation import modal_realisation
 from studio.plant.transfer import TransferFunction
 
 
-
 @dataclass(frozen=True)
 class Simulation:
     t: np.ndarray  # fine grid
@@ -179,8 +178,15 @@ def simulate(
     u_fine = np.concatenate([[u_hist[0] if delay == 0 else 0.0], np.array(u_fine)])
     extra = {name: np.concatenate([[0.0], np.array(v)]) for name, v in extra_fine.items()}
     return Simulation(
-        t=t_fine, y=y_fine, u=u_fine, reference=np.full(t_fine.size, reference), y_star=y_star, t_samples=t_k,
-        y_samples=y_meas, u_samples=u_hist[:n_samples], extra=extra,
+        t=t_fine,
+        y=y_fine,
+        u=u_fine,
+        reference=np.full(t_fine.size, reference),
+        y_star=y_star,
+        t_samples=t_k,
+        y_samples=y_meas,
+        u_samples=u_hist[:n_samples],
+        extra=extra,
     )
 
 
@@ -222,5 +228,3 @@ def metrics(sim: Simulation, disturbance_time: float | None, sampling_time: floa
         peak_u=float(np.max(np.abs(sim.u))),
         intersample_ripple=float(np.max(np.abs(sim.y - between)[sim.t <= sim.t_samples[-1]])),
     )
-
-

@@ -30,8 +30,17 @@ def _runs(ctl: RST, models: Models, sim: SimulationSpec, ts: float, delay: int, 
             scenarios["disturbed"] = (sim.disturbance.time, sim.disturbance.size)
         for scenario, disturbance in scenarios.items():
             s = simulate(
-                ctl, plant, ts, sim.duration, sim.reference, disturbance, sim.noise_std, rng, delay,
-                outputs=models.outputs if model == "hom" else None, plant_delay=models.plant_delay,
+                ctl,
+                plant,
+                ts,
+                sim.duration,
+                sim.reference,
+                disturbance,
+                sim.noise_std,
+                rng,
+                delay,
+                outputs=models.outputs if model == "hom" else None,
+                plant_delay=models.plant_delay,
             )
             runs[scenario] = run_record(s, metrics(s, disturbance[0] if disturbance else None, ts))
         out[model] = runs
@@ -42,12 +51,22 @@ def run_record(s: Simulation, m: Metrics) -> SimulationRun:
     """One simulation as results.json holds it."""
     return SimulationRun(
         metrics=MetricsRecord(
-            settling_time=m.settling_time, overshoot=m.overshoot, steady_state_error=m.steady_state_error,
-            final_error=m.final_error, disturbance_rejection_time=m.disturbance_rejection_time, peak_u=m.peak_u,
+            settling_time=m.settling_time,
+            overshoot=m.overshoot,
+            steady_state_error=m.steady_state_error,
+            final_error=m.final_error,
+            disturbance_rejection_time=m.disturbance_rejection_time,
+            peak_u=m.peak_u,
             intersample_ripple=m.intersample_ripple,
         ),
         signals={
-            "t": s.t, "y": s.y, "u": s.u, "error": s.reference - s.y, "t_samples": s.t_samples,
-            "y_samples": s.y_samples, "y_star": s.y_star, **dict(s.extra.items()),
+            "t": s.t,
+            "y": s.y,
+            "u": s.u,
+            "error": s.reference - s.y,
+            "t_samples": s.t_samples,
+            "y_samples": s.y_samples,
+            "y_star": s.y_star,
+            **dict(s.extra.items()),
         },
     )

@@ -19,16 +19,27 @@ import scipy.signal
 from studio.control import polynomials as poly
 from studio.control.margins import analyse_loop
 from studio.control.rst import RST
+from studio.model.codec import finite_or_none
 from studio.plant.build import build_plant
 from studio.plant.discretise import zoh
 from studio.problem.schema import Problem
-from studio.model.codec import finite_or_none
 from studio.simulate.closed_loop import SETTLING_BAND, last_exit
 
 SWEEP_GRID_POINTS = 600  # margins per sample: the grid is densified around every resonance anyway
 ENVELOPE_POINTS = 200
-METRICS = ("stable", "max_pole_modulus", "modulus_margin", "delay_margin", "gain_margin", "phase_margin",
-           "overshoot", "settling_time", "peak_u", "disturbance_rejection_time", "sup_max_db")
+METRICS = (
+    "stable",
+    "max_pole_modulus",
+    "modulus_margin",
+    "delay_margin",
+    "gain_margin",
+    "phase_margin",
+    "overshoot",
+    "settling_time",
+    "peak_u",
+    "disturbance_rejection_time",
+    "sup_max_db",
+)
 CURVES = ("plant_db", "loop_db", "loop_phase_deg", "syp_db", "sup_db", "typ_db")
 
 
@@ -65,13 +76,17 @@ def build_context(problem: Problem, controllers: dict[str, RST], targets: dict) 
         delay_target=targets["delay_margin"],
         duration=sim.duration if sim is not None else 10.0,
         reference=sim.reference if sim is not None else 1.0,
-        disturbance=(sim.disturbance.time, sim.disturbance.size) if sim is not None and sim.disturbance is not None else None,
+        disturbance=(sim.disturbance.time, sim.disturbance.size)
+        if sim is not None and sim.disturbance is not None
+        else None,
         frequencies=np.logspace(np.log10(nyquist) - 3, np.log10(nyquist), ENVELOPE_POINTS),
         noise_std=sim.noise_std if sim is not None else 0.0,
     )
 
 
-def analyse_sample(context: SweepContext, values: np.ndarray, rng: np.random.Generator | None = None) -> tuple[dict, dict[str, np.ndarray]]:
+def analyse_sample(
+    context: SweepContext, values: np.ndarray, rng: np.random.Generator | None = None
+) -> tuple[dict, dict[str, np.ndarray]]:
     """The row of one sample (``design.metric`` keys) and its curves per design (for envelopes).
 
     With measurement noise, ``rng`` (the sample's own stream) draws one realisation that every
@@ -86,8 +101,18 @@ def analyse_sample(context: SweepContext, values: np.ndarray, rng: np.random.Gen
     noise = rng.standard_normal(n) * context.noise_std if context.noise_std > 0 and rng is not None else np.zeros(n)
     row, curves = {}, {}
     for name, ctl in context.controllers.items():
-        a = analyse_loop(ctl.R, ctl.S, A, B, d, ts, context.modulus_target, context.delay_target, SWEEP_GRID_POINTS,
-                         refine_peaks=False)
+        a = analyse_loop(
+            ctl.R,
+            ctl.S,
+            A,
+            B,
+            d,
+            ts,
+            context.modulus_target,
+            context.delay_target,
+            SWEEP_GRID_POINTS,
+            refine_peaks=False,
+        )
         row[f"{name}.stable"] = bool(a.stable)
         row[f"{name}.max_pole_modulus"] = a.max_pole_modulus
         row[f"{name}.poles"] = [[float(p.real), float(p.imag)] for p in a.poles]
@@ -115,8 +140,12 @@ def step_metrics(ctl: RST, A, B, context: SweepContext, noise: np.ndarray | None
     P = poly.add(AS, BR)
     noise = np.zeros(n) if noise is None else noise
     with np.errstate(all="ignore"):
-        y = scipy.signal.lfilter(poly.shift(poly.mul(B, ctl.T), context.delay), P, y_star) + scipy.signal.lfilter(AS, P, dist)
-        u = scipy.signal.lfilter(poly.mul(A, ctl.T), P, y_star) - scipy.signal.lfilter(poly.mul(A, ctl.R), P, dist + noise)
+        y = scipy.signal.lfilter(poly.shift(poly.mul(B, ctl.T), context.delay), P, y_star) + scipy.signal.lfilter(
+            AS, P, dist
+        )
+        u = scipy.signal.lfilter(poly.mul(A, ctl.T), P, y_star) - scipy.signal.lfilter(
+            poly.mul(A, ctl.R), P, dist + noise
+        )
         if np.any(noise):
             y = y - scipy.signal.lfilter(BR, P, noise)
     ref = context.reference
@@ -145,7 +174,16 @@ def loop_curves(ctl: RST, A, B, d: int, ts: float, w: np.ndarray) -> np.ndarray:
         G = fr(B) / fr(A)
         L = fr(BR) / fr(AS)
         db = lambda x: 20 * np.log10(np.maximum(np.abs(x), 1e-300))  # noqa: E731
-        return np.array([db(G), db(L), np.degrees(np.unwrap(np.angle(L))), db(fr(AS) / P), db(fr(poly.mul(A, ctl.R)) / P), db(fr(BR) / P)])
+        return np.array(
+            [
+                db(G),
+                db(L),
+                np.degrees(np.unwrap(np.angle(L))),
+                db(fr(AS) / P),
+                db(fr(poly.mul(A, ctl.R)) / P),
+                db(fr(BR) / P),
+            ]
+        )
 
 
 def _settled_after(t, err, band):

@@ -54,7 +54,9 @@ class ChunkResult:
 Resolve = Callable  # problem -> a results record: how a redesign solves the perturbed problem
 
 
-def run_chunk(context: SweepContext, start: int, values: np.ndarray, seed: int, resolve: Resolve | None = None) -> ChunkResult:
+def run_chunk(
+    context: SweepContext, start: int, values: np.ndarray, seed: int, resolve: Resolve | None = None
+) -> ChunkResult:
     """Analyse samples start, start+1, ... (``values`` one row each); a failed sample is a row
     with its ``error`` message, never an exception. ``resolve`` (given when the sweep
     re-designs) solves each perturbed problem."""
@@ -72,7 +74,9 @@ def run_chunk(context: SweepContext, start: int, values: np.ndarray, seed: int, 
                 lo[i, rows_used] = np.fmin(lo[i, rows_used], curves[name][rows_used])
                 hi[i, rows_used] = np.fmax(hi[i, rows_used], curves[name][rows_used])
             if resolve is not None:
-                data.update(_redesign(context, v, sample_stream(seed, index).spawn(1)[0], resolve))  # independent of the noise
+                data.update(
+                    _redesign(context, v, sample_stream(seed, index).spawn(1)[0], resolve)
+                )  # independent of the noise
             row.update(data)
         except Exception as exc:  # noqa: BLE001 - recorded per sample, by design
             row["error"] = described(exc, 300)
@@ -135,7 +139,9 @@ class PartsFolder:
         return f"part-{start:010d}"
 
     def done(self, start: int) -> bool:
-        return (self.path / f"{self._name(start)}.parquet").exists() and (self.path / f"{self._name(start)}.npz").exists()
+        return (self.path / f"{self._name(start)}.parquet").exists() and (
+            self.path / f"{self._name(start)}.npz"
+        ).exists()
 
     def write(self, result: ChunkResult, table) -> None:
         base = self.path / self._name(result.start)
@@ -185,7 +191,9 @@ def design_columns(designs: list[str], redesign: bool) -> list[str]:
 
     cols = [f"{d}.{m}" for d in designs for m in METRICS] + [f"{d}.poles" for d in designs]
     if redesign:
-        cols += ["redesign.rom_error"] + [f"redesign.{d}.{m}" for d in designs for m in ("stable", "modulus_margin", "delay_margin")]
+        cols += ["redesign.rom_error"] + [
+            f"redesign.{d}.{m}" for d in designs for m in ("stable", "modulus_margin", "delay_margin")
+        ]
     return cols
 
 
@@ -202,7 +210,9 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
             from studio.errors import ProblemError
 
             reason = one_line(exc, 200) or exc.__class__.__name__
-            raise ProblemError(f"scheduler {scheduler!r}: cannot reach a Dask scheduler there: {reason}", key="scheduler") from None
+            raise ProblemError(
+                f"scheduler {scheduler!r}: cannot reach a Dask scheduler there: {reason}", key="scheduler"
+            ) from None
         try:
             yield client
         finally:
@@ -211,8 +221,12 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
     for key, value in _THREAD_ENV.items():  # the worker processes inherit these: one BLAS thread each
         os.environ.setdefault(key, value)
     n = workers or os.cpu_count() or 1
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                      silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+    with (
+        LocalCluster(
+            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR
+        ) as cluster,
+        Client(cluster) as client,
+    ):
         yield client
 
 
@@ -254,7 +268,12 @@ def run_sweep(
         on_progress(done, n, failures)
     if todo:
         # the context travels with each task (a few kB): scattered data would be lost with its worker
-        futures = [client.submit(run_chunk, context, a, values[a:b], seed, resolve if redesign else None, pure=False, retries=3) for a, b in todo]
+        futures = [
+            client.submit(
+                run_chunk, context, a, values[a:b], seed, resolve if redesign else None, pure=False, retries=3
+            )
+            for a, b in todo
+        ]
         for future in as_completed(futures):
             result: ChunkResult = future.result()
             stop = result.start + len(result.rows)

@@ -18,7 +18,7 @@ import numpy as np
 from annotated_types import Ge, Gt
 
 from studio.errors import ProblemError
-from studio.problem.schema import AntirollBarParameters, NormalDistribution, Problem, RelativeRange, UniformRange
+from studio.problem.schema import AntirollBarParameters, Problem, RelativeRange, UniformRange
 
 NORMAL_REACH = 6.0  # a normal range reaches mean ± 6 std: beyond, 2e-9 per sample (recorded, never fatal)
 _COEFFICIENT = re.compile(r"^(num|den)\[(\d+)\]$")
@@ -65,7 +65,11 @@ def parameter_space(problem: Problem) -> dict[str, UncertainParameterInfo]:
                 if c == 0:
                     continue  # a structural zero stays zero: perturbing it changes the order
                 name = f"{key}[{i}]"
-                out[name] = UncertainParameterInfo(name, float(c), 0.0, True) if c > 0 else UncertainParameterInfo(name, float(c), None, True, 0.0)
+                out[name] = (
+                    UncertainParameterInfo(name, float(c), 0.0, True)
+                    if c > 0
+                    else UncertainParameterInfo(name, float(c), None, True, 0.0)
+                )
     return out
 
 
@@ -75,7 +79,9 @@ def check_uncertainty(problem: Problem, source: str) -> None:
     if spec is None:
         return
     if problem.control is None or not problem.control.designs:
-        raise ProblemError(f"{source}: uncertainty: needs control.designs to analyse on the perturbed plants (got none)")
+        raise ProblemError(
+            f"{source}: uncertainty: needs control.designs to analyse on the perturbed plants (got none)"
+        )
     space = parameter_space(problem)
     for name, dist in spec.parameters.items():
         key = f"{source}: uncertainty.parameters.{name}"
@@ -87,10 +93,14 @@ def check_uncertainty(problem: Problem, source: str) -> None:
         if low is None:
             raise ProblemError(f"{key}: a relative range of a zero nominal value is empty (got {_shown(dist)})")
         if info.upper_limit is not None and high >= info.upper_limit:
-            raise ProblemError(f"{key}: the range {what} reaches {high:.6g}, changing the coefficient's sign (got {_shown(dist)})")
+            raise ProblemError(
+                f"{key}: the range {what} reaches {high:.6g}, changing the coefficient's sign (got {_shown(dist)})"
+            )
         if info.lower_limit is not None and (low <= info.lower_limit if info.strict else low < info.lower_limit):
             bound = f"{'>' if info.strict else '>='} {info.lower_limit:g}"
-            raise ProblemError(f"{key}: the range {what} reaches {low:.6g}, but {name} must be {bound} (got {_shown(dist)})")
+            raise ProblemError(
+                f"{key}: the range {what} reaches {low:.6g}, but {name} must be {bound} (got {_shown(dist)})"
+            )
 
 
 def _reach(dist, info: UncertainParameterInfo) -> tuple[float | None, float, str]:
@@ -121,7 +131,11 @@ def perturbed_problem(problem: Problem, values: dict[str, float]) -> Problem:
     plant = problem.plant
     if plant.physical is not None:
         params = plant.physical.parameters.model_copy(update={k: float(v) for k, v in values.items()})
-        return problem.model_copy(update={"plant": plant.model_copy(update={"physical": plant.physical.model_copy(update={"parameters": params})})})
+        return problem.model_copy(
+            update={
+                "plant": plant.model_copy(update={"physical": plant.physical.model_copy(update={"parameters": params})})
+            }
+        )
     gain, k = float(values.get("gain", 1.0)), float(values.get("time_scale", 1.0))
     if plant.zpk is not None:
         z = plant.zpk
@@ -129,7 +143,9 @@ def perturbed_problem(problem: Problem, values: dict[str, float]) -> Problem:
         scale = lambda roots: [[r[0] / k, r[1] / k] if isinstance(r, list) else r / k for r in roots]  # noqa: E731
         nz = sum(2 if isinstance(r, list) else 1 for r in z.zeros)
         npl = sum(2 if isinstance(r, list) else 1 for r in z.poles)
-        new = z.model_copy(update={"zeros": scale(z.zeros), "poles": scale(z.poles), "gain": z.gain * gain * k ** (nz - npl)})
+        new = z.model_copy(
+            update={"zeros": scale(z.zeros), "poles": scale(z.poles), "gain": z.gain * gain * k ** (nz - npl)}
+        )
         return problem.model_copy(update={"plant": plant.model_copy(update={"zpk": new})})
     tf = plant.transfer_function
     coefficients = {"num": list(tf.num), "den": list(tf.den)}

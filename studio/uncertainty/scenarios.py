@@ -85,16 +85,29 @@ def validate(problem: Problem, name: str, controller, goals: dict, samples: int,
             worst_score, worst = lowest, r
     n = len(analysed)
     out = {
-        "samples": samples, "analysed": n, "failed": len(rows) - n, "seed": seed,
-        "stable": len(stable), "p_stable": len(stable) / n if n else None, "p_stable_wilson95": list(wilson_interval(len(stable), n)),
-        "all_goals": int(met), "p_all_goals": met / n if n else None, "p_all_goals_wilson95": list(wilson_interval(int(met), n)),
-        "seconds": time.perf_counter() - t0, "engine": "dask" if client is not None else "in-process",
+        "samples": samples,
+        "analysed": n,
+        "failed": len(rows) - n,
+        "seed": seed,
+        "stable": len(stable),
+        "p_stable": len(stable) / n if n else None,
+        "p_stable_wilson95": list(wilson_interval(len(stable), n)),
+        "all_goals": int(met),
+        "p_all_goals": met / n if n else None,
+        "p_all_goals_wilson95": list(wilson_interval(int(met), n)),
+        "seconds": time.perf_counter() - t0,
+        "engine": "dask" if client is not None else "in-process",
     }
     if worst is not None:
         out["worst_sample"] = {
-            "sample": int(worst["sample"]), "parameters": {k: float(values[worst["sample"], j]) for j, k in enumerate(names)},
-            "score": float(worst_score), "stable": bool(worst[f"{name}.stable"]),
-            **{k: worst.get(f"{name}.{k}") for k in ("modulus_margin", "delay_margin", "sup_max_db", "disturbance_rejection_time")},
+            "sample": int(worst["sample"]),
+            "parameters": {k: float(values[worst["sample"], j]) for j, k in enumerate(names)},
+            "score": float(worst_score),
+            "stable": bool(worst[f"{name}.stable"]),
+            **{
+                k: worst.get(f"{name}.{k}")
+                for k in ("modulus_margin", "delay_margin", "sup_max_db", "disturbance_rejection_time")
+            },
         }
     return out
 

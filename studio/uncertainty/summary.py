@@ -34,7 +34,9 @@ def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float | Non
     return float(lo), float(hi)
 
 
-def summarise(table, names: list[str], designs: list[str], envelope_min, envelope_max, frequencies, nominal_curves: dict) -> dict:
+def summarise(
+    table, names: list[str], designs: list[str], envelope_min, envelope_max, frequencies, nominal_curves: dict
+) -> dict:
     """The sweep.json mapping of a finished sweep (``table``: one row per sample)."""
     cols = {c: table.column(c).to_numpy(zero_copy_only=False) for c in table.column_names if not c.endswith(".poles")}
     ok = np.array([e is None for e in cols["error"]])
@@ -50,25 +52,48 @@ def summarise(table, names: list[str], designs: list[str], envelope_min, envelop
         n = int(ok.sum())
         k = int(stable.sum())
         lo, hi = wilson_interval(k, n)
-        entry = {"p_stable": k / n if n else None, "p_stable_wilson95": [lo, hi], "stable": k, "analysed": n, "quantiles": {}}
+        entry = {
+            "p_stable": k / n if n else None,
+            "p_stable_wilson95": [lo, hi],
+            "stable": k,
+            "analysed": n,
+            "quantiles": {},
+        }
         for m in METRICS[1:]:
             x = _floats(cols[f"{d}.{m}"])[stable]
             x = x[np.isfinite(x)]
-            entry["quantiles"][m] = {"count": int(x.size), **({f"q{q}": float(np.quantile(x, q / 100)) for q in (5, 50, 95)} if x.size else {"q5": None, "q50": None, "q95": None})}
+            entry["quantiles"][m] = {
+                "count": int(x.size),
+                **(
+                    {f"q{q}": float(np.quantile(x, q / 100)) for q in (5, 50, 95)}
+                    if x.size
+                    else {"q5": None, "q50": None, "q95": None}
+                ),
+            }
         entry["worst"] = _worst(table, cols, names, d, ok, stable)
         margin = np.where(stable, np.nan_to_num(_floats(cols[f"{d}.modulus_margin"]), nan=0.0), 0.0)[ok]
         entry["spearman_modulus_margin"] = {}
         for name in names:
             x = _floats(cols[name])[ok]
-            rho = scipy.stats.spearmanr(x, margin).statistic if x.size > 2 and np.ptp(x) > 0 and np.ptp(margin) > 0 else np.nan
+            rho = (
+                scipy.stats.spearmanr(x, margin).statistic
+                if x.size > 2 and np.ptp(x) > 0 and np.ptp(margin) > 0
+                else np.nan
+            )
             entry["spearman_modulus_margin"][name] = float(rho) if np.isfinite(rho) else None
         out["designs"][d] = entry
     out["envelopes"] = {
         "frequencies": frequencies.tolist(),
         "curves": list(CURVES),
         "designs": {
-            d: {c: {"min": _list(envelope_min[i, j]), "max": _list(envelope_max[i, j]), "nominal": _list(nominal_curves[d][j])}
-                for j, c in enumerate(CURVES)}
+            d: {
+                c: {
+                    "min": _list(envelope_min[i, j]),
+                    "max": _list(envelope_max[i, j]),
+                    "nominal": _list(nominal_curves[d][j]),
+                }
+                for j, c in enumerate(CURVES)
+            }
             for i, d in enumerate(designs)
         },
     }
@@ -100,11 +125,16 @@ def _worst(table, cols, names, d, ok, stable) -> dict | None:
 
 def _failure_examples(table, ok) -> list[dict]:
     bad = np.nonzero(~ok)[0][:5]
-    return [{"sample": int(table.column("sample")[int(i)].as_py()), "error": table.column("error")[int(i)].as_py()} for i in bad]
+    return [
+        {"sample": int(table.column("sample")[int(i)].as_py()), "error": table.column("error")[int(i)].as_py()}
+        for i in bad
+    ]
 
 
 def _floats(x) -> np.ndarray:
-    return np.array([np.nan if v is None else float(v) for v in x], dtype=float) if x.dtype == object else x.astype(float)
+    return (
+        np.array([np.nan if v is None else float(v) for v in x], dtype=float) if x.dtype == object else x.astype(float)
+    )
 
 
 def _list(a) -> list:

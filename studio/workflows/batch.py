@@ -49,7 +49,9 @@ def solve_file(file: str, text: str, out: str) -> BatchOutcome:
         return _failed(file, exc)
 
 
-def run_batch(files: list[Path], workers: int | None = None, scheduler: str | None = None, client=None) -> list[BatchOutcome]:
+def run_batch(
+    files: list[Path], workers: int | None = None, scheduler: str | None = None, client=None
+) -> list[BatchOutcome]:
     """Every file's outcome, in the order given."""
     from studio.problem.load import read_problem_file
     from studio.uncertainty.engine import dask_client
@@ -68,8 +70,12 @@ def run_batch(files: list[Path], workers: int | None = None, scheduler: str | No
     clash = {n for n in names if names.count(n) > 1}
     for i, job in list(jobs.items()):
         if Path(job[2]).name in clash:
-            outcomes[i] = BatchOutcome(job[0], EXIT_BAD_INPUT, "bad input",
-                                       f"{job[0]}: name: another file of the batch writes reports/{Path(job[2]).name} too")
+            outcomes[i] = BatchOutcome(
+                job[0],
+                EXIT_BAD_INPUT,
+                "bad input",
+                f"{job[0]}: name: another file of the batch writes reports/{Path(job[2]).name} too",
+            )
             del jobs[i]
     if jobs:
         context = dask_client(workers, scheduler) if client is None else contextlib.nullcontext(client)

@@ -42,9 +42,18 @@ def check_against_plant(problem: Problem, hom: HomAnalysis, order: int, source: 
             f"{source}: uncertainty: not available for a state_space plant (its parameters perturb transfer-function "
             "coefficients or factors): describe the plant as a transfer_function, or drop the section (got an uncertainty section)"
         )
-    if not (np.all(np.isfinite(hom.poles)) and np.all(np.isfinite(hom.zeros)) and np.isfinite(hom.dc_gain) | (hom.unstable_order > 0)):
-        raise ProblemError(f"{source}: plant: coefficients too extreme to analyse in double precision (non-finite poles or zeros)")
-    if problem.control is not None and problem.plant.delay / problem.control.sampling_time + problem.control.delay > 100:
+    if not (
+        np.all(np.isfinite(hom.poles))
+        and np.all(np.isfinite(hom.zeros))
+        and np.isfinite(hom.dc_gain) | (hom.unstable_order > 0)
+    ):
+        raise ProblemError(
+            f"{source}: plant: coefficients too extreme to analyse in double precision (non-finite poles or zeros)"
+        )
+    if (
+        problem.control is not None
+        and problem.plant.delay / problem.control.sampling_time + problem.control.delay > 100
+    ):
         raise ProblemError(
             f"{source}: plant.delay: {problem.plant.delay / problem.control.sampling_time:.3g} sampling periods "
             f"(with control.delay, above the 100 supported) (got {problem.plant.delay:g})"
@@ -104,8 +113,14 @@ def _check_design_models(problem: Problem, source: str) -> None:
             raise ProblemError(f"{source}: control.designs.{name}.model: {why} (got {model!r})")
         for other in getattr(design, "robust_over", None) or ():
             if other == "uncertainty" and problem.uncertainty is None:
-                raise ProblemError(f"{source}: control.designs.{name}.robust_over: 'uncertainty' needs an uncertainty "
-                                   "section in the problem file (got 'uncertainty')")
+                raise ProblemError(
+                    f"{source}: control.designs.{name}.robust_over: 'uncertainty' needs an uncertainty "
+                    "section in the problem file (got 'uncertainty')"
+                )
             if other != "uncertainty" and other not in allowed:
-                why = "needs a reduction section" if other == "rom" else f"must name one of {sorted(allowed | {'uncertainty'})}"
+                why = (
+                    "needs a reduction section"
+                    if other == "rom"
+                    else f"must name one of {sorted(allowed | {'uncertainty'})}"
+                )
                 raise ProblemError(f"{source}: control.designs.{name}.robust_over: {why} (got {other!r})")

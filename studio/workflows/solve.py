@@ -32,8 +32,13 @@ _DEPENDENCIES = ("numpy", "scipy", "control", "slycot", "casadi", "cvxpy", "pyda
 
 
 def solve(
-    problem: Problem, source: str = "<problem>", progress: Progress | None = None, on_generation: OnGeneration | None = None,
-    problem_file: str | None = None, client=None, on_partial: Callable[[ResultsRecord], None] | None = None,
+    problem: Problem,
+    source: str = "<problem>",
+    progress: Progress | None = None,
+    on_generation: OnGeneration | None = None,
+    problem_file: str | None = None,
+    client=None,
+    on_partial: Callable[[ResultsRecord], None] | None = None,
 ) -> ResultsRecord:
     """Run every stage the problem asks for.
 
@@ -48,11 +53,15 @@ def solve(
     with _timed(timings, "plant"):
         say("building and analysing the high-order model")
         plant, hom = prepare_plant(problem, source)
-    form = next(k for k in ("transfer_function", "zpk", "state_space", "physical") if getattr(problem.plant, k) is not None)
+    form = next(
+        k for k in ("transfer_function", "zpk", "state_space", "physical") if getattr(problem.plant, k) is not None
+    )
     parts: dict = {"analysis": hom_record(plant.hom, hom, plant.delay, form)}
     checks = [{"stage": "plant", **c} for c in hom.checks]
     if plant.chain is not None:
-        parts["physical"] = {s: polynomials(getattr(plant.chain, s)) for s in ("spool_displacement", "actuator_extension", "output")}
+        parts["physical"] = {
+            s: polynomials(getattr(plant.chain, s)) for s in ("spool_displacement", "actuator_extension", "output")
+        }
 
     reduction, rom = None, None
     if problem.reduction is not None:
@@ -60,15 +69,19 @@ def solve(
         from studio.reduction.results import reduction_record
 
         spec = problem.reduction
-        say(f"reducing to order {spec.order} by {spec.criterion.upper()}: GA {spec.ga.population} x {spec.ga.generations}"
-            + (", then IPOPT" if spec.refine.enabled else ""))
+        say(
+            f"reducing to order {spec.order} by {spec.criterion.upper()}: GA {spec.ga.population} x {spec.ga.generations}"
+            + (", then IPOPT" if spec.refine.enabled else "")
+        )
         with _timed(timings, "reduction"):
             reduction = reduce_model(plant.hom, hom.hankel_singular_values, spec, on_generation)
         rom = reduction.rom
         notes = ()
         if plant.delay:
-            notes = (f"the plant's input delay of {plant.delay:.6g} s is kept exactly by every ROM: a common delay shifts the "
-                     "impulse-response error in time, so every norm is that of the rational parts",)
+            notes = (
+                f"the plant's input delay of {plant.delay:.6g} s is kept exactly by every ROM: a common delay shifts the "
+                "impulse-response error in time, so every norm is that of the rational parts",
+            )
         parts["reduction"] = reduction_record(reduction, notes)
         checks += [{"stage": "reduction", **c} for c in reduction.checks]
 
@@ -80,8 +93,11 @@ def solve(
             say(f"ZOH discretisation at Ts = {ts:g} s")
             hom_d = zoh(plant.hom, ts, tau)
             rom_d = zoh(rom, ts, tau, keep_coefficients=True) if rom is not None else None
-            published_d = ({k: zoh(reduction.baselines[k].tf, ts, tau, keep_coefficients=True) for k in reduction.published}
-                           if reduction else {})
+            published_d = (
+                {k: zoh(reduction.baselines[k].tf, ts, tau, keep_coefficients=True) for k in reduction.published}
+                if reduction
+                else {}
+            )
         parts["discrete"] = _discrete(problem, hom_d, rom_d, published_d, reduction.rom_name if reduction else None)
         checks.append({"stage": "discretise", "model": "hom", **zoh_dc_check(plant.hom, hom_d)})
         checks.append({"stage": "discretise", "model": "hom", **zoh_coefficients_check(hom_d)})
@@ -103,7 +119,10 @@ def solve(
     parts["checks"] = tuple(checks)
     failed = [c for c in checks if c.get("passed") is False]
     if failed:
-        say(f"warning: {len(failed)} failed check(s): " + "; ".join(f"{c['name']} ({c.get('model', c['stage'])})" for c in failed[:5]))
+        say(
+            f"warning: {len(failed)} failed check(s): "
+            + "; ".join(f"{c['name']} ({c.get('model', c['stage'])})" for c in failed[:5])
+        )
     from studio.paper import paper_comparison
 
     record = ResultsRecord(problem=problem, **parts)
@@ -138,18 +157,34 @@ def _control(problem: Problem, plant, hom_d, rom, rom_d, published_d, client=Non
     map_candidates, chunks = None, 1
     if client is not None and synthesis:
         map_candidates, chunks = _client_map(client), 4 * max(1, len(client.scheduler_info().get("workers", {})))
-    models = Models(hom=plant.hom, hom_d=hom_d, rom=rom, rom_d=rom_d, outputs=outputs, published=published_d,
-                    plant_delay=plant.delay, scenarios=scenarios, scenario_seed=scenario_seed, scenario_seconds=scenario_seconds,
-                    map_candidates=map_candidates, chunks=chunks)
+    models = Models(
+        hom=plant.hom,
+        hom_d=hom_d,
+        rom=rom,
+        rom_d=rom_d,
+        outputs=outputs,
+        published=published_d,
+        plant_delay=plant.delay,
+        scenarios=scenarios,
+        scenario_seed=scenario_seed,
+        scenario_seconds=scenario_seconds,
+        map_candidates=map_candidates,
+        chunks=chunks,
+    )
     if synthesis:
-        say(f"synthesis from goals: {', '.join(synthesis)}" + (f" on {chunks // 4} Dask workers" if client is not None else ""))
+        say(
+            f"synthesis from goals: {', '.join(synthesis)}"
+            + (f" on {chunks // 4} Dask workers" if client is not None else "")
+        )
     control = design_controllers(problem.control, models)
     control = _validated(problem, control, synthesis, client, say)
     simulations = None
     if problem.simulation is not None:
         rng = np.random.default_rng(problem.simulation.seed)
         controllers = {name: d.controller for name, d in control.designs.items()}
-        simulations = simulate_designs(controllers, models, problem.simulation, control.sampling_time, control.delay, rng)
+        simulations = simulate_designs(
+            controllers, models, problem.simulation, control.sampling_time, control.delay, rng
+        )
     return control_record(control, simulations)
 
 
@@ -162,22 +197,41 @@ def _control_checks(control) -> list[dict]:
             if m.disk_margin is None or m.modulus_margin is None:
                 continue
             bound = 2 * m.modulus_margin / (2 + m.modulus_margin)
-            out.append({"model": f"{name}.{model}", "name": "disk_margin_bound", "passed": bool(m.disk_margin >= bound * (1 - 1e-9)),
-                        "value": m.disk_margin, "limit": bound,
-                        "detail": f"disk margin {m.disk_margin:.6g} against 2 dM/(2 + dM) = {bound:.6g} (dM = {m.modulus_margin:.6g})"})
+            out.append(
+                {
+                    "model": f"{name}.{model}",
+                    "name": "disk_margin_bound",
+                    "passed": bool(m.disk_margin >= bound * (1 - 1e-9)),
+                    "value": m.disk_margin,
+                    "limit": bound,
+                    "detail": f"disk margin {m.disk_margin:.6g} against 2 dM/(2 + dM) = {bound:.6g} (dM = {m.modulus_margin:.6g})",
+                }
+            )
         if d.synthesis is not None:
-            lowest = min(((v, f"{model} {goal}") for model, sc in d.synthesis.scores.items() for goal, v in sc.items()),
-                         default=(None, ""))
-            out.append({"model": name, "name": "synthesis_goals", "passed": d.synthesis.all_goals_met, "value": lowest[0],
-                        "limit": 1.0, "detail": f"the lowest goal score (achieved/required) is {lowest[1]}'s"})
+            lowest = min(
+                ((v, f"{model} {goal}") for model, sc in d.synthesis.scores.items() for goal, v in sc.items()),
+                default=(None, ""),
+            )
+            out.append(
+                {
+                    "model": name,
+                    "name": "synthesis_goals",
+                    "passed": d.synthesis.all_goals_met,
+                    "value": lowest[0],
+                    "limit": 1.0,
+                    "detail": f"the lowest goal score (achieved/required) is {lowest[1]}'s",
+                }
+            )
     return out
 
 
 def _client_map(client):
     """Candidate lists mapped on a Dask client's workers, results in the lists' order."""
+
     def run(fn, data, chunks):
         futures = [client.submit(fn, data, chunk, pure=False, retries=2) for chunk in chunks]
         return client.gather(futures)
+
     return run
 
 
@@ -195,7 +249,9 @@ def _validated(problem: Problem, control, synthesis: dict, client, say):
             continue
         say(f"validating {name} on {spec.validation_samples} held-out plants")
         d = designs[name]
-        out = validate(problem, name, d.controller, d.synthesis["goals"], spec.validation_samples, control.targets, client)
+        out = validate(
+            problem, name, d.controller, d.synthesis["goals"], spec.validation_samples, control.targets, client
+        )
         designs[name] = replace(d, synthesis={**d.synthesis, "validation": out})
     return replace(control, designs=designs)
 
@@ -204,30 +260,48 @@ def _discrete(problem: Problem, hom_d, rom_d, published_d: dict, rom_name: str |
     """ZOH models, and the printed section 4.1 coefficients beside them where the file has them."""
     paper = problem.paper
     hom_zeros = hom_d.ss.zeros()
-    hom = DiscreteModel(num=hom_d.num, den=hom_d.den, poles=hom_d.poles(), zeros=hom_zeros, gain=hom_d.ss.gain(hom_zeros),
-                        coefficient_error=hom_d.coefficient_error if np.isfinite(hom_d.coefficient_error) else None,
-                        paper=_printed_against(paper.discrete_hom, hom_d) if paper is not None and paper.discrete_hom is not None else None)
+    hom = DiscreteModel(
+        num=hom_d.num,
+        den=hom_d.den,
+        poles=hom_d.poles(),
+        zeros=hom_zeros,
+        gain=hom_d.ss.gain(hom_zeros),
+        coefficient_error=hom_d.coefficient_error if np.isfinite(hom_d.coefficient_error) else None,
+        paper=_printed_against(paper.discrete_hom, hom_d)
+        if paper is not None and paper.discrete_hom is not None
+        else None,
+    )
     rom = None
     if rom_d is not None:
         printed = None
         if paper is not None and paper.discrete_rom is not None:
             # the printed ROM is the paper's eq. (9) discretised: compare like with like when the file has it
             own = published_d.get("paper", rom_d)
-            printed = {**_printed_against(paper.discrete_rom, own),
-                       "compared_with": "paper ROM eq. (9), discretised by studio" if "paper" in published_d else rom_name}
-        rom = DiscreteModel(model=rom_name, num=rom_d.num, den=rom_d.den, poles=rom_d.poles(), zeros=rom_d.zeros(), paper=printed)
+            printed = {
+                **_printed_against(paper.discrete_rom, own),
+                "compared_with": "paper ROM eq. (9), discretised by studio" if "paper" in published_d else rom_name,
+            }
+        rom = DiscreteModel(
+            model=rom_name, num=rom_d.num, den=rom_d.den, poles=rom_d.poles(), zeros=rom_d.zeros(), paper=printed
+        )
     return Discrete(sampling_time=hom_d.sampling_time, hom=hom, rom=rom)
 
 
 def _printed_against(printed, model) -> dict:
     from studio.model.codec import plain
 
-    return plain({"num": compare_coefficients(printed.num, model.num), "den": compare_coefficients(printed.den, model.den)})
+    return plain(
+        {"num": compare_coefficients(printed.num, model.num), "den": compare_coefficients(printed.den, model.den)}
+    )
 
 
 def _provenance(timings: dict[str, float]) -> dict:
-    return {"studio_version": __version__, "python": platform.python_version(), "dependencies": dict(_versions()),
-            "seconds": timings}
+    return {
+        "studio_version": __version__,
+        "python": platform.python_version(),
+        "dependencies": dict(_versions()),
+        "seconds": timings,
+    }
 
 
 @functools.lru_cache(maxsize=1)

@@ -23,6 +23,7 @@ from studio.workflows.solve import solve
 from studio.workflows.sweep_folder import SWEEP_DIR, SweepData
 from studio.workflows.write import with_timings, write_folder
 
+
 def with_samples(problem: Problem, samples: int | None, source: str) -> Problem:
     """The problem with its ``uncertainty.samples`` overridden (validated like the file's own key)."""
     if problem.uncertainty is None:
@@ -30,11 +31,15 @@ def with_samples(problem: Problem, samples: int | None, source: str) -> Problem:
     if samples is None:
         return problem
     if problem.uncertainty.sampling == "grid":
-        raise ProblemError(f"{source}: uncertainty.samples: a grid's samples are the product of its points (got {samples})",
-                           key="uncertainty.samples")
+        raise ProblemError(
+            f"{source}: uncertainty.samples: a grid's samples are the product of its points (got {samples})",
+            key="uncertainty.samples",
+        )
     if not 1 <= samples <= MAX_SAMPLES:
-        raise ProblemError(f"{source}: uncertainty.samples: must be within 1 .. {MAX_SAMPLES} (got {samples})",
-                           key="uncertainty.samples")
+        raise ProblemError(
+            f"{source}: uncertainty.samples: must be within 1 .. {MAX_SAMPLES} (got {samples})",
+            key="uncertainty.samples",
+        )
     return problem.model_copy(update={"uncertainty": problem.uncertainty.model_copy(update={"samples": samples})})
 
 
@@ -81,23 +86,52 @@ def run_campaign(
     try:
         # the engine first: a scheduler that cannot be reached fails before any work, and an
         # embedded cluster starts its workers while the nominal problem is solved
-        with (dask_client(workers, scheduler) if client is None else contextlib.nullcontext(client)) as c:
+        with dask_client(workers, scheduler) if client is None else contextlib.nullcontext(client) as c:
             results = solve(problem, source, say, on_generation, problem_file)
             controllers = controllers_of(results)
             context = build_context(problem, controllers, asdict(results.control.targets))
             spec = problem.uncertainty
             names, values = draw_samples(spec, parameter_space(problem))
-            say(f"sweeping {values.shape[0]} samples ({spec.sampling}) of {', '.join(names)} over designs {', '.join(controllers)}")
+            say(
+                f"sweeping {values.shape[0]} samples ({spec.sampling}) of {', '.join(names)} over designs {', '.join(controllers)}"
+            )
             t0 = time.perf_counter()
-            outcome = run_sweep(context, values, spec.seed, spec.redesign, out, fingerprint(problem.model_dump_json()), c,
-                                on_samples, resolve=solve)
+            outcome = run_sweep(
+                context,
+                values,
+                spec.seed,
+                spec.redesign,
+                out,
+                fingerprint(problem.model_dump_json()),
+                c,
+                on_samples,
+                resolve=solve,
+            )
             seconds = time.perf_counter() - t0
-        A, B = poly.plant_polynomials(zoh(plant.hom, context.sampling_time, plant.delay, keep_coefficients=True, measure=False))
-        nominal = {n: loop_curves(k, A, B, context.delay, context.sampling_time, context.frequencies) for n, k in controllers.items()}
-        summary = summarise(outcome.table, names, list(controllers), outcome.envelope_min, outcome.envelope_max, context.frequencies, nominal)
-        summary.update(sampling=spec.sampling, seed=spec.seed, redesign=spec.redesign, seconds=seconds,
-                       computed_this_run=outcome.computed,
-                       samples_per_second=outcome.computed / seconds if outcome.computed and seconds > 0 else None)
+        A, B = poly.plant_polynomials(
+            zoh(plant.hom, context.sampling_time, plant.delay, keep_coefficients=True, measure=False)
+        )
+        nominal = {
+            n: loop_curves(k, A, B, context.delay, context.sampling_time, context.frequencies)
+            for n, k in controllers.items()
+        }
+        summary = summarise(
+            outcome.table,
+            names,
+            list(controllers),
+            outcome.envelope_min,
+            outcome.envelope_max,
+            context.frequencies,
+            nominal,
+        )
+        summary.update(
+            sampling=spec.sampling,
+            seed=spec.seed,
+            redesign=spec.redesign,
+            seconds=seconds,
+            computed_this_run=outcome.computed,
+            samples_per_second=outcome.computed / seconds if outcome.computed and seconds > 0 else None,
+        )
 
         def write_sweep(staging: Path) -> None:
             (staging / SWEEP_DIR).mkdir()

@@ -47,7 +47,10 @@ def test_results_speak_python_control(solved):
     assert d.R[0] == pytest.approx(res.to_dict()["control"]["designs"]["robust"]["R"][0])
     L = d.loop("hom")
     assert isinstance(L, control.TransferFunction) and L.dt == pytest.approx(0.1)
-    assert d.margins["hom"].modulus_margin == res.to_dict()["control"]["designs"]["robust"]["margins"]["hom"]["modulus_margin"]
+    assert (
+        d.margins["hom"].modulus_margin
+        == res.to_dict()["control"]["designs"]["robust"]["margins"]["hom"]["modulus_margin"]
+    )
 
 
 def test_results_are_frozen_and_to_dict_is_a_copy(solved):
@@ -69,8 +72,13 @@ def test_c2d_of_the_rom_agrees_with_studios_zoh(solved):
 def test_reduce_gives_the_cli_error_on_the_same_plant(solved, tmp_path):
     path, cli_results, _ = solved
     spec = yaml.safe_load(path.read_text())["reduction"]
-    red = studio.reduce(control.tf(EQ5_NUM, EQ5_DEN), order=spec["order"], criterion=spec.get("criterion", "l1"),
-                        seed=spec["ga"].get("seed", 0), ga={k: v for k, v in spec["ga"].items() if k != "seed"})
+    red = studio.reduce(
+        control.tf(EQ5_NUM, EQ5_DEN),
+        order=spec["order"],
+        criterion=spec.get("criterion", "l1"),
+        seed=spec["ga"].get("seed", 0),
+        ga={k: v for k, v in spec["ga"].items() if k != "seed"},
+    )
     assert red.error == pytest.approx(cli_results["reduction"]["hybrid"]["error"], rel=1e-12)
     assert red.lower_bound == pytest.approx(cli_results["reduction"]["lower_bound"], rel=1e-12)
 
@@ -134,8 +142,12 @@ def test_repr_html_is_small_escaped_and_has_the_summary(tmp_path):
     chromium = shutil.which("chromium")
     if chromium:
         (tmp_path / "s.html").write_text(page)
-        out = subprocess.run([chromium, "--headless", "--no-sandbox", "--disable-gpu", "--dump-dom", str(tmp_path / "s.html")],
-                             capture_output=True, text=True, timeout=120)
+        out = subprocess.run(
+            [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--dump-dom", str(tmp_path / "s.html")],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
         assert "Self-checks" in out.stdout
 
 
@@ -178,7 +190,9 @@ def test_repr_of_a_reduction_is_one_line_per_model():
 
     import studio
 
-    red = studio.reduce(control.tf([1.0], [1.0, 3.0, 2.0]), order=1, ga={"population": 20, "generations": 10, "elite": 2})
+    red = studio.reduce(
+        control.tf([1.0], [1.0, 3.0, 2.0]), order=1, ga={"population": 20, "generations": 10, "elite": 2}
+    )
     text = repr(red)
     lines = text.splitlines()
     models = (["hybrid"] if red.hybrid is not None else []) + ["ga", *red.baselines]

@@ -49,12 +49,19 @@ def test_solve_antiroll_bar_writes_results(tmp_path, capsys):
     for design in control["designs"].values():
         assert {"R", "S", "T", "P", "margins", "simulation"} <= set(design)
         for model in ("rom", "hom"):
-            assert {"stable", "max_pole_modulus", "modulus_margin", "delay_margin", "gain_margin", "phase_margin"} <= set(
-                design["margins"][model]
-            )
+            assert {
+                "stable",
+                "max_pole_modulus",
+                "modulus_margin",
+                "delay_margin",
+                "gain_margin",
+                "phase_margin",
+            } <= set(design["margins"][model])
     robust = control["designs"]["robust"]["margins"]
     for model in ("rom", "hom"):
-        assert robust[model]["stable"] and robust[model]["modulus_margin"] >= 0.5 and robust[model]["delay_margin"] >= 0.1
+        assert (
+            robust[model]["stable"] and robust[model]["modulus_margin"] >= 0.5 and robust[model]["delay_margin"] >= 0.1
+        )
     assert control["designs"]["paper"]["bezout_residual"] < 1e-10
     assert any(row["quantity"].startswith("Bezout residual of the printed") for row in results["paper_comparison"])
 
@@ -95,12 +102,18 @@ reduction: {order: 1, criterion: CRIT}
         ("a: [\n", r"p\.yaml: not valid YAML"),
         (MINIMAL + "reduction: {order: 2}\n", r"reduction\.order: must be below the HOM order 2 \(got 2\)"),
         # an unstable pole is kept exactly by every ROM, so order 1 leaves nothing to reduce
-        (UNSTABLE.replace("CRIT", "l1"), r"reduction\.order: must exceed the 1 unstable or marginal pole\(s\).*\(got 1\)"),
-        (MINIMAL.replace("num: [1.0]", "num: [1.0, 0.0]") + "reduction: {order: 1, match_dc_gain: true}\n",
-         r"reduction\.match_dc_gain: the HOM has a zero at the origin"),
+        (
+            UNSTABLE.replace("CRIT", "l1"),
+            r"reduction\.order: must exceed the 1 unstable or marginal pole\(s\).*\(got 1\)",
+        ),
+        (
+            MINIMAL.replace("num: [1.0]", "num: [1.0, 0.0]") + "reduction: {order: 1, match_dc_gain: true}\n",
+            r"reduction\.match_dc_gain: the HOM has a zero at the origin",
+        ),
         (MINIMAL + "control: {sampling_time: -1}\n", r"control\.sampling_time"),
         (
-            MINIMAL + "control:\n  sampling_time: 0.1\n  designs:\n    a: {type: pole_placement, model: paper, closed_loop: {}}\n",
+            MINIMAL
+            + "control:\n  sampling_time: 0.1\n  designs:\n    a: {type: pole_placement, model: paper, closed_loop: {}}\n",
             r"control\.designs\.a\.model: must be one of \['hom'\] \(got 'paper'\)",
         ),
     ],

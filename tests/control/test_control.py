@@ -187,7 +187,8 @@ def antiroll_models():
 
 
 PAPER_SPEC = PolePlacementDesign(
-    type="pole_placement", closed_loop={"plant_poles": True, "auxiliary": [0.5]},
+    type="pole_placement",
+    closed_loop={"plant_poles": True, "auxiliary": [0.5]},
     tracking={"reference_model": {"poles": [0.8187, 0.5]}},
 )
 
@@ -235,9 +236,13 @@ def test_infeasible_robust_problem_names_the_constraint(antiroll_models):
     hom, _, (Ah, Bh), (A, B) = antiroll_models
     central = pole_placement(PAPER_SPEC, A, B, 0, TS, "t")
     with pytest.raises(ProblemError, match="infeasible.*'modulus margin on the HOM'"):
-        robust_design(central, RobustDesign(type="robust", central="c", fir_length=2), A, B, zoh(hom, TS).ss, 0, TS, "t")
+        robust_design(
+            central, RobustDesign(type="robust", central="c", fir_length=2), A, B, zoh(hom, TS).ss, 0, TS, "t"
+        )
     with pytest.raises(ProblemError, match="infeasible.*'modulus margin on the design model'"):
-        robust_design(central, RobustDesign(type="robust", central="c", modulus_margin=0.99), A, B, zoh(hom, TS).ss, 0, TS, "t")
+        robust_design(
+            central, RobustDesign(type="robust", central="c", modulus_margin=0.99), A, B, zoh(hom, TS).ss, 0, TS, "t"
+        )
 
 
 def test_notch_and_nyquist_fixed_parts_open_the_loop():
@@ -291,8 +296,17 @@ def test_metrics_on_a_first_order_response():
 
     t = np.linspace(0, 10, 100_001)
     y = 1 - np.exp(-t)
-    sim = Simulation(t=t, y=y, u=np.ones_like(t), reference=np.ones_like(t), y_star=np.ones(101),
-                     t_samples=t[::1000], y_samples=y[::1000], u_samples=np.ones(101), extra={})
+    sim = Simulation(
+        t=t,
+        y=y,
+        u=np.ones_like(t),
+        reference=np.ones_like(t),
+        y_star=np.ones(101),
+        t_samples=t[::1000],
+        y_samples=y[::1000],
+        u_samples=np.ones(101),
+        extra={},
+    )
     m = metrics(sim, None, 0.1)
     assert m.settling_time == pytest.approx(np.log(50), abs=2e-4)  # closed form: exp(-t) = 0.02
     assert m.overshoot == 0.0

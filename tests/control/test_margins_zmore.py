@@ -22,8 +22,14 @@ import scipy.linalg
 import studio
 
 s = control.tf("s")
-EX21 = 0.002 * (s + 0.02) * (s + 0.05) * (s + 5) * (s + 10) / (
-    (s - 0.0005) * (s + 0.0001) * (s + 0.01) * (s + 0.2) * (s + 1) * (s + 100) ** 2)
+EX21 = (
+    0.002
+    * (s + 0.02)
+    * (s + 0.05)
+    * (s + 5)
+    * (s + 10)
+    / ((s - 0.0005) * (s + 0.0001) * (s + 0.01) * (s + 0.2) * (s + 1) * (s + 100) ** 2)
+)
 # name: (L(s), K, python-control's continuous (gm, pm, wpc, wgc) with nan for none, and its atol)
 LOOPS = {
     "typem1": (s / (s + 1), 2.0, (np.inf, -120.0007, np.nan, 0.5774), 1.5e-3),
@@ -107,10 +113,14 @@ def test_every_crossing_against_the_sampled_state_space(name, ts):
     assert m.modulus_margin <= dm * (1 + 1e-9) and m.modulus_margin == pytest.approx(dm, rel=1e-4)
     # every gain margin and phase margin of the reference, and no other
     assert len(m.gain_margins) == len(gms)
-    for (gm, wc), ours_gm, ours_w in zip(sorted(gms, key=lambda x: x[1]), m.gain_margins, m.phase_crossover_frequencies):
+    for (gm, wc), ours_gm, ours_w in zip(
+        sorted(gms, key=lambda x: x[1]), m.gain_margins, m.phase_crossover_frequencies
+    ):
         assert ours_gm == pytest.approx(gm, rel=1e-4) and ours_w == pytest.approx(wc, rel=1e-4)
     assert len(m.phase_margins) == len(pms)
-    for (pm, wc), ours_pm, ours_w in zip(sorted(pms, key=lambda x: x[1]), m.phase_margins, m.gain_crossover_frequencies):
+    for (pm, wc), ours_pm, ours_w in zip(
+        sorted(pms, key=lambda x: x[1]), m.phase_margins, m.gain_crossover_frequencies
+    ):
         assert ours_pm == pytest.approx(pm, abs=1e-3) and ours_w == pytest.approx(wc, rel=1e-4)
     # the reported gain margin is the one nearest 1 in dB (MATLAB's margin); the delay margin PM/w
     if gms:
@@ -140,7 +150,9 @@ def test_a_crossing_below_the_old_grid_is_found():
     rad/s (closed form: the continuous lower gain margin is 1/16 at w = sqrt(1/80))."""
     m = analyse(*sampled(LOOPS["type3"][0], 1.0, 1e-3), 1e-3)
     assert min(m.gain_margins) == m.gain_margin  # the lower gain margin is the one nearest 1 in dB
-    assert m.gain_margin == pytest.approx(1 / 16, rel=1e-3) and m.gain_margin_frequency == pytest.approx(np.sqrt(1 / 80), rel=1e-3)
+    assert m.gain_margin == pytest.approx(1 / 16, rel=1e-3) and m.gain_margin_frequency == pytest.approx(
+        np.sqrt(1 / 80), rel=1e-3
+    )
 
 
 def test_a_minimum_of_one_plus_l_at_dc_is_found():

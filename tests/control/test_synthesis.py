@@ -24,8 +24,12 @@ SMALL_GA = {"population": 30, "generations": 30, "elite": 3, "seed": 2}
 
 def _problem(name, plant, design, *, reduction=None, control_delay=0, uncertainty=None):
     tuned = {"type": "synthesis", "model": "rom" if reduction else "hom", "search": SEARCH, **design}
-    p = {"name": name, "plant": plant, "report": {"formats": []},
-         "control": {"sampling_time": TS, "delay": control_delay, "designs": {"tuned": tuned}}}
+    p = {
+        "name": name,
+        "plant": plant,
+        "report": {"formats": []},
+        "control": {"sampling_time": TS, "delay": control_delay, "designs": {"tuned": tuned}},
+    }
     if reduction:
         p["reduction"] = {"order": reduction, "criterion": "l1", "ga": SMALL_GA}
     if uncertainty:
@@ -42,22 +46,51 @@ CORPUS = {
     "integrator_in_plant": (_tf([1.0], [1.0, 1.0, 0.0]), {}, {}),
     "open_loop_unstable": (_tf([1.0], [1.0, 1.0, -2.0]), {"goals": {"modulus_margin": 0.4}}, {}),
     "non_minimum_phase": (_tf([-1.0, 1.0], [1.0, 3.0, 2.0]), {}, {}),
-    "light_mode_the_rom_lacks": (_tf([64.0], list(np.convolve([1, 1], [1, 0.32, 64]))), {"robust_over": ["rom", "hom"]},
-                                 {"reduction": 1}),
+    "light_mode_the_rom_lacks": (
+        _tf([64.0], list(np.convolve([1, 1], [1, 0.32, 64]))),
+        {"robust_over": ["rom", "hom"]},
+        {"reduction": 1},
+    ),
     "input_delay": (_tf([1.0], [1.0, 1.0], delay=0.2), {}, {}),
-    "high_order_hom": (_tf([40320.0], list(np.poly(-np.arange(1.0, 9.0)))), {"robust_over": ["rom", "hom"]}, {"reduction": 2}),
+    "high_order_hom": (
+        _tf([40320.0], list(np.poly(-np.arange(1.0, 9.0)))),
+        {"robust_over": ["rom", "hom"]},
+        {"reduction": 2},
+    ),
     "control_delay": (_tf([2.0], [1.0, 3.0, 2.0]), {}, {"control_delay": 1}),
-    "gain_uncertainty": (_tf([1.0], [1.0, 2.0, 1.0]),
-                         {"robust_over": ["hom", "uncertainty"], "scenarios": 30, "validation_samples": 60},
-                         {"uncertainty": {"samples": 10, "seed": 3, "parameters": {"gain": {"relative": 0.3}}}}),
-    "time_scale_uncertainty": (_tf([4.0], [1.0, 0.4, 4.0]),
-                               {"robust_over": ["hom", "uncertainty"], "scenarios": 20, "validation_samples": 20,
-                                "goals": {"modulus_margin": 0.4}},
-                               {"uncertainty": {"samples": 10, "seed": 4, "sampling": "monte_carlo",
-                                                "parameters": {"time_scale": {"relative": 0.1}}}}),
-    "sup_peak_with_bound": (_tf([1.0], [1.0, 1.0]), {"objective": "sup_peak", "goals": {"modulus_margin": 0.5, "sup_max_db": 12.0}}, {}),
+    "gain_uncertainty": (
+        _tf([1.0], [1.0, 2.0, 1.0]),
+        {"robust_over": ["hom", "uncertainty"], "scenarios": 30, "validation_samples": 60},
+        {"uncertainty": {"samples": 10, "seed": 3, "parameters": {"gain": {"relative": 0.3}}}},
+    ),
+    "time_scale_uncertainty": (
+        _tf([4.0], [1.0, 0.4, 4.0]),
+        {
+            "robust_over": ["hom", "uncertainty"],
+            "scenarios": 20,
+            "validation_samples": 20,
+            "goals": {"modulus_margin": 0.4},
+        },
+        {
+            "uncertainty": {
+                "samples": 10,
+                "seed": 4,
+                "sampling": "monte_carlo",
+                "parameters": {"time_scale": {"relative": 0.1}},
+            }
+        },
+    ),
+    "sup_peak_with_bound": (
+        _tf([1.0], [1.0, 1.0]),
+        {"objective": "sup_peak", "goals": {"modulus_margin": 0.5, "sup_max_db": 12.0}},
+        {},
+    ),
     "maximise_modulus_margin": (_tf([1.0], [1.0, 3.0, 2.0]), {"objective": "modulus_margin"}, {}),
-    "bandwidth": (_tf([1.0], [1.0, 1.0]), {"objective": "bandwidth", "goals": {"modulus_margin": 0.6, "delay_margin": 0.2}}, {}),
+    "bandwidth": (
+        _tf([1.0], [1.0, 1.0]),
+        {"objective": "bandwidth", "goals": {"modulus_margin": 0.6, "delay_margin": 0.2}},
+        {},
+    ),
 }
 
 
@@ -126,6 +159,7 @@ def solved():
             problem = _problem(name, plant, design, **extra)
             cache[name] = (problem, studio.solve(problem))
         return cache[name]
+
     return get
 
 
@@ -147,7 +181,9 @@ def test_the_synthesised_design_meets_its_goals_on_the_hom_by_an_independent_che
     assert checks[("tuned.hom", "disk_margin_bound")]["passed"] is True
 
 
-@pytest.mark.parametrize("name", [n for n, (_, design, _) in CORPUS.items() if "uncertainty" in design.get("robust_over", [])])
+@pytest.mark.parametrize(
+    "name", [n for n, (_, design, _) in CORPUS.items() if "uncertainty" in design.get("robust_over", [])]
+)
 def test_the_synthesised_design_meets_its_goals_on_every_scenario_plant(name, solved):
     problem, res = solved(name)
     d = res.designs["tuned"]
@@ -177,7 +213,10 @@ def test_the_validation_agrees_with_an_independent_check_of_the_same_held_out_pl
     assert v["stable"] == stable and v["all_goals"] == met
     z = 1.959963984540054  # the 95 % Wilson interval, written out
     n, p = v["analysed"], met / v["analysed"]
-    centre, half = (p + z * z / (2 * n)) / (1 + z * z / n), z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    centre, half = (
+        (p + z * z / (2 * n)) / (1 + z * z / n),
+        z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)),
+    )
     assert v["p_all_goals_wilson95"] == pytest.approx([centre - half, min(1.0, centre + half)], abs=1e-12)
     # the held-out plants are not the scenarios
     _, _, scenario_values = draw(problem, 30, SCENARIOS)
@@ -193,7 +232,9 @@ def test_the_design_model_and_the_rom_scores_are_reported_for_a_reduced_plant(so
     assert res.reduction.hybrid.den.size == 2
 
 
-@pytest.mark.parametrize("objective, better", [("sup_peak", "lower"), ("maximise_modulus_margin", "higher"), ("bandwidth", "higher")])
+@pytest.mark.parametrize(
+    "objective, better", [("sup_peak", "lower"), ("maximise_modulus_margin", "higher"), ("bandwidth", "higher")]
+)
 def test_the_chosen_candidate_is_the_best_feasible_one_of_the_search(objective, better, solved):
     _, res = solved({"sup_peak": "sup_peak_with_bound"}.get(objective, objective))
     s = res.designs["tuned"].synthesis
@@ -217,10 +258,17 @@ def test_disturbance_rejection_is_the_hom_settling_time_of_the_chosen_loop(solve
 # ------------------------------------------------------------------------------ infeasible goals
 
 
-@pytest.mark.parametrize("plant, goals, named", [
-    (_tf([1.0], [1.0, 1.0, -2.0]), {"modulus_margin": 0.95, "delay_margin": 3.0}, ("modulus_margin", "delay_margin")),
-    (_tf([1.0], [1.0, 1.0, -2.0]), {"modulus_margin": 0.5, "sup_max_db": -40.0}, ("sup_max_db",)),
-])
+@pytest.mark.parametrize(
+    "plant, goals, named",
+    [
+        (
+            _tf([1.0], [1.0, 1.0, -2.0]),
+            {"modulus_margin": 0.95, "delay_margin": 3.0},
+            ("modulus_margin", "delay_margin"),
+        ),
+        (_tf([1.0], [1.0, 1.0, -2.0]), {"modulus_margin": 0.5, "sup_max_db": -40.0}, ("sup_max_db",)),
+    ],
+)
 def test_infeasible_goals_name_the_goal_the_certificate_proves_unreachable(plant, goals, named):
     problem = _problem("infeasible", plant, {"goals": goals})
     with pytest.raises(ProblemError) as err:
@@ -233,7 +281,9 @@ def test_infeasible_goals_name_the_goal_the_certificate_proves_unreachable(plant
 
 def test_uncertainty_in_robust_over_without_an_uncertainty_section_is_refused():
     problem = _problem("no_uncertainty", _tf([1.0], [1.0, 1.0]), {"robust_over": ["hom", "uncertainty"]})
-    with pytest.raises(ProblemError, match=r"control.designs.tuned.robust_over: 'uncertainty' needs an uncertainty section"):
+    with pytest.raises(
+        ProblemError, match=r"control.designs.tuned.robust_over: 'uncertainty' needs an uncertainty section"
+    ):
         studio.solve(problem)
 
 
@@ -243,14 +293,17 @@ def test_an_unknown_model_in_robust_over_is_refused():
         studio.solve(problem)
 
 
-@pytest.mark.parametrize("design, message", [
-    ({"objective": "fastest"}, "objective"),
-    ({"goals": {"modulus_margin": 1.5}}, "modulus_margin"),
-    ({"robust_over": ["hom", "hom"]}, "names a model twice"),
-    ({"scenarios": 0}, "scenarios"),
-    ({"search": {"fir_lengths": [0]}}, "fir_lengths"),
-    ({"search": {"auxiliary": [1.2]}}, "auxiliary"),
-])
+@pytest.mark.parametrize(
+    "design, message",
+    [
+        ({"objective": "fastest"}, "objective"),
+        ({"goals": {"modulus_margin": 1.5}}, "modulus_margin"),
+        ({"robust_over": ["hom", "hom"]}, "names a model twice"),
+        ({"scenarios": 0}, "scenarios"),
+        ({"search": {"fir_lengths": [0]}}, "fir_lengths"),
+        ({"search": {"auxiliary": [1.2]}}, "auxiliary"),
+    ],
+)
 def test_bad_synthesis_keys_are_refused_by_the_schema(design, message):
     with pytest.raises(ProblemError, match=message):
         _problem("bad", _tf([1.0], [1.0, 1.0]), design)
@@ -297,8 +350,12 @@ def test_disk_margins_agree_with_python_control_on_a_dense_grid(name, solved):
 
 
 def test_synthesise_takes_a_python_control_plant_and_returns_a_design_with_scores():
-    d = studio.synthesise(control.tf([1.0], [1.0, 3.0, 2.0]), sampling_time=TS, goals={"modulus_margin": 0.5},
-                          search={"natural_frequencies": [1.0, 3.0], "dampings": [1.0], "auxiliary": [0.3]})
+    d = studio.synthesise(
+        control.tf([1.0], [1.0, 3.0, 2.0]),
+        sampling_time=TS,
+        goals={"modulus_margin": 0.5},
+        search={"natural_frequencies": [1.0, 3.0], "dampings": [1.0], "auxiliary": [0.3]},
+    )
     assert isinstance(d, studio.Design) and d.kind == "synthesis"
     assert set(d.scores) == {"hom"} and d.synthesis.all_goals_met
     A, B = _sampled([1.0], [1.0, 3.0, 2.0])
@@ -332,8 +389,12 @@ def _cli(tmp_path, capsys, design: dict, extra: str = ""):
     from studio import cli
 
     tuned = {"type": "synthesis", "model": "hom", "search": SEARCH, **design}
-    data = {"name": "cli_synthesis", "plant": {"transfer_function": {"num": [1.0], "den": [1.0, 1.0, -2.0]}},
-            "control": {"sampling_time": TS, "designs": {"tuned": tuned}}, "report": {"formats": []}}
+    data = {
+        "name": "cli_synthesis",
+        "plant": {"transfer_function": {"num": [1.0], "den": [1.0, 1.0, -2.0]}},
+        "control": {"sampling_time": TS, "designs": {"tuned": tuned}},
+        "report": {"formats": []},
+    }
     path = tmp_path / "p.yaml"
     path.write_text(yaml.safe_dump(data) + extra)
     out = tmp_path / "out"
@@ -344,7 +405,9 @@ def _cli(tmp_path, capsys, design: dict, extra: str = ""):
 def test_the_cli_ends_infeasible_goals_with_exit_2_and_one_line_naming_the_goal(tmp_path, capsys):
     code, captured, out = _cli(tmp_path, capsys, {"goals": {"modulus_margin": 0.95, "delay_margin": 3.0}})
     assert code == 2
-    lines = [ln for ln in captured.err.splitlines() if ln.strip() and not ln.startswith("  ")]  # progress lines are indented
+    lines = [
+        ln for ln in captured.err.splitlines() if ln.strip() and not ln.startswith("  ")
+    ]  # progress lines are indented
     assert len(lines) == 1 and "Traceback" not in captured.err, captured.err
     assert "p.yaml" in lines[0] and "control.designs.tuned.goals." in lines[0] and "cannot be met" in lines[0]
     assert not out.exists()
@@ -370,8 +433,9 @@ def test_the_validation_matches_a_sweep_of_the_same_plants(solved, tmp_path):
     d = res.designs["tuned"]
     v = d.synthesis.validation
     data = problem.model_dump(exclude_none=True)
-    data["control"]["designs"] = {"tuned": {"type": "given", "model": "hom", "R": d.R.tolist(), "S": d.S.tolist(),
-                                            "T": d.T.tolist()}}
+    data["control"]["designs"] = {
+        "tuned": {"type": "given", "model": "hom", "R": d.R.tolist(), "S": d.S.tolist(), "T": d.T.tolist()}
+    }
     data["uncertainty"] = {**data["uncertainty"], "seed": v["seed"], "samples": v["samples"]}
     summary = studio.sweep(studio.parse_problem(data), tmp_path / "sweep", workers=1, formats=())
     e = summary["designs"]["tuned"]
@@ -393,19 +457,36 @@ def test_a_state_space_hom_without_a_coefficient_list_is_measured_on_its_state_s
     w = np.geomspace(1.0, 60.0, 15)
     import scipy.linalg
 
-    A = scipy.linalg.block_diag(*[np.array([[0.0, 1.0], [-wk**2, -0.06 * wk]]) for wk in w])
+    A = scipy.linalg.block_diag(*[np.array([[0.0, 1.0], [-(wk**2), -0.06 * wk]]) for wk in w])
     B = np.tile([[0.0], [1.0]], (15, 1))
     C = np.zeros((1, 30))
     C[0, 0::2] = w**2 / np.arange(1, 16)
     np.savez(tmp_path / "flex.npz", A=A, B=B, C=C)
-    plant = build_plant(studio.parse_problem({"name": "flex", "plant": {"state_space": {"file": str(tmp_path / "flex.npz")}}}).plant)
+    plant = build_plant(
+        studio.parse_problem({"name": "flex", "plant": {"state_space": {"file": str(tmp_path / "flex.npz")}}}).plant
+    )
     hom = zoh(plant.hom, ts, 0.0)
     assert hom.num is None  # no coefficient list: the state-space path
     R, S = np.array([3e-4]), np.array([1.0, -1.0])  # slow integral action, stable on every mode
-    data = SynthesisData(A=np.array([1.0, -0.5]), B=np.array([0.0, 1.0]), delay=0, sampling_time=ts, H_S=S, H_R=np.ones(1),
-                         w=np.array([1.0]), modulus_margin=0.5, delay_margin=ts, sup_max=None, objective="disturbance_rejection",
-                         labels=(), delta=np.zeros((0, 1), complex), hom_polynomials=None, hom_response=None,
-                         hom_system=hom.ss, horizon=2000)
+    data = SynthesisData(
+        A=np.array([1.0, -0.5]),
+        B=np.array([0.0, 1.0]),
+        delay=0,
+        sampling_time=ts,
+        H_S=S,
+        H_R=np.ones(1),
+        w=np.array([1.0]),
+        modulus_margin=0.5,
+        delay_margin=ts,
+        sup_max=None,
+        objective="disturbance_rejection",
+        labels=(),
+        delta=np.zeros((0, 1), complex),
+        hom_polynomials=None,
+        hom_response=None,
+        hom_system=hom.ss,
+        horizon=2000,
+    )
     y = disturbance_step(data, R, S, 8000)
     G = control.c2d(control.ss(A, B, C, 0.0), ts, "zoh")
     loop = control.feedback(control.ss([], [], [], 1.0, ts), G * control.ss(control.tf([R[0], 0.0], [1.0, -1.0], ts)))

@@ -22,7 +22,9 @@ def test_every_writer_leaves_the_whole_file_and_no_temporary(tmp_path):
     write_atomic(tmp_path / "b.bin", b"\x00\x01")
     write_npz(tmp_path / "c.npz", x=np.arange(3.0))
     write_parquet(tmp_path / "d.parquet", pa.table({"v": [1.5, None]}))
-    assert (tmp_path / "a.txt").read_text(encoding="utf-8") == "é\n" and (tmp_path / "b.bin").read_bytes() == b"\x00\x01"
+    assert (tmp_path / "a.txt").read_text(encoding="utf-8") == "é\n" and (
+        tmp_path / "b.bin"
+    ).read_bytes() == b"\x00\x01"
     with np.load(tmp_path / "c.npz") as data:
         np.testing.assert_array_equal(data["x"], [0.0, 1.0, 2.0])
     assert pq.read_table(tmp_path / "d.parquet").column("v").to_pylist() == [1.5, None]
@@ -64,7 +66,11 @@ def test_staged_output_commits_whole_or_not_at_all(tmp_path):
 
 
 def test_messages_and_exit_codes():
-    assert one_line("a\n\tb   c") == "a b c" and one_line("x" * 500) == "x" * 400 and one_line("x" * 500, None) == "x" * 500
+    assert (
+        one_line("a\n\tb   c") == "a b c"
+        and one_line("x" * 500) == "x" * 400
+        and one_line("x" * 500, None) == "x" * 500
+    )
     assert described(KeyError("k")) == "KeyError: 'k'" and described(ValueError()) == "ValueError"
     assert classify(ProblemError("p")) == (2, "bad input")
     assert classify(NumericalError("n")) == (1, "numerical failure")

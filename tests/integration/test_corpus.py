@@ -57,7 +57,10 @@ def _corpus() -> dict[str, tuple[list, list]]:
         roots = pairs + [p.conjugate() for p in pairs] + [-rng.uniform(0.5, 4)]
         c[f"random resonant {k}"] = ([float(rng.uniform(0.5, 3)), 1.0], _poly(roots))
     c["order 20 chain"] = ([1.0], _poly(-np.linspace(1, 3, 20)))
-    c["lightly coupled modes"] = ([1.0, 1.0], _poly([-0.1 * k + 1j * k for k in range(1, 6)] + [-0.1 * k - 1j * k for k in range(1, 6)]))
+    c["lightly coupled modes"] = (
+        [1.0, 1.0],
+        _poly([-0.1 * k + 1j * k for k in range(1, 6)] + [-0.1 * k - 1j * k for k in range(1, 6)]),
+    )
     c["fast and slow"] = ([1.0], _poly([-1e-2, -1, -1e2]))
     c["third-order butterworth"] = ([1.0], [1.0, 2.0, 2.0, 1.0])
     c["sixth-order bessel-like"] = ([10395.0], [1, 21, 210, 1260, 4725, 10395, 10395])
@@ -141,7 +144,9 @@ def test_zoh_against_expm_of_companion(name):
         ours = np.polyval(gd.num, z) / np.polyval(gd.den, z)
         np.testing.assert_allclose(ours, reference, rtol=0, atol=1e-6 * scale)
         if np.isfinite(g.dc_gain) and _is_stable(den):  # the ZOH keeps the DC gain
-            assert np.polyval(gd.num, 1) / np.polyval(gd.den, 1) == pytest.approx(g.dc_gain, rel=1e-6, abs=1e-12 * scale)
+            assert np.polyval(gd.num, 1) / np.polyval(gd.den, 1) == pytest.approx(
+                g.dc_gain, rel=1e-6, abs=1e-12 * scale
+            )
 
 
 def _quad_norms(num, den, rnum, rden, horizon):
@@ -165,9 +170,18 @@ def _quad_norms(num, den, rnum, rden, horizon):
     return l1, ise
 
 
-STABLE_SMALL = [k for k, (n, d) in CORPUS.items() if _is_stable(d) and len(d) <= 9 and len(n) < len(d)
-                and "near 1e3" not in k and "zeta" not in k and "resonant 100" not in k and "20 decades" not in k
-                and "fast and slow" not in k]
+STABLE_SMALL = [
+    k
+    for k, (n, d) in CORPUS.items()
+    if _is_stable(d)
+    and len(d) <= 9
+    and len(n) < len(d)
+    and "near 1e3" not in k
+    and "zeta" not in k
+    and "resonant 100" not in k
+    and "20 decades" not in k
+    and "fast and slow" not in k
+]
 
 
 @pytest.mark.parametrize("name", STABLE_SMALL)
@@ -264,5 +278,7 @@ def test_a_too_short_horizon_is_flagged():
     from studio.reduction import reduce_model
 
     g = TransferFunction.from_coefficients([1.0], _poly([-1, -2, -3]))
-    r = reduce_model(g, None, ReductionSpec(order=1, horizon=1e-300, ga={"population": 10, "generations": 5, "elite": 1}))
+    r = reduce_model(
+        g, None, ReductionSpec(order=1, horizon=1e-300, ga={"population": 10, "generations": 5, "elite": 1})
+    )
     assert any(c["name"] == "l1_horizon" and c["passed"] is False for c in r.checks)

@@ -19,7 +19,11 @@ def test_zoh_with_delay_matches_the_modified_z_transform(tau):
     m = 1 - (tau - d * ts) / ts
     z = np.exp(1j * np.array([0.1, 0.7, 2.0, 3.0]))
     if m < 1:
-        ref = z ** (-d) * ((1 - np.exp(-a * m * ts)) * z + (np.exp(-a * m * ts) - np.exp(-a * ts))) / (z * (z - np.exp(-a * ts)))
+        ref = (
+            z ** (-d)
+            * ((1 - np.exp(-a * m * ts)) * z + (np.exp(-a * m * ts) - np.exp(-a * ts)))
+            / (z * (z - np.exp(-a * ts)))
+        )
     else:
         ref = z ** (-d) * (1 - np.exp(-a * ts)) / (z - np.exp(-a * ts))
     np.testing.assert_allclose(np.polyval(gd.num, z) / np.polyval(gd.den, z), ref, atol=1e-13)
@@ -36,7 +40,9 @@ def test_sampled_simulation_agrees_with_the_discrete_loop(tau):
     gd = zoh(g, ts, tau)
     A, B = gd.den, gd.num
     R, S, T = np.array([0.8, -0.5]), np.array([1.0, -1.0]), np.array([0.3])
-    ctl = RST(R=R, S=S, T=T, P=np.ones(1), Am=np.ones(1), Bm=np.ones(1), H_S=np.ones(1), H_R=np.ones(1), design_model="hom")
+    ctl = RST(
+        R=R, S=S, T=T, P=np.ones(1), Am=np.ones(1), Bm=np.ones(1), H_S=np.ones(1), H_R=np.ones(1), design_model="hom"
+    )
     sim = simulate(ctl, g, ts, 5.0, 1.0, None, plant_delay=tau)
     # ascending powers of q^-1: products by convolution (np.polymul would drop B's leading zeros)
     AS, BR = np.convolve(A, S), np.convolve(B, R)

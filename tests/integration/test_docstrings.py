@@ -10,7 +10,11 @@ import pytest
 
 import studio
 
-PUBLIC = [n for n in studio.__all__ if n != "__version__" and callable(getattr(studio, n)) and not inspect.isclass(getattr(studio, n))]
+PUBLIC = [
+    n
+    for n in studio.__all__
+    if n != "__version__" and callable(getattr(studio, n)) and not inspect.isclass(getattr(studio, n))
+]
 
 
 def documented_parameters(doc: str) -> set[str]:

@@ -1,89 +1,27 @@
-"""The refactor gate (issue 15): results.json of every shipped problem is what it was.
+"""The gate: results.json of every shipped problem is what it was, on any machine.
 
-The reference files in ``tests/data/gate/`` were written by ``make_gate.py`` at commit c6087f0,
-before the refactor began; they are studio's earlier output, so this test guards against a
-change of any number, not for the numbers' correctness (the other tests do that). Wall times
-and the provenance differ from run to run and are left out of the comparison.
+The reference files in ``tests/data/gate/`` were written by ``make_gate.py``; they are studio's
+earlier output, so this test guards against a change of any number, not for the numbers'
+correctness (the other tests do that). Each number is compared with a tolerance fitted to its
+accuracy (``gate_tolerance``), so the gate passes under any BLAS kernel set and still fails on a
+real change.
 """
 
 from __future__ import annotations
 
 import gzip
 import json
-import math
 from pathlib import Path
 
 import pytest
 
 import studio
+from tests.integration.gate_tolerance import differences
 
 ROOT = Path(__file__).parents[2]
 GATE = ROOT / "tests" / "data" / "gate"
 # the problems the gate files were written for (building and beam came later: benchmarks/ runs them)
 PROBLEMS = sorted(ROOT / "problems" / f"{p.name.removesuffix('.json.gz')}.yaml" for p in GATE.glob("*.json.gz"))
-# run-dependent: wall times (every "seconds" and rate) and the provenance (versions, times)
-VOLATILE = {"seconds", "samples_per_second", "provenance"}
-RTOL, ATOL = 1e-7, 1e-9
-
-
-def differences(expected, actual, path: str = "") -> list[str]:
-    """Every key path where ``actual`` differs from ``expected`` (missing, extra or unequal)."""
-    if isinstance(expected, dict) and isinstance(actual, dict):
-        out = []
-        for key in expected.keys() | actual.keys():
-            if key in VOLATILE:
-                continue
-            where = f"{path}.{key}" if path else str(key)
-            if key not in actual:
-                out.append(f"{where}: missing")
-            elif key not in expected:
-                out.append(f"{where}: new key")
-            else:
-                out += differences(expected[key], actual[key], where)
-        return out
-    if path.endswith("closed_loop_poles") and isinstance(expected, list) and isinstance(actual, list):
-        # a set of roots: their order depends on the algorithm (roots of P, or eigenvalues); the
-        # roots within 0.01 of z = 0 are set by coefficients at rounding level (a k-fold root
-        # there spreads by eps^(1/k)), and a k-fold cluster elsewhere moves by the k-th root of a
-        # rounding change: compared as sets, the small ones aside, to 1e-5
-        big = lambda roots: sorted((r for r in roots if abs(complex(*r) if isinstance(r, list) else r) > 0.01), key=_root_key)  # noqa: E731
-        e, a = big(expected), big(actual)
-        if len(e) != len(a):
-            return [f"{path}: {len(a)} roots away from z = 0 != {len(e)}"]
-        far = [i for i, (x, y) in enumerate(zip(e, a)) if abs(complex(*x) - complex(*y)) > 1e-5]
-        return [f"{path}[{i}] (sorted): {a[i]!r} != {e[i]!r}" for i in far]
-    if path == "checks" and isinstance(expected, list) and isinstance(actual, list):
-        # a check is named by (stage, model, name): new checks are allowed, as new keys are
-        return differences(_checks_by_name(expected), _checks_by_name(actual), path)
-    if isinstance(expected, list) and isinstance(actual, list):
-        if len(expected) != len(actual):
-            return [f"{path}: length {len(actual)} != {len(expected)}"]
-        out = []
-        for i, (e, a) in enumerate(zip(expected, actual)):
-            out += differences(e, a, f"{path}[{i}]")
-            if len(out) > 20:
-                break
-        return out
-    if type(expected) is not type(actual) and not (isinstance(expected, (int, float)) and isinstance(actual, (int, float))
-                                                   and not isinstance(expected, bool) and not isinstance(actual, bool)):
-        return [f"{path}: {actual!r} != {expected!r}"]
-    if isinstance(expected, float) and math.isnan(expected) and math.isnan(actual):
-        return []
-    if isinstance(expected, (int, float)) and isinstance(actual, (int, float)) and not isinstance(expected, bool):
-        if math.isinf(expected) or math.isinf(actual):
-            return [] if expected == actual else [f"{path}: {actual!r} != {expected!r}"]
-        # issue 16 moved the ZOH, the HOM's margins and its robust constraints to the sampled state
-        # space: the same numbers, computed differently, agree to rounding (documented in docs/results.md)
-        return [] if abs(actual - expected) <= RTOL * abs(expected) + ATOL else [f"{path}: {actual!r} != {expected!r}"]
-    return [] if expected == actual else [f"{path}: {actual!r} != {expected!r}"]
-
-
-def _root_key(root) -> tuple:
-    return (round(root[0], 6), round(root[1], 6)) if isinstance(root, list) else (round(root, 6), 0.0)
-
-
-def _checks_by_name(checks: list) -> dict:
-    return {(c.get("stage"), c.get("model"), c.get("name")): c for c in checks}
 
 
 def test_differences_finds_a_change():
@@ -97,7 +35,40 @@ def test_differences_finds_a_change():
     one = {"stage": "s", "model": "hom", "name": "x", "passed": True}
     two = {"stage": "s", "model": "hom", "name": "y", "passed": True}
     assert differences({"checks": [one]}, {"checks": [two, one]}) == ["checks.('s', 'hom', 'y'): new key"]
-    assert differences({"checks": [one]}, {"checks": [{**one, "passed": False}]}) == ["checks.('s', 'hom', 'x').passed: False != True"]
+    assert differences({"checks": [one]}, {"checks": [{**one, "passed": False}]}) == [
+        "checks.('s', 'hom', 'x').passed: False != True"
+    ]
+
+
+def test_each_number_gets_the_tolerance_of_its_kind():
+    # a model number to 1e-6, an optimised design's number to 1e-3
+    assert differences({"hom": {"gain": 2.0}}, {"hom": {"gain": 2.0 * (1 + 1e-5)}})
+    assert not differences({"control": {"gain": 2.0}}, {"control": {"gain": 2.0 * (1 + 1e-5)}})
+    assert differences({"control": {"gain": 2.0}}, {"control": {"gain": 2.01}})
+    # a list element near a zero crossing within 1e-6 of the list's scale; dB to 1e-3 dB
+    assert not differences({"hom": {"y": [1.0, 1e-12]}}, {"hom": {"y": [1.0, 1e-7]}})
+    assert differences({"hom": {"y": [1.0, 1e-12]}}, {"hom": {"y": [1.0, 1e-5]}})
+    assert not differences({"hom": {"peak_db": 0.0}}, {"hom": {"peak_db": 5e-4}})
+    # rounding-level numbers to their order of magnitude, a check's value to 1 % of its limit
+    assert not differences({"hom": {"bezout_residual": 1e-15}}, {"hom": {"bezout_residual": 4e-15}})
+    assert differences({"hom": {"bezout_residual": 1e-15}}, {"hom": {"bezout_residual": 1e-3}})
+    check = {"stage": "s", "model": None, "name": "x", "passed": True, "limit": 1e-6}
+    assert not differences({"checks": [{**check, "value": 3e-9}]}, {"checks": [{**check, "value": 5e-9}]})
+    assert differences({"checks": [{**check, "value": 3e-9}]}, {"checks": [{**check, "value": 5e-7}]})
+    # numbers in a sentence to the digits printed; a condition number beyond 1/eps to its magnitude
+    assert not differences({"n": "condition number 6.05e+31, rank 3"}, {"n": "condition number 4.63e+31, rank 3"})
+    assert differences({"n": "rank 3"}, {"n": "rank 4"})
+    assert differences({"n": "error 4.70851"}, {"n": "error 4.80851"})
+    # an optimiser's path is not compared, its optimum is
+    assert not differences(
+        {"ipopt": {"iterations": 28, "history": [1.0, 0.5]}}, {"ipopt": {"iterations": 45, "history": [1.0]}}
+    )
+    # closed-loop poles as sets, those within 0.01 of z = 0 aside
+    assert not differences(
+        {"closed_loop_poles": [[0.5, 0.1], [0.5, -0.1], [1e-3, 0.0]]},
+        {"closed_loop_poles": [[0.5, -0.1], [0.5, 0.1], [-1e-3, 2e-3], [-1e-3, -2e-3]]},
+    )
+    assert differences({"closed_loop_poles": [[0.5, 0.1]]}, {"closed_loop_poles": [[0.5, 0.2]]})
 
 
 @pytest.mark.parametrize("path", PROBLEMS, ids=[p.stem for p in PROBLEMS])
@@ -121,7 +92,11 @@ def test_reader_and_writer_round_trip_every_key(path):
         expected = json.load(handle)
     record = read_results(expected, path.stem)
     assert record.analysis.order == expected["hom"]["order"]
-    found = [d for d in differences(expected, json.loads(json.dumps(to_json(record), allow_nan=False))) if not d.endswith(": new key")]
+    found = [
+        d
+        for d in differences(expected, json.loads(json.dumps(to_json(record), allow_nan=False)))
+        if not d.endswith(": new key")
+    ]
     assert not found, "; ".join(found[:10])
 
 

@@ -25,18 +25,32 @@ def _run(argv, capsys):
         (MINIMAL + "reduction: {order: 1, ga: {seed: -1}}\n", r"reduction\.ga\.seed"),
         (MINIMAL + "reduction: {order: 1, ga: {population: 10000000}}\n", r"reduction\.ga\.population"),
         (MINIMAL.replace("num: [1.0]", "num: [1.0e308]"), r"plant\.transfer_function\.num\[0\]"),
-        (MINIMAL + "control: {sampling_time: 0.1}\nsimulation: {duration: 1.0e9}\n", r"simulation\.duration: .* above the 200000 limit"),
+        (
+            MINIMAL + "control: {sampling_time: 0.1}\nsimulation: {duration: 1.0e9}\n",
+            r"simulation\.duration: .* above the 200000 limit",
+        ),
         (MINIMAL.replace("name: tiny", "name: " + "é" * 200), r"name: name is 400 bytes"),
         (MINIMAL + "report: {formats: [exe]}\n", r"report\.formats\[0\]"),
         ("a: &a [1, 2]\n" + "".join(f"b{i}: &b{i} [*a, *a]\n" for i in range(60)), r"more than 50 aliases"),
         (MINIMAL.replace("    den: [1.0, 3.0, 2.0]\n", "    den: [1.0, 3.0, 2.0]\n  delay: -0.1\n"), r"plant\.delay"),
-        (MINIMAL.replace("    den: [1.0, 3.0, 2.0]\n", "    den: [1.0, 3.0, 2.0]\n  delay: 20.0\n") + "control: {sampling_time: 0.1}\n",
-         r"plant\.delay: 200 sampling periods"),
-        ("name: z\nplant:\n  zpk: {zeros: [-1, -2], poles: [-3], gain: 1.0}\n", r"plant\.zpk: .*improper: 2 zeros > 1 poles"),
-        ("name: z\nplant:\n  zpk: {poles: [[-1, 0]], gain: 1.0}\n", r"plant\.zpk: .*poles\[0\] = \[-1\.0, 0\.0\] has a zero imaginary part"),
+        (
+            MINIMAL.replace("    den: [1.0, 3.0, 2.0]\n", "    den: [1.0, 3.0, 2.0]\n  delay: 20.0\n")
+            + "control: {sampling_time: 0.1}\n",
+            r"plant\.delay: 200 sampling periods",
+        ),
+        (
+            "name: z\nplant:\n  zpk: {zeros: [-1, -2], poles: [-3], gain: 1.0}\n",
+            r"plant\.zpk: .*improper: 2 zeros > 1 poles",
+        ),
+        (
+            "name: z\nplant:\n  zpk: {poles: [[-1, 0]], gain: 1.0}\n",
+            r"plant\.zpk: .*poles\[0\] = \[-1\.0, 0\.0\] has a zero imaginary part",
+        ),
         ("name: z\nplant:\n  zpk: {poles: [-1], gain: 0.0}\n", r"plant\.zpk: .*gain must be non-zero"),
-        ("name: z\nplant:\n  zpk: {poles: [-1], gain: 1.0}\n  transfer_function: {num: [1.0], den: [1.0, 1.0]}\n",
-         r"give exactly one of transfer_function, zpk, state_space or physical"),
+        (
+            "name: z\nplant:\n  zpk: {poles: [-1], gain: 1.0}\n  transfer_function: {num: [1.0], den: [1.0, 1.0]}\n",
+            r"give exactly one of transfer_function, zpk, state_space or physical",
+        ),
     ],
 )
 def test_bad_problem_files(tmp_path, capsys, text, pattern):
@@ -82,7 +96,12 @@ def test_bad_output_folders_fail_before_the_solve(tmp_path, capsys, kind, monkey
 
 
 def test_report_on_incomplete_results_names_the_key(tmp_path, capsys):
-    assert cli.main(["solve", str(write_problem(tmp_path, MINIMAL + "report: {formats: []}\n")), "--out", str(tmp_path / "o")]) == 0
+    assert (
+        cli.main(
+            ["solve", str(write_problem(tmp_path, MINIMAL + "report: {formats: []}\n")), "--out", str(tmp_path / "o")]
+        )
+        == 0
+    )
     import json
 
     data = json.loads((tmp_path / "o" / "results.json").read_text())
@@ -121,12 +140,38 @@ def test_an_interrupted_solve_leaves_the_previous_set_whole(tmp_path, capsys, mo
 
 
 _values = st.one_of(
-    st.none(), st.booleans(), st.integers(-10**12, 10**12), st.floats(allow_nan=True), st.text(max_size=20),
+    st.none(),
+    st.booleans(),
+    st.integers(-(10**12), 10**12),
+    st.floats(allow_nan=True),
+    st.text(max_size=20),
     st.lists(st.floats(-1e3, 1e3), max_size=6),
 )
-_keys = st.sampled_from(["name", "plant", "reduction", "control", "simulation", "report", "paper", "order", "ga",
-                         "population", "transfer_function", "num", "den", "zpk", "poles", "gain", "sampling_time",
-                         "designs", "criterion", "horizon", "x"])
+_keys = st.sampled_from(
+    [
+        "name",
+        "plant",
+        "reduction",
+        "control",
+        "simulation",
+        "report",
+        "paper",
+        "order",
+        "ga",
+        "population",
+        "transfer_function",
+        "num",
+        "den",
+        "zpk",
+        "poles",
+        "gain",
+        "sampling_time",
+        "designs",
+        "criterion",
+        "horizon",
+        "x",
+    ]
+)
 _tree = st.recursive(_values, lambda inner: st.dictionaries(_keys, inner, max_size=4), max_leaves=12)
 
 
@@ -136,9 +181,12 @@ def test_fuzz_problem_structures(tmp_path, capsys, tree):
     import yaml
 
     path = tmp_path / "fuzz.yaml"
-    path.write_text(yaml.safe_dump({"name": "f", "plant": {"transfer_function": {"num": [1.0], "den": [1.0, 1.0]}}, **tree}))
-    code, _ = _run(["check", str(path)], capsys)
-    assert code in (0, 1, 2)
+    path.write_text(
+        yaml.safe_dump({"name": "f", "plant": {"transfer_function": {"num": [1.0], "den": [1.0, 1.0]}}, **tree})
+    )
+    code, err = _run(["check", str(path)], capsys)
+    # 0, bad input (2) or a numerical failure (1) with its message; never an internal error
+    assert code in (0, 1, 2) and "internal error" not in err and "Traceback" not in err
 
 
 @pytest.mark.fuzz_long
@@ -155,7 +203,9 @@ def test_dev_null_as_output_is_refused(tmp_path, capsys):
 
 def test_report_refuses_an_unknown_format_in_results(tmp_path, capsys):
     out = tmp_path / "o"
-    assert cli.main(["solve", str(write_problem(tmp_path, MINIMAL + "report: {formats: []}\n")), "--out", str(out)]) == 0
+    assert (
+        cli.main(["solve", str(write_problem(tmp_path, MINIMAL + "report: {formats: []}\n")), "--out", str(out)]) == 0
+    )
     import json
 
     data = json.loads((out / "results.json").read_text())
@@ -168,8 +218,24 @@ def test_report_refuses_an_unknown_format_in_results(tmp_path, capsys):
 
 _args = st.lists(
     st.one_of(
-        st.sampled_from(["solve", "report", "check", "--out", "--debug", "--help", "-x", "", ".", "/dev/zero", "/proc",
-                         "/nonexistent/p.yaml", "é" * 300, "--version"]),
+        st.sampled_from(
+            [
+                "solve",
+                "report",
+                "check",
+                "--out",
+                "--debug",
+                "--help",
+                "-x",
+                "",
+                ".",
+                "/dev/zero",
+                "/proc",
+                "/nonexistent/p.yaml",
+                "é" * 300,
+                "--version",
+            ]
+        ),
         st.text(max_size=12),
     ),
     max_size=5,
@@ -190,7 +256,7 @@ def test_fuzz_command_line_arguments(capsys, argv, tmp_path_factory):
     finally:
         os.chdir(cwd)
     err = capsys.readouterr().err
-    assert code in (0, 1, 2) and "Traceback" not in err
+    assert code in (0, 1, 2) and "Traceback" not in err and "internal error" not in err
 
 
 def test_ga_memory_budget_is_checked_before_work(tmp_path, capsys):
@@ -198,7 +264,7 @@ def test_ga_memory_budget_is_checked_before_work(tmp_path, capsys):
 plant:
   zpk: {poles: [%s], gain: 1.0}
 reduction: {order: 60, criterion: hinf, ga: {population: 10000}}
-""" % ", ".join(str(-1.0 - k) for k in range(80))
+""".replace("%s", ", ".join(str(-1.0 - k) for k in range(80)))
     code, err = _run(["check", str(write_problem(tmp_path, text))], capsys)
     assert code == 2 and "reduction.ga.population" in err and "GiB" in err
     # the compiled L1 kernel streams its samples: the same population is within budget

@@ -10,7 +10,9 @@ from pathlib import Path
 
 from tests.conftest import MINIMAL, write_problem
 
-PROBLEM = MINIMAL + """description: RUN
+PROBLEM = (
+    MINIMAL
+    + """description: RUN
 reduction: {order: 1, ga: {population: 20, generations: 20, elite: 2}}
 control:
   sampling_time: 0.1
@@ -18,6 +20,7 @@ control:
     pp: {type: pole_placement, closed_loop: {continuous: [{natural_frequency: 2.0, damping: 0.8}]}}
 report: {formats: [html, pdf]}
 """
+)
 
 
 def _running(path) -> list[int]:
@@ -33,8 +36,11 @@ def _running(path) -> list[int]:
 
 
 def _solve(path, out):
-    return subprocess.Popen([sys.executable, "-m", "studio", "solve", str(path), "--out", str(out)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return subprocess.Popen(
+        [sys.executable, "-m", "studio", "solve", str(path), "--out", str(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
 
 
 def test_kill_minus_9_never_mixes_two_runs(tmp_path):

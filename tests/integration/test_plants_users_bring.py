@@ -55,7 +55,9 @@ def test_errors_scale_with_the_gain_only(gain):
     assert scaled.hybrid.error / gain == pytest.approx(ref.hybrid.error, rel=1e-6)
     assert scaled.ga.error / gain == pytest.approx(ref.ga.error, rel=1e-6)
     assert scaled.rom_name == ref.rom_name and scaled.hybrid_start == ref.hybrid_start
-    assert scaled.baselines["balanced_truncation"].error / gain == pytest.approx(ref.baselines["balanced_truncation"].error, rel=1e-6)
+    assert scaled.baselines["balanced_truncation"].error / gain == pytest.approx(
+        ref.baselines["balanced_truncation"].error, rel=1e-6
+    )
 
 
 @pytest.mark.parametrize("k", [1e-4, 1e4])
@@ -90,7 +92,9 @@ def test_hinf_rom_poles_stay_in_a_physical_range():
     """100/((s+1)(s^2+0.02s+100)) to first order by H-infinity: the optimum runs off towards a
     pole at infinity; studio keeps it within 100x the HOM's fastest pole and says so."""
     g = TransferFunction.from_coefficients([100.0], np.polymul([1, 1], [1, 0.02, 100]))
-    r = reduce_model(g, None, ReductionSpec(order=1, criterion="hinf", ga={"population": 30, "generations": 30, "elite": 3}))
+    r = reduce_model(
+        g, None, ReductionSpec(order=1, criterion="hinf", ga={"population": 30, "generations": 30, "elite": 3})
+    )
     assert np.all(np.abs(r.rom.poles()) <= 100 * np.max(np.abs(g.poles())) * (1 + 1e-6))
     assert any("edge of the allowed range" in n for n in r.notes)
     # the peak of |G| itself (ROM = 0) is 27.44 near 9.99 rad/s; no ROM may do worse than BT here
@@ -102,7 +106,9 @@ def test_unstable_pole_is_kept_exactly_by_every_criterion(criterion):
     """(s+2)/((s-1)(s+1)(s+2)(s+3)) = (1/8)/(s-1) + stable part: the ROM keeps the pole at +1 and
     its residue 1/8 (closed form), whatever the criterion."""
     g = TransferFunction.from_coefficients([1.0, 2.0], np.real(np.poly([1.0, -1.0, -2.0, -3.0])))
-    r = reduce_model(g, None, ReductionSpec(order=2, criterion=criterion, ga={"population": 20, "generations": 20, "elite": 2}))
+    r = reduce_model(
+        g, None, ReductionSpec(order=2, criterion=criterion, ga={"population": 20, "generations": 20, "elite": 2})
+    )
     assert r.unstable_order == 1
     poles = r.rom.poles()
     unstable = poles[poles.real > 0]

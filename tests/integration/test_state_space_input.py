@@ -6,7 +6,6 @@ import os
 
 import numpy as np
 import pytest
-import scipy.io
 
 from studio import cli
 from tests.conftest import write_problem
@@ -25,17 +24,26 @@ def problem(tmp_path, plant: str, extra: str = "") -> str:
     return str(write_problem(tmp_path, f"name: ss\nplant:\n  state_space:\n{plant}{extra}"))
 
 
-@pytest.mark.parametrize("plant, pattern", [
-    ("    A: [[-1.0, 0.0]]\n    B: [[1.0]]\n    C: [[1.0]]\n", r"plant\.state_space: A must be square \(got 1 x 2\)"),
-    ("    A: [[-1.0]]\n    B: [[1.0], [2.0]]\n    C: [[1.0]]\n", r"B must have 1 rows, the order of A \(got 2\)"),
-    ("    A: [[-1.0]]\n    B: [[1.0]]\n    C: [[1.0, 2.0]]\n", r"C must have 1 columns"),
-    ("    A: [[-1.0]]\n    B: [[1.0]]\n", r"plant\.state_space: .*missing C"),
-    ("    A: [[-1.0]]\n    B: [[1.0]]\n    C: [[1.0]]\n    file: m.npz\n", r"either file or the matrices inline"),
-    ("    A: [[-1.0]]\n    B: [[1.0]]\n    C: [[.nan]]\n", r"plant\.state_space\.C"),
-    ("    A: [[-1.0]]\n    B: [[1.0]]\n    C: [[1.0]]\n    input: 1\n", r"plant\.state_space\.input: the model has 1 input"),
-    ("    A: [[-1.0]]\n    B: [[0.0]]\n    C: [[1.0]]\n", r"B or C identically zero"),
-    ("    A: [[-1.0]]\n    B: [[1.0]]\n    C: [[1.0]]\n    D: [[1.0, 2.0]]\n", r"D must be 1 x 1"),
-])
+@pytest.mark.parametrize(
+    "plant, pattern",
+    [
+        (
+            "    A: [[-1.0, 0.0]]\n    B: [[1.0]]\n    C: [[1.0]]\n",
+            r"plant\.state_space: A must be square \(got 1 x 2\)",
+        ),
+        ("    A: [[-1.0]]\n    B: [[1.0], [2.0]]\n    C: [[1.0]]\n", r"B must have 1 rows, the order of A \(got 2\)"),
+        ("    A: [[-1.0]]\n    B: [[1.0]]\n    C: [[1.0, 2.0]]\n", r"C must have 1 columns"),
+        ("    A: [[-1.0]]\n    B: [[1.0]]\n", r"plant\.state_space: .*missing C"),
+        ("    A: [[-1.0]]\n    B: [[1.0]]\n    C: [[1.0]]\n    file: m.npz\n", r"either file or the matrices inline"),
+        ("    A: [[-1.0]]\n    B: [[1.0]]\n    C: [[.nan]]\n", r"plant\.state_space\.C"),
+        (
+            "    A: [[-1.0]]\n    B: [[1.0]]\n    C: [[1.0]]\n    input: 1\n",
+            r"plant\.state_space\.input: the model has 1 input",
+        ),
+        ("    A: [[-1.0]]\n    B: [[0.0]]\n    C: [[1.0]]\n", r"B or C identically zero"),
+        ("    A: [[-1.0]]\n    B: [[1.0]]\n    C: [[1.0]]\n    D: [[1.0, 2.0]]\n", r"D must be 1 x 1"),
+    ],
+)
 def test_bad_inline_matrices(tmp_path, capsys, plant, pattern):
     code, err = _run(["check", problem(tmp_path, plant)], capsys)
     assert code == 2 and len(err.strip().splitlines()) == 1 and __import__("re").search(pattern, err), err
@@ -46,20 +54,44 @@ def _npz(path, **arrays):
     return path
 
 
-@pytest.mark.parametrize("make, pattern", [
-    (lambda d: _npz(d / "m.npz", A=np.array([object(), 1], dtype=object), B=GOOD["B"], C=GOOD["C"]), r"object array, which is never unpickled"),
-    (lambda d: _npz(d / "m.npz", A=GOOD["A"], B=GOOD["B"]), r"C: required matrix is missing"),
-    (lambda d: _npz(d / "m.npz", A=np.array([["a", "b"], ["c", "d"]]), B=GOOD["B"], C=GOOD["C"]), r"A: must be a real numeric matrix"),
-    (lambda d: _npz(d / "m.npz", A=GOOD["A"] * 1j, B=GOOD["B"], C=GOOD["C"]), r"A: must be a real numeric matrix \(got complex\)"),
-    (lambda d: _npz(d / "m.npz", A=np.zeros((2001, 2001)), B=np.ones((2001, 1)), C=np.ones((1, 2001))), r"order 2001 is above the supported 2000"),
-    (lambda d: (d / "m.npz").write_text("not a zip") and d / "m.npz", r"not a numpy \.npz archive"),
-    (lambda d: (d / "m.mat").write_text("MATLAB 5.0 MAT-file, but then rubbish " * 10) and d / "m.mat", r"not a readable MATLAB file"),
-    (lambda d: (d / "m.mat").write_bytes(b"MATLAB 7.3 MAT-file, Platform: GLNXA64" + b" " * 90 + b"\x00" * 400) and d / "m.mat", r"MATLAB v7\.3 \(HDF5\)"),
-    (lambda d: (d / "m.txt").write_text("A = 1") and d / "m.txt", r"must be a \.mat or \.npz file"),
-    (lambda d: d / "absent.npz", r"no such file"),
-    (lambda d: (d / "dir.npz").mkdir() or d / "dir.npz", r"is a folder, not a file"),
-    (lambda d: os.mkfifo(d / "fifo.npz") or d / "fifo.npz", r"not a regular file"),
-])
+@pytest.mark.parametrize(
+    "make, pattern",
+    [
+        (
+            lambda d: _npz(d / "m.npz", A=np.array([object(), 1], dtype=object), B=GOOD["B"], C=GOOD["C"]),
+            r"object array, which is never unpickled",
+        ),
+        (lambda d: _npz(d / "m.npz", A=GOOD["A"], B=GOOD["B"]), r"C: required matrix is missing"),
+        (
+            lambda d: _npz(d / "m.npz", A=np.array([["a", "b"], ["c", "d"]]), B=GOOD["B"], C=GOOD["C"]),
+            r"A: must be a real numeric matrix",
+        ),
+        (
+            lambda d: _npz(d / "m.npz", A=GOOD["A"] * 1j, B=GOOD["B"], C=GOOD["C"]),
+            r"A: must be a real numeric matrix \(got complex\)",
+        ),
+        (
+            lambda d: _npz(d / "m.npz", A=np.zeros((2001, 2001)), B=np.ones((2001, 1)), C=np.ones((1, 2001))),
+            r"order 2001 is above the supported 2000",
+        ),
+        (lambda d: (d / "m.npz").write_text("not a zip") and d / "m.npz", r"not a numpy \.npz archive"),
+        (
+            lambda d: (d / "m.mat").write_text("MATLAB 5.0 MAT-file, but then rubbish " * 10) and d / "m.mat",
+            r"not a readable MATLAB file",
+        ),
+        (
+            lambda d: (
+                (d / "m.mat").write_bytes(b"MATLAB 7.3 MAT-file, Platform: GLNXA64" + b" " * 90 + b"\x00" * 400)
+                and d / "m.mat"
+            ),
+            r"MATLAB v7\.3 \(HDF5\)",
+        ),
+        (lambda d: (d / "m.txt").write_text("A = 1") and d / "m.txt", r"must be a \.mat or \.npz file"),
+        (lambda d: d / "absent.npz", r"no such file"),
+        (lambda d: (d / "dir.npz").mkdir() or d / "dir.npz", r"is a folder, not a file"),
+        (lambda d: os.mkfifo(d / "fifo.npz") or d / "fifo.npz", r"not a regular file"),
+    ],
+)
 def test_bad_model_files(tmp_path, capsys, make, pattern):
     path = make(tmp_path)
     code, err = _run(["check", problem(tmp_path, f"    file: {path.name}\n")], capsys)
@@ -85,7 +117,11 @@ def test_uncertainty_is_refused_for_a_state_space_plant(tmp_path, capsys):
     _npz(tmp_path / "m.npz", **GOOD)
     extra = "uncertainty: {parameters: {gain: {relative: 0.1}}}\n"
     code, err = _run(["check", problem(tmp_path, "    file: m.npz\n", extra)], capsys)
-    assert code == 2 and ": uncertainty: not available for a state_space plant" in err and len(err.strip().splitlines()) == 1
+    assert (
+        code == 2
+        and ": uncertainty: not available for a state_space plant" in err
+        and len(err.strip().splitlines()) == 1
+    )
 
 
 def test_control_on_a_state_space_plant_is_checked_on_its_sampled_state_space(tmp_path):
@@ -99,9 +135,11 @@ def test_control_on_a_state_space_plant_is_checked_on_its_sampled_state_space(tm
     A = np.diag([-1.0, -3.0, -20.0])
     B, C = np.ones((3, 1)), np.array([[1.0, 0.5, 4.0]])
     _npz(tmp_path / "m.npz", A=A, B=B, C=C)
-    extra = ("reduction: {order: 2, criterion: l1, ga: {population: 12, generations: 4, seed: 1}}\n"
-             "control:\n  sampling_time: 0.1\n  designs:\n    pp: {type: pole_placement, model: rom, "
-             "closed_loop: {continuous: [{natural_frequency: 1.0, damping: 0.8}]}}\n")
+    extra = (
+        "reduction: {order: 2, criterion: l1, ga: {population: 12, generations: 4, seed: 1}}\n"
+        "control:\n  sampling_time: 0.1\n  designs:\n    pp: {type: pole_placement, model: rom, "
+        "closed_loop: {continuous: [{natural_frequency: 1.0, damping: 0.8}]}}\n"
+    )
     res = studio.solve(problem(tmp_path, "    file: m.npz\n", extra))
     hom = res.designs["pp"].margins["hom"]
     assert hom.closed_loop_poles_from == "eigenvalues of the closed-loop state matrix"

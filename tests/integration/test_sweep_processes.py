@@ -34,7 +34,9 @@ def _free_port() -> int:
 
 
 def _studio(*args, **kwargs):
-    return subprocess.run([sys.executable, "-m", "studio", *args], capture_output=True, text=True, timeout=300, **kwargs)
+    return subprocess.run(
+        [sys.executable, "-m", "studio", *args], capture_output=True, text=True, timeout=300, **kwargs
+    )
 
 
 def _problem(tmp_path, samples: int) -> Path:
@@ -58,13 +60,23 @@ def test_sweep_on_a_real_scheduler_with_two_workers(tmp_path, reference):
     problem, table = reference
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
-    procs = [subprocess.Popen([str(DASK), "scheduler", "--host", "127.0.0.1", "--port", str(port), "--dashboard-address", ":0"],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    procs = [
+        subprocess.Popen(
+            [str(DASK), "scheduler", "--host", "127.0.0.1", "--port", str(port), "--dashboard-address", ":0"],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+    ]
     try:
         time.sleep(2)
         for _ in range(2):
-            procs.append(subprocess.Popen([str(DASK), "worker", address, "--nthreads", "1", "--nworkers", "1", "--dashboard-address", ":0"],
-                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+            procs.append(
+                subprocess.Popen(
+                    [str(DASK), "worker", address, "--nthreads", "1", "--nworkers", "1", "--dashboard-address", ":0"],
+                    stdout=subprocess.DEVNULL,
+                    stderr=subprocess.DEVNULL,
+                )
+            )
         done = _studio("sweep", str(problem), "--scheduler", address, "--out", str(tmp_path / "out"))
         assert done.returncode == 0, done.stderr
         assert pq.read_table(tmp_path / "out" / "sweep" / "samples.parquet").equals(table)
@@ -82,8 +94,12 @@ def test_kill_9_mid_sweep_then_rerun_gives_the_same_table(tmp_path, reference):
     problem, table = reference
     out = tmp_path / "out"
     parts = tmp_path / ".out.sweep-parts"
-    proc = subprocess.Popen([sys.executable, "-m", "studio", "sweep", str(problem), "--workers", "2", "--out", str(out)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "studio", "sweep", str(problem), "--workers", "2", "--out", str(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     deadline = time.time() + 120
     while time.time() < deadline and len(list(parts.glob("part-*.parquet"))) < 3:
         time.sleep(0.05)
@@ -111,7 +127,10 @@ def test_a_worker_killed_mid_sweep_is_retried(tmp_path, reference):
     out = tmp_path / "out"
     parts = tmp_path / ".out.sweep-parts"
     killed = {}
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster, Client(cluster) as client:
+    with (
+        LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster,
+        Client(cluster) as client,
+    ):
         before = set(client.scheduler_info()["workers"])
         victim = sorted(before)[0]
 

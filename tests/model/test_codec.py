@@ -34,18 +34,32 @@ class Node:
 
 
 def node(**kw) -> Node:
-    base = dict(name="a", values=np.array([1.0, np.inf, -2.5]), roots=np.array([1 + 2j, -3j]),
-                leaves={"p": Leaf(np.float64(0.5), 3)}, items=(Leaf(None, 1),), free={"k": [1, "x", None]},
-                flag=np.bool_(True), z=complex(0.25, -1.0))
+    base = dict(
+        name="a",
+        values=np.array([1.0, np.inf, -2.5]),
+        roots=np.array([1 + 2j, -3j]),
+        leaves={"p": Leaf(np.float64(0.5), 3)},
+        items=(Leaf(None, 1),),
+        free={"k": [1, "x", None]},
+        flag=np.bool_(True),
+        z=complex(0.25, -1.0),
+    )
     return Node(**{**base, **kw})
 
 
 def test_written_as_plain_json_with_renamed_absent_and_partnered_keys():
     out = to_json(node())
     # the JSON form worked out by hand: non-finite -> null, complex -> [re, im], key renamed
-    assert out == {"label": "a", "values": [1.0, None, -2.5], "roots": [[1.0, 2.0], [0.0, -3.0]],
-                   "leaves": {"p": {"x": 0.5, "n": 3}}, "items": [{"x": None, "n": 1}], "free": {"k": [1, "x", None]},
-                   "flag": True, "z": [0.25, -1.0]}
+    assert out == {
+        "label": "a",
+        "values": [1.0, None, -2.5],
+        "roots": [[1.0, 2.0], [0.0, -3.0]],
+        "leaves": {"p": {"x": 0.5, "n": 3}},
+        "items": [{"x": None, "n": 1}],
+        "free": {"k": [1, "x", None]},
+        "flag": True,
+        "z": [0.25, -1.0],
+    }
     assert type(out["flag"]) is bool and type(out["leaves"]["p"]["x"]) is float
     with_source = to_json(node(source="eq. 9"))
     assert with_source["source"] == "eq. 9" and with_source["printed"] is None  # written with its partner, even null
@@ -61,15 +75,18 @@ def test_read_back_equal():
     assert to_json(back) == to_json(node(note="n"))
 
 
-@pytest.mark.parametrize("mutate, message", [
-    (lambda d: d.pop("label"), "label: required key is missing"),
-    (lambda d: d.update(values="x"), "values: must be a list of numbers"),
-    (lambda d: d.update(roots=[[1.0]]), r"roots: must be a list of \[re, im\] pairs"),
-    (lambda d: d["leaves"].update(p=[1]), "leaves.p: must be a mapping"),
-    (lambda d: d["items"][0].update(n=1.5), r"items\[0\].n: must be int \(got float\)"),
-    (lambda d: d.update(flag=1), r"flag: must be bool \(got int\)"),
-    (lambda d: d.update(items={}), "items: must be a list"),
-])
+@pytest.mark.parametrize(
+    "mutate, message",
+    [
+        (lambda d: d.pop("label"), "label: required key is missing"),
+        (lambda d: d.update(values="x"), "values: must be a list of numbers"),
+        (lambda d: d.update(roots=[[1.0]]), r"roots: must be a list of \[re, im\] pairs"),
+        (lambda d: d["leaves"].update(p=[1]), "leaves.p: must be a mapping"),
+        (lambda d: d["items"][0].update(n=1.5), r"items\[0\].n: must be int \(got float\)"),
+        (lambda d: d.update(flag=1), r"flag: must be bool \(got int\)"),
+        (lambda d: d.update(items={}), "items: must be a list"),
+    ],
+)
 def test_a_bad_key_is_named(mutate, message):
     data = to_json(node())
     mutate(data)

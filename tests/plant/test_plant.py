@@ -37,7 +37,9 @@ def test_zeros_closed_form(eq5):
 
 
 def test_poles_match_python_control(eq5):
-    np.testing.assert_allclose(_sorted(analyse_hom(eq5).poles), _sorted(control.tf(EQ5_NUM, EQ5_DEN).poles()), rtol=1e-9)
+    np.testing.assert_allclose(
+        _sorted(analyse_hom(eq5).poles), _sorted(control.tf(EQ5_NUM, EQ5_DEN).poles()), rtol=1e-9
+    )
 
 
 def test_modes_frequency_and_damping(eq5):

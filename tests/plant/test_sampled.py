@@ -104,12 +104,15 @@ def test_a_wrong_coefficient_list_is_reported_not_kept():
     assert gd(np.array(1.0 + 0j)).real == pytest.approx(64.0, rel=1e-9)
 
 
-@pytest.mark.parametrize("num, den, delay", [
-    ([1.0], [1.0, 2.0], 0.0),
-    ([1.0, 3.0], [1.0, 2.0, 5.0], 0.0),
-    ([2.0], [1.0, 1.0, 4.0, 2.0], 0.13),
-    ([1.0, -1.0], [1.0, 0.5, 1.0], 0.25),
-])
+@pytest.mark.parametrize(
+    "num, den, delay",
+    [
+        ([1.0], [1.0, 2.0], 0.0),
+        ([1.0, 3.0], [1.0, 2.0, 5.0], 0.0),
+        ([2.0], [1.0, 1.0, 4.0, 2.0], 0.13),
+        ([1.0, -1.0], [1.0, 0.5, 1.0], 0.25),
+    ],
+)
 def test_gain_and_zeros_of_the_sampled_model_against_its_coefficients(num, den, delay):
     """k of G(z) = k prod(z - z_i)/prod(z - p_i), from the state space (one response value and
     the AB08ND zeros), against the leading-coefficient ratio and roots of the coefficient list

@@ -3,15 +3,14 @@ C (sI - A)^-1 B + D, closed forms) and the SLICOT benchmark files' own HSV and |
 
 from __future__ import annotations
 
-from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 import scipy.io
 
-from studio.plant.realisation import state_space_plant, transmission_zeros
 from studio.plant.analysis import analyse_hom
+from studio.plant.realisation import state_space_plant, transmission_zeros
 from tests.conftest import ROOT
 
 MODELS = ROOT / "problems" / "models"
@@ -114,14 +113,17 @@ def test_iss_channel_selection_against_the_files_magnitude(inp, out):
     assert any(np.allclose(np.abs(ref), mag[:, j], rtol=1e-4, atol=1e-6 * mag[:, j].max()) for j in range(9))
 
 
-@pytest.mark.parametrize("poles, zeros, gain", [
-    ([-10.0**k for k in range(-4, 7)], [], 1.0),  # one pole per decade, -1e-4 ... -1e6
-    ([-1e-3, -1e1, -1e3, -1e5, -1e7], [-1.0], 1e7),  # stiff: a slow pole beside very fast ones
-    ([-1e-6, -1.0], [], 1.0),
-])
+@pytest.mark.parametrize(
+    "poles, zeros, gain",
+    [
+        ([-(10.0**k) for k in range(-4, 7)], [], 1.0),  # one pole per decade, -1e-4 ... -1e6
+        ([-1e-3, -1e1, -1e3, -1e5, -1e7], [-1.0], 1e7),  # stiff: a slow pole beside very fast ones
+        ([-1e-6, -1.0], [], 1.0),
+    ],
+)
 def test_slow_stable_poles_are_not_marginal(poles, zeros, gain):
-    from studio.plant.transfer import TransferFunction
     from studio.plant.realisation import stable_split
+    from studio.plant.transfer import TransferFunction
 
     g = TransferFunction.from_zpk(zeros, poles, gain)
     assert stable_split(g).unstable_order == 0
@@ -131,10 +133,12 @@ def test_slow_stable_poles_are_not_marginal(poles, zeros, gain):
     assert stable_split(s).unstable_order == 0
 
 
-@pytest.mark.parametrize("poles, marginal", [([0.0, -1.0], 1), ([0.0, 0.0, -2.0], 2), ([1e-3, -1.0], 1), ([0.5, 0.0, -3.0], 2)])
+@pytest.mark.parametrize(
+    "poles, marginal", [([0.0, -1.0], 1), ([0.0, 0.0, -2.0], 2), ([1e-3, -1.0], 1), ([0.5, 0.0, -3.0], 2)]
+)
 def test_integrators_and_unstable_poles_are_kept(poles, marginal):
-    from studio.plant.transfer import TransferFunction
     from studio.plant.realisation import stable_split
+    from studio.plant.transfer import TransferFunction
 
     assert stable_split(TransferFunction.from_zpk([], poles, 1.0)).unstable_order == marginal
 
@@ -165,7 +169,7 @@ def lightly_damped_modal(n_modes: int = 50):
     w = np.sort(rng.uniform(1.0, 300.0, n_modes))
     A = np.zeros((2 * n_modes, 2 * n_modes))
     for i, wi in enumerate(w):
-        A[2 * i : 2 * i + 2, 2 * i : 2 * i + 2] = [[0.0, 1.0], [-wi**2, -2 * 0.005 * wi]]
+        A[2 * i : 2 * i + 2, 2 * i : 2 * i + 2] = [[0.0, 1.0], [-(wi**2), -2 * 0.005 * wi]]
     return A, rng.standard_normal((2 * n_modes, 1)), rng.standard_normal((1, 2 * n_modes))
 
 
@@ -222,8 +226,11 @@ def chebyshev_30():
     return chebyshev_cascade(30)
 
 
-@pytest.mark.parametrize("make", [heat_equation, lightly_damped_modal, butterworth_cascade, butterworth_40, chebyshev_25, chebyshev_30],
-                         ids=["heat200", "modal100", "butter20", "butter40", "cheby25", "cheby30"])
+@pytest.mark.parametrize(
+    "make",
+    [heat_equation, lightly_damped_modal, butterworth_cascade, butterworth_40, chebyshev_25, chebyshev_30],
+    ids=["heat200", "modal100", "butter20", "butter40", "cheby25", "cheby30"],
+)
 def test_hsv_against_slycot_and_dc_gain(make):
     """HSV against SLICOT AB09AD's square-root method on the matrices as given (with scaling), a
     different implementation on a different realisation; DC gain against -C A^-1 B + D.
@@ -256,8 +263,9 @@ def test_the_fom_file_is_its_published_definition():
         for key, value in zip("ABC", (A, B, C)):
             np.testing.assert_array_equal(data[key], value)
     poles = np.sort_complex(np.linalg.eigvals(A[:6, :6]))
-    np.testing.assert_allclose(poles, np.sort_complex(np.array([-1 + 1j * w * s for w in (100, 200, 400) for s in (1, -1)])))
-
+    np.testing.assert_allclose(
+        poles, np.sort_complex(np.array([-1 + 1j * w * s for w in (100, 200, 400) for s in (1, -1)]))
+    )
 
 
 @pytest.mark.parametrize("criterion", ["l1", "ise", "h2", "hinf"])
@@ -275,8 +283,14 @@ def test_a_20th_order_filter_reduces_by_every_criterion(criterion):
     # L1's IPOPT rounds each need the accurate L1 (every zero crossing of a 20-state dense block):
     # tens of seconds, so here the L1 case checks the GA and every norm of every model, unrefined
     refine = {"max_iterations": 30} if criterion != "l1" else False
-    r = studio.reduce(control.ss(A, B, C, D), order=4, criterion=criterion, seed=1,
-                      ga={"population": 12, "generations": 2, "elite": 2}, refine=refine)
+    r = studio.reduce(
+        control.ss(A, B, C, D),
+        order=4,
+        criterion=criterion,
+        seed=1,
+        ga={"population": 12, "generations": 2, "elite": 2},
+        refine=refine,
+    )
     if r.hybrid is None:
         r = SimpleNamespace(hybrid=r.ga, ga=r.ga, baselines=r.baselines, lower_bound=r.lower_bound, checks=r.checks)
     bt = r.baselines["balanced_truncation"].error

@@ -37,7 +37,10 @@ def _with(replacement_old, replacement_new):
 
 BAD = {
     "unknown key": (MINIMAL + "colour: blue\n", r"p\.yaml: colour: unknown key"),
-    "unknown nested key": (_with("num: [1.0]", "num: [1.0]\n    gain: 2"), r"plant\.transfer_function\.gain: unknown key"),
+    "unknown nested key": (
+        _with("num: [1.0]", "num: [1.0]\n    gain: 2"),
+        r"plant\.transfer_function\.gain: unknown key",
+    ),
     "wrong type": (_with("num: [1.0]", "num: 1.0"), r"plant\.transfer_function\.num: .*list.*\(got 1\.0\)"),
     "string coefficient": (_with("num: [1.0]", "num: ['1.0']"), r"num\[0\]: .*number.*\(got '1\.0'\)"),
     "non-numeric": (_with("num: [1.0]", "num: [abc]"), r"num\[0\]: .*\(got 'abc'\)"),
@@ -46,7 +49,10 @@ BAD = {
     "empty num": (_with("num: [1.0]", "num: []"), r"num: .*at least 1.*\(got \[\]\)"),
     "empty den": (_with("den: [1.0, 3.0, 2.0]", "den: []"), r"den: .*at least 1"),
     "zero leading den": (_with("den: [1.0, 3.0, 2.0]", "den: [0.0, 3.0, 2.0]"), r"den\[0\] must be non-zero"),
-    "improper": (_with("num: [1.0]", "num: [1.0, 0.0, 0.0, 1.0]"), r"improper.*numerator degree 3 > denominator degree 2"),
+    "improper": (
+        _with("num: [1.0]", "num: [1.0, 0.0, 0.0, 1.0]"),
+        r"improper.*numerator degree 3 > denominator degree 2",
+    ),
     "zero numerator": (_with("num: [1.0]", "num: [0.0]"), r"identically zero"),
     "missing plant": ("name: x\n", r"plant: required key is missing"),
     "two plants": (
@@ -61,11 +67,20 @@ BAD = {
         "name: x\nplant:\n  physical: {model: antiroll_bar_actuator, parameters: {A_p: -1}}\n",
         r"plant\.physical\.parameters\.A_p: .*greater than 0.*\(got -1\)",
     ),
-    "zero sampling time": (MINIMAL + "control: {sampling_time: 0}\n", r"control\.sampling_time: .*greater than 0.*\(got 0\)"),
-    "negative sampling time": (MINIMAL + "control: {sampling_time: -0.1}\n", r"control\.sampling_time: .*\(got -0\.1\)"),
+    "zero sampling time": (
+        MINIMAL + "control: {sampling_time: 0}\n",
+        r"control\.sampling_time: .*greater than 0.*\(got 0\)",
+    ),
+    "negative sampling time": (
+        MINIMAL + "control: {sampling_time: -0.1}\n",
+        r"control\.sampling_time: .*\(got -0\.1\)",
+    ),
     "negative horizon": (MINIMAL + "reduction: {order: 1, horizon: -5}\n", r"reduction\.horizon: .*\(got -5\)"),
     "unknown criterion": (MINIMAL + "reduction: {order: 1, criterion: l7}\n", r"reduction\.criterion: .*\(got 'l7'\)"),
-    "elite too large": (MINIMAL + "reduction: {order: 1, ga: {population: 10, elite: 10}}\n", r"reduction\.ga: elite \(10\)"),
+    "elite too large": (
+        MINIMAL + "reduction: {order: 1, ga: {population: 10, elite: 10}}\n",
+        r"reduction\.ga: elite \(10\)",
+    ),
     "path in name": (MINIMAL.replace("name: tiny", "name: ../evil"), r"name: .*folder name.*\(got '\.\./evil'\)"),
     "not a mapping": ("- 1\n- 2\n", r"top level must be a mapping"),
     "not yaml": ("name: [unclosed\n", r"not valid YAML at line"),
@@ -104,9 +119,7 @@ def test_unsafe_tags_are_refused():
         parse_problem("name: !!python/object/apply:os.system ['true']\n")
 
 
-_scalars = st.one_of(
-    st.none(), st.booleans(), st.integers(), st.floats(allow_nan=True), st.text(max_size=8)
-)
+_scalars = st.one_of(st.none(), st.booleans(), st.integers(), st.floats(allow_nan=True), st.text(max_size=8))
 _values = st.recursive(
     _scalars,
     lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=6), inner, max_size=4),

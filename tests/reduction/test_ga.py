@@ -48,7 +48,9 @@ def test_evaluation_count_follows_matlab():
 
 def test_stall_generations_stop_the_run():
     flat = lambda x: np.ones(x.shape[0])  # noqa: E731 - nothing ever improves
-    res = run_ga(flat, RANGE, GASettings(population=20, generations=500, elite=2, stall_generations=10), np.random.default_rng(4))
+    res = run_ga(
+        flat, RANGE, GASettings(population=20, generations=500, elite=2, stall_generations=10), np.random.default_rng(4)
+    )
     assert res.stop_reason == "stall generations"
     assert res.generations == 10
 

@@ -5,12 +5,12 @@ import pytest
 import scipy.optimize
 
 from studio.plant import TransferFunction, analyse_hom
-from studio.workflows.check import prepare_plant
 from studio.problem import load_problem
 from studio.problem.schema import ReductionSpec
 from studio.reduction import reduce_model
-from studio.reduction.target import error_norms
 from studio.reduction.rom import RomParametrisation
+from studio.reduction.target import error_norms
+from studio.workflows.check import prepare_plant
 from tests.conftest import PROBLEMS
 
 SMALL_GA = {"population": 60, "generations": 80, "elite": 4, "stall_generations": 80}
@@ -50,7 +50,9 @@ def test_hybrid_is_a_local_minimum_of_the_accurate_l1(antiroll):
     param = RomParametrisation(2)
     f = lambda g: error_norms(hom_tf, param.transfer_function(g)).l1  # noqa: E731
     start = param.from_transfer_function(r.hybrid.tf)
-    polished = scipy.optimize.minimize(f, start, method="Nelder-Mead", options={"xatol": 1e-9, "fatol": 1e-12, "maxfev": 600})
+    polished = scipy.optimize.minimize(
+        f, start, method="Nelder-Mead", options={"xatol": 1e-9, "fatol": 1e-12, "maxfev": 600}
+    )
     assert (r.hybrid.error - polished.fun) / r.hybrid.error < 1e-7
 
 
@@ -112,7 +114,7 @@ def test_literature_problems(name):
     # no worse than balanced truncation or any published model, by the same accurate measure
     for baseline in r.baselines.values():
         assert r.hybrid.error <= baseline.error * (1 + 1e-9)
-    for pub_name, info in r.published.items():
+    for info in r.published.values():
         if info["error"] is not None and info["criterion"] == r.criterion:
             assert r.hybrid.error <= info["error"] * (1 + 1e-3)
 
@@ -145,7 +147,9 @@ def test_published_routh_model_keeps_the_steady_state():
     coefficients, independent of studio: 1.143/2.857 against 2/5."""
     p = load_problem(PROBLEMS / "routh_ks3.yaml")
     routh = p.reduction.published["routh"]
-    assert routh.num[-1] / routh.den[-1] == pytest.approx(p.plant.transfer_function.num[-1] / p.plant.transfer_function.den[-1], rel=1e-3)
+    assert routh.num[-1] / routh.den[-1] == pytest.approx(
+        p.plant.transfer_function.num[-1] / p.plant.transfer_function.den[-1], rel=1e-3
+    )
     assert np.all(np.roots(routh.den).real < 0)
 
 
@@ -157,6 +161,8 @@ def test_repeated_hom_poles_reduce():
     b, a = r.hybrid.tf.num[-1], r.hybrid.tf.den[-1]
     import scipy.integrate
 
-    reference = scipy.integrate.quad(lambda t: abs(t * t * np.exp(-t) / 2 - b * np.exp(-a * t)), 0, 200, limit=400, points=[0.5, 1, 2, 4, 8])[0]
+    reference = scipy.integrate.quad(
+        lambda t: abs(t * t * np.exp(-t) / 2 - b * np.exp(-a * t)), 0, 200, limit=400, points=[0.5, 1, 2, 4, 8]
+    )[0]
     assert r.hybrid.error == pytest.approx(reference, rel=1e-7)
     assert r.hybrid.error <= r.baselines["balanced_truncation"].error * (1 + 1e-9)

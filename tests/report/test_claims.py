@@ -16,21 +16,33 @@ def _problem(claims, values=None):
     paper = {"claims": claims}
     if values:
         paper["values"] = values
-    return studio.parse_problem({
-        "name": "claims", "plant": {"transfer_function": {"num": [2.0], "den": [1.0, 3.0, 2.0]}},
-        "control": {"sampling_time": 0.1, "designs": {"pp": {"type": "pole_placement", "model": "hom",
-                                                             "closed_loop": {"poles": [0.8, 0.7]}}}},
-        "paper": paper, "report": {"formats": []}})
+    return studio.parse_problem(
+        {
+            "name": "claims",
+            "plant": {"transfer_function": {"num": [2.0], "den": [1.0, 3.0, 2.0]}},
+            "control": {
+                "sampling_time": 0.1,
+                "designs": {"pp": {"type": "pole_placement", "model": "hom", "closed_loop": {"poles": [0.8, 0.7]}}},
+            },
+            "paper": paper,
+            "report": {"formats": []},
+        }
+    )
 
 
 @pytest.fixture(scope="module")
 def rows():
     claims = [
-        {"quantity": "hom.dc_gain", "printed": 1.0, "source": "a closed form: 2/2"},          # exact
+        {"quantity": "hom.dc_gain", "printed": 1.0, "source": "a closed form: 2/2"},  # exact
         {"quantity": "hom.dc_gain", "printed": 1.1, "tolerance": 0.05, "label": "DC gain, off"},
-        {"quantity": "hom.poles[0]", "printed": [-1.0, 0.0], "tolerance": 1e-9},              # a list claim
+        {"quantity": "hom.poles[0]", "printed": [-1.0, 0.0], "tolerance": 1e-9},  # a list claim
         {"quantity": "control.designs.pp.margins.hom.stable", "printed": True},
-        {"quantity": "control.designs.pp.bezout_residual", "printed": 0, "tolerance": 1e-9, "note": "solved to rounding"},
+        {
+            "quantity": "control.designs.pp.bezout_residual",
+            "printed": 0,
+            "tolerance": 1e-9,
+            "note": "solved to rounding",
+        },
         {"quantity": "control.designs.nope.R", "printed": [1.0]},
         {"quantity": "hom.den[1:]", "printed": [3.0, 2.0], "tolerance": 1e-12},
     ]
@@ -76,24 +88,35 @@ def test_a_number_claim_on_a_mapping_is_bad_input():
         studio.solve(_problem([{"quantity": "hom", "printed": 1.0}]))
 
 
-@pytest.mark.parametrize("claim, message", [
-    ({"quantity": "", "printed": 1.0}, "quantity"),
-    ({"quantity": "hom.dc_gain", "printed": "1.0"}, "printed"),
-    ({"quantity": "hom.dc_gain", "printed": 1.0, "tolerance": -1}, "tolerance"),
-    ({"quantity": "hom.dc_gain", "printed": 1.0, "statistic": "mean"}, "statistic"),
-    ({"quantity": "hom.dc_gain"}, "printed"),
-])
+@pytest.mark.parametrize(
+    "claim, message",
+    [
+        ({"quantity": "", "printed": 1.0}, "quantity"),
+        ({"quantity": "hom.dc_gain", "printed": "1.0"}, "printed"),
+        ({"quantity": "hom.dc_gain", "printed": 1.0, "tolerance": -1}, "tolerance"),
+        ({"quantity": "hom.dc_gain", "printed": 1.0, "statistic": "mean"}, "statistic"),
+        ({"quantity": "hom.dc_gain"}, "printed"),
+    ],
+)
 def test_bad_claims_are_refused_by_the_schema(claim, message):
     with pytest.raises(ProblemError, match=message):
         _problem([claim])
 
 
 def test_paper_values_still_stand_for_claims():
-    problem = studio.parse_problem({
-        "name": "values", "plant": {"transfer_function": {"num": [2.0], "den": [1.0, 3.0, 2.0]}},
-        "reduction": {"order": 1, "ga": {"population": 20, "generations": 10, "seed": 1},
-                      "published": {"paper": {"num": [1.0], "den": [1.0, 1.0]}}},
-        "paper": {"values": {"l1_error": 0.5}}, "report": {"formats": []}})
+    problem = studio.parse_problem(
+        {
+            "name": "values",
+            "plant": {"transfer_function": {"num": [2.0], "den": [1.0, 3.0, 2.0]}},
+            "reduction": {
+                "order": 1,
+                "ga": {"population": 20, "generations": 10, "seed": 1},
+                "published": {"paper": {"num": [1.0], "den": [1.0, 1.0]}},
+            },
+            "paper": {"values": {"l1_error": 0.5}},
+            "report": {"formats": []},
+        }
+    )
     rows = studio.solve(problem).paper_comparison
     assert [r["path"] for r in rows] == ["reduction.baselines.paper.error"] and rows[0]["quantity"] == "l1_error"
 

@@ -30,8 +30,12 @@ def solved(tmp_path_factory):
     """A solve by the command, as a user runs it (its report process draws ahead)."""
     tmp = tmp_path_factory.mktemp("reuse")
     out = tmp / "out"
-    proc = subprocess.run([sys.executable, "-m", "studio", "solve", str(fast_copy(tmp, report=True)), "--out", str(out)],
-                          capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(
+        [sys.executable, "-m", "studio", "solve", str(fast_copy(tmp, report=True)), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     return out
 
@@ -56,18 +60,42 @@ def test_a_reused_figure_draws_exactly_as_a_new_one(solved):
         assert again == fresh[i], f"figure {i} ({figures[i].plot}) differs when drawn on a reused figure"
         assert again.size == fresh[i].size
         for a, b in zip(again.curves, fresh[i].curves):
-            assert a["curve"] == b["curve"] and np.array_equal(a["x"], b["x"], equal_nan=True) and np.array_equal(a["y"], b["y"], equal_nan=True)
+            assert (
+                a["curve"] == b["curve"]
+                and np.array_equal(a["x"], b["x"], equal_nan=True)
+                and np.array_equal(a["y"], b["y"], equal_nan=True)
+            )
 
 
 SWEEP_LIKE = {  # the figure kinds of the uncertainty and synthesis sections, on made-up data
     "margin_histograms": ({"a": np.array([0.4, 0.5, np.inf, 0.6]), "b": np.array([0.7, 0.72, 0.71, 0.9])}, []),
     "parameter_scatter": ({"k": np.arange(6.0), "m": np.arange(6.0) ** 2}, np.array([1, 1, 0, 1, 0, 1], bool), "a"),
-    "envelopes": ({"frequencies": [0.1, 1.0, 10.0], "designs": {"a": {
-        k: {"min": [-1.0, None, -3.0], "max": [1.0, 2.0, 3.0], "nominal": [0.0, 1.0, 0.5]}
-        for k in ("plant_db", "loop_db", "syp_db", "typ_db")}}},),
+    "envelopes": (
+        {
+            "frequencies": [0.1, 1.0, 10.0],
+            "designs": {
+                "a": {
+                    k: {"min": [-1.0, None, -3.0], "max": [1.0, 2.0, 3.0], "nominal": [0.0, 1.0, 0.5]}
+                    for k in ("plant_db", "loop_db", "syp_db", "typ_db")
+                }
+            },
+        },
+    ),
     "worst_poles": ({"a": {"sample": 3, "poles": [[0.5, 0.2], [0.5, -0.2], [1.1, 0.0]]}},),
-    "trade_off": ([{"feasible": True, "objective": 1.0 + i, "damping": 0.7 + 0.1 * (i % 2), "worst_modulus_margin": 0.5 + 0.01 * i}
-                   for i in range(6)], {"objective": 2.0, "worst_modulus_margin": 0.51}, "disturbance_rejection", "s"),
+    "trade_off": (
+        [
+            {
+                "feasible": True,
+                "objective": 1.0 + i,
+                "damping": 0.7 + 0.1 * (i % 2),
+                "worst_modulus_margin": 0.5 + 0.01 * i,
+            }
+            for i in range(6)
+        ],
+        {"objective": 2.0, "worst_modulus_margin": 0.51},
+        "disturbance_rejection",
+        "s",
+    ),
 }
 STRESS = [  # same layout as the kinds above, with log or symlog scales, equal aspect, fixed limits, hidden axes
     ("pole_zero", (np.array([-1 + 2j, -1 - 2j, -30.0]), np.array([-5.0]))),
@@ -121,14 +149,17 @@ def test_a_figure_drawn_before_is_taken_and_a_changed_one_drawn_again(solved):
 def _plots(html: str) -> list[str]:
     """The figures of report.html: their SVGs and their Plotly data."""
     return re.findall(r"<svg\b.*?</svg>", html, flags=re.S) + re.findall(
-        r'<script type="application/json" class="plot-spec"[^>]*>.*?</script>', html, flags=re.S)
+        r'<script type="application/json" class="plot-spec"[^>]*>.*?</script>', html, flags=re.S
+    )
 
 
 def test_figures_drawn_ahead_are_the_figures_drawn_anew(solved, tmp_path):
     """The solve drew the plant's and the reduction's figures while its control stage ran; a
     re-render in a new process draws every figure anew: the same figures, bit for bit."""
     before = _plots((solved / "report.html").read_text())
-    proc = subprocess.run([sys.executable, "-m", "studio", "report", str(solved)], capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(
+        [sys.executable, "-m", "studio", "report", str(solved)], capture_output=True, text=True, timeout=300
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     after = _plots((solved / "report.html").read_text())
     assert len(before) == len(after) > 20 and before == after
@@ -149,7 +180,15 @@ def test_the_report_command_loads_no_solve_stage(solved):
 
 
 def test_starting_the_report_process_loads_no_report_stack():
-    proc = subprocess.run([sys.executable, "-c", "import sys, studio.report.renderer\n"
-                           "print(sorted(m for m in ('matplotlib', 'jinja2', 'typst') if m in sys.modules))"],
-                          capture_output=True, text=True, timeout=60)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "import sys, studio.report.renderer\n"
+            "print(sorted(m for m in ('matplotlib', 'jinja2', 'typst') if m in sys.modules))",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert proc.returncode == 0 and proc.stdout.strip() == "[]", proc.stderr[-2000:]

@@ -9,7 +9,11 @@ from studio.errors import ProblemError
 from studio.report.renderer import ReportRenderer
 from studio.report.write import write_report
 
-TINY = {"name": "tiny", "plant": {"transfer_function": {"num": [1.0], "den": [1.0, 3.0, 2.0]}}, "control": {"sampling_time": 0.1}}
+TINY = {
+    "name": "tiny",
+    "plant": {"transfer_function": {"num": [1.0], "den": [1.0, 3.0, 2.0]}},
+    "control": {"sampling_time": 0.1},
+}
 
 
 def test_same_html_as_in_process(tmp_path):

@@ -40,7 +40,7 @@ def test_html_is_self_contained(solved):
     assert "<img" not in html and "<link" not in html and "<iframe" not in html
     markup = re.sub(r"<script\b.*?</script>", "", html, flags=re.S)  # the page, its inline scripts aside
     assert not re.search(r"""\b(src|href)\s*=\s*["']?(https?:)?//""", markup)  # nothing fetched (the browser test
-    assert not re.search(r"<script\b[^>]*\bsrc=", html)                           # also resolves no host at all)
+    assert not re.search(r"<script\b[^>]*\bsrc=", html)  # also resolves no host at all)
     figures = re.findall(r"<figure[ >]", html)
     assert len(figures) >= 20
     specs = re.findall(r'<script type="application/json" class="plot-spec" data-target="plot-(\d+)">', html)
@@ -81,8 +81,15 @@ def test_pdf_has_the_pages_and_the_key_numbers(solved):
     text = " ".join(page.extract_text() for page in reader.pages)
     text = " ".join(text.split())
     hybrid = results["reduction"]["hybrid"]["error"]
-    for needle in ("Paper against studio", "Provenance", "4.7147225", f"{hybrid:.6g}", "Bezout residual",
-                   "UNSTABLE", "page 1 of"):
+    for needle in (
+        "Paper against studio",
+        "Provenance",
+        "4.7147225",
+        f"{hybrid:.6g}",
+        "Bezout residual",
+        "UNSTABLE",
+        "page 1 of",
+    ):
         assert needle in text, needle
 
 
@@ -114,15 +121,27 @@ def _variant(tmp_path, **changes):
 def test_hostile_text_is_escaped(tmp_path):
     path = _variant(tmp_path, name="<script>alert(1)", description="<b>bold</b> & <img src=x onerror=alert(2)>")
     out = tmp_path / "out"
-    assert cli.main(["solve", str(path), "--out", str(out), ]) == 0
+    assert (
+        cli.main(
+            [
+                "solve",
+                str(path),
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     html = (out / "report.html").read_text()
     assert "<script>alert" not in html and "<img" not in html and "<b>bold" not in html
     assert len(re.findall(r"<script\b", html)) == len(re.findall(r"<figure[ >]", html)) + 2  # only studio's own scripts
     assert "&lt;script&gt;alert(1)" in html and "&lt;b&gt;bold&lt;/b&gt; &amp;" in html
 
 
-@pytest.mark.parametrize("formats, expected", [([], set()), (["html"], {"report.html", "curves.parquet"}),
-                                               (["pdf"], {"report.pdf", "curves.parquet"})])
+@pytest.mark.parametrize(
+    "formats, expected",
+    [([], set()), (["html"], {"report.html", "curves.parquet"}), (["pdf"], {"report.pdf", "curves.parquet"})],
+)
 def test_report_formats(tmp_path, formats, expected):
     path = _variant(tmp_path, report={"formats": formats})
     out = tmp_path / "out"
@@ -185,21 +204,41 @@ def test_report_renders_in_headless_chromium(solved, tmp_path):
     probe.write_text(html.replace("<head>", "<head>" + PROBE, 1))
     proc = subprocess.run(
         [
-            CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
-            "--disable-background-networking", "--disable-component-update", "--disable-sync",
+            CHROMIUM,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
             "--host-resolver-rules=MAP * ~NOTFOUND",  # offline: a request for anything would fail and show
-            f"--user-data-dir={tmp_path / 'profile'}", "--enable-logging=stderr", "--v=0",
-            "--virtual-time-budget=20000", "--window-size=1280,900", "--dump-dom", probe.as_uri(),
+            f"--user-data-dir={tmp_path / 'profile'}",
+            "--enable-logging=stderr",
+            "--v=0",
+            "--virtual-time-budget=20000",
+            "--window-size=1280,900",
+            "--dump-dom",
+            probe.as_uri(),
         ],
-        capture_output=True, text=True, timeout=120,
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     match = re.search(r"<title>PROBE (\{.*?\})</title>", proc.stdout)
     assert match, proc.stderr[-2000:]
     probe_result = json.loads(match.group(1).replace("&quot;", '"'))
     n_figures = len(re.findall(r"<figure[ >]", html))
-    specs = [json.loads(m.replace("\\u003c", "<").replace("\\u003e", ">").replace("\\u0026", "&")) for m in
-             re.findall(r'class="plot-spec" data-target="plot-\d+">(.*?)</script>', html, flags=re.S)]
-    assert probe_result == {"figures": n_figures, "empty": 0, "errors": [], "traces": sum(len(s["data"]) for s in specs)}
+    specs = [
+        json.loads(m.replace("\\u003c", "<").replace("\\u003e", ">").replace("\\u0026", "&"))
+        for m in re.findall(r'class="plot-spec" data-target="plot-\d+">(.*?)</script>', html, flags=re.S)
+    ]
+    assert probe_result == {
+        "figures": n_figures,
+        "empty": 0,
+        "errors": [],
+        "traces": sum(len(s["data"]) for s in specs),
+    }
     # the data a plot holds are the curves.parquet values, bit for bit (typed arrays, float64)
     import base64
 
@@ -238,9 +277,8 @@ def test_curves_parquet_holds_every_curve_of_every_figure(solved):
     panel, axis labels and units; the Bode magnitude of the HOM redrawn from it matches the
     record's HOM evaluated independently at those frequencies."""
     import numpy as np
-    import pyarrow.parquet as pq
-
     import pyarrow as pa
+    import pyarrow.parquet as pq
 
     table = pq.read_table(solved / "curves.parquet")
     assert set(table.column_names) >= {"figure", "curve", "x", "y", "x_unit", "y_unit", "panel"}
@@ -248,15 +286,23 @@ def test_curves_parquet_holds_every_curve_of_every_figure(solved):
     assert types["x"] == types["y"] == pa.float64() and types["point"] == types["panel"] == pa.int32()
     assert all(types[k] == pa.string() for k in ("figure", "curve", "panel_title", "x_unit", "y_unit", "x_scale"))
     point = table.column("point").to_numpy()
-    assert point[0] == 0 and np.all((point[1:] == 0) | (point[1:] == point[:-1] + 1))  # each curve's points 0, 1, 2, ...
+    assert point[0] == 0 and np.all(
+        (point[1:] == 0) | (point[1:] == point[:-1] + 1)
+    )  # each curve's points 0, 1, 2, ...
     html = (solved / "report.html").read_text()
     captions = set(table.column("figure").to_pylist())
-    assert len(set(table.column("figure_index").to_pylist())) == len(re.findall(r"<figure[ >]", html))  # every figure has curves
+    assert len(set(table.column("figure_index").to_pylist())) == len(
+        re.findall(r"<figure[ >]", html)
+    )  # every figure has curves
     assert any("Bode" in c for c in captions)
     rows = table.to_pylist()
     unitless = {(r["figure"], r["panel"]) for r in rows if not r["x_unit"] or not r["y_unit"]}
     assert not unitless, sorted(unitless)[:5]  # units on every axis ("–" for a pure number)
-    hom = [r for r in rows if r["figure"].startswith("Bode plots (paper fig. 4)") and r["panel"] == 0 and r["curve"] == "HOM"]
+    hom = [
+        r
+        for r in rows
+        if r["figure"].startswith("Bode plots (paper fig. 4)") and r["panel"] == 0 and r["curve"] == "HOM"
+    ]
     assert hom and hom[0]["x_unit"] == "rad/s" and hom[0]["y_unit"] == "dB"
     results = json.loads((solved / "results.json").read_text())
     num, den = results["hom"]["num"], results["hom"]["den"]
@@ -297,4 +343,6 @@ def test_the_self_checks_are_listed_by_stage(solved):
     stages = [r[0] for r in table.rows if r[0]]
     assert stages == [s for s in STAGES if any(c["stage"] == s for c in results["checks"])]  # one group each, in order
     passed = sum(c.get("passed") is True for c in results["checks"])
-    assert f"{passed} passed" in table.caption and table.caption in (solved / "report.html").read_text().replace("&#39;", "'")
+    assert f"{passed} passed" in table.caption and table.caption in (solved / "report.html").read_text().replace(
+        "&#39;", "'"
+    )

@@ -34,8 +34,9 @@ def test_bode_figure_reaches_each_peak_of_a_two_mode_plant():
     w, y = np.asarray(curve["x"]), np.asarray(curve["y"])
     for p in poles[::2]:
         lo, hi = p.imag - 5 * abs(p.real), p.imag + 5 * abs(p.real)
-        best = scipy.optimize.minimize_scalar(lambda x: -abs(tf(1j * x)), bounds=(lo, hi), method="bounded",
-                                              options={"xatol": 1e-10})
+        best = scipy.optimize.minimize_scalar(
+            lambda x: -abs(tf(1j * x)), bounds=(lo, hi), method="bounded", options={"xatol": 1e-10}
+        )
         near = (w >= lo) & (w <= hi)
         assert np.max(y[near]) == pytest.approx(20 * np.log10(-best.fun), abs=0.02)
 
@@ -60,18 +61,30 @@ def test_the_grid_packs_the_least_damped_modes_when_asked_for_fewer():
     assert np.sum(np.abs(w - 1) <= 0.3) < 7
 
 
-@pytest.mark.parametrize("den, natural_frequency, damping", [([1.0, 0.01, 4.0], 3.0, 0.2), ([1.0, 0.001, 1.0], 1.0, 0.05)])
+@pytest.mark.parametrize(
+    "den, natural_frequency, damping", [([1.0, 0.01, 4.0], 3.0, 0.2), ([1.0, 0.001, 1.0], 1.0, 0.05)]
+)
 def test_stored_sensitivity_curves_hold_their_peaks(den, natural_frequency, damping):
     """Lightly damped plants and loops: the maxima of the stored (decimated) |Syp|, |Sup|, |Typ|
     are the margins' refined peaks (1/modulus margin for |Syp|) to 3e-4 dB; an index-uniform
     subset of the dense grid missed |Typ|'s by up to 6e-3 dB."""
-    problem = studio.parse_problem({
-        "name": "light", "plant": {"transfer_function": {"num": [1.0], "den": den}},
-        "control": {"sampling_time": 0.2, "designs": {"a": {
-            "type": "pole_placement", "model": "hom",
-            "closed_loop": {"continuous": [{"natural_frequency": natural_frequency, "damping": damping}]}}}},
-        "report": {"formats": []},
-    })
+    problem = studio.parse_problem(
+        {
+            "name": "light",
+            "plant": {"transfer_function": {"num": [1.0], "den": den}},
+            "control": {
+                "sampling_time": 0.2,
+                "designs": {
+                    "a": {
+                        "type": "pole_placement",
+                        "model": "hom",
+                        "closed_loop": {"continuous": [{"natural_frequency": natural_frequency, "damping": damping}]},
+                    }
+                },
+            },
+            "report": {"formats": []},
+        }
+    )
     design = studio.solve(problem).to_dict()["control"]["designs"]["a"]
     margins, curve = design["margins"]["hom"], design["curves"]["hom"]
     assert margins["stable"]

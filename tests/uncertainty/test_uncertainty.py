@@ -4,7 +4,6 @@ against a second method, the sweep engine (in-process clusters), resume, determi
 from __future__ import annotations
 
 import json
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -12,9 +11,9 @@ import pyarrow.parquet as pq
 import pytest
 
 import studio
-from studio.results import read_results
 from studio.cli import main
 from studio.problem import load_problem
+from studio.results import read_results
 from studio.uncertainty.parameters import parameter_space, perturbed_problem
 from studio.uncertainty.sampling import draw_samples, sample_stream
 from studio.uncertainty.summary import wilson_interval
@@ -38,17 +37,61 @@ def _with_uncertainty(tmp_path, block: str, base: Path = SMALL) -> Path:
 
 
 BAD_BLOCKS = {
-    "unknown parameter": ("uncertainty:\n  parameters:\n    mass: {relative: 0.1}\n", "uncertainty.parameters.mass", "unknown parameter"),
-    "negative std": ("uncertainty:\n  parameters:\n    gain: {normal: {mean: 1.0, std: -0.1}}\n", "uncertainty.parameters.gain.normal.std", "greater than 0"),
-    "relative reaching zero": ("uncertainty:\n  parameters:\n    gain: {relative: 1.0}\n", "uncertainty.parameters.gain", "must be > 0"),
-    "uniform reaching zero": ("uncertainty:\n  parameters:\n    time_scale: {uniform: [-0.5, 2.0]}\n", "uncertainty.parameters.time_scale", "must be > 0"),
-    "normal reaching zero": ("uncertainty:\n  parameters:\n    den[3]: {normal: {mean: 10.0, std: 2.0}}\n", "uncertainty.parameters.den[3]", "must be > 0"),
-    "samples zero": ("uncertainty:\n  samples: 0\n  parameters:\n    gain: {relative: 0.1}\n", "uncertainty.samples", "greater than or equal to 1"),
-    "samples too many": ("uncertainty:\n  samples: 10000001\n  parameters:\n    gain: {relative: 0.1}\n", "uncertainty.samples", "less than or equal"),
-    "grid without points": ("uncertainty:\n  sampling: grid\n  parameters:\n    gain: {relative: 0.1}\n", "uncertainty", "needs points"),
-    "no distribution": ("uncertainty:\n  parameters:\n    gain: {wide: 0.1}\n", "uncertainty.parameters.gain", "give one of"),
-    "coefficient out of range": ("uncertainty:\n  parameters:\n    den[9]: {relative: 0.1}\n", "uncertainty.parameters.den[9]", "unknown parameter"),
-    "unknown sampling": ("uncertainty:\n  sampling: sobol\n  parameters:\n    gain: {relative: 0.1}\n", "uncertainty.sampling", "latin_hypercube"),
+    "unknown parameter": (
+        "uncertainty:\n  parameters:\n    mass: {relative: 0.1}\n",
+        "uncertainty.parameters.mass",
+        "unknown parameter",
+    ),
+    "negative std": (
+        "uncertainty:\n  parameters:\n    gain: {normal: {mean: 1.0, std: -0.1}}\n",
+        "uncertainty.parameters.gain.normal.std",
+        "greater than 0",
+    ),
+    "relative reaching zero": (
+        "uncertainty:\n  parameters:\n    gain: {relative: 1.0}\n",
+        "uncertainty.parameters.gain",
+        "must be > 0",
+    ),
+    "uniform reaching zero": (
+        "uncertainty:\n  parameters:\n    time_scale: {uniform: [-0.5, 2.0]}\n",
+        "uncertainty.parameters.time_scale",
+        "must be > 0",
+    ),
+    "normal reaching zero": (
+        "uncertainty:\n  parameters:\n    den[3]: {normal: {mean: 10.0, std: 2.0}}\n",
+        "uncertainty.parameters.den[3]",
+        "must be > 0",
+    ),
+    "samples zero": (
+        "uncertainty:\n  samples: 0\n  parameters:\n    gain: {relative: 0.1}\n",
+        "uncertainty.samples",
+        "greater than or equal to 1",
+    ),
+    "samples too many": (
+        "uncertainty:\n  samples: 10000001\n  parameters:\n    gain: {relative: 0.1}\n",
+        "uncertainty.samples",
+        "less than or equal",
+    ),
+    "grid without points": (
+        "uncertainty:\n  sampling: grid\n  parameters:\n    gain: {relative: 0.1}\n",
+        "uncertainty",
+        "needs points",
+    ),
+    "no distribution": (
+        "uncertainty:\n  parameters:\n    gain: {wide: 0.1}\n",
+        "uncertainty.parameters.gain",
+        "give one of",
+    ),
+    "coefficient out of range": (
+        "uncertainty:\n  parameters:\n    den[9]: {relative: 0.1}\n",
+        "uncertainty.parameters.den[9]",
+        "unknown parameter",
+    ),
+    "unknown sampling": (
+        "uncertainty:\n  sampling: sobol\n  parameters:\n    gain: {relative: 0.1}\n",
+        "uncertainty.sampling",
+        "latin_hypercube",
+    ),
 }
 
 
@@ -70,7 +113,7 @@ def test_physical_parameter_limits_and_a_needed_design(tmp_path, capsys):
     assert code == 2 and "uncertainty.parameters.beta_e" in err and "must be > 0" in err
     no_control = tmp_path / "nc.yaml"
     small = SMALL.read_text()
-    no_control.write_text(small[: small.index("control:")] + small[small.index("uncertainty:"):])
+    no_control.write_text(small[: small.index("control:")] + small[small.index("uncertainty:") :])
     code, err = _run(["check", str(no_control)], capsys)
     assert code == 2 and "needs control.designs" in err
 
@@ -90,7 +133,15 @@ def _space(problem):
 
 def test_latin_hypercube_puts_one_sample_in_every_stratum():
     p = load_problem(SMALL)
-    spec = p.uncertainty.model_copy(update={"samples": 50, "parameters": {"gain": p.uncertainty.parameters["gain"], "time_scale": p.uncertainty.parameters["time_scale"]}})
+    spec = p.uncertainty.model_copy(
+        update={
+            "samples": 50,
+            "parameters": {
+                "gain": p.uncertainty.parameters["gain"],
+                "time_scale": p.uncertainty.parameters["time_scale"],
+            },
+        }
+    )
     names, values = draw_samples(spec, _space(p))
     gain = (values[:, 0] / 1.0 - 0.7) / 0.6  # relative 0.3 of 1: uniform on [0.7, 1.3]
     ts = (values[:, 1] - 0.8) / 0.45
@@ -148,7 +199,9 @@ def test_gain_and_time_scale_give_g_of_k_s():
 
 
 def test_zpk_time_scale_moves_the_roots():
-    p = studio.parse_problem({"name": "z", "plant": {"zpk": {"zeros": [-3.0], "poles": [-1.0, [-2.0, 4.0]], "gain": 5.0}}})
+    p = studio.parse_problem(
+        {"name": "z", "plant": {"zpk": {"zeros": [-3.0], "poles": [-1.0, [-2.0, 4.0]], "gain": 5.0}}}
+    )
     from studio.plant.build import build_plant
 
     g = build_plant(p.plant).hom
@@ -245,7 +298,10 @@ def test_stability_and_poles_against_numpy_roots(nominal):
 def in_process_client():
     from distributed import Client, LocalCluster
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=":0") as cluster, Client(cluster) as client:
+    with (
+        LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=":0") as cluster,
+        Client(cluster) as client,
+    ):
         yield client
 
 
@@ -260,8 +316,22 @@ def test_sweep_table_and_summary(tmp_path, in_process_client):
     summary = _campaign(p, tmp_path / "s", in_process_client)
     table = pq.read_table(tmp_path / "s" / "sweep" / "samples.parquet")
     assert table.num_rows == 24 and table.column("sample").to_pylist() == list(range(24))
-    for col in ("gain", "time_scale", "den[3]", "pp.stable", "pp.modulus_margin", "pp.delay_margin", "pp.gain_margin",
-                "pp.phase_margin", "pp.max_pole_modulus", "pp.overshoot", "pp.settling_time", "pp.peak_u", "pp.poles", "error"):
+    for col in (
+        "gain",
+        "time_scale",
+        "den[3]",
+        "pp.stable",
+        "pp.modulus_margin",
+        "pp.delay_margin",
+        "pp.gain_margin",
+        "pp.phase_margin",
+        "pp.max_pole_modulus",
+        "pp.overshoot",
+        "pp.settling_time",
+        "pp.peak_u",
+        "pp.poles",
+        "error",
+    ):
         assert col in table.column_names
     _, values = draw_samples(p.uncertainty, _space(p))
     np.testing.assert_array_equal(table.column("gain").to_numpy(), values[:, 0])
@@ -283,7 +353,10 @@ def test_same_table_with_one_or_two_workers(tmp_path, in_process_client):
 
     p = load_problem(SMALL)
     _campaign(p, tmp_path / "two", in_process_client)
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=":0") as cluster, Client(cluster) as one:
+    with (
+        LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=":0") as cluster,
+        Client(cluster) as one,
+    ):
         _campaign(p, tmp_path / "one", one)
     a = pq.read_table(tmp_path / "two" / "sweep" / "samples.parquet")
     b = pq.read_table(tmp_path / "one" / "sweep" / "samples.parquet")
@@ -292,8 +365,15 @@ def test_same_table_with_one_or_two_workers(tmp_path, in_process_client):
 
 def test_resume_computes_only_the_missing_chunks(tmp_path, in_process_client):
     from studio.uncertainty.analysis import build_context
+    from studio.uncertainty.engine import (
+        PartsFolder,
+        chunk_bounds,
+        design_columns,
+        fingerprint,
+        rows_to_table,
+        run_chunk,
+    )
     from studio.workflows.sweep import controllers_of
-    from studio.uncertainty.engine import PartsFolder, chunk_bounds, design_columns, fingerprint, rows_to_table, run_chunk
 
     p = load_problem(SMALL).model_copy()
     p = p.model_copy(update={"uncertainty": p.uncertainty.model_copy(update={"samples": 40})})
@@ -326,7 +406,9 @@ def test_a_changed_problem_does_not_resume_old_parts(tmp_path, in_process_client
 
 
 def test_failed_samples_are_recorded_not_fatal(tmp_path, in_process_client):
-    text = SMALL.read_text().replace("den[3]: {normal: {mean: 10.0, std: 1.0}}", "den[3]: {normal: {mean: 10.0, std: 1.6}}")
+    text = SMALL.read_text().replace(
+        "den[3]: {normal: {mean: 10.0, std: 1.0}}", "den[3]: {normal: {mean: 10.0, std: 1.6}}"
+    )
     path = tmp_path / "f.yaml"
     path.write_text(text.replace("samples: 24", "samples: 300").replace("sampling: latin_hypercube\n", ""))
     p = load_problem(path)
@@ -353,9 +435,8 @@ def test_failed_samples_are_recorded_not_fatal(tmp_path, in_process_client):
 
 
 def test_report_has_the_uncertainty_section_and_studio_report_keeps_the_sweep(tmp_path, in_process_client, capsys):
-    from studio.workflows.sweep import run_campaign
-
     from studio.problem.schema import ReportSpec
+    from studio.workflows.sweep import run_campaign
 
     p = load_problem(SMALL)
     p = p.model_copy(update={"report": ReportSpec(formats=["html"])})
@@ -363,7 +444,7 @@ def test_report_has_the_uncertainty_section_and_studio_report_keeps_the_sweep(tm
     run_campaign(p, out, source="test", client=in_process_client, formats=("html",))
     html = (out / "report.html").read_text()
     assert '<section id="uncertainty">' in html and "Robustness over uncertainty" in html
-    assert html.count("class=\"plot-spec\"") >= 5  # its figures, interactive
+    assert html.count('class="plot-spec"') >= 5  # its figures, interactive
     (out / "report.html").unlink()
     code, err = _run(["report", str(out)], capsys)
     assert code == 0, err
@@ -456,7 +537,9 @@ def test_sweep_needs_an_uncertainty_section_and_a_grid_takes_no_samples_option(t
     plain.write_text(SMALL.read_text()[: SMALL.read_text().index("uncertainty:")])
     code, err = _run(["sweep", str(plain), "--out", str(tmp_path / "o")], capsys)
     assert code == 2 and "no uncertainty section" in err and len(err.strip().splitlines()) == 1
-    grid = _with_uncertainty(tmp_path, "uncertainty:\n  sampling: grid\n  points: 2\n  parameters:\n    gain: {relative: 0.1}\n")
+    grid = _with_uncertainty(
+        tmp_path, "uncertainty:\n  sampling: grid\n  points: 2\n  parameters:\n    gain: {relative: 0.1}\n"
+    )
     code, err = _run(["sweep", str(grid), "--samples", "10", "--out", str(tmp_path / "o")], capsys)
     assert code == 2 and "--samples" in err and "grid" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "o").exists()
@@ -471,7 +554,9 @@ def test_a_design_unstable_on_every_sample_gets_one_line_not_figures(tmp_path, i
     p = load_problem(SMALL)
     designs = {**p.control.designs, "wild": {"type": "given", "model": "hom", "R": [50.0], "S": [1.0]}}
     data = p.model_dump(exclude_none=True)
-    data["control"]["designs"] = {k: (v if isinstance(v, dict) else v.model_dump(exclude_none=True)) for k, v in designs.items()}
+    data["control"]["designs"] = {
+        k: (v if isinstance(v, dict) else v.model_dump(exclude_none=True)) for k, v in designs.items()
+    }
     p = studio.parse_problem(data).model_copy(update={"report": ReportSpec(formats=["html"])})
     out = tmp_path / "r"
     _, summary = run_campaign(p, out, source="test", client=in_process_client, formats=("html",))

@@ -11,7 +11,9 @@ def discrete_section(results) -> Section:
     if d is None:
         s.text.append("No control section: no discretisation.")
         return s
-    s.text.append(f"ZOH at Ts = {d.sampling_time:g} s; coefficients in descending powers of z (= ascending powers of q⁻¹).")
+    s.text.append(
+        f"ZOH at Ts = {d.sampling_time:g} s; coefficients in descending powers of z (= ascending powers of q⁻¹)."
+    )
     for key, label in (("hom", "HOM"), ("rom", "ROM")):
         m = getattr(d, key)
         if m is None:
@@ -30,7 +32,15 @@ def discrete_section(results) -> Section:
         if m.paper:
             for part in ("num", "den"):
                 c = m.paper[part]
-                rows = [[fmt(p, 5), fmt(v, 6), f"{100 * r:+.2f}%" if r is not None else "–"]
-                        for p, v, r in zip(c["printed"], c["studio"], c["relative_difference"])]
-                s.tables.append(Table(["printed", "studio", "difference"], rows, caption=f"{label} {part}: paper section 4.1 against studio"))
+                rows = [
+                    [fmt(p, 5), fmt(v, 6), f"{100 * r:+.2f}%" if r is not None else "–"]
+                    for p, v, r in zip(c["printed"], c["studio"], c["relative_difference"])
+                ]
+                s.tables.append(
+                    Table(
+                        ["printed", "studio", "difference"],
+                        rows,
+                        caption=f"{label} {part}: paper section 4.1 against studio",
+                    )
+                )
     return s

@@ -23,13 +23,19 @@ def hom_section(results) -> Section:
     hom = results.analysis
     s = Section("hom", "The high-order model")
     poles, zeros = np.asarray(hom.poles), np.asarray(hom.zeros)
-    rows = [[cz(complex(m.pole)), fmt(m.natural_frequency, 5), fmt(m.damping, 4), fmt(float(d), 3)]
-            for m, d in zip(hom.modes, hom.minimality.pole_zero_distance)]
-    s.tables.append(Table(["pole", "ω_n (rad/s)", "ζ", "distance to nearest zero (rel.)"], rows, caption="Poles and modes"))
+    rows = [
+        [cz(complex(m.pole)), fmt(m.natural_frequency, 5), fmt(m.damping, 4), fmt(float(d), 3)]
+        for m, d in zip(hom.modes, hom.minimality.pole_zero_distance)
+    ]
+    s.tables.append(
+        Table(["pole", "ω_n (rad/s)", "ζ", "distance to nearest zero (rel.)"], rows, caption="Poles and modes")
+    )
     s.tables.append(Table(["zero"], [[cz(z)] for z in zeros] or [["none"]], caption="Zeros"))
     m = hom.minimality
     s.text.append(f"Minimality: {m.verdict}")
-    s.text.append(f"Gramians computed in the {hom.realisation} realisation (condition number {fmt(m.gramian_condition, 3)}).")
+    s.text.append(
+        f"Gramians computed in the {hom.realisation} realisation (condition number {fmt(m.gramian_condition, 3)})."
+    )
     if hom.hankel_singular_values is not None and hom.hankel_singular_values.size:
         order = results.reduction.order if results.reduction is not None else None
         s.figures.append(Figure("hsv_bars", (np.asarray(hom.hankel_singular_values), order), "Hankel singular values"))

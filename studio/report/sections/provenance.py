@@ -10,7 +10,9 @@ PROBLEM_FILE = "__problem_file__"  # where the template puts the problem file's 
 def provenance_section(results) -> Section:
     s = Section("provenance", "Provenance")
     p = results.provenance
-    rows = [["studio", p["studio_version"]], ["python", p["python"]]] + [[k, v or "–"] for k, v in p["dependencies"].items()]
+    rows = [["studio", p["studio_version"]], ["python", p["python"]]] + [
+        [k, v or "–"] for k, v in p["dependencies"].items()
+    ]
     s.tables.append(Table(["package", "version"], rows, caption="Versions"))
     red = results.reduction
     srows = []
@@ -40,10 +42,21 @@ def checks_by_stage(checks) -> Table:
     verdict = {True: "pass", False: "fail", None: "–"}
     for c in ranked:
         value = c.get("value")
-        rows.append([c["stage"] if c["stage"] != last else "", c.get("model", ""), c["name"], verdict[c.get("passed")],
-                     fmt(value, 4) if isinstance(value, float) else fmt(value), c.get("detail", "")])
+        rows.append(
+            [
+                c["stage"] if c["stage"] != last else "",
+                c.get("model", ""),
+                c["name"],
+                verdict[c.get("passed")],
+                fmt(value, 4) if isinstance(value, float) else fmt(value),
+                c.get("detail", ""),
+            ]
+        )
         status.append(verdict[c.get("passed")] if c.get("passed") is not None else None)
         last = c["stage"]
-    counts = {k: sum(c.get("passed") is v for c in checks) for k, v in (("passed", True), ("failed", False), ("not applicable", None))}
+    counts = {
+        k: sum(c.get("passed") is v for c in checks)
+        for k, v in (("passed", True), ("failed", False), ("not applicable", None))
+    }
     caption = "Every self-check, by stage: " + ", ".join(f"{n} {k}" for k, n in counts.items())
     return Table(["stage", "model", "check", "result", "value", "detail"], rows, status, caption=caption)

@@ -21,27 +21,63 @@ def reduction_section(results) -> Section:
     for name, m in models.items():
         n = red.norms[name]
         evals = red.ga.evaluations if name in ("ga", "hybrid") else None
-        rows.append([plots.label(name), fmt(n.l1), fmt(n.ise), fmt(n.h2), fmt(n.hinf), fmt(n.steady_state_error, 4),
-                     fmt(m.seconds, 3), fmt(evals), fmt(getattr(m, "published_error", None))])
-    s.tables.append(Table(["model", "L1", "ISE", "H2", "H∞", "G(0) − Gr(0)", "time (s)", "GA evaluations", "published"], rows,
-                          caption=f"Every norm of every model (criterion {red.criterion.upper()}, accurate evaluator)"))
-    s.tables.append(Table(["model", "numerator", "denominator"],
-                          [[plots.label(k), poly_s(m.num), poly_s(m.den)] for k, m in models.items()], caption="Reduced models"))
+        rows.append(
+            [
+                plots.label(name),
+                fmt(n.l1),
+                fmt(n.ise),
+                fmt(n.h2),
+                fmt(n.hinf),
+                fmt(n.steady_state_error, 4),
+                fmt(m.seconds, 3),
+                fmt(evals),
+                fmt(getattr(m, "published_error", None)),
+            ]
+        )
+    s.tables.append(
+        Table(
+            ["model", "L1", "ISE", "H2", "H∞", "G(0) − Gr(0)", "time (s)", "GA evaluations", "published"],
+            rows,
+            caption=f"Every norm of every model (criterion {red.criterion.upper()}, accurate evaluator)",
+        )
+    )
+    s.tables.append(
+        Table(
+            ["model", "numerator", "denominator"],
+            [[plots.label(k), poly_s(m.num), poly_s(m.den)] for k, m in models.items()],
+            caption="Reduced models",
+        )
+    )
     if red.lower_bound is not None:
-        s.text.append(Rich(("Lower bound: ", sigma(red.order + 1), f" = {fmt(red.lower_bound)} ",
-                            Math("≤ ‖G − Gᵣ‖∞ ≤ ‖g − gᵣ‖₁", "<= norm(G - G_r)_oo <= norm(g - g_r)_1"),
-                            f" for every order-{red.order} model; the hybrid is {100 * red.gap:.1f}% above it.")))
+        s.text.append(
+            Rich(
+                (
+                    "Lower bound: ",
+                    sigma(red.order + 1),
+                    f" = {fmt(red.lower_bound)} ",
+                    Math("≤ ‖G − Gᵣ‖∞ ≤ ‖g − gᵣ‖₁", "<= norm(G - G_r)_oo <= norm(g - g_r)_1"),
+                    f" for every order-{red.order} model; the hybrid is {100 * red.gap:.1f}% above it.",
+                )
+            )
+        )
     if red.hybrid is not None:
         hy, ip = red.hybrid, red.hybrid.ipopt
-        s.text.append(f"IPOPT: {ip.status}, {ip.iterations} iterations in {ip.rounds} rounds, {ip.seconds:.3f} s; "
-                      f"started from {hy.start}; accurate-gradient norm at the optimum {fmt(hy.gradient_norm, 3)}; "
-                      f"improvement over the GA {100 * hy.improvement_over_ga:.3f}%.")
+        s.text.append(
+            f"IPOPT: {ip.status}, {ip.iterations} iterations in {ip.rounds} rounds, {ip.seconds:.3f} s; "
+            f"started from {hy.start}; accurate-gradient norm at the optimum {fmt(hy.gradient_norm, 3)}; "
+            f"improvement over the GA {100 * hy.improvement_over_ga:.3f}%."
+        )
     for note in red.notes:
         s.text.append(f"Note: {note}")
     history = red.ga.history
     ipopt_steps = list(red.hybrid.ipopt.history) if red.hybrid is not None else []
-    s.figures.append(Figure("convergence", (np.asarray(history.best), np.asarray(history.mean), ipopt_steps, red.criterion),
-                            "GA convergence, then the IPOPT refinement steps (accurate criterion)"))
+    s.figures.append(
+        Figure(
+            "convergence",
+            (np.asarray(history.best), np.asarray(history.mean), ipopt_steps, red.criterion),
+            "GA convergence, then the IPOPT refinement steps (accurate criterion)",
+        )
+    )
     hom = tf_of(results.analysis)
     tfs = {"hom": hom, **{k: tf_of(m) for k, m in models.items()}}
     t = response_times(results)

@@ -17,12 +17,29 @@ def rst_section(results) -> Section:
     rows, status = [], []
     for name, d in c.designs.items():
         for model, m in d.margins.items():
-            rows.append([name, model.upper(), fmt(m.stable), f"{m.max_pole_modulus:.4f}", fmt(m.modulus_margin, 4),
-                         fmt(m.delay_margin, 4), fmt(m.delay_margin_samples, 3), fmt(m.gain_margin, 4),
-                         fmt(m.phase_margin, 4), "pass" if m.meets_targets else "fail"])
+            rows.append(
+                [
+                    name,
+                    model.upper(),
+                    fmt(m.stable),
+                    f"{m.max_pole_modulus:.4f}",
+                    fmt(m.modulus_margin, 4),
+                    fmt(m.delay_margin, 4),
+                    fmt(m.delay_margin_samples, 3),
+                    fmt(m.gain_margin, 4),
+                    fmt(m.phase_margin, 4),
+                    "pass" if m.meets_targets else "fail",
+                ]
+            )
             status.append("pass" if m.meets_targets else "fail")
-    s.tables.append(Table(["design", "model", "stable", "max |pole|", "ΔM", "Δτ (s)", "Δτ (samples)", "GM", "PM (deg)", "targets"],
-                          rows, status, caption=f"Margins, design × model (targets ΔM ≥ {tg.modulus_margin}, Δτ ≥ {tg.delay_margin:g} s)"))
+    s.tables.append(
+        Table(
+            ["design", "model", "stable", "max |pole|", "ΔM", "Δτ (s)", "Δτ (samples)", "GM", "PM (deg)", "targets"],
+            rows,
+            status,
+            caption=f"Margins, design × model (targets ΔM ≥ {tg.modulus_margin}, Δτ ≥ {tg.delay_margin:g} s)",
+        )
+    )
     for name, d in c.designs.items():
         s.subsections.append(_design(name, d, tg))
     return s
@@ -30,22 +47,41 @@ def rst_section(results) -> Section:
 
 def _design(name: str, d, tg) -> Section:
     sub = Section(f"rst-{name}", f"Design '{name}' ({d.kind}, design model {d.design_model})")
-    sub.tables.append(Table(["polynomial", "ascending powers of q⁻¹"],
-                            [[k, poly_str(getattr(d, k))] for k in ("R", "S", "T", "P", "Am", "Bm", "H_S", "H_R")]))
+    sub.tables.append(
+        Table(
+            ["polynomial", "ascending powers of q⁻¹"],
+            [[k, poly_str(getattr(d, k))] for k in ("R", "S", "T", "P", "Am", "Bm", "H_S", "H_R")],
+        )
+    )
     if d.bezout_residual is not None and np.isfinite(d.bezout_residual):
-        sub.text.append(Rich(("Bezout residual ", Math("max|A S + q⁻ᵈ B R − P|", "max abs(A S + q^(-d) B R - P)"),
-                              f" = {fmt(d.bezout_residual, 3)}; Sylvester condition number {fmt(d.sylvester_condition_number, 3)}.")))
+        sub.text.append(
+            Rich(
+                (
+                    "Bezout residual ",
+                    Math("max|A S + q⁻ᵈ B R − P|", "max abs(A S + q^(-d) B R - P)"),
+                    f" = {fmt(d.bezout_residual, 3)}; Sylvester condition number {fmt(d.sylvester_condition_number, 3)}.",
+                )
+            )
+        )
     if d.bezout_against is not None:
-        sub.text.append(f"Against the P of design '{d.bezout_against.design}': residual {fmt(d.bezout_against.residual, 4)}.")
+        sub.text.append(
+            f"Against the P of design '{d.bezout_against.design}': residual {fmt(d.bezout_against.residual, 4)}."
+        )
     if d.robust is not None:
         r = d.robust
-        sub.text.append(f"cvxpy/{r.solver}: {r.status} in {r.seconds:.3f} s on {r.grid_points} frequencies; "
-                        f"peak |Sup| {r.sup_peak_db:.2f} dB; Q = {poly_str(r.Q)}.")
+        sub.text.append(
+            f"cvxpy/{r.solver}: {r.status} in {r.seconds:.3f} s on {r.grid_points} frequencies; "
+            f"peak |Sup| {r.sup_peak_db:.2f} dB; Q = {poly_str(r.Q)}."
+        )
     for model, m in d.margins.items():
         if m.note:
             sub.text.append(f"{model.upper()}: {m.note}.")
-    disks = [f"{model.upper()} α = {fmt(m.disk_margin, 4)} (gain × [{fmt(m.disk_gain_margin[0], 4)}, {fmt(m.disk_gain_margin[1], 4)}], "
-             f"phase ± {fmt(m.disk_phase_margin, 4)}°)" for model, m in d.margins.items() if m.disk_margin is not None]
+    disks = [
+        f"{model.upper()} α = {fmt(m.disk_margin, 4)} (gain × [{fmt(m.disk_gain_margin[0], 4)}, {fmt(m.disk_gain_margin[1], 4)}], "
+        f"phase ± {fmt(m.disk_phase_margin, 4)}°)"
+        for model, m in d.margins.items()
+        if m.disk_margin is not None
+    ]
     if disks:
         sub.text.append("Disk margins (skew 0, gain and phase varied at once): " + "; ".join(disks) + ".")
     if d.synthesis is not None:
@@ -53,8 +89,13 @@ def _design(name: str, d, tg) -> Section:
     poles = {m: np.asarray(v.closed_loop_poles) for m, v in d.margins.items() if m in ("rom", "hom")}
     sub.figures.append(Figure("discrete_pole_map", (poles,), "Closed-loop poles and the unit circle"))
     curves = {m: v for m, v in d.curves.items() if m in ("rom", "hom")}
-    sub.figures.append(Figure("sensitivities", (curves, tg.modulus_margin, tg.delay_margin),
-                              "Sensitivity functions with their templates (ΔM and Δτ)"))
+    sub.figures.append(
+        Figure(
+            "sensitivities",
+            (curves, tg.modulus_margin, tg.delay_margin),
+            "Sensitivity functions with their templates (ΔM and Δτ)",
+        )
+    )
     loops = dict(curves)
     if d.synthesis is not None and d.synthesis.worst_scenario_curves is not None:
         loops[f"worst scenario {d.synthesis.worst_scenario['index']}"] = d.synthesis.worst_scenario_curves
@@ -81,30 +122,61 @@ def _synthesis(sub: Section, s) -> None:
         met = all(scores.get(g, 1) >= 1 - 1e-9 for g in goals)
         rows.append([model] + [fmt(scores.get(g), 4) for g in goals] + ["met" if met else "NOT MET"])
         status.append("pass" if met else "fail")
-    sub.tables.append(Table(["model"] + [required[g].format(fmt(s.goals[g], 4)) for g in goals] + ["goals"], rows, status,
-                            caption="Goal scores (achieved / required; ≥ 1 met), from each loop's own poles and margins"))
+    sub.tables.append(
+        Table(
+            ["model"] + [required[g].format(fmt(s.goals[g], 4)) for g in goals] + ["goals"],
+            rows,
+            status,
+            caption="Goal scores (achieved / required; ≥ 1 met), from each loop's own poles and margins",
+        )
+    )
     if s.worst_scenario is not None:
         sc = s.scenarios
         params = ", ".join(f"{k} = {v:.5g}" for k, v in s.worst_scenario["parameters"].items())
-        sub.text.append(f"Scenarios: {sc['count']} plants drawn from the uncertainty section (seed {sc['seed']}), "
-                        f"{sc['meeting_all_goals']} meeting every goal; the worst is scenario {s.worst_scenario['index']} ({params}).")
+        sub.text.append(
+            f"Scenarios: {sc['count']} plants drawn from the uncertainty section (seed {sc['seed']}), "
+            f"{sc['meeting_all_goals']} meeting every goal; the worst is scenario {s.worst_scenario['index']} ({params})."
+        )
     b = s.scenario_bound
     if b.get("epsilon") is not None:
-        sub.text.append(f"Scenario bound (Campi–Garatti): with {b['scenarios']} scenarios, {b['decision_variables']} decision "
-                        f"variables and β = {fmt(b['beta'], 3)} shared by {b['candidates']} candidates, a new plant violates the "
-                        f"design's robustness constraints with probability at most ε = {fmt(b['epsilon'], 4)}.")
+        sub.text.append(
+            f"Scenario bound (Campi–Garatti): with {b['scenarios']} scenarios, {b['decision_variables']} decision "
+            f"variables and β = {fmt(b['beta'], 3)} shared by {b['candidates']} candidates, a new plant violates the "
+            f"design's robustness constraints with probability at most ε = {fmt(b['epsilon'], 4)}."
+        )
     v = s.validation
     if v:
         lo, hi = v["p_stable_wilson95"]
         glo, ghi = v["p_all_goals_wilson95"]
-        row = [v["analysed"], f"{fmt(v['p_stable'], 5)} [{fmt(lo, 5)}, {fmt(hi, 5)}]",
-               f"{fmt(v['p_all_goals'], 5)} [{fmt(glo, 5)}, {fmt(ghi, 5)}]"]
+        row = [
+            v["analysed"],
+            f"{fmt(v['p_stable'], 5)} [{fmt(lo, 5)}, {fmt(hi, 5)}]",
+            f"{fmt(v['p_all_goals'], 5)} [{fmt(glo, 5)}, {fmt(ghi, 5)}]",
+        ]
         w = v.get("worst_sample")
         row.append(f"sample {w['sample']}: score {fmt(w['score'], 4)}, ΔM {fmt(w['modulus_margin'], 4)}" if w else "–")
-        sub.tables.append(Table(["held-out plants", "P(stable) [95 % Wilson]", "P(all goals) [95 % Wilson]", "worst"], [row],
-                                ["pass" if v["p_all_goals"] == 1 else "fail"],
-                                caption=f"Validation on held-out plants (seed {v['seed']}, {v['engine']}, {v['seconds']:.1f} s)"))
-    chosen = next((p for p in search["trade_off"] if p["natural_frequency"] == s.natural_frequency
-                   and p["damping"] == s.damping and p["auxiliary"] == s.auxiliary), {})
-    sub.figures.append(Figure("trade_off", (search["trade_off"], chosen, s.objective, s.objective_unit),
-                              "The search: objective against worst-case ΔM of each feasible candidate"))
+        sub.tables.append(
+            Table(
+                ["held-out plants", "P(stable) [95 % Wilson]", "P(all goals) [95 % Wilson]", "worst"],
+                [row],
+                ["pass" if v["p_all_goals"] == 1 else "fail"],
+                caption=f"Validation on held-out plants (seed {v['seed']}, {v['engine']}, {v['seconds']:.1f} s)",
+            )
+        )
+    chosen = next(
+        (
+            p
+            for p in search["trade_off"]
+            if p["natural_frequency"] == s.natural_frequency
+            and p["damping"] == s.damping
+            and p["auxiliary"] == s.auxiliary
+        ),
+        {},
+    )
+    sub.figures.append(
+        Figure(
+            "trade_off",
+            (search["trade_off"], chosen, s.objective, s.objective_unit),
+            "The search: objective against worst-case ΔM of each feasible candidate",
+        )
+    )

@@ -13,25 +13,64 @@ def simulations_section(results) -> Section:
         return s
     spec = results.problem.simulation
     dist = spec.disturbance if spec is not None else None
-    s.text.append(f"Reference step {spec.reference if spec is not None else 1.0}; output disturbance "
-                  + (f"of {dist.size} × reference at t = {dist.time} s" if dist else "none")
-                  + "; HOM and ROM simulated as continuous plants behind a ZOH, output at 10 points per sample.")
+    s.text.append(
+        f"Reference step {spec.reference if spec is not None else 1.0}; output disturbance "
+        + (f"of {dist.size} × reference at t = {dist.time} s" if dist else "none")
+        + "; HOM and ROM simulated as continuous plants behind a ZOH, output at 10 points per sample."
+    )
     rows = []
     physical = results.physical is not None
     for name, d in c.designs.items():
         for model, runs in (d.simulation or {}).items():
             for scenario, run in runs.items():
                 m = run.metrics
-                rows.append([name, model.upper(), scenario, fmt(m.settling_time, 3), fmt(m.overshoot, 3),
-                             fmt(m.steady_state_error, 3), fmt(m.disturbance_rejection_time, 3), fmt(m.peak_u, 4),
-                             fmt(m.intersample_ripple, 3)])
+                rows.append(
+                    [
+                        name,
+                        model.upper(),
+                        scenario,
+                        fmt(m.settling_time, 3),
+                        fmt(m.overshoot, 3),
+                        fmt(m.steady_state_error, 3),
+                        fmt(m.disturbance_rejection_time, 3),
+                        fmt(m.peak_u, 4),
+                        fmt(m.intersample_ripple, 3),
+                    ]
+                )
         if d.simulation:
             sub = Section(f"sim-{name}", f"Design '{name}'")
-            sub.figures.append(Figure("simulation_panel", (d.simulation, "nominal", physical), f"'{name}' without disturbance (paper fig. 6)"))
+            sub.figures.append(
+                Figure(
+                    "simulation_panel",
+                    (d.simulation, "nominal", physical),
+                    f"'{name}' without disturbance (paper fig. 6)",
+                )
+            )
             if dist:
-                sub.figures.append(Figure("simulation_panel", (d.simulation, "disturbed", physical),
-                                          f"'{name}' with the output disturbance (paper fig. 7)"))
+                sub.figures.append(
+                    Figure(
+                        "simulation_panel",
+                        (d.simulation, "disturbed", physical),
+                        f"'{name}' with the output disturbance (paper fig. 7)",
+                    )
+                )
             s.subsections.append(sub)
-    s.tables.insert(0, Table(["design", "model", "run", "settling 2% (s)", "overshoot %", "steady error", "rejection (s)",
-                              "peak |u|", "inter-sample ripple"], rows, caption="Closed-loop metrics"))
+    s.tables.insert(
+        0,
+        Table(
+            [
+                "design",
+                "model",
+                "run",
+                "settling 2% (s)",
+                "overshoot %",
+                "steady error",
+                "rejection (s)",
+                "peak |u|",
+                "inter-sample ripple",
+            ],
+            rows,
+            caption="Closed-loop metrics",
+        ),
+    )
     return s

@@ -28,50 +28,93 @@ def targets(results) -> list[tuple[str, bool, str]]:
                 m = d.margins.get(model)
                 if m is None:
                     continue
-                detail = f"max |pole| {m.max_pole_modulus:.4f}, ΔM {fmt(m.modulus_margin, 3)}, Δτ {fmt(m.delay_margin, 3)} s"
-                out.append((f"{name} on the {model.upper()}: stable, ΔM ≥ {tg.modulus_margin}, Δτ ≥ {tg.delay_margin:g} s",
-                            bool(m.meets_targets), detail))
+                detail = (
+                    f"max |pole| {m.max_pole_modulus:.4f}, ΔM {fmt(m.modulus_margin, 3)}, Δτ {fmt(m.delay_margin, 3)} s"
+                )
+                out.append(
+                    (
+                        f"{name} on the {model.upper()}: stable, ΔM ≥ {tg.modulus_margin}, Δτ ≥ {tg.delay_margin:g} s",
+                        bool(m.meets_targets),
+                        detail,
+                    )
+                )
     return out
 
 
 def summary_section(results, goals) -> Section:
     hom = results.analysis
     s = Section("summary", "Summary")
-    s.text.append(f"Plant of order {hom.order}, DC gain {fmt(hom.dc_gain)}, "
-                  f"{'stable' if hom.stable else 'UNSTABLE'}; {hom.minimality.verdict}")
+    s.text.append(
+        f"Plant of order {hom.order}, DC gain {fmt(hom.dc_gain)}, "
+        f"{'stable' if hom.stable else 'UNSTABLE'}; {hom.minimality.verdict}"
+    )
     rows = []
     red = results.reduction
     if red is not None:
-        rows.append([f"{red.criterion.upper()} error, hybrid ROM (order {red.order})", fmt((red.hybrid or red.ga).error)])
+        rows.append(
+            [f"{red.criterion.upper()} error, hybrid ROM (order {red.order})", fmt((red.hybrid or red.ga).error)]
+        )
         rows.append(["… GA alone", fmt(red.ga.error)])
         for name, b in red.baselines.items():
             rows.append([f"… {plots.label(name)}", fmt(b.error)])
         if red.lower_bound is not None:
-            rows.append([Rich(("Hankel lower bound ", sigma("r+1"), " (gap of the hybrid)")), f"{fmt(red.lower_bound)} ({100 * red.gap:.1f}%)"])
+            rows.append(
+                [
+                    Rich(("Hankel lower bound ", sigma("r+1"), " (gap of the hybrid)")),
+                    f"{fmt(red.lower_bound)} ({100 * red.gap:.1f}%)",
+                ]
+            )
     if results.control is not None:
         for name, d in results.control.designs.items():
             hm = d.margins.get("hom")
             if hm:
-                rows.append([f"design '{name}' on the HOM", "stable" if hm.stable else f"UNSTABLE (max |pole| {hm.max_pole_modulus:.4f})"])
+                rows.append(
+                    [
+                        f"design '{name}' on the HOM",
+                        "stable" if hm.stable else f"UNSTABLE (max |pole| {hm.max_pole_modulus:.4f})",
+                    ]
+                )
     s.tables.append(Table(["headline", "value"], rows, caption=f"Problem '{results.problem.name}'"))
     if red is not None:
         from studio.report.responses import tf_of
         from studio.report.sections.reduction import response_times
 
         rom = red.chosen
-        s.figures.append(Figure("time_overlay", ({"hom": tf_of(results.analysis), red.rom_name: tf_of(rom)}, response_times(results),
-                                                 "step", 2.0), "Headline: step responses of the HOM and the ROM the designs use"))
-    s.tables.append(Table(["target", "result", "detail"], [[t, "pass" if ok else "fail", d] for t, ok, d in goals],
-                          status=["pass" if ok else "fail" for _, ok, _ in goals], caption="Targets"))
+        s.figures.append(
+            Figure(
+                "time_overlay",
+                ({"hom": tf_of(results.analysis), red.rom_name: tf_of(rom)}, response_times(results), "step", 2.0),
+                "Headline: step responses of the HOM and the ROM the designs use",
+            )
+        )
+    s.tables.append(
+        Table(
+            ["target", "result", "detail"],
+            [[t, "pass" if ok else "fail", d] for t, ok, d in goals],
+            status=["pass" if ok else "fail" for _, ok, _ in goals],
+            caption="Targets",
+        )
+    )
     checks = results.checks
     failed = [c for c in checks if c.get("passed") is False]
     rows = [[c["stage"], c.get("model", ""), c["name"], "FAIL", c["detail"]] for c in failed]
-    s.tables.append(Table(
-        ["stage", "model", "check", "result", "detail"],
-        rows or [["all", "", f"{sum(c.get('passed') is True for c in checks)} checks", "pass", "every number's second method or inequality holds"]],
-        status=["fail"] * len(rows) if rows else ["pass"],
-        caption=f"Self-checks: {len(failed)} failed of {len(checks)} (failed ones listed; a failed check marks a number not to trust)",
-    ))
+    s.tables.append(
+        Table(
+            ["stage", "model", "check", "result", "detail"],
+            rows
+            or [
+                [
+                    "all",
+                    "",
+                    f"{sum(c.get('passed') is True for c in checks)} checks",
+                    "pass",
+                    "every number's second method or inequality holds",
+                ]
+            ],
+            status=["fail"] * len(rows) if rows else ["pass"],
+            caption=f"Self-checks: {len(failed)} failed of {len(checks)} (failed ones listed; a failed check marks a number not to trust)",
+        )
+    )
     return s
 
 
@@ -85,7 +128,11 @@ def summary_html(results) -> str:
         parts.append(f"<p><em>{esc(results.problem.description)}</em></p>")
     parts += [f"<p>{esc(t)}</p>" for t in s.text]
     for table in s.tables:
-        parts.append(f"<table><caption>{esc(table.caption)}</caption><tr>" + "".join(f"<th>{esc(h)}</th>" for h in table.header) + "</tr>")
+        parts.append(
+            f"<table><caption>{esc(table.caption)}</caption><tr>"
+            + "".join(f"<th>{esc(h)}</th>" for h in table.header)
+            + "</tr>"
+        )
         for i, row in enumerate(table.rows):
             status = table.status[i] if i < len(table.status) else None
             style = f" style='color:{colour[status]}'" if status in colour else ""

@@ -23,35 +23,89 @@ def uncertainty_section(sweep) -> Section:
     for d, e in summary["designs"].items():
         lo, hi = e["p_stable_wilson95"]
         q = e["quantiles"]
-        cell = lambda m: "/".join(fmt(q[m][k], 3) for k in ("q5", "q50", "q95"))  # noqa: E731
-        rows.append([d, f"{fmt(e['p_stable'], 4)} [{fmt(lo, 4)}, {fmt(hi, 4)}]", cell("modulus_margin"), cell("delay_margin"),
-                     cell("gain_margin"), cell("phase_margin"), cell("overshoot"), cell("settling_time")])
-    s.tables.append(Table(["design", "P(stable) [95 % Wilson]", "ΔM q5/q50/q95", "Δτ (s)", "gain margin", "phase margin (°)",
-                           "overshoot %", "settling (s)"], rows, caption="Per design, over the samples (quantiles over the stable ones)"))
+        cell = lambda m, q=q: "/".join(fmt(q[m][k], 3) for k in ("q5", "q50", "q95"))  # noqa: E731
+        rows.append(
+            [
+                d,
+                f"{fmt(e['p_stable'], 4)} [{fmt(lo, 4)}, {fmt(hi, 4)}]",
+                cell("modulus_margin"),
+                cell("delay_margin"),
+                cell("gain_margin"),
+                cell("phase_margin"),
+                cell("overshoot"),
+                cell("settling_time"),
+            ]
+        )
+    s.tables.append(
+        Table(
+            [
+                "design",
+                "P(stable) [95 % Wilson]",
+                "ΔM q5/q50/q95",
+                "Δτ (s)",
+                "gain margin",
+                "phase margin (°)",
+                "overshoot %",
+                "settling (s)",
+            ],
+            rows,
+            caption="Per design, over the samples (quantiles over the stable ones)",
+        )
+    )
     worst_rows, corr_rows = [], []
     for d, e in summary["designs"].items():
         w = e["worst"]
         if w:
             params = ", ".join(f"{k} = {v:.5g}" for k, v in w["parameters"].items())
-            worst_rows.append([d, w["sample"], "stable" if w["stable"] else "UNSTABLE", fmt(w["max_pole_modulus"], 4),
-                               fmt(w["modulus_margin"], 3), params])
+            worst_rows.append(
+                [
+                    d,
+                    w["sample"],
+                    "stable" if w["stable"] else "UNSTABLE",
+                    fmt(w["max_pole_modulus"], 4),
+                    fmt(w["modulus_margin"], 3),
+                    params,
+                ]
+            )
         corr_rows.append([d] + [fmt(e["spearman_modulus_margin"][n], 3) for n in names])
-    s.tables.append(Table(["design", "sample", "loop", "max |pole|", "ΔM", "parameters"], worst_rows,
-                          caption="Worst sample per design (unstable first, else the lowest modulus margin)"))
-    s.tables.append(Table(["design"] + names, corr_rows, caption="Spearman rank correlation of each parameter with ΔM (unstable = 0)"))
+    s.tables.append(
+        Table(
+            ["design", "sample", "loop", "max |pole|", "ΔM", "parameters"],
+            worst_rows,
+            caption="Worst sample per design (unstable first, else the lowest modulus margin)",
+        )
+    )
+    s.tables.append(
+        Table(
+            ["design"] + names, corr_rows, caption="Spearman rank correlation of each parameter with ΔM (unstable = 0)"
+        )
+    )
     if summary["failures"]:
-        s.tables.append(Table(["sample", "error"], [[f["sample"], f["error"]] for f in summary["failures"]],
-                              caption="Failed samples (the first five)"))
+        s.tables.append(
+            Table(
+                ["sample", "error"],
+                [[f["sample"], f["error"]] for f in summary["failures"]],
+                caption="Failed samples (the first five)",
+            )
+        )
     never = [d for d, e in summary["designs"].items() if e["analysed"] and e["stable"] == 0]
     for d in never:
         e = summary["designs"][d]
-        s.text.append(f"'{d}' is unstable on every one of the {e['analysed']} samples: no margin, scatter or envelope "
-                      "to show (its worst sample is in the table above).")
+        s.text.append(
+            f"'{d}' is unstable on every one of the {e['analysed']} samples: no margin, scatter or envelope "
+            "to show (its worst sample is in the table above)."
+        )
     designs = [d for d in summary["designs"] if d not in never]
     if not designs:
         return s
     margins = {d: _column(table, f"{d}.modulus_margin") for d in designs}
-    s.figures.append(Figure("margin_histograms", (margins, _column(table, "error", float_=False)), "Modulus margin per design over the samples"))
+    s.figures.append(
+        Figure(
+            "margin_histograms",
+            (margins, _column(table, "error", float_=False)),
+            "Modulus margin per design over the samples",
+        )
+    )
     step = max(1, table.num_rows // MAX_SCATTER)
     params = {n: _column(table, n)[::step] for n in names}
     for d in designs:
@@ -59,7 +113,11 @@ def uncertainty_section(sweep) -> Section:
         s.figures.append(Figure("parameter_scatter", (params, stable, d), f"'{d}': the samples coloured by stability"))
     env = summary["envelopes"]
     env = {**env, "designs": {d: v for d, v in env["designs"].items() if d in designs}}
-    s.figures.append(Figure("envelopes", (env,), "Bode and sensitivity envelopes of the perturbed loops (min-max band, nominal line)"))
+    s.figures.append(
+        Figure(
+            "envelopes", (env,), "Bode and sensitivity envelopes of the perturbed loops (min-max band, nominal line)"
+        )
+    )
     worst = {d: e["worst"] for d, e in summary["designs"].items() if e["worst"] and d in designs}
     s.figures.append(Figure("worst_poles", (worst,), "Closed-loop poles of each design's worst sample"))
     return s

@@ -46,6 +46,18 @@ design's ``curves`` now also hold the analysis grid's peak of |Syp|, |Sup| and |
 neighbour on each side (400 -> 403..409 points). Checked before writing: every earlier point
 (frequency and every curve's value) is in the new arrays unchanged, to 1e-9; a plotted peak rose
 by at most 0.01 dB; every key outside ``curves`` was unchanged.
+
+Regenerated for issue 24 (every problem), after listing the differences with the new fitted
+tolerances (``tests/integration/gate_tolerance.py``): (1) the GA ranks scores to 30 bits
+(ties by position, so that BLAS kernels cannot reorder near-equal children): the GA's
+trajectory, its model and its checks changed on antiroll_bar, nmp_resonant4 and routh_ks3, and
+with them ``improvement_over_ga``; (2) the hybrid's start is balanced truncation where the two
+refinements tie to 1e-9, and the note "the refinement from balanced truncation (4.70851) beat
+the one from the GA's best (4.70851)" is no longer written for a tie; (3) two wrong numbers left:
+the ROM "gain margin" of 1.4e-13 at DC of the paper and printed designs of antiroll_bar (L at
+z = 1 is infinite through S's integrator; rounding made it finite), and 199 grid points
+densified about a root at rounding level from z = 0 (servo_integrator's robustified ROM loop,
+whose angle pi was read as a mode at Nyquist). Every other number agreed to the tolerances.
 """
 
 import gzip
@@ -60,8 +72,9 @@ ROOT = HERE.parents[2]
 
 
 def main(names=None) -> None:
+    names = names or [p.name.removesuffix(".json.gz") for p in HERE.glob("*.json.gz")]  # the gate's problems
     for path in sorted((ROOT / "problems").glob("*.yaml")):
-        if names and path.stem not in names:
+        if path.stem not in names:
             continue
         data = studio.solve(path).to_dict()
         text = json.dumps(data, indent=None, sort_keys=True, allow_nan=False)
