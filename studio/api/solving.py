@@ -10,6 +10,7 @@ from pathlib import Path
 
 from studio.api.problems import as_problem
 from studio.errors import ProblemError
+from studio.model.check import counts
 from studio.model.codec import CONTEXT
 from studio.problem.schema import Problem
 from studio.results import ResultsRecord
@@ -90,8 +91,7 @@ class Results(ResultsRecord):
         red = self.reduction
         tail = f", {red.criterion} error {red.error:.6g}" if red is not None and red.error is not None else ""
         designs = list(self.control.designs) if self.control is not None else []
-        passed = sum(c.get("passed") is True for c in self.checks)
-        failed = sum(c.get("passed") is False for c in self.checks)
+        passed, failed, _ = counts(self.checks).values()
         return (
             f"<studio.Results {self.problem.name!r}: HOM order {self.analysis.order}{tail}, designs {designs}, "
             f"checks {passed} passed, {failed} failed>"

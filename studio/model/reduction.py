@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from studio.model.codec import OPTIONAL, Json, Real, key, written_with
+from studio.model.check import Check, counts
+from studio.model.codec import OPTIONAL, Real, key, written_with
 from studio.model.hom import transfer_function
 
 
@@ -134,7 +135,7 @@ class Reduction:
     gap: float | None
     norms: dict[str, Norms]
     notes: tuple[str, ...]
-    checks: tuple[Json, ...]
+    checks: tuple[Check, ...]
     unstable_order: int
     normalisation: Normalisation
     hybrid: HybridModel | None = field(default=None, metadata=OPTIONAL)
@@ -169,9 +170,7 @@ class Reduction:
         for name, err, how in rows:
             value = f"{err:.6g}" if err is not None else "null"
             lines.append(f"  {name:<{width}}  error {value}" + (f"  ({how})" if how else ""))
-        passed = sum(1 for c in self.checks if c.get("passed") is True)
-        failed = sum(1 for c in self.checks if c.get("passed") is False)
-        skipped = sum(1 for c in self.checks if c.get("passed") is None)
+        passed, failed, skipped = counts(self.checks).values()
         bound = f"lower bound sigma_(r+1) {self.lower_bound:.6g}; " if self.lower_bound is not None else ""
         lines.append(
             f"  {bound}checks: {passed} passed, {failed} failed, {skipped} skipped; {len(self.notes)} note(s)>"

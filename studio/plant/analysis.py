@@ -108,7 +108,7 @@ def analyse_hom(tf: TransferFunction) -> HomAnalysis:
 
 def _hsv_error(checks: list) -> float:
     """The HSV's relative accuracy (of sigma_1): the two methods' disagreement, at least n eps."""
-    gaps = [c.get("value") for c in checks if c.get("name") == "hsv_two_methods" and c.get("value") is not None]
+    gaps = [c.value for c in checks if c.name == "hsv_two_methods" and c.value is not None]
     return max([float(np.finfo(float).eps), *gaps])
 
 

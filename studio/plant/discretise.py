@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
+from studio.model.check import Check
 from studio.plant.realisation import block_realisation
 from studio.plant.sampled import SampledStateSpace, block_sizes
 from studio.plant.transfer import TransferFunction
@@ -56,6 +57,7 @@ class DiscreteTransferFunction:
         return np.polyval(self.num, z) / np.polyval(self.den, z)
 
 
+ZOH_DC_TOLERANCE = 1e-6  # |G_d(1) - G(0)| relative to |G(0)|
 COEFFICIENT_TOLERANCE = 1e-6  # relative to the peak of |G(e^{jw})|: beyond it the coefficients are dropped
 MAX_COEFFICIENT_ORDER = 100  # the expansion is not even tried above this order (it cannot be accurate)
 
@@ -175,7 +177,7 @@ def _zoh_blocks(A, B, sizes, tau: float):
     return Ad, Bd
 
 
-def zoh_dc_check(tf: TransferFunction, gd: DiscreteTransferFunction) -> dict:
+def zoh_dc_check(tf: TransferFunction, gd: DiscreteTransferFunction) -> Check:
     """The ZOH preserves the DC gain: G_d(1) = G(0) (for a plant without poles at s = 0).
 
     The gap is relative to |G(0)|, or to the peak of |G_d| on the unit circle where G(0) is
@@ -183,7 +185,7 @@ def zoh_dc_check(tf: TransferFunction, gd: DiscreteTransferFunction) -> dict:
     """
     g0 = tf.dc_gain
     if not np.isfinite(g0):
-        return {"name": "zoh_dc_gain", "passed": None, "detail": "the plant has a pole at s = 0: no DC gain to compare"}
+        return Check("zoh_dc_gain", None, "the plant has a pole at s = 0: no DC gain to compare")
     source = "the discrete coefficients" if gd.num is not None else "the sampled state space"
     gd1 = float(np.real(gd(np.array(1.0 + 0j))))
     scale, against = abs(g0), "|G(0)|"
@@ -192,35 +194,33 @@ def zoh_dc_check(tf: TransferFunction, gd: DiscreteTransferFunction) -> dict:
         if abs(g0) < 1e-9 * peak:
             scale, against = peak, "the peak of |G_d| on the unit circle"
     gap = abs(gd1 - g0) / max(scale, 1e-300)
-    return {
-        "name": "zoh_dc_gain",
-        "passed": bool(gap <= 1e-6),
-        "value": gap,
-        "limit": 1e-6,
-        "detail": f"G_d(1) = {gd1:.10g} from {source} against G(0) = {g0:.10g}"
+    return Check(
+        "zoh_dc_gain",
+        bool(gap <= ZOH_DC_TOLERANCE),
+        f"G_d(1) = {gd1:.10g} from {source} against G(0) = {g0:.10g}"
         + (f" (gap relative to {against})" if against != "|G(0)|" or gd.num is None else ""),
-    }
+        value=gap,
+        limit=ZOH_DC_TOLERANCE,
+    )
 
 
-def zoh_coefficients_check(gd: DiscreteTransferFunction) -> dict:
+def zoh_coefficients_check(gd: DiscreteTransferFunction) -> Check:
     """Whether the coefficient list in z holds the sampled model (against its state space)."""
     kept = gd.num is not None
     error = gd.coefficient_error
     if kept and not error <= COEFFICIENT_TOLERANCE:
-        return {
-            "name": "zoh_coefficients",
-            "passed": False,
-            "value": error,
-            "limit": COEFFICIENT_TOLERANCE,
-            "detail": f"num/den (kept: the design needs its polynomials) are off by {error:.2g} of the peak on the unit "
+        return Check(
+            "zoh_coefficients",
+            False,
+            f"num/den (kept: the design needs its polynomials) are off by {error:.2g} of the peak on the unit "
             "circle against the sampled state space",
-        }
-    return {
-        "name": "zoh_coefficients",
-        "passed": bool(kept),
-        "value": error if np.isfinite(error) else None,
-        "limit": COEFFICIENT_TOLERANCE,
-        "detail": (
+            value=error,
+            limit=COEFFICIENT_TOLERANCE,
+        )
+    return Check(
+        "zoh_coefficients",
+        bool(kept),
+        (
             f"num/den agree with the sampled state space to {error:.2g} of the peak on the unit circle"
             if kept
             else (
@@ -231,7 +231,9 @@ def zoh_coefficients_check(gd: DiscreteTransferFunction) -> dict:
                 "dropped; poles, zeros, margins and closed loops come from the sampled state space"
             )
         ),
-    }
+        value=error if np.isfinite(error) else None,
+        limit=COEFFICIENT_TOLERANCE,
+    )
 
 
 def _numerator_by_fft(ss: SampledStateSpace, den: np.ndarray) -> np.ndarray:

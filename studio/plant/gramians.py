@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
+from studio.model.check import Check
 from studio.plant.blocks import BlockModal
 from studio.plant.realisation import StateSpace
 
@@ -57,20 +58,20 @@ def hsv_second_method(bm: BlockModal) -> np.ndarray | None:
     return np.sort(values)[::-1]
 
 
-def hsv_check(first: np.ndarray, second: np.ndarray | None) -> dict:
-    """The agreement of the two HSV computations, as a ``checks`` entry."""
+def hsv_check(first: np.ndarray, second: np.ndarray | None) -> Check:
+    """The agreement of the two HSV computations."""
     if second is None or first.size == 0:
-        return {"name": "hsv_two_methods", "passed": None, "detail": "second method not available"}
+        return Check("hsv_two_methods", None, "second method not available")
     n = min(first.size, second.size)
     gap = float(np.max(np.abs(first[:n] - second[:n])) / first[0]) if first[0] > 0 else 0.0
-    return {
-        "name": "hsv_two_methods",
-        "passed": bool(gap <= HSV_AGREEMENT),
-        "value": gap,
-        "limit": HSV_AGREEMENT,
-        "detail": "max |sigma_i - sigma_i'| / sigma_1 between the square-root method on the block-diagonal "
+    return Check(
+        "hsv_two_methods",
+        bool(gap <= HSV_AGREEMENT),
+        "max |sigma_i - sigma_i'| / sigma_1 between the square-root method on the block-diagonal "
         "realisation and sqrt(eig(PQ)) on the Schur form",
-    }
+        value=gap,
+        limit=HSV_AGREEMENT,
+    )
 
 
 def _square_root(M: np.ndarray) -> np.ndarray:

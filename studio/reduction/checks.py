@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from studio.model.check import Check
 from studio.reduction.baselines import hankel_lower_bound
 from studio.reduction.norms import ISE_AGREEMENT, Norms
 
@@ -15,19 +16,13 @@ SLACK = 1e-6  # relative slack of an inequality between two independently comput
 TAIL_SHARE = 1e-6  # L1 tail beyond the horizon, relative to L1, above which the horizon is too short
 
 
-def check(name: str, passed: bool | None, detail: str, model: str | None = None, value=None, limit=None) -> dict:
-    """One ``checks`` entry."""
-    entry = {"name": name, "passed": passed, "detail": detail}
-    if model is not None:
-        entry["model"] = model
-    if value is not None:
-        entry["value"] = float(value)
-    if limit is not None:
-        entry["limit"] = float(limit)
-    return entry
+def check(name: str, passed: bool | None, detail: str, model: str | None = None, value=None, limit=None) -> Check:
+    """One check on the model ``model``."""
+    as_float = lambda x: float(x) if x is not None else None  # noqa: E731
+    return Check(name, passed, detail, model=model, value=as_float(value), limit=as_float(limit))
 
 
-def reduction_checks(norms: dict[str, Norms], hsv: np.ndarray | None, models: dict, n_u: int = 0) -> list[dict]:
+def reduction_checks(norms: dict[str, Norms], hsv: np.ndarray | None, models: dict, n_u: int = 0) -> list[Check]:
     """sigma_{k+1} <= ||E||_inf <= ||e||_1, sweep <= AB13DD, ISE by two methods, L1 tail."""
     out = []
     for name, n in norms.items():

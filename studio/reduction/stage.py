@@ -18,7 +18,7 @@ from studio.plant.realisation import block_realisation
 from studio.plant.transfer import TransferFunction
 from studio.problem.schema import ReductionSpec
 from studio.reduction.baselines import balanced_truncation, hankel_lower_bound
-from studio.reduction.checks import reduction_checks
+from studio.reduction.checks import check, reduction_checks
 from studio.reduction.fitness import BatchFitness
 from studio.reduction.ga import GAResult, run_ga
 from studio.reduction.norms import Norms, error_norms_between, unmatched_norms
@@ -263,7 +263,7 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
     for name, n in norms.items():
         for norm, why in n.failures:
             notes.append(f"the side norm {norm.upper()} of {name} could not be computed ({why}): it is null")
-            checks.append({"name": "side_norm_computed", "passed": False, "model": name, "detail": f"{norm}: {why}"})
+            checks.append(check("side_norm_computed", False, f"{norm}: {why}", name))
     return Reduction(
         criterion=criterion,
         order=spec.order,

@@ -7,6 +7,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from studio.errors import ProblemError
+from studio.model.check import Check
 from studio.model.codec import OPTIONAL, Json, from_json, key, to_json
 from studio.model.control import Control, Design, Discrete
 from studio.model.hom import Hom, Polynomials
@@ -30,7 +31,7 @@ class ResultsRecord:
     reduction: Reduction | None = field(default=None, metadata=OPTIONAL)
     discrete: Discrete | None = field(default=None, metadata=OPTIONAL)
     control: Control | None = field(default=None, metadata=OPTIONAL)
-    checks: tuple[Json, ...] = ()
+    checks: tuple[Check, ...] = ()
     paper_comparison: tuple[Json, ...] | None = field(default=None, metadata=OPTIONAL)
     provenance: Json = field(default_factory=dict)
 

@@ -17,6 +17,7 @@ import numpy as np
 from studio.compare import compare_coefficients
 from studio.errors import ProblemError
 from studio.infra.version import __version__
+from studio.model.check import Check
 from studio.model.control import Discrete, DiscreteModel
 from studio.plant.discretise import zoh, zoh_coefficients_check, zoh_dc_check
 from studio.plant.record import hom_record, polynomials
@@ -57,7 +58,7 @@ def solve(
         k for k in ("transfer_function", "zpk", "state_space", "physical") if getattr(problem.plant, k) is not None
     )
     parts: dict = {"analysis": hom_record(plant.hom, hom, plant.delay, form)}
-    checks = [{"stage": "plant", **c} for c in hom.checks]
+    checks = [c.at("plant") for c in hom.checks]
     if plant.chain is not None:
         parts["physical"] = {
             s: polynomials(getattr(plant.chain, s)) for s in ("spool_displacement", "actuator_extension", "output")
@@ -83,7 +84,7 @@ def solve(
                 "impulse-response error in time, so every norm is that of the rational parts",
             )
         parts["reduction"] = reduction_record(reduction, notes)
-        checks += [{"stage": "reduction", **c} for c in reduction.checks]
+        checks += [c.at("reduction") for c in reduction.checks]
 
     if problem.control is not None:
         if on_partial is not None:
@@ -99,11 +100,15 @@ def solve(
                 else {}
             )
         parts["discrete"] = _discrete(problem, hom_d, rom_d, published_d, reduction.rom_name if reduction else None)
-        checks.append({"stage": "discretise", "model": "hom", **zoh_dc_check(plant.hom, hom_d)})
-        checks.append({"stage": "discretise", "model": "hom", **zoh_coefficients_check(hom_d)})
+        checks += [
+            zoh_dc_check(plant.hom, hom_d).at("discretise", "hom"),
+            zoh_coefficients_check(hom_d).at("discretise", "hom"),
+        ]
         if rom_d is not None:
-            checks.append({"stage": "discretise", "model": "rom", **zoh_dc_check(rom, rom_d)})
-            checks.append({"stage": "discretise", "model": "rom", **zoh_coefficients_check(rom_d)})
+            checks += [
+                zoh_dc_check(rom, rom_d).at("discretise", "rom"),
+                zoh_coefficients_check(rom_d).at("discretise", "rom"),
+            ]
         if problem.control.designs:
             say(f"RST designs: {', '.join(problem.control.designs)}")
             with _timed(timings, "control"):
@@ -115,14 +120,11 @@ def solve(
                     raise ProblemError(f"{source}: {exc}", key=exc.key) from None
 
     if parts.get("control") is not None:
-        checks += [{"stage": "control", **c} for c in _control_checks(parts["control"])]
+        checks += [c.at("control") for c in _control_checks(parts["control"])]
     parts["checks"] = tuple(checks)
-    failed = [c for c in checks if c.get("passed") is False]
+    failed = [c for c in checks if c.failed]
     if failed:
-        say(
-            f"warning: {len(failed)} failed check(s): "
-            + "; ".join(f"{c['name']} ({c.get('model', c['stage'])})" for c in failed[:5])
-        )
+        say(f"warning: {len(failed)} failed check(s): " + "; ".join(f"{c.name} ({c.where})" for c in failed[:5]))
     from studio.paper import paper_comparison
 
     record = ResultsRecord(problem=problem, **parts)
@@ -188,7 +190,7 @@ def _control(problem: Problem, plant, hom_d, rom, rom_d, published_d, client=Non
     return control_record(control, simulations)
 
 
-def _control_checks(control) -> list[dict]:
+def _control_checks(control) -> list[Check]:
     """Each stable loop's disk margin against the bound its modulus margin implies
     (|S - T|/2 = |S - 1/2| <= 1/dM + 1/2, so alpha >= 2 dM/(2 + dM)), and each synthesis's goals."""
     out = []
@@ -198,14 +200,14 @@ def _control_checks(control) -> list[dict]:
                 continue
             bound = 2 * m.modulus_margin / (2 + m.modulus_margin)
             out.append(
-                {
-                    "model": f"{name}.{model}",
-                    "name": "disk_margin_bound",
-                    "passed": bool(m.disk_margin >= bound * (1 - 1e-9)),
-                    "value": m.disk_margin,
-                    "limit": bound,
-                    "detail": f"disk margin {m.disk_margin:.6g} against 2 dM/(2 + dM) = {bound:.6g} (dM = {m.modulus_margin:.6g})",
-                }
+                Check(
+                    "disk_margin_bound",
+                    bool(m.disk_margin >= bound * (1 - 1e-9)),
+                    f"disk margin {m.disk_margin:.6g} against 2 dM/(2 + dM) = {bound:.6g} (dM = {m.modulus_margin:.6g})",
+                    model=f"{name}.{model}",
+                    value=m.disk_margin,
+                    limit=bound,
+                )
             )
         if d.synthesis is not None:
             lowest = min(
@@ -213,14 +215,14 @@ def _control_checks(control) -> list[dict]:
                 default=(None, ""),
             )
             out.append(
-                {
-                    "model": name,
-                    "name": "synthesis_goals",
-                    "passed": d.synthesis.all_goals_met,
-                    "value": lowest[0],
-                    "limit": 1.0,
-                    "detail": f"the lowest goal score (achieved/required) is {lowest[1]}'s",
-                }
+                Check(
+                    "synthesis_goals",
+                    d.synthesis.all_goals_met,
+                    f"the lowest goal score (achieved/required) is {lowest[1]}'s",
+                    model=name,
+                    value=lowest[0],
+                    limit=1.0,
+                )
             )
     return out
 

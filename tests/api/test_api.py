@@ -199,8 +199,8 @@ def test_repr_of_a_reduction_is_one_line_per_model():
     assert len(lines) == 2 + len(models)
     for name, line in zip(models, lines[1:]):
         assert line.split()[0] == name and "error" in line
-    passed = sum(c["passed"] is True for c in red.checks)
-    failed = sum(c["passed"] is False for c in red.checks)
+    passed = sum(c.passed is True for c in red.checks)
+    failed = sum(c.passed is False for c in red.checks)
     assert f"checks: {passed} passed, {failed} failed" in lines[-1]
     assert "detail" not in text and len(text) < 600
 
@@ -211,6 +211,6 @@ def test_repr_of_results_is_one_line_with_the_checks_counted():
 
     res = studio.solve(studio.parse_problem(MINIMAL))
     text = repr(res)
-    passed = sum(c.get("passed") is True for c in res.checks)
-    failed = sum(c.get("passed") is False for c in res.checks)
+    passed = sum(c.passed is True for c in res.checks)
+    failed = sum(c.passed is False for c in res.checks)
     assert "\n" not in text and text.endswith(f"checks {passed} passed, {failed} failed>")

@@ -176,9 +176,9 @@ def test_the_synthesised_design_meets_its_goals_on_the_hom_by_an_independent_che
     _, dm, _, _ = _check(A, B, d.R, d.S)
     assert d.scores["hom"]["modulus_margin"] == pytest.approx(dm / goals["modulus_margin"], rel=2e-3)
     assert d.synthesis.search["feasible"] >= 1 and d.synthesis.fir_length in SEARCH.get("fir_lengths", [4, 8, 16])
-    checks = {(c["model"], c["name"]): c for c in res.checks if c["stage"] == "control"}
-    assert checks[("tuned", "synthesis_goals")]["passed"] is True
-    assert checks[("tuned.hom", "disk_margin_bound")]["passed"] is True
+    checks = {(c.model, c.name): c for c in res.checks if c.stage == "control"}
+    assert checks[("tuned", "synthesis_goals")].passed is True
+    assert checks[("tuned.hom", "disk_margin_bound")].passed is True
 
 
 @pytest.mark.parametrize(

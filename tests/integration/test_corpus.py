@@ -230,7 +230,7 @@ def test_zpk_plant_of_order_60_keeps_its_hsv_inside_their_bounds(poles):
     a = analyse_hom(g)
     hsv = a.hankel_singular_values
     assert hsv[0] <= 1.0 * (1 + 1e-9) <= 2 * hsv.sum()
-    assert all(c["passed"] for c in a.checks)
+    assert all(c.passed for c in a.checks)
 
 
 def test_zoh_of_a_60th_order_zpk_plant_against_expm_of_a_test_built_chain():
@@ -268,7 +268,7 @@ def test_random_eight_pole_plants_reduce_without_failure(seed):
     g = TransferFunction.from_zpk([], p, float(np.prod(-p)))
     hsv = analyse_hom(g).hankel_singular_values
     r = reduce_model(g, hsv, ReductionSpec(order=2, ga={"population": 20, "generations": 20, "elite": 2, "seed": seed}))
-    assert all(c["passed"] is not False for c in r.checks), [c for c in r.checks if c["passed"] is False]
+    assert all(not c.failed for c in r.checks), [c for c in r.checks if c.failed]
     assert r.hybrid.error <= r.baselines["balanced_truncation"].error * (1 + 1e-9)
     assert r.lower_bound <= r.norms["hybrid"].hinf <= r.hybrid.error
 
@@ -281,4 +281,4 @@ def test_a_too_short_horizon_is_flagged():
     r = reduce_model(
         g, None, ReductionSpec(order=1, horizon=1e-300, ga={"population": 10, "generations": 5, "elite": 1})
     )
-    assert any(c["name"] == "l1_horizon" and c["passed"] is False for c in r.checks)
+    assert any(c.name == "l1_horizon" and c.failed for c in r.checks)

@@ -84,11 +84,11 @@ def test_building_given_as_zpk_sampled_fast(ts):
     assert np.max(np.abs(gd(z) - reference)) < 1e-6 * peak
     assert np.max(np.abs(gd.poles())) < 1  # the plant is stable: so is its sampled model
     check = zoh_coefficients_check(gd)
-    assert check["passed"] == (gd.num is not None)
+    assert check.passed == (gd.num is not None)
     if gd.num is None:
-        assert "dropped" in check["detail"]
+        assert "dropped" in check.detail
     dc = zoh_dc_check(g, gd)  # G(0) is 0 up to rounding: the gap is judged against the peak
-    assert dc["passed"] is True
+    assert dc.passed is True
 
 
 def test_a_wrong_coefficient_list_is_reported_not_kept():
@@ -99,7 +99,7 @@ def test_a_wrong_coefficient_list_is_reported_not_kept():
     kept = zoh(g, 1e-3, keep_coefficients=True)
     assert gd.num is None and kept.num is not None  # a design model keeps its polynomials, flagged
     assert kept.coefficient_error > 0.1  # measured: 0.45 of the peak
-    assert zoh_coefficients_check(gd)["passed"] is False and zoh_coefficients_check(kept)["passed"] is False
+    assert zoh_coefficients_check(gd).passed is False and zoh_coefficients_check(kept).passed is False
     # the sampled state space itself is exact: (1 - e^{-a Ts})^6-like DC gain G_d(1) = G(0) = 64
     assert gd(np.array(1.0 + 0j)).real == pytest.approx(64.0, rel=1e-9)
 

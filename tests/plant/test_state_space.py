@@ -297,5 +297,5 @@ def test_a_20th_order_filter_reduces_by_every_criterion(criterion):
     assert r.hybrid.error <= min(r.ga.error, bt) * (1 + 1e-9)
     assert r.hybrid.error >= r.lower_bound * (1 - 1e-9) if criterion == "hinf" else r.hybrid.error > 0
     for c in r.checks:
-        if c["name"] == "side_norm_computed":
-            assert c["passed"] in (True, False) and c.get("detail")
+        if c.name == "side_norm_computed":
+            assert c.passed in (True, False) and c.detail

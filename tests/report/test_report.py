@@ -338,7 +338,10 @@ def test_the_self_checks_are_listed_by_stage(solved):
     from studio.report.sections.provenance import STAGES, checks_by_stage
 
     results = json.loads((solved / "results.json").read_text())
-    table = checks_by_stage(results["checks"])
+    from studio.model.check import Check
+    from studio.model.codec import from_json
+
+    table = checks_by_stage([from_json(Check, c) for c in results["checks"]])
     assert len(table.rows) == len(results["checks"])
     stages = [r[0] for r in table.rows if r[0]]
     assert stages == [s for s in STAGES if any(c["stage"] == s for c in results["checks"])]  # one group each, in order

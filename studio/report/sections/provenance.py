@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from studio.model.check import counts
 from studio.report.document import Section, Table, fmt
 
 PROBLEM_FILE = "__problem_file__"  # where the template puts the problem file's text
@@ -37,26 +38,22 @@ STAGES = ("plant", "reduction", "discretise", "control")
 def checks_by_stage(checks) -> Table:
     """Every self-check, grouped by stage in pipeline order (the stage named on its group's first row)."""
     order = {stage: i for i, stage in enumerate(STAGES)}
-    ranked = sorted(checks, key=lambda c: (order.get(c["stage"], len(STAGES)), c["stage"]))
+    ranked = sorted(checks, key=lambda c: (order.get(c.stage, len(STAGES)), c.stage or ""))
     rows, status, last = [], [], None
     verdict = {True: "pass", False: "fail", None: "–"}
     for c in ranked:
-        value = c.get("value")
         rows.append(
             [
-                c["stage"] if c["stage"] != last else "",
-                c.get("model", ""),
-                c["name"],
-                verdict[c.get("passed")],
-                fmt(value, 4) if isinstance(value, float) else fmt(value),
-                c.get("detail", ""),
+                c.stage if c.stage != last else "",
+                c.model or "",
+                c.name,
+                verdict[c.passed],
+                fmt(c.value, 4) if isinstance(c.value, float) else fmt(c.value),
+                c.detail,
             ]
         )
-        status.append(verdict[c.get("passed")] if c.get("passed") is not None else None)
-        last = c["stage"]
-    counts = {
-        k: sum(c.get("passed") is v for c in checks)
-        for k, v in (("passed", True), ("failed", False), ("not applicable", None))
-    }
-    caption = "Every self-check, by stage: " + ", ".join(f"{n} {k}" for k, n in counts.items())
+        status.append(verdict[c.passed] if c.passed is not None else None)
+        last = c.stage
+    n = counts(checks)
+    caption = f"Every self-check, by stage: {n['passed']} passed, {n['failed']} failed, {n['skipped']} not applicable"
     return Table(["stage", "model", "check", "result", "value", "detail"], rows, status, caption=caption)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import html
 
+from studio.model.check import counts
 from studio.report import plots
 from studio.report.document import Figure, Rich, Section, Table, fmt, sigma
 
@@ -96,8 +97,8 @@ def summary_section(results, goals) -> Section:
         )
     )
     checks = results.checks
-    failed = [c for c in checks if c.get("passed") is False]
-    rows = [[c["stage"], c.get("model", ""), c["name"], "FAIL", c["detail"]] for c in failed]
+    failed = [c for c in checks if c.failed]
+    rows = [[c.stage or "", c.model or "", c.name, "FAIL", c.detail] for c in failed]
     s.tables.append(
         Table(
             ["stage", "model", "check", "result", "detail"],
@@ -106,7 +107,7 @@ def summary_section(results, goals) -> Section:
                 [
                     "all",
                     "",
-                    f"{sum(c.get('passed') is True for c in checks)} checks",
+                    f"{counts(checks)['passed']} checks",
                     "pass",
                     "every number's second method or inequality holds",
                 ]
