@@ -204,7 +204,7 @@ def _sweep(args, console) -> int:
     console.print(
         f"  {summary['samples']} samples, {summary['failed']} failed" + (f", {rate:.0f} samples/s" if rate else "")
     )
-    formats = tuple(problem.report.formats) if problem.report is not None else ("html", "pdf")
+    formats = problem.report_formats
     for name in (
         ["results.json", "sweep/samples.parquet", "sweep/sweep.json"]
         + [f"report.{f}" for f in formats]

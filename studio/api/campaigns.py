@@ -71,7 +71,7 @@ def sweep(
     >>> summary["designs"]["robust"]["p_stable"]  # doctest: +SKIP
     1.0
     """
-    from studio.api.solving import printer
+    from studio.api.solving import events_of
     from studio.workflows.sweep import run_campaign, with_samples
     from studio.workflows.write import output_folder
 
@@ -86,9 +86,7 @@ def sweep(
         scheduler=scheduler,
         client=client,
         formats=formats,
-        say=printer(progress),
-        on_generation=on_generation,
-        on_samples=on_samples,
+        events=events_of(progress, on_generation, on_samples=on_samples),
     )
     return summary
 

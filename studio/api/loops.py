@@ -8,6 +8,7 @@ import numpy as np
 
 from studio.errors import ProblemError
 from studio.model.control import Margins
+from studio.model.rules import delay_target
 
 LoopInfo = Margins
 
@@ -191,10 +192,10 @@ def analyse_loop(
     R, S = np.asarray(ctrl.R, float), np.asarray(ctrl.S, float)
     if isinstance(plant_d, control.StateSpace):
         ts, matrices = _state_space_of(plant_d)
-        tau = ts if delay_margin is None else delay_margin
+        tau = delay_target(ts, delay_margin)
         a = analyse_sampled_loop(R, S, sampled_state_space(*matrices, ts), delay, modulus_margin, tau)
     else:
         A, B, ts = _discrete_plant(plant_d)
-        tau = ts if delay_margin is None else delay_margin
+        tau = delay_target(ts, delay_margin)
         a = analyse(R, S, A, B, delay, ts, modulus_margin, tau)
     return margins_record(a, modulus_margin, tau)

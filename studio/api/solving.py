@@ -5,17 +5,17 @@ from __future__ import annotations
 import contextlib
 import sys
 from collections.abc import Callable
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 from studio.api.problems import as_problem
 from studio.errors import ProblemError
+from studio.infra.engine import LOCAL
+from studio.infra.events import Events
 from studio.model.check import counts
 from studio.model.codec import CONTEXT
-from studio.problem.schema import Problem
+from studio.problem.schema import REPORT_FORMATS, Problem
 from studio.results import ResultsRecord
-
-FORMATS = ("html", "pdf")
 
 
 @dataclass(frozen=True)
@@ -74,7 +74,7 @@ class Results(ResultsRecord):
         from studio.workflows.write import write_folder
 
         formats = self.formats if formats is None else tuple(formats)
-        bad = [f for f in formats if f not in FORMATS]
+        bad = [f for f in formats if f not in REPORT_FORMATS]
         if bad:
             raise ProblemError(f"report.formats: must be 'html' or 'pdf' (got {bad[0]!r})", key="report.formats")
         out = default_folder(self.problem, out_dir)
@@ -123,9 +123,15 @@ def output_folder(problem: Problem, out: str | Path | None = None) -> Path:
 
 
 def printer(progress) -> Callable[[str], None] | None:
+    """The ``progress`` argument of the API as a line callback: True prints to stderr."""
     if progress is True:
         return lambda line: print(f"  {line}", file=sys.stderr, flush=True)
     return progress if callable(progress) else None
+
+
+def events_of(progress=False, on_generation=None, on_report=None, on_samples=None) -> Events:
+    """The API's keyword callbacks as the one :class:`~studio.infra.events.Events` the layers take."""
+    return Events(progress=printer(progress), generation=on_generation, report=on_report, samples=on_samples)
 
 
 def solve(
@@ -185,10 +191,10 @@ def solve(
     from studio.workflows.solve import solve as run
 
     problem, source, text = as_problem(problem, "solve")
-    say = printer(progress)
+    events = events_of(progress, on_generation, on_report)
     if not (write or out is not None):
-        with _engine(problem, workers, scheduler) as client:
-            return Results.of(run(problem, source, say, on_generation, text, client))
+        with _engine(problem, workers, scheduler) as engine:
+            return Results.of(run(problem, source, events, text, engine))
     from studio.infra.output import OutputFolder
     from studio.results.record import report_formats
     from studio.workflows.write import output_folder as default_folder
@@ -199,10 +205,11 @@ def solve(
     formats = report_formats(problem)
     try:
         # the report process loads the report stack on the idle core while the pipeline runs
-        with _renderer(formats) as renderer, _engine(problem, workers, scheduler) as client:
-            preview = renderer.preview if renderer is not None else None
-            record = run(problem, source, say, on_generation, text, client, on_partial=preview)
-            record = write_folder(record, folder, formats, renderer=renderer, on_report=on_report)
+        with _renderer(formats) as renderer, _engine(problem, workers, scheduler) as engine:
+            if renderer is not None:
+                events = replace(events, partial=renderer.preview)
+            record = run(problem, source, events, text, engine)
+            record = write_folder(record, folder, formats, renderer=renderer, events=events)
     except BaseException:
         folder.abort()
         raise
@@ -210,15 +217,16 @@ def solve(
 
 
 def _engine(problem: Problem, workers: int | None, scheduler: str | None):
-    """A Dask client when the problem has a synthesis to spread (and more than one worker is asked)."""
+    """The engine a solve runs on: a Dask cluster only for a synthesis to spread (and more than
+    one worker asked), else this process."""
     from studio.problem.schema import SynthesisDesign
 
     designs = problem.control.designs.values() if problem.control is not None else ()
-    if not any(isinstance(d, SynthesisDesign) for d in designs) or (scheduler is None and workers == 1):
-        return contextlib.nullcontext(None)
-    from studio.uncertainty.engine import dask_client
+    if not any(isinstance(d, SynthesisDesign) for d in designs):
+        return contextlib.nullcontext(LOCAL)
+    from studio.uncertainty.engine import engine
 
-    return dask_client(workers, scheduler)
+    return engine(workers, scheduler)
 
 
 def _renderer(formats):

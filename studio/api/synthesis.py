@@ -41,8 +41,8 @@ def synthesise(
     validation_samples : int
         Held-out plants checked after the design (0: none).
     robust_over : list of str, optional
-        Default: the ROM and the HOM (the HOM only without a reduction), and ``uncertainty``
-        when the problem has an uncertainty section.
+        Default: as in a problem file, the ROM (where there is one) and the HOM; add
+        ``"uncertainty"`` to hold the goals on the uncertainty section's scenario plants too.
     model : str, optional
         The design model: ``rom`` with a reduction, else ``hom``.
     sampling_time : float, optional
@@ -103,9 +103,8 @@ def synthesise(
         "scenarios": scenarios,
         "validation_samples": validation_samples,
     }
-    if robust_over is None:
-        robust_over = (["rom", "hom"] if has_rom else ["hom"]) + (["uncertainty"] if "uncertainty" in base else [])
-    design["robust_over"] = robust_over
+    if robust_over is not None:  # else the problem file's default (control.search.resolved_robust_over)
+        design["robust_over"] = robust_over
     if search is not None:
         design["search"] = search
     control["designs"] = {name: design}

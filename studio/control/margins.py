@@ -31,6 +31,7 @@ from studio.control.crossings import (
     peaks,
     phase_margins,
 )
+from studio.model import rules
 from studio.plant.sampled import SampledStateSpace
 
 GRID_POINTS = 4000
@@ -128,7 +129,7 @@ def analyse_loop(
     >>> a.stable
     True
     """
-    delay_target = sampling_time if delay_target is None else delay_target
+    delay_target = rules.delay_target(sampling_time, delay_target)
     BR = poly.shift(poly.mul(B, R), delay)
     AS = poly.mul(A, S)
     P = poly.add(AS, BR)
@@ -193,7 +194,7 @@ def analyse_sampled_loop(
     plant's block-diagonal frequency response, L = G q^-d R/S.
     """
     ts = plant.sampling_time
-    delay_target = ts if delay_target is None else delay_target
+    delay_target = rules.delay_target(ts, delay_target)
     R, S = np.asarray(R, float), np.asarray(S, float)
     poles = closed_loop_poles(R, S, plant, delay)
     open_poles = np.concatenate([plant.poles, poly.roots_z(S), poles])

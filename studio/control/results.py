@@ -7,6 +7,7 @@ import numpy as np
 from studio.control.margins import LoopAnalysis
 from studio.control.stage import ControlResult, DesignResult
 from studio.model import control as model
+from studio.model.rules import meets
 
 CURVE_POINTS = 400
 
@@ -62,7 +63,7 @@ def _design(d: DesignResult, targets: model.Targets, simulation) -> model.Design
 def margins_record(a: LoopAnalysis, modulus_target: float, delay_target: float) -> model.Margins:
     """One loop's analysis as results.json holds it, judged against the targets."""
     ok = a.stable and a.modulus_margin is not None and a.modulus_margin >= modulus_target
-    ok = ok and a.delay_margin is not None and a.delay_margin >= delay_target * (1 - 1e-9)
+    ok = ok and meets(a.delay_margin, delay_target)
     return model.Margins(
         stable=a.stable,
         max_pole_modulus=a.max_pole_modulus,

@@ -32,6 +32,7 @@ from studio.control import polynomials as poly
 from studio.control.margins import frequency_grid
 from studio.control.rst import RST, reference_model
 from studio.errors import NumericalError, ProblemError
+from studio.model.rules import delay_target
 from studio.plant.sampled import SampledStateSpace
 from studio.problem.schema import RobustDesign
 
@@ -60,7 +61,7 @@ def robust_design(
     """Solve the convex Youla-Kucera problem around ``central`` (``hom``: the sampled HOM, for
     ``hom_robustness``; its response comes from the state space, never from coefficients)."""
     t0 = time.perf_counter()
-    tau = spec.delay_margin if spec.delay_margin is not None else sampling_time
+    tau = delay_target(sampling_time, spec.delay_margin)
     dM = spec.modulus_margin
     poles_for_grid = np.concatenate([hom.poles, poly.roots_z(A), poly.roots_z(central.P)])
     w = frequency_grid(sampling_time, poles_for_grid, points=spec.grid_points)

@@ -3,7 +3,7 @@
 :mod:`studio.control.synthesis` holds the inner cone program, :mod:`studio.control.objectives`
 the measured objectives and :mod:`studio.control.certificates` the certificate of unmet goals
 and the scenario bound; this module builds their data from the stage's models,
-runs the candidates (through ``map_candidates``: serially, or on the sweep engine's workers),
+runs the candidates (through an :class:`~studio.infra.engine.Engine`: here, or on a Dask cluster's workers),
 picks the best and scores it on every model exactly (closed-loop eigenvalues and margins).
 """
 
@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,6 +31,8 @@ from studio.control.synthesis import (
     evaluate,
 )
 from studio.errors import ProblemError
+from studio.infra.engine import LOCAL, Engine
+from studio.model.rules import delay_target
 from studio.problem.schema import SynthesisDesign
 
 # the goals are imposed on the design grid 0.2 % tighter than asked: between grid points a
@@ -40,7 +41,6 @@ from studio.problem.schema import SynthesisDesign
 GRID_ALLOWANCE = 2e-3
 SCENARIO_GRID_POINTS = 600  # the exact check on each scenario plant (as a sweep's)
 ITSE_CAP = 2000  # samples of the inner problem's disturbance step response, at most
-MapCandidates = Callable  # (evaluate, data, list of candidate lists) -> list of outcome lists
 
 
 @dataclass(frozen=True)
@@ -74,10 +74,6 @@ def resolved_robust_over(spec: SynthesisDesign, models: dict) -> list[str]:
     return [m for m in ("rom", "hom") if m == "hom" or m in models or m == spec.model]
 
 
-def serial_map(fn, data, chunks):
-    return [fn(data, chunk) for chunk in chunks]
-
-
 def synthesise_design(
     spec: SynthesisDesign,
     name: str,
@@ -89,8 +85,7 @@ def synthesise_design(
     scenarios: tuple[ScenarioPlant, ...],
     hom,
     hom_polynomials,
-    map_candidates: MapCandidates | None = None,
-    chunks: int = 1,
+    engine: Engine = LOCAL,
 ) -> SynthesisResult:
     """Search P and Q for ``spec`` on the design model (A, B).
 
@@ -144,7 +139,7 @@ def synthesise_design(
             )
     H_S = np.array([1.0, -1.0]) if spec.integrator else np.ones(1)
     H_R = np.array([1.0, 1.0]) if spec.open_at_nyquist else np.ones(1)
-    tau = spec.goals.delay_margin if spec.goals.delay_margin is not None else ts
+    tau = delay_target(ts, spec.goals.delay_margin)
     nyquist = np.pi / ts
     frequencies = spec.search.natural_frequencies or list(np.geomspace(nyquist / 100, 0.4 * nyquist, 14))
     horizon = int(
@@ -179,14 +174,13 @@ def synthesise_design(
     except ProblemError as exc:
         raise ProblemError(f"{where}: {exc}", key=where) from None
 
-    run = map_candidates or serial_map
     candidates = [
         Candidate(float(f), float(z), float(a))
         for f in frequencies
         for z in spec.search.dampings
         for a in spec.search.auxiliary
     ]
-    outcomes = _run(run, data, candidates, chunks)
+    outcomes = _run(engine, data, candidates)
     feasible = [o for o in outcomes if o.q is not None]
     if feasible and spec.search.refine:
         best = _best(feasible, spec.objective)
@@ -196,7 +190,7 @@ def synthesise_design(
             for z in spec.search.dampings
             for a in spec.search.auxiliary
         ]
-        outcomes += _run(run, data, more, chunks)
+        outcomes += _run(engine, data, more)
         feasible = [o for o in outcomes if o.q is not None]
     if not feasible:
         raise _infeasible(data, outcomes, spec, where)
@@ -232,10 +226,10 @@ def synthesise_design(
     )
 
 
-def _run(run: MapCandidates, data: SynthesisData, candidates: list[Candidate], chunks: int) -> list[Outcome]:
-    k = max(1, min(chunks, len(candidates)))
+def _run(engine: Engine, data: SynthesisData, candidates: list[Candidate]) -> list[Outcome]:
+    k = max(1, min(engine.chunks, len(candidates)))
     parts = [candidates[i::k] for i in range(k)]
-    results = run(evaluate, data, parts)
+    results = engine.starmap(evaluate, [(data, part) for part in parts])
     by_candidate = {o.candidate: o for part in results for o in part}
     return [by_candidate[c] for c in candidates]  # the candidates' own order, whatever the workers did
 

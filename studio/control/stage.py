@@ -11,6 +11,8 @@ from studio.control.margins import GRID_POINTS, LoopAnalysis, analyse_loop, anal
 from studio.control.robust import RobustResult, robust_design  # noqa: F401 - the stage needs cvxpy anyway
 from studio.control.rst import RST, given, pole_placement
 from studio.errors import ProblemError
+from studio.infra.engine import LOCAL, Engine
+from studio.model.rules import delay_target, goal_met
 from studio.plant.discretise import DiscreteTransferFunction
 from studio.plant.transfer import TransferFunction
 from studio.problem.schema import ControlSpec, GivenDesign, PolePlacementDesign, RobustDesign, SynthesisDesign
@@ -49,8 +51,7 @@ class Models:
     scenarios: tuple = ()  # ScenarioPlant (studio.control.search), drawn from the uncertainty section
     scenario_seed: int | None = None
     scenario_seconds: float = 0.0  # drawing and sampling them
-    map_candidates: object = None  # how a synthesis runs its candidates (None: here, one after the other)
-    chunks: int = 1  # candidate lists handed to map_candidates
+    engine: Engine = LOCAL  # where a synthesis runs its candidates
 
 
 def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
@@ -116,8 +117,7 @@ def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
                 scenarios,
                 models.hom_d.ss,
                 discrete.get("hom"),
-                models.map_candidates,
-                models.chunks,
+                models.engine,
             )
             syntheses[name] = result
             controllers[name] = result.controller
@@ -170,7 +170,7 @@ def _targets(spec: ControlSpec) -> dict:
     else:
         goals = [dsg.goals for dsg in spec.designs.values() if isinstance(dsg, SynthesisDesign)]
         dm, tau = (goals[0].modulus_margin, goals[0].delay_margin) if goals else (0.5, None)
-    return {"modulus_margin": dm, "delay_margin": tau if tau is not None else spec.sampling_time}
+    return {"modulus_margin": dm, "delay_margin": delay_target(spec.sampling_time, tau)}
 
 
 def _synthesis_summary(design: SynthesisDesign, result, margins: dict, models: Models, d: int, ts: float) -> dict:
@@ -183,7 +183,7 @@ def _synthesis_summary(design: SynthesisDesign, result, margins: dict, models: M
     t0 = time.perf_counter()
     goals = {
         "modulus_margin": design.goals.modulus_margin,
-        "delay_margin": design.goals.delay_margin if design.goals.delay_margin is not None else ts,
+        "delay_margin": delay_target(ts, design.goals.delay_margin),
         "sup_max_db": design.goals.sup_max_db,
     }
     robust_over = search.resolved_robust_over(design, {m: None for m in margins})
@@ -194,7 +194,7 @@ def _synthesis_summary(design: SynthesisDesign, result, margins: dict, models: M
     if scenarios:
         per, analyses = search.scenario_scores(result.controller, scenarios, d, ts, goals)
         k = int(np.argmin([min(sc.values()) for sc in per]))
-        met = sum(all(v >= 1 - 1e-9 for v in sc.values()) for sc in per)
+        met = sum(all(goal_met(v) for v in sc.values()) for sc in per)
         s, a = scenarios[k], analyses[k]
         scores["worst_scenario"] = per[k]
         worst = {

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from studio.model.codec import CONTEXT, OPTIONAL, Complex, Json, Real, key
+from studio.model.rules import goal_met
 
 
 @dataclass(frozen=True)
@@ -140,7 +141,7 @@ class Synthesis:
     @property
     def all_goals_met(self) -> bool:
         """Every score on every model (and the worst scenario) at least 1."""
-        return all(v >= 1 - 1e-9 for sc in self.scores.values() for v in sc.values())
+        return all(goal_met(v) for sc in self.scores.values() for v in sc.values())
 
 
 @dataclass(frozen=True)

@@ -317,8 +317,11 @@ class SimulationSpec(Strict):
     seed: Seed = 0
 
 
+REPORT_FORMATS = ("html", "pdf")  # every format a report can be written in, and the default
+
+
 class ReportSpec(Strict):
-    formats: list[Literal["html", "pdf"]] = ["html", "pdf"]
+    formats: list[Literal["html", "pdf"]] = list(REPORT_FORMATS)
     interactive: bool = (
         True  # report.html's figures as Plotly plots (about 6 MB), or as the PDF's SVGs (well under 1 MB)
     )
@@ -373,6 +376,11 @@ class Problem(Strict):
     report: ReportSpec | None = None
     paper: PaperValues | None = None
     uncertainty: UncertaintySpec | None = None
+
+    @property
+    def report_formats(self) -> tuple[str, ...]:
+        """The formats a solve writes: ``report.formats``, by default :data:`REPORT_FORMATS`."""
+        return tuple(self.report.formats) if self.report is not None else REPORT_FORMATS
 
     @field_validator("name")
     @classmethod

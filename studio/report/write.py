@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from studio.infra.atomic import write_atomic, write_parquet
+from studio.problem.schema import REPORT_FORMATS
 from studio.report.model import build_report
 from studio.report.pool import FigurePool, all_figures
 from studio.results.record import report_interactive
@@ -22,7 +23,7 @@ _TEXT_COLUMNS = ("figure", "panel_title", "curve", "x_label", "y_label", "x_unit
 def write_report(
     results,
     out: Path,
-    formats=("html", "pdf"),
+    formats=REPORT_FORMATS,
     workers: int | None = None,
     sweep=None,
     drawn: dict[bytes, str] | None = None,

@@ -14,8 +14,6 @@ from studio.model.hom import Hom, Polynomials
 from studio.model.reduction import Reduction
 from studio.problem.schema import Problem
 
-DEFAULT_FORMATS = ("html", "pdf")
-
 
 @dataclass(frozen=True)
 class ResultsRecord:
@@ -61,7 +59,7 @@ class ResultsRecord:
 
 def report_formats(problem: Problem) -> tuple[str, ...]:
     """The one place the formats default is written."""
-    return tuple(problem.report.formats) if problem.report is not None else DEFAULT_FORMATS
+    return problem.report_formats
 
 
 def report_interactive(problem: Problem) -> bool:

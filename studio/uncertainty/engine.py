@@ -19,13 +19,14 @@ import math
 import os
 import shutil
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from studio.infra.atomic import write_atomic, write_npz, write_parquet
+from studio.infra.engine import LOCAL, Engine
 from studio.infra.messages import described, one_line
 from studio.model.codec import finite_or_none
 from studio.uncertainty.analysis import CURVES, SweepContext, analyse_sample
@@ -230,6 +231,23 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
         yield client
 
 
+@contextlib.contextmanager
+def engine(
+    workers: int | None = 1, scheduler: str | None = None, client=None, here_for_one: bool = True
+) -> Iterator[Engine]:
+    """An :class:`~studio.infra.engine.Engine`: on ``client`` (yours, neither started nor
+    closed here), on the cluster at ``scheduler``, on an embedded LocalCluster of ``workers``
+    processes (None: one per core), or, for one worker and no scheduler, in this process
+    (unless ``here_for_one`` is false: a sweep's and a batch's work always runs in workers)."""
+    if client is not None:
+        yield Engine(client)
+    elif scheduler is None and workers == 1 and here_for_one:
+        yield LOCAL
+    else:
+        with dask_client(workers, scheduler) as c:
+            yield Engine(c)
+
+
 @dataclass(frozen=True)
 class SweepOutcome:
     table: object  # pyarrow.Table, one row per sample, ordered by sample
@@ -246,15 +264,13 @@ def run_sweep(
     redesign: bool,
     out: Path,
     fingerprint: str,
-    client,
+    engine: Engine,
     on_progress: Callable[[int, int, int], None] | None = None,
     resolve: Resolve | None = None,
 ) -> SweepOutcome:
-    """Analyse every sample on ``client``'s workers; ``on_progress(done, total, failures)``.
+    """Analyse every sample on the engine; ``on_progress(done, total, failures)``.
 
     With ``redesign``, ``resolve(problem)`` (the solve workflow) re-designs on each perturbed plant."""
-    from distributed import as_completed
-
     t0 = time.perf_counter()
     n = values.shape[0]
     names, designs = list(context.names), list(context.controllers)
@@ -268,19 +284,12 @@ def run_sweep(
         on_progress(done, n, failures)
     if todo:
         # the context travels with each task (a few kB): scattered data would be lost with its worker
-        futures = [
-            client.submit(
-                run_chunk, context, a, values[a:b], seed, resolve if redesign else None, pure=False, retries=3
-            )
-            for a, b in todo
-        ]
-        for future in as_completed(futures):
-            result: ChunkResult = future.result()
+        tasks = [(context, a, values[a:b], seed, resolve if redesign else None) for a, b in todo]
+        for _, result in engine.as_completed(run_chunk, tasks, retries=3):
             stop = result.start + len(result.rows)
             parts.write(result, rows_to_table(result.rows, names, values[result.start : stop], columns))
             done += len(result.rows)
             failures += result.failures
-            future.release()
             if on_progress:
                 on_progress(done, n, failures)
     table, lo, hi = parts.read([a for a, _ in bounds])

@@ -14,6 +14,8 @@ import numpy as np
 
 from studio.control import polynomials as poly
 from studio.control.search import ScenarioPlant, goal_scores
+from studio.infra.engine import LOCAL, Engine
+from studio.model.rules import goal_met
 from studio.plant.build import build_plant
 from studio.plant.discretise import zoh
 from studio.problem.schema import Problem
@@ -56,7 +58,9 @@ def scenario_plants(problem: Problem, count: int) -> tuple[int, tuple[ScenarioPl
     return seed, tuple(out)
 
 
-def validate(problem: Problem, name: str, controller, goals: dict, samples: int, targets: dict, client=None) -> dict:
+def validate(
+    problem: Problem, name: str, controller, goals: dict, samples: int, targets: dict, engine: Engine = LOCAL
+) -> dict:
     """The design checked on ``samples`` held-out plants on the sweep engine (:func:`run_chunk`).
 
     Returns P(stable) and P(all goals) with 95 % Wilson intervals and the worst sample."""
@@ -68,11 +72,7 @@ def validate(problem: Problem, name: str, controller, goals: dict, samples: int,
     seed, names, values = draw(problem, samples, VALIDATION)
     context = build_context(problem, {name: controller}, targets)
     bounds = chunk_bounds(values.shape[0])
-    if client is None:
-        chunks = [run_chunk(context, a, values[a:b], seed) for a, b in bounds]
-    else:
-        futures = [client.submit(run_chunk, context, a, values[a:b], seed, pure=False, retries=3) for a, b in bounds]
-        chunks = client.gather(futures)
+    chunks = engine.starmap(run_chunk, [(context, a, values[a:b], seed) for a, b in bounds], retries=3)
     rows = [r for c in chunks for r in c.rows]
     analysed = [r for r in rows if r["error"] is None]
     stable = [r for r in analysed if r[f"{name}.stable"]]
@@ -80,7 +80,7 @@ def validate(problem: Problem, name: str, controller, goals: dict, samples: int,
     for r in analysed:
         scores = goal_scores(_Row(r, name), goals)
         lowest = min(scores.values()) if scores else 1.0
-        met += lowest >= 1 - 1e-9
+        met += goal_met(lowest)
         if lowest < worst_score:
             worst_score, worst = lowest, r
     n = len(analysed)
@@ -96,7 +96,7 @@ def validate(problem: Problem, name: str, controller, goals: dict, samples: int,
         "p_all_goals": met / n if n else None,
         "p_all_goals_wilson95": list(wilson_interval(int(met), n)),
         "seconds": time.perf_counter() - t0,
-        "engine": "dask" if client is not None else "in-process",
+        "engine": engine.kind,
     }
     if worst is not None:
         out["worst_sample"] = {

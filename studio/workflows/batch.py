@@ -8,7 +8,6 @@ must see the same file system (the output folders are written where they run).
 
 from __future__ import annotations
 
-import contextlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -54,7 +53,7 @@ def run_batch(
 ) -> list[BatchOutcome]:
     """Every file's outcome, in the order given."""
     from studio.problem.load import read_problem_file
-    from studio.uncertainty.engine import dask_client
+    from studio.uncertainty.engine import engine
     from studio.workflows.write import output_folder
 
     outcomes: dict[int, BatchOutcome] = {}
@@ -78,14 +77,11 @@ def run_batch(
             )
             del jobs[i]
     if jobs:
-        context = dask_client(workers, scheduler) if client is None else contextlib.nullcontext(client)
-        with context as c:
-            futures = {i: c.submit(solve_file, *job, pure=False) for i, job in jobs.items()}
-            for i, future in futures.items():
-                try:
-                    outcomes[i] = future.result()
-                except Exception as exc:  # noqa: BLE001 - a lost worker, say
-                    outcomes[i] = _failed(jobs[i][0], exc)
+        with engine(workers, scheduler, client, here_for_one=False) as e:
+            order = list(jobs)
+            for k, outcome in e.as_completed(solve_file, [jobs[i] for i in order], retries=0, capture=True):
+                # a lost worker, say, fails its own file only
+                outcomes[order[k]] = _failed(jobs[order[k]][0], outcome) if isinstance(outcome, Exception) else outcome
     return [outcomes[i] for i in range(len(files))]
 
 

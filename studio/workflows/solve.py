@@ -16,6 +16,8 @@ import numpy as np
 
 from studio.compare import compare_coefficients
 from studio.errors import ProblemError
+from studio.infra.engine import LOCAL, Engine
+from studio.infra.events import SILENT, Events
 from studio.infra.version import __version__
 from studio.model.check import Check
 from studio.model.control import Discrete, DiscreteModel
@@ -27,29 +29,24 @@ from studio.workflows.check import prepare_plant
 
 # the reduction (casadi) and control (cvxpy) stages are imported when a problem asks for them
 
-Progress = Callable[[str], None]
-OnGeneration = Callable[[int, int, float], None]
 _DEPENDENCIES = ("numpy", "scipy", "control", "slycot", "casadi", "cvxpy", "pydantic", "matplotlib")
 
 
 def solve(
     problem: Problem,
     source: str = "<problem>",
-    progress: Progress | None = None,
-    on_generation: OnGeneration | None = None,
+    events: Events = SILENT,
     problem_file: str | None = None,
-    client=None,
-    on_partial: Callable[[ResultsRecord], None] | None = None,
+    engine: Engine = LOCAL,
 ) -> ResultsRecord:
     """Run every stage the problem asks for.
 
-    ``progress(line)`` receives a line per stage; ``on_generation(generation, generations, best)``
-    is called once per GA generation; ``problem_file`` (the file's text) goes into the provenance;
-    ``client`` (a Dask client) runs a synthesis's candidates and its validation on its workers;
-    ``on_partial(record)`` receives the record of the plant and the reduction before the
-    control stage starts (the report draws their figures meanwhile).
+    ``events`` receives a line per stage, each GA generation and, before the control stage
+    starts, the record of the plant and the reduction (the report draws their figures
+    meanwhile); ``problem_file`` (the file's text) goes into the provenance; ``engine`` runs a
+    synthesis's candidates and its validation (on a Dask cluster's workers, or here).
     """
-    say = progress or (lambda _line: None)
+    say = events.say
     timings: dict[str, float] = {}
     with _timed(timings, "plant"):
         say("building and analysing the high-order model")
@@ -75,7 +72,7 @@ def solve(
             + (", then IPOPT" if spec.refine.enabled else "")
         )
         with _timed(timings, "reduction"):
-            reduction = reduce_model(plant.hom, hom.hankel_singular_values, spec, on_generation)
+            reduction = reduce_model(plant.hom, hom.hankel_singular_values, spec, events.generation)
         rom = reduction.rom
         notes = ()
         if plant.delay:
@@ -87,8 +84,8 @@ def solve(
         checks += [c.at("reduction") for c in reduction.checks]
 
     if problem.control is not None:
-        if on_partial is not None:
-            on_partial(ResultsRecord(problem=problem, **parts, provenance=_provenance(timings)))
+        if events.partial is not None:
+            events.partial(ResultsRecord(problem=problem, **parts, provenance=_provenance(timings)))
         ts, tau = problem.control.sampling_time, plant.delay
         with _timed(timings, "discretise"):
             say(f"ZOH discretisation at Ts = {ts:g} s")
@@ -113,7 +110,7 @@ def solve(
             say(f"RST designs: {', '.join(problem.control.designs)}")
             with _timed(timings, "control"):
                 try:
-                    parts["control"] = _control(problem, plant, hom_d, rom, rom_d, published_d, client, say)
+                    parts["control"] = _control(problem, plant, hom_d, rom, rom_d, published_d, engine, say)
                 except ProblemError as exc:  # a design's own error names its key; the file goes in front
                     if str(exc).startswith(f"{source}:"):
                         raise
@@ -137,7 +134,7 @@ def solve(
     return replace(record, paper_comparison=tuple(comparison) if comparison else None, provenance=provenance)
 
 
-def _control(problem: Problem, plant, hom_d, rom, rom_d, published_d, client=None, say=lambda _line: None):
+def _control(problem: Problem, plant, hom_d, rom, rom_d, published_d, engine: Engine, say: Callable[[str], None]):
     from studio.control import Models, design_controllers
     from studio.control.results import control_record
     from studio.problem.schema import SynthesisDesign
@@ -156,9 +153,6 @@ def _control(problem: Problem, plant, hom_d, rom, rom_d, published_d, client=Non
         t0 = time.perf_counter()
         scenario_seed, scenarios = scenario_plants(problem, wanted)
         scenario_seconds = time.perf_counter() - t0
-    map_candidates, chunks = None, 1
-    if client is not None and synthesis:
-        map_candidates, chunks = _client_map(client), 4 * max(1, len(client.scheduler_info().get("workers", {})))
     models = Models(
         hom=plant.hom,
         hom_d=hom_d,
@@ -170,16 +164,15 @@ def _control(problem: Problem, plant, hom_d, rom, rom_d, published_d, client=Non
         scenarios=scenarios,
         scenario_seed=scenario_seed,
         scenario_seconds=scenario_seconds,
-        map_candidates=map_candidates,
-        chunks=chunks,
+        engine=engine,
     )
     if synthesis:
         say(
             f"synthesis from goals: {', '.join(synthesis)}"
-            + (f" on {chunks // 4} Dask workers" if client is not None else "")
+            + (f" on {engine.workers} Dask workers" if engine.kind == "dask" else "")
         )
     control = design_controllers(problem.control, models)
-    control = _validated(problem, control, synthesis, client, say)
+    control = _validated(problem, control, synthesis, engine, say)
     simulations = None
     if problem.simulation is not None:
         rng = np.random.default_rng(problem.simulation.seed)
@@ -227,17 +220,7 @@ def _control_checks(control) -> list[Check]:
     return out
 
 
-def _client_map(client):
-    """Candidate lists mapped on a Dask client's workers, results in the lists' order."""
-
-    def run(fn, data, chunks):
-        futures = [client.submit(fn, data, chunk, pure=False, retries=2) for chunk in chunks]
-        return client.gather(futures)
-
-    return run
-
-
-def _validated(problem: Problem, control, synthesis: dict, client, say):
+def _validated(problem: Problem, control, synthesis: dict, engine: Engine, say: Callable[[str], None]):
     """Each synthesised design checked on its held-out plants (the sweep engine), into its summary."""
     from dataclasses import replace
 
@@ -252,7 +235,7 @@ def _validated(problem: Problem, control, synthesis: dict, client, say):
         say(f"validating {name} on {spec.validation_samples} held-out plants")
         d = designs[name]
         out = validate(
-            problem, name, d.controller, d.synthesis["goals"], spec.validation_samples, control.targets, client
+            problem, name, d.controller, d.synthesis["goals"], spec.validation_samples, control.targets, engine
         )
         designs[name] = replace(d, synthesis={**d.synthesis, "validation": out})
     return replace(control, designs=designs)

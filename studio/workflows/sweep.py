@@ -6,15 +6,14 @@ Layout of ``reports/<name>/``: results.json and the report of the nominal proble
 
 from __future__ import annotations
 
-import contextlib
 import json
-from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
 
 from studio.control.rst import RST
 from studio.errors import ProblemError
 from studio.infra.atomic import write_atomic, write_parquet
+from studio.infra.events import SILENT, Events
 from studio.infra.output import OutputFolder
 from studio.problem.schema import MAX_SAMPLES, Problem
 from studio.results import ResultsRecord
@@ -61,33 +60,34 @@ def run_campaign(
     scheduler: str | None = None,
     client=None,
     formats=None,
-    say: Callable[[str], None] | None = None,
-    on_generation=None,
-    on_samples: Callable[[int, int, int], None] | None = None,
+    events: Events = SILENT,
 ) -> tuple[ResultsRecord, dict]:
     """Solve the nominal problem, sweep its designs over the uncertainty, write ``out`` whole.
 
     Returns the nominal results and the sweep summary (the content of sweep.json);
-    ``on_samples(done, total, failed)`` reports the sweep's progress.
+    ``events.samples(done, total, failed)`` reports the sweep's progress. The sweep runs on an
+    embedded cluster of ``workers`` (None: one per core), the one at ``scheduler``, or ``client``.
     """
     import time
 
     from studio.control import polynomials as poly
     from studio.plant.discretise import zoh
     from studio.uncertainty.analysis import build_context, loop_curves
-    from studio.uncertainty.engine import PartsFolder, dask_client, fingerprint, run_sweep
+    from studio.uncertainty.engine import PartsFolder, engine, fingerprint, run_sweep
     from studio.uncertainty.parameters import parameter_space
     from studio.uncertainty.sampling import draw_samples
     from studio.uncertainty.summary import summarise
 
-    say = say or (lambda _line: None)
+    say = events.say
     plant, _ = prepare_plant(problem, source)  # the uncertainty block is checked against the plant here
     folder = OutputFolder(out)
     try:
         # the engine first: a scheduler that cannot be reached fails before any work, and an
         # embedded cluster starts its workers while the nominal problem is solved
-        with dask_client(workers, scheduler) if client is None else contextlib.nullcontext(client) as c:
-            results = solve(problem, source, say, on_generation, problem_file)
+        with engine(workers, scheduler, client, here_for_one=False) as e:
+            results = solve(
+                problem, source, Events(progress=events.progress, generation=events.generation), problem_file
+            )
             controllers = controllers_of(results)
             context = build_context(problem, controllers, asdict(results.control.targets))
             spec = problem.uncertainty
@@ -103,8 +103,8 @@ def run_campaign(
                 spec.redesign,
                 out,
                 fingerprint(problem.model_dump_json()),
-                c,
-                on_samples,
+                e,
+                events.samples,
                 resolve=solve,
             )
             seconds = time.perf_counter() - t0

@@ -7,6 +7,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from studio.infra.atomic import write_atomic
+from studio.infra.events import SILENT, Events
 from studio.infra.output import OutputFolder, staged_output
 from studio.results import ResultsRecord, dump_results
 
@@ -32,7 +33,7 @@ def write_folder(
     renderer=None,
     sweep=None,
     extra: Callable[[Path], None] | None = None,
-    on_report: Callable[[tuple[str, ...]], None] | None = None,
+    events: Events = SILENT,
 ) -> ResultsRecord:
     """Render the report and write results.json into ``folder``, then swap it in (or discard it on error).
 
@@ -45,8 +46,8 @@ def write_folder(
         if extra is not None:
             extra(folder.staging)
         if formats:
-            if on_report is not None:
-                on_report(formats)
+            if events.report is not None:
+                events.report(formats)
             if renderer is not None:
                 timings = renderer.render(record, folder.staging, formats, sweep=sweep)
             else:

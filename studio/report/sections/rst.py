@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from studio.model.rules import goal_met
 from studio.report.document import Figure, Math, Rich, Section, Table, fmt, poly_str
 
 
@@ -119,7 +120,7 @@ def _synthesis(sub: Section, s) -> None:
     required = {"modulus_margin": "ΔM ≥ {}", "delay_margin": "Δτ ≥ {} s", "sup_max_db": "|Sup| ≤ {} dB"}
     rows, status = [], []
     for model, scores in s.scores.items():
-        met = all(scores.get(g, 1) >= 1 - 1e-9 for g in goals)
+        met = all(goal_met(scores.get(g, 1)) for g in goals)
         rows.append([model] + [fmt(scores.get(g), 4) for g in goals] + ["met" if met else "NOT MET"])
         status.append("pass" if met else "fail")
     sub.tables.append(
