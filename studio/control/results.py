@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import fields
+
 import numpy as np
 
 from studio.control.margins import LoopAnalysis
@@ -60,35 +62,29 @@ def _design(d: DesignResult, targets: model.Targets, simulation) -> model.Design
     )
 
 
+# LoopAnalysis's fields that the record stores under another name, or judges, or leaves to
+# the curves; every other field of Margins is LoopAnalysis's own, copied by name (a test
+# checks that both lists cover both classes, so a new field cannot be dropped on the way)
+RENAMED = {"closed_loop_poles": "poles", "closed_loop_poles_from": "poles_from"}
+LISTS = ("gain_margins", "phase_crossover_frequencies", "phase_margins", "gain_crossover_frequencies")
+JUDGED = ("meets_targets", "grid_points", "note", "disk_margin", "disk_margin_frequency", "disk_gain_margin",
+          "disk_phase_margin")  # fmt: skip
+NOT_STORED = ("frequencies", "syp", "sup", "typ", "loop_response")  # the curves hold them, decimated
+
+
 def margins_record(a: LoopAnalysis, modulus_target: float, delay_target: float) -> model.Margins:
     """One loop's analysis as results.json holds it, judged against the targets."""
     ok = a.stable and a.modulus_margin is not None and a.modulus_margin >= modulus_target
     ok = ok and meets(a.delay_margin, delay_target)
+    skipped = set(LISTS) | set(JUDGED) | set(RENAMED)
+    copied = {f.name: getattr(a, f.name) for f in fields(model.Margins) if f.name not in skipped}
     return model.Margins(
-        stable=a.stable,
-        max_pole_modulus=a.max_pole_modulus,
-        closed_loop_poles=a.poles,
-        modulus_margin=a.modulus_margin,
-        modulus_margin_frequency=a.modulus_margin_frequency,
-        delay_margin=a.delay_margin,
-        delay_margin_samples=a.delay_margin_samples,
-        gain_margin=a.gain_margin,
-        gain_margin_frequency=a.gain_margin_frequency,
-        phase_margin=a.phase_margin,
-        phase_margin_frequency=a.phase_margin_frequency,
-        syp_max_db=a.syp_max_db,
-        sup_max_db=a.sup_max_db,
-        typ_max_db=a.typ_max_db,
-        modulus_template_ok=a.modulus_template_ok,
-        delay_template_ok=a.delay_template_ok,
+        **copied,
+        **{name: getattr(a, source) for name, source in RENAMED.items()},
+        **{name: np.asarray(getattr(a, name), float) if a.stable else None for name in LISTS},
         meets_targets=bool(ok),
         grid_points=int(a.frequencies.size),
         note=None if a.stable else "unstable closed loop: margins are undefined",
-        gain_margins=np.asarray(a.gain_margins, float) if a.stable else None,
-        phase_crossover_frequencies=np.asarray(a.phase_crossover_frequencies, float) if a.stable else None,
-        phase_margins=np.asarray(a.phase_margins, float) if a.stable else None,
-        gain_crossover_frequencies=np.asarray(a.gain_crossover_frequencies, float) if a.stable else None,
-        closed_loop_poles_from=a.poles_from,
         **disk_margins(a.disk_margin if a.stable else None, a.disk_margin_frequency),
     )
 

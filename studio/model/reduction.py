@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from studio.model.check import Check, counts
-from studio.model.codec import OPTIONAL, Real, key, written_with
+from studio.model.codec import CONTEXT, OPTIONAL, Real, key, written_with
 from studio.model.hom import transfer_function
 
 
@@ -84,7 +84,12 @@ class Baseline(ReducedModel):
 
 @dataclass(frozen=True)
 class Norms:
-    """Every error norm of one model against the HOM, with the second methods behind them."""
+    """Every error norm of one model against the HOM, with the second methods behind them.
+
+    The reduction stage computes it (:func:`studio.reduction.norms.error_norms_between`) and
+    results.json holds it as it is; ``failures`` (side norms that could not be computed, with
+    why) become the reduction's notes and checks, not a key of their own.
+    """
 
     l1: float | None
     ise: float | None
@@ -95,8 +100,9 @@ class Norms:
     l1_tail_bound: float | None
     horizon: float | None
     zero_crossings: int | None
-    ise_gramian: float | None
-    hinf_sweep: float | None
+    ise_gramian: float | None = None  # the second method for ISE
+    hinf_sweep: float | None = None  # the largest |E(jw)| on a sweep: a lower bound on hinf
+    failures: tuple[tuple[str, str], ...] = field(default=(), metadata=CONTEXT)
 
     def value(self, criterion: str) -> float | None:
         """The norm a criterion names ('l1', 'ise', 'h2', 'hinf')."""

@@ -5,15 +5,15 @@ from studio.reduction.ga import GAResult, run_ga
 from studio.reduction.norms import ErrorSignal, Norms, l1_norm
 from studio.reduction.refine import RefineResult, refine
 from studio.reduction.rom import RomParametrisation
-from studio.reduction.stage import ReducedModel, Reduction, reduce_model
+from studio.reduction.stage import ReductionRun, RunModel, reduce_model
 from studio.reduction.target import error_norms
 
 __all__ = [
     "ErrorSignal",
     "GAResult",
     "Norms",
-    "ReducedModel",
-    "Reduction",
+    "RunModel",
+    "ReductionRun",
     "RefineResult",
     "RomParametrisation",
     "balanced_truncation",

@@ -30,6 +30,7 @@ import numpy as np
 import scipy.linalg
 
 from studio.errors import NumericalError
+from studio.model.reduction import Norms
 from studio.plant.blocks import LARGE_BLOCK, Block, BlockModal
 from studio.plant.realisation import stable_split
 from studio.plant.transfer import TransferFunction
@@ -127,25 +128,6 @@ def _block_tail(blk: Block, horizon: float) -> float:
     eps, Q = blk.tail_gramian
     x = scipy.linalg.expm(blk.A * horizon) @ blk.b if horizon else blk.b
     return float(np.sqrt(max(x @ Q @ x, 0.0) / eps))
-
-
-@dataclass(frozen=True)
-class Norms:
-    l1: float | None
-    l1_tail_bound: float | None
-    horizon: float | None
-    zero_crossings: int | None
-    ise: float | None
-    h2: float | None
-    hinf: float
-    hinf_frequency: float
-    steady_state_error: float
-    ise_gramian: float | None = None  # the second method for ISE
-    hinf_sweep: float | None = None  # the largest |E(jw)| on a sweep: a lower bound on hinf
-    failures: tuple[tuple[str, str], ...] = ()  # (norm, why) of side norms that could not be computed
-
-    def value(self, criterion: str) -> float:
-        return getattr(self, criterion)
 
 
 def automatic_horizon(e: ErrorSignal, tolerance: float = TAIL_TOLERANCE) -> float:
@@ -386,7 +368,20 @@ def error_norms_between(
                 # ISE itself, so the side norm is that one method (no second method to check it by)
                 ise, h2, gram = gram, float(np.sqrt(max(gram, 0.0))), None
                 failures = [f for f in failures if f[0] not in ("ise", "h2")]
-    return Norms(l1, tail, T, n_cross, ise, h2, hinf, w_peak, sse, gram, sweep, tuple(failures))
+    return Norms(
+        l1=l1,
+        l1_tail_bound=tail,
+        horizon=T,
+        zero_crossings=n_cross,
+        ise=ise,
+        h2=h2,
+        hinf=hinf,
+        hinf_frequency=w_peak,
+        steady_state_error=sse,
+        ise_gramian=gram,
+        hinf_sweep=sweep,
+        failures=tuple(failures),
+    )
 
 
 def unmatched_norms(hom: TransferFunction, rom: TransferFunction) -> Norms:
@@ -397,4 +392,14 @@ def unmatched_norms(hom: TransferFunction, rom: TransferFunction) -> Norms:
     lam = system.eigenvalues
     on_axis = bool(lam.size) and bool(np.any(np.abs(lam.real) <= 1e-12 * max(float(np.max(np.abs(lam))), 1.0)))
     hinf, w = (float("inf"), 0.0) if on_axis else hinf_norm(system)
-    return Norms(None, None, None, None, None, None, hinf, w, float("nan"))
+    return Norms(
+        l1=None,
+        l1_tail_bound=None,
+        horizon=None,
+        zero_crossings=None,
+        ise=None,
+        h2=None,
+        hinf=hinf,
+        hinf_frequency=w,
+        steady_state_error=float("nan"),
+    )

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 from studio.model import reduction as model
-from studio.reduction.stage import Reduction
+from studio.reduction.stage import ReductionRun
 
 
-def reduction_record(r: Reduction, notes: tuple[str, ...] = ()) -> model.Reduction:
+def reduction_record(r: ReductionRun, notes: tuple[str, ...] = ()) -> model.Reduction:
     """The record results.json's ``reduction`` holds; ``notes`` are appended to the stage's own."""
     run = r.ga_run
     ga = model.GaModel(
@@ -53,26 +53,10 @@ def reduction_record(r: Reduction, notes: tuple[str, ...] = ()) -> model.Reducti
         baselines=baselines,
         lower_bound=r.lower_bound,
         gap=r.gap,
-        norms={name: _norms(n) for name, n in r.norms.items()},
+        norms=dict(r.norms),
         notes=tuple(r.notes) + tuple(notes),
         checks=tuple(r.checks),
         unstable_order=r.unstable_order,
         normalisation=model.Normalisation(r.time_scale, r.gain_scale),
         hybrid=hybrid,
-    )
-
-
-def _norms(n) -> model.Norms:
-    return model.Norms(
-        l1=n.l1,
-        ise=n.ise,
-        h2=n.h2,
-        hinf=n.hinf,
-        hinf_frequency=n.hinf_frequency,
-        steady_state_error=n.steady_state_error,
-        l1_tail_bound=n.l1_tail_bound,
-        horizon=n.horizon,
-        zero_crossings=n.zero_crossings,
-        ise_gramian=n.ise_gramian,
-        hinf_sweep=n.hinf_sweep,
     )

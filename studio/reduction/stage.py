@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from studio.errors import NumericalError
+from studio.model.check import Check
 from studio.plant.blocks import BlockModal
 from studio.plant.realisation import block_realisation
 from studio.plant.transfer import TransferFunction
@@ -32,21 +33,27 @@ TIE = 1e-9  # relative difference below which two optima found from different st
 
 
 @dataclass(frozen=True)
-class ReducedModel:
+class RunModel:
+    """A model of the run, as a transfer function (the record holds its coefficients)."""
+
     tf: TransferFunction
     error: float | None
     seconds: float | None = None
 
 
 @dataclass(frozen=True)
-class Reduction:
+class ReductionRun:
+    """What the reduction stage computed, with the optimisers' own results (the GA's run, IPOPT's
+    refinement); :func:`studio.reduction.results.reduction_record` turns it into the one record,
+    :class:`studio.model.reduction.Reduction`, that the API, the report and results.json share."""
+
     criterion: str
     order: int
-    ga: ReducedModel
+    ga: RunModel
     ga_run: GAResult
-    hybrid: ReducedModel | None
+    hybrid: RunModel | None
     refinement: RefineResult | None
-    baselines: dict[str, ReducedModel]
+    baselines: dict[str, RunModel]
     published: dict[str, dict]
     norms: dict[str, Norms]
     lower_bound: float | None
@@ -54,7 +61,7 @@ class Reduction:
     rom_name: str
     hybrid_start: str | None = None
     notes: tuple[str, ...] = field(default=())
-    checks: tuple[dict, ...] = field(default=())
+    checks: tuple[Check, ...] = field(default=())
     unstable_order: int = 0
     time_scale: float = 1.0
     gain_scale: float = 1.0
@@ -65,7 +72,9 @@ class Reduction:
         return (self.hybrid if self.rom_name == "hybrid" else self.ga).tf
 
 
-def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionSpec, on_generation=None) -> Reduction:
+def reduce_model(
+    hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionSpec, on_generation=None
+) -> ReductionRun:
     """Reduce ``hom`` to ``spec.order`` by the GA, then refine it with IPOPT.
 
     IPOPT starts from the GA's best and, where it is representable, from balanced truncation;
@@ -246,14 +255,14 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
             norms[name] = unmatched_norms(hom, user_models[name])
         else:
             norms[name] = target.norms_to_user(error_norms_between(stable, system, horizon, required=criterion))
-    ga_model = ReducedModel(user_models["ga"], norms["ga"].value(criterion), ga_seconds)
+    ga_model = RunModel(user_models["ga"], norms["ga"].value(criterion), ga_seconds)
     hybrid = (
-        ReducedModel(user_models["hybrid"], norms["hybrid"].value(criterion), hybrid_seconds)
+        RunModel(user_models["hybrid"], norms["hybrid"].value(criterion), hybrid_seconds)
         if hybrid_stable is not None
         else None
     )
     baselines = {
-        name: ReducedModel(user_models[name], norms[name].value(criterion))
+        name: RunModel(user_models[name], norms[name].value(criterion))
         for name in ["balanced_truncation", *spec.published]
     }
     best = (hybrid or ga_model).error
@@ -264,7 +273,7 @@ def reduce_model(hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionS
         for norm, why in n.failures:
             notes.append(f"the side norm {norm.upper()} of {name} could not be computed ({why}): it is null")
             checks.append(check("side_norm_computed", False, f"{norm}: {why}", name))
-    return Reduction(
+    return ReductionRun(
         criterion=criterion,
         order=spec.order,
         ga=ga_model,

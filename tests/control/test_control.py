@@ -328,3 +328,19 @@ def test_conic_solver_failure_is_a_numerical_error(antiroll_models, monkeypatch)
     with pytest.raises(NumericalError, match="the conic solver failed: Clarabel crashed") as info:
         robust_design(central, RobustDesign(type="robust", central="c"), A, B, zoh(hom, TS).ss, 0, TS, "t")
     assert info.value.status == "solver_error"
+
+
+def test_the_margins_record_takes_every_field_of_the_loop_analysis():
+    """model.Margins is built from LoopAnalysis by field name: every field of each is accounted for."""
+    from dataclasses import fields
+
+    from studio.control.margins import LoopAnalysis
+    from studio.control.results import JUDGED, LISTS, NOT_STORED, RENAMED
+    from studio.model.control import Margins
+
+    analysis = {f.name for f in fields(LoopAnalysis)}
+    record = {f.name for f in fields(Margins)}
+    assert record - analysis == (set(JUDGED) | set(RENAMED)) - analysis  # the record's own fields
+    assert set(JUDGED) | set(RENAMED) <= record
+    assert analysis - record == set(RENAMED.values()) | set(NOT_STORED)
+    assert set(LISTS) <= analysis & record
