@@ -40,6 +40,7 @@ reduction:
     paper:
       num: [-1.848, 21.17]
       den: [1, 1.293, 0.3648]
+      label: "paper ROM eq. (9)"
       error: 4.7147225
       criterion: l1
       source: "paper eq. (9); L1 error as printed in section 3.3"

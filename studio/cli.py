@@ -12,6 +12,7 @@ import sys
 import time
 import traceback
 from pathlib import Path
+from typing import Any
 
 import studio
 
@@ -51,8 +52,8 @@ def main(argv: list[str] | None = None) -> int:
 
 def run() -> int:
     """The ``studio`` executable (and ``python -m studio``): :func:`main`, then no garbage
-    collection while the interpreter shuts down. Every output is written and closed by then;
-    collecting the objects of numpy, scipy and matplotlib only to exit took 0.15 s."""
+    collection while the interpreter shuts down: every output is written and closed by then, and
+    collecting the objects of numpy, scipy and matplotlib only to exit is a noticeable wait."""
     code = main()
     gc.freeze()
     return code
@@ -247,9 +248,9 @@ class _Bar:
 
     def __init__(self, label: str, field: str, **fields):
         self.label, self.field, self.fields = label, field, fields
-        self.progress = None
+        self.progress: Any = None  # rich.progress.Progress once started
         self.last = 0.0
-        self.t0, self.first = time.perf_counter(), None
+        self.t0, self.first = time.perf_counter(), 0
 
     def _start(self, total: int) -> None:
         from rich.console import Console

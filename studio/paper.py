@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import re
+from typing import Literal
 
 import numpy as np
 
@@ -20,8 +21,8 @@ from studio.results import ResultsRecord
 _STEP = re.compile(r"([^.\[\]]+)|\[(-?\d+)\]|\[(-?\d*):(-?\d*)\]")
 
 
-# ``paper.values`` (before issue 18): each documented name stands for a claim on these paths
-_VALUES = {
+# ``paper.values``: each documented name stands for a claim on these paths
+_VALUES: dict[str, tuple[str, str, Literal["value", "peak"]]] = {
     "l1_error": ("reduction.baselines.paper.error", "", "value"),
     "steady_state_error": ("reduction.norms.paper.steady_state_error", "", "value"),
     "settling_time": ("control.designs.paper.simulation.rom.nominal.metrics.settling_time", "s", "value"),
@@ -63,11 +64,16 @@ _VALUES = {
 def claims_of(problem: Problem) -> list[Claim]:
     """``paper.claims``, then a claim for each ``paper.values`` name whose path no claim names."""
     paper = problem.paper
+    if paper is None:
+        return []
     claims = list(paper.claims)
     named = {c.quantity for c in claims}
     for name, printed in paper.values.items():
-        path, unit, statistic = _VALUES.get(name, (None, "", "value"))
-        if path is not None and path not in named:
+        known = _VALUES.get(name)
+        if known is None:
+            continue
+        path, unit, statistic = known
+        if path not in named:
             claims.append(
                 Claim(
                     quantity=path,

@@ -193,7 +193,7 @@ def analyse_loop(
     if isinstance(plant_d, control.StateSpace):
         ts, matrices = _state_space_of(plant_d)
         tau = delay_target(ts, delay_margin)
-        a = analyse_sampled_loop(R, S, sampled_state_space(*matrices, ts), delay, modulus_margin, tau)
+        a = analyse_sampled_loop(R, S, sampled_state_space(*matrices, ts), delay, modulus_margin, tau)  # type: ignore[call-arg]
     else:
         A, B, ts = _discrete_plant(plant_d)
         tau = delay_target(ts, delay_margin)

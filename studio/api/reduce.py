@@ -95,4 +95,5 @@ def reduce(
         {"name": "api", "plant": {"transfer_function": {"num": num, "den": den}}, "reduction": spec}, "reduce"
     )
     built, hom = prepare_plant(problem, source="reduce")
+    assert problem.reduction is not None  # given just above
     return reduction_record(reduce_model(built.hom, hom.hankel_singular_values, problem.reduction))

@@ -45,7 +45,7 @@ def blocking_goal(data: SynthesisData, candidate: Candidate) -> Blocking:
     else:
         labels = inner.label_delay if goal == "delay_margin" else inner.label_modulus
         model = data.labels[int(labels[k])]
-    s = float(inner.s.value) if inner.s.value is not None else math.nan
+    s = float(inner.s.value) if inner.s is not None and inner.s.value is not None else math.nan
     return Blocking(goal=goal, model=model, frequency=float(data.w[k]), violation=s, fir_length=n, candidate=candidate)
 
 

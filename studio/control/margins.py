@@ -17,6 +17,7 @@ healthy for a loop that is not).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -247,7 +248,7 @@ def _analysis(
 ) -> LoopAnalysis:
     """The margins of a sampled loop (roots first: an unstable loop gets no margins)."""
     rho = float(np.max(np.abs(loop.poles))) if loop.poles.size else 0.0
-    common = dict(
+    common: dict[str, Any] = dict(
         stable=rho < 1.0,
         poles=loop.poles,
         max_pole_modulus=rho,

@@ -49,6 +49,7 @@ def disturbance_final_value(data: SynthesisData, R, S) -> float:
             A, B = data.hom_polynomials
             G1 = poly.at_one(B) / poly.at_one(A)
         else:
+            assert data.hom_system is not None  # without coefficients the HOM comes as its state space
             G1 = complex(data.hom_system.response(np.array([1.0 + 0j]))[0]).real
         value = 1 / (1 + G1 * R1 / S1)
     return float(value) if np.isfinite(value) else 0.0
@@ -66,6 +67,7 @@ def disturbance_step(data: SynthesisData, R, S, steps: int) -> np.ndarray:
             return scipy.signal.lfilter(AS, P, np.ones(steps))
     from studio.control.closed_loop import disturbance_step_response
 
+    assert data.hom_system is not None
     return disturbance_step_response(R, S, data.hom_system, data.delay, steps)
 
 
@@ -77,6 +79,7 @@ def _controller_response(data: SynthesisData, R, S) -> np.ndarray:
 def _hom_response(data: SynthesisData) -> np.ndarray:
     if data.hom_response is not None:
         return data.hom_response
+    assert data.hom_polynomials is not None  # one of the two is always given
     A, B = data.hom_polynomials
     fr = lambda p: poly.frequency_response(p, data.w, data.sampling_time)  # noqa: E731
     return fr(poly.shift(B, data.delay)) / fr(A)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import fields
+from typing import Any
 
 import numpy as np
 
@@ -77,11 +78,12 @@ def margins_record(a: LoopAnalysis, modulus_target: float, delay_target: float) 
     ok = a.stable and a.modulus_margin is not None and a.modulus_margin >= modulus_target
     ok = ok and meets(a.delay_margin, delay_target)
     skipped = set(LISTS) | set(JUDGED) | set(RENAMED)
-    copied = {f.name: getattr(a, f.name) for f in fields(model.Margins) if f.name not in skipped}
+    copied: dict[str, Any] = {f.name: getattr(a, f.name) for f in fields(model.Margins) if f.name not in skipped}
+    lists: dict[str, Any] = {name: np.asarray(getattr(a, name), float) if a.stable else None for name in LISTS}
     return model.Margins(
         **copied,
         **{name: getattr(a, source) for name, source in RENAMED.items()},
-        **{name: np.asarray(getattr(a, name), float) if a.stable else None for name in LISTS},
+        **lists,
         meets_targets=bool(ok),
         grid_points=int(a.frequencies.size),
         note=None if a.stable else "unstable closed loop: margins are undefined",

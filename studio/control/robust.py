@@ -143,7 +143,7 @@ def robust_design(
         status=problem.status,
         solver=problem.solver_stats.solver_name,
         seconds=time.perf_counter() - t0,
-        sup_peak_db=float(20 * np.log10(gamma.value)),
+        sup_peak_db=float(20 * np.log10(float(gamma.value))),  # type: ignore[arg-type]
         grid_points=w.size,
     )
 

@@ -195,6 +195,7 @@ def synthesise_design(
     if not feasible:
         raise _infeasible(data, outcomes, spec, where)
     best = _best(feasible, spec.objective)
+    assert best.q is not None and best.fir_length is not None and best.objective is not None  # feasible
     P = closed_loop_for(data, best.candidate)
     R, S = controller_of(data, P, best.q)
     sol = central_controller(data, P)

@@ -14,6 +14,7 @@ from studio.errors import ProblemError
 from studio.infra.engine import LOCAL, Engine
 from studio.model.rules import delay_target, goal_met
 from studio.plant.discretise import DiscreteTransferFunction
+from studio.plant.sampled import SampledStateSpace
 from studio.plant.transfer import TransferFunction
 from studio.problem.schema import ControlSpec, GivenDesign, PolePlacementDesign, RobustDesign, SynthesisDesign
 
@@ -54,113 +55,144 @@ class Models:
     engine: Engine = LOCAL  # where a synthesis runs its candidates
 
 
+ORDER = ("pole_placement", "given", "robust", "synthesis")  # a robust design refines a central one made before it
+
+
+@dataclass(frozen=True)
+class _DesignModels:
+    """The polynomial models designs are made on (the ROM, published ROMs, the HOM where its
+    coefficient list is accurate) and the HOM's sampled state space they are all checked on."""
+
+    polynomials: dict[str, tuple[np.ndarray, np.ndarray]]
+    discrete: tuple[str, ...]  # the ROM's and HOM's names among them, analysed for every design
+    hom: SampledStateSpace
+    hom_coefficient_error: float
+
+    def of(self, name: str, model: str) -> tuple[np.ndarray, np.ndarray]:
+        if model == "hom" and "hom" not in self.polynomials:
+            raise ProblemError(
+                f"control.designs.{name}.model: the HOM's sampled model has no accurate coefficient list "
+                f"(off by {self.hom_coefficient_error:.2g} of its peak): design on the rom (got 'hom')"
+            )
+        if model not in self.polynomials:
+            raise ProblemError(f"control.designs.{name}.model: no such model here (got {model!r})")
+        return self.polynomials[model]
+
+
 def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
     """Design and analyse every design in ``spec.designs`` (:mod:`studio.simulate.stage` simulates them).
 
     Pole-placement designs first, then given ones, then robust ones (they refine a central one).
     """
-    ts, d = spec.sampling_time, spec.delay
-    # design models are polynomials (low order); the HOM is analysed as its sampled state space
-    discrete = {}
-    if models.hom_d.coefficients_accurate:
-        discrete["hom"] = poly.plant_polynomials(models.hom_d)
-    if models.rom_d is not None:
-        discrete["rom"] = poly.plant_polynomials(models.rom_d)
-
-    design_models = {**discrete, **{k: poly.plant_polynomials(g) for k, g in models.published.items()}}
-
-    def plant_of(name: str, model: str):
-        if model == "hom" and "hom" not in design_models:
-            raise ProblemError(
-                f"control.designs.{name}.model: the HOM's sampled model has no accurate coefficient list "
-                f"(off by {models.hom_d.coefficient_error:.2g} of its peak): design on the rom (got 'hom')"
-            )
-        if model not in design_models:
-            raise ProblemError(f"control.designs.{name}.model: no such model here (got {model!r})")
-        return design_models[model]
-
-    order = sorted(
-        spec.designs, key=lambda n: ("pole_placement", "given", "robust", "synthesis").index(spec.designs[n].type)
-    )
+    plants = _design_models(models)
     controllers: dict[str, RST] = {}
     robust_results: dict[str, RobustResult] = {}
-    syntheses = {}
-    for name in order:
+    syntheses: dict = {}  # name -> control.search.SynthesisResult
+    for name in sorted(spec.designs, key=lambda n: ORDER.index(spec.designs[n].type)):
         design = spec.designs[name]
-        where = f"control.designs.{name}"
-        if isinstance(design, PolePlacementDesign):
-            A, B = plant_of(name, design.model)
-            controllers[name] = pole_placement(design, A, B, d, ts, where)
-        elif isinstance(design, GivenDesign):
-            A, B = plant_of(name, design.model)
-            controllers[name] = given(design, A, B, d, ts, design.model)
-        elif isinstance(design, RobustDesign):
-            central = controllers[design.central]
-            A, B = plant_of(name, spec.designs[design.central].model)
-            result = robust_design(central, design, A, B, models.hom_d.ss, d, ts, where)
-            robust_results[name] = result
-            controllers[name] = result.controller
+        if isinstance(design, RobustDesign):
+            robust_results[name] = _robust(name, design, spec, plants, controllers)
+            controllers[name] = robust_results[name].controller
         elif isinstance(design, SynthesisDesign):
-            from studio.control.search import synthesise_design
-
-            A, B = plant_of(name, design.model)
-            others = {k: v for k, v in design_models.items() if k != design.model}
-            scenarios = models.scenarios[: design.scenarios] if "uncertainty" in (design.robust_over or ()) else ()
-            result = synthesise_design(
-                design,
-                name,
-                A,
-                B,
-                d,
-                ts,
-                others,
-                scenarios,
-                models.hom_d.ss,
-                discrete.get("hom"),
-                models.engine,
-            )
-            syntheses[name] = result
-            controllers[name] = result.controller
-
+            syntheses[name] = _synthesised(name, design, spec, plants, models)
+            controllers[name] = syntheses[name].controller
+        else:
+            controllers[name] = _placed(name, design, spec, plants)
     targets = _targets(spec)
     designs = {}
-    for name in spec.designs:
-        design, ctl = spec.designs[name], controllers[name]
-        # a robust design is verified on a grid ten times denser than the one it was designed on
-        points = GRID_POINTS
-        if isinstance(design, RobustDesign):
-            points = max(GRID_POINTS, 10 * design.grid_points)
-        elif isinstance(design, SynthesisDesign):
-            points = max(GRID_POINTS, 10 * design.search.grid_points)
-        tm, td = targets["modulus_margin"], targets["delay_margin"]
-        margins = {}
-        extra = (
-            [m for m in (design.robust_over or ()) if m in design_models] if isinstance(design, SynthesisDesign) else []
-        )
-        for model in dict.fromkeys((*discrete, ctl.design_model, *extra, "hom")):  # the HOM on its sampled state space
-            if model == "hom":
-                margins[model] = analyse_sampled_loop(ctl.R, ctl.S, models.hom_d.ss, d, tm, td, points)
-            else:
-                A, B = design_models[model]
-                margins[model] = analyse_loop(ctl.R, ctl.S, A, B, d, ts, tm, td, points)
-        against = None
-        if isinstance(design, GivenDesign) and design.bezout_against is not None:
-            target_P = controllers[design.bezout_against].P
-            residual = poly.add(ctl.P, -target_P)
-            against = {"design": design.bezout_against, "P": target_P, "residual": float(np.max(np.abs(residual)))}
+    for name, design in spec.designs.items():
+        ctl = controllers[name]
+        margins = _margins_on_every_model(design, ctl, spec, plants, targets)
         summary = None
-        if name in syntheses:
-            summary = _synthesis_summary(design, syntheses[name], margins, models, d, ts)
+        if isinstance(design, SynthesisDesign):
+            summary = _synthesis_summary(design, syntheses[name], margins, models, spec.delay, spec.sampling_time)
         designs[name] = DesignResult(
             name=name,
             kind=design.type,
             controller=ctl,
             margins=margins,
             robust=robust_results.get(name),
-            bezout_against=against,
+            bezout_against=_bezout_against(design, ctl, controllers),
             synthesis=summary,
         )
-    return ControlResult(sampling_time=ts, delay=d, designs=designs, targets=targets)
+    return ControlResult(sampling_time=spec.sampling_time, delay=spec.delay, designs=designs, targets=targets)
+
+
+def _design_models(models: Models) -> _DesignModels:
+    """Design models are polynomials (low order); the HOM is analysed as its sampled state space."""
+    discrete = {}
+    if models.hom_d.coefficients_accurate:
+        discrete["hom"] = poly.plant_polynomials(models.hom_d)
+    if models.rom_d is not None:
+        discrete["rom"] = poly.plant_polynomials(models.rom_d)
+    published = {k: poly.plant_polynomials(g) for k, g in models.published.items()}
+    assert models.hom_d.ss is not None  # every sampled HOM keeps its state space
+    return _DesignModels({**discrete, **published}, tuple(discrete), models.hom_d.ss, models.hom_d.coefficient_error)
+
+
+def _placed(name: str, design, spec: ControlSpec, plants: _DesignModels) -> RST:
+    """A pole-placement or given design on its model."""
+    A, B = plants.of(name, design.model)
+    if isinstance(design, PolePlacementDesign):
+        return pole_placement(design, A, B, spec.delay, spec.sampling_time, f"control.designs.{name}")
+    return given(design, A, B, spec.delay, spec.sampling_time, design.model)
+
+
+def _robust(name: str, design: RobustDesign, spec: ControlSpec, plants: _DesignModels, controllers) -> RobustResult:
+    """The convex refinement of a central design, on the central design's model."""
+    central = spec.designs[design.central]
+    assert not isinstance(central, RobustDesign)  # the schema refuses a robust central design
+    A, B = plants.of(name, central.model)
+    return robust_design(
+        controllers[design.central], design, A, B, plants.hom, spec.delay, spec.sampling_time, f"control.designs.{name}"
+    )
+
+
+def _synthesised(name: str, design: SynthesisDesign, spec: ControlSpec, plants: _DesignModels, models: Models):
+    """A design from goals, its candidates run on the models' engine."""
+    from studio.control.search import synthesise_design
+
+    A, B = plants.of(name, design.model)
+    others = {k: v for k, v in plants.polynomials.items() if k != design.model}
+    scenarios = models.scenarios[: design.scenarios] if "uncertainty" in (design.robust_over or ()) else ()
+    hom_polynomials = plants.polynomials.get("hom") if "hom" in plants.discrete else None
+    return synthesise_design(
+        design, name, A, B, spec.delay, spec.sampling_time, others, scenarios, plants.hom, hom_polynomials,
+        models.engine,
+    )  # fmt: skip
+
+
+def _margins_on_every_model(design, ctl: RST, spec: ControlSpec, plants: _DesignModels, targets: dict) -> dict:
+    """The loop on the ROM, the design model, a synthesis's ``robust_over`` models and the HOM
+    (on its sampled state space), each on a grid ten times denser than a robust design's own."""
+    points = GRID_POINTS
+    if isinstance(design, RobustDesign):
+        points = max(GRID_POINTS, 10 * design.grid_points)
+    elif isinstance(design, SynthesisDesign):
+        points = max(GRID_POINTS, 10 * design.search.grid_points)
+    tm, td, d, ts = targets["modulus_margin"], targets["delay_margin"], spec.delay, spec.sampling_time
+    extra = (
+        [m for m in (design.robust_over or ()) if m in plants.polynomials]
+        if isinstance(design, SynthesisDesign)
+        else []
+    )
+    margins = {}
+    for model in dict.fromkeys((*plants.discrete, ctl.design_model, *extra, "hom")):
+        if model == "hom":
+            margins[model] = analyse_sampled_loop(ctl.R, ctl.S, plants.hom, d, tm, td, points)
+        else:
+            A, B = plants.polynomials[model]
+            margins[model] = analyse_loop(ctl.R, ctl.S, A, B, d, ts, tm, td, points)
+    return margins
+
+
+def _bezout_against(design, ctl: RST, controllers: dict[str, RST]) -> dict | None:
+    """A given design's P set against another design's (the paper's printed R, S check)."""
+    if not isinstance(design, GivenDesign) or design.bezout_against is None:
+        return None
+    target_P = controllers[design.bezout_against].P
+    residual = poly.add(ctl.P, -target_P)
+    return {"design": design.bezout_against, "P": target_P, "residual": float(np.max(np.abs(residual)))}
 
 
 def _targets(spec: ControlSpec) -> dict:

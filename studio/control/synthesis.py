@@ -34,6 +34,7 @@ that cannot be met and the scenario bound in :mod:`studio.control.certificates`.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -131,19 +132,20 @@ class InnerProblem:
         sup = modulus(-fr(poly.mul(d.A, sol.R)), -fr(poly.mul(d.A, d.A, HSR))) if needs_sup else None
         a1, a2, self.label_modulus, self.label_delay = d.envelopes()
         gap = d.delay_gap()
-        slack = self.s if elastic else 0
+        slack: Any = self.s if elastic else 0
         dM, smax = d.modulus_margin, d.sup_max
+        sup_: Any = sup
         self.constraints = {  # (goal, where) -> constraint over the grid
             ("modulus_margin", "design"): dM * syp <= 1 + slack,
             ("delay_margin", "design"): cp.multiply(gap, typ) <= 1 + slack,
         }
         if smax is not None:
-            self.constraints[("sup_max_db", "design")] = sup / smax <= 1 + slack
+            self.constraints[("sup_max_db", "design")] = sup_ / smax <= 1 + slack
         if d.labels:
             self.constraints[("modulus_margin", "models")] = dM * syp + cp.multiply(a1, typ) <= 1 + slack
             self.constraints[("delay_margin", "models")] = cp.multiply(a2, typ) <= 1 + slack
             if smax is not None:
-                self.constraints[("sup_max_db", "models")] = sup / smax + cp.multiply(a1, typ) <= 1 + slack
+                self.constraints[("sup_max_db", "models")] = sup_ / smax + cp.multiply(a1, typ) <= 1 + slack
         extra = []
         if elastic:
             objective = cp.Minimize(self.s)

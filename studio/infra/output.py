@@ -109,7 +109,7 @@ class OutputFolder:
 
 
 @contextlib.contextmanager
-def staged_output(target: str | Path, keep: tuple[str, ...] = ()):
+def staged_output(target: str | Path | OutputFolder, keep: tuple[str, ...] = ()):
     """Stage a new set of files for ``target``: committed when the block ends, discarded on any error.
 
     Yields the :class:`OutputFolder`; write into its ``staging`` folder.

@@ -22,7 +22,7 @@ import math
 import types
 import typing
 from functools import cache
-from typing import Annotated, Any, Union
+from typing import Annotated, Any, NoReturn, Union
 
 import numpy as np
 
@@ -162,7 +162,7 @@ def finite_or_none(x) -> float | None:
     return None if x is None else _finite(x)
 
 
-def _fail(source: str, path: str, message: str):
+def _fail(source: str, path: str, message: str) -> NoReturn:
     raise ProblemError(f"{source}: {path or '<top level>'}: {message}")
 
 

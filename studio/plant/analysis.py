@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from studio.model.check import Check
 from studio.plant.gramians import gramians, hankel_singular_values, hsv_check, hsv_second_method
 from studio.plant.realisation import (
     StateSpace,
@@ -52,7 +53,7 @@ class HomAnalysis:
     minimality: Minimality
     unstable_order: int = 0  # unstable or marginal poles (integrators), kept exactly by every ROM
     realisation_condition: float = 1.0  # bound on the condition number of the block-diagonalising transform
-    checks: tuple[dict, ...] = ()
+    checks: tuple[Check, ...] = ()
 
 
 def analyse_hom(tf: TransferFunction) -> HomAnalysis:
@@ -119,7 +120,7 @@ def _minimality(tf, poles, zeros, realisation, hsv, stable: bool, hsv_error: flo
         distance = np.full(poles.size, np.inf)
     # the realisation a naive tool would test: the companion form of the coefficients, or the
     # state space exactly as the user gave it
-    naive = companion_realisation(tf) if tf.ss is None else StateSpace(*tf.ss, "as given")
+    naive = companion_realisation(tf) if tf.ss is None else StateSpace(*tf.ss, "as given")  # type: ignore[call-arg]
     naive_name = "companion realisation" if tf.ss is None else "given state space"
     ctrb = _krylov(naive.A, naive.B, tf.order)
     ctrb_sv = np.linalg.svd(ctrb, compute_uv=False) if tf.order else np.ones(1)

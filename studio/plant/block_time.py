@@ -51,8 +51,9 @@ def _uniform_runs(t: np.ndarray) -> list[tuple[int, int]]:
     d = np.diff(t)
     scale = np.max(np.abs(t)) or 1.0
     change = np.nonzero(np.abs(np.diff(d)) > 1e-9 * scale)[0] + 1  # d[i] differs from d[i-1]
-    runs, start = [], 0
-    for k in change:
+    runs: list[tuple[int, int]] = []
+    start = 0
+    for k in change.tolist():
         # points start..k share the step d[start]; point k+1 begins a new step
         runs.append((start, k + 1))
         start = k + 1

@@ -115,11 +115,11 @@ class BlockModal:
         """Geometric mean over the points ``s`` of sum |part(s)| / |G(s)|: 1 when no part cancels another."""
         s = np.asarray(s, complex)
         with np.errstate(divide="ignore", invalid="ignore"):
-            terms = [np.full(s.size, complex(self.D))]
+            parts = [np.full(s.size, complex(self.D))]
             if self.poles.size:
-                terms += list((self.residues[None, :] / (s[:, None] - self.poles[None, :])).T)
-            terms += [blk.response(s) for blk in self.blocks]
-            terms = np.array(terms)
+                parts += list((self.residues[None, :] / (s[:, None] - self.poles[None, :])).T)
+            parts += [blk.response(s) for blk in self.blocks]
+            terms = np.array(parts)
             ratio = np.sum(np.abs(terms), axis=0) / np.abs(np.sum(terms, axis=0))
         ratio = ratio[np.isfinite(ratio) & (ratio > 0)]
         return float(np.exp(np.mean(np.log(ratio)))) if ratio.size else 1.0

@@ -36,5 +36,6 @@ def build_plant(spec: PlantSpec, base: Path | None = None) -> Plant:
         return Plant(hom=TransferFunction.from_zpk(z, p, spec.zpk.gain), delay=spec.delay)
     if spec.state_space is not None:
         return Plant(hom=state_space_plant(*state_space_matrices(spec.state_space, base)), delay=spec.delay)
+    assert spec.physical is not None  # the schema asks for exactly one plant form
     chain = antiroll_bar_actuator(spec.physical.parameters)
     return Plant(hom=chain.output, chain=chain, delay=spec.delay)

@@ -37,13 +37,19 @@ class DiscreteTransferFunction:
         return self.num is not None
 
     def poles(self) -> np.ndarray:
-        if self.num is None:
-            return self.ss.poles
+        if self.num is None or self.den is None:
+            return self._state_space.poles
         return np.roots(self.den).astype(complex)
+
+    @property
+    def _state_space(self) -> SampledStateSpace:
+        """The sampled state space, which a model without coefficients always has."""
+        assert self.ss is not None
+        return self.ss
 
     def zeros(self) -> np.ndarray:
         if self.num is None:
-            return self.ss.zeros()
+            return self._state_space.zeros()
         return (
             np.roots(np.trim_zeros(self.num, "f")).astype(complex)
             if np.count_nonzero(self.num) > 1
@@ -52,8 +58,8 @@ class DiscreteTransferFunction:
 
     def __call__(self, z) -> np.ndarray:
         z = np.asarray(z, dtype=complex)
-        if self.num is None:
-            return self.ss.response(z)
+        if self.num is None or self.den is None:
+            return self._state_space.response(z)
         return np.polyval(self.num, z) / np.polyval(self.den, z)
 
 

@@ -211,7 +211,7 @@ def _cascade(zeros: np.ndarray, poles: np.ndarray, gain: float):
     scaled, rest = [], abs(gain)
     for num, den in sections:
         w = abs(den[-1]) ** (1 / (den.size - 1)) if den[-1] != 0 else 1.0
-        level = abs(np.polyval(num, 1j * w) / np.polyval(den, 1j * w)) or 1.0
+        level = float(abs(np.polyval(num, 1j * w) / np.polyval(den, 1j * w))) or 1.0
         scaled.append((num / level, den))
         rest *= level
     share = rest ** (1 / max(len(sections), 1))

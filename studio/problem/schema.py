@@ -233,6 +233,7 @@ class PublishedModel(Strict):
     error: Finite | None = None
     criterion: Literal["l1", "ise", "h2", "hinf"] | None = None
     source: str = ""
+    label: str | None = Field(None, max_length=200)  # its name in the report's legends and tables (default: its key)
 
 
 class ReductionSpec(Strict):
@@ -317,11 +318,14 @@ class SimulationSpec(Strict):
     seed: Seed = 0
 
 
-REPORT_FORMATS = ("html", "pdf")  # every format a report can be written in, and the default
+REPORT_FORMATS: tuple[Literal["html", "pdf"], ...] = (
+    "html",
+    "pdf",
+)  # every format a report can be written in, the default
 
 
 class ReportSpec(Strict):
-    formats: list[Literal["html", "pdf"]] = list(REPORT_FORMATS)
+    formats: list[Literal["html", "pdf"]] = ["html", "pdf"]  # REPORT_FORMATS
     interactive: bool = (
         True  # report.html's figures as Plotly plots (about 6 MB), or as the PDF's SVGs (well under 1 MB)
     )
@@ -335,7 +339,7 @@ class DiscreteCoefficients(Strict):
 
 
 class Claim(Strict):
-    """One printed number and the results.json value it is checked against (issue 18).
+    """One printed number and the results.json value it is checked against.
 
     ``quantity`` is a results.json path: keys joined by dots, list items by ``[i]`` (``[-1]``
     the last), e.g. ``control.designs.paper.simulation.hom.nominal.signals.roll_moment[-1]``.

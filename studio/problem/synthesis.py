@@ -1,4 +1,4 @@
-"""The ``synthesis`` design type: an RST design from goals (issue 17)."""
+"""The ``synthesis`` design type: an RST design from goals."""
 
 from __future__ import annotations
 

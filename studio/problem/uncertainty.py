@@ -37,7 +37,8 @@ class NormalDistribution(Strict):
 def _distribution(value) -> str | None:
     if isinstance(value, dict):
         return next((k for k in ("relative", "uniform", "normal") if k in value), None)
-    return {RelativeRange: "relative", UniformRange: "uniform", NormalDistribution: "normal"}.get(type(value))
+    kinds: dict[type, str] = {RelativeRange: "relative", UniformRange: "uniform", NormalDistribution: "normal"}
+    return kinds.get(type(value))
 
 
 UncertainParameter = Annotated[
@@ -90,7 +91,7 @@ class UncertaintySpec(Strict):
     def _grid_points_product(self) -> int:
         total = 1
         for name in self.parameters:
-            total *= self.points[name] if isinstance(self.points, dict) else self.points
+            total *= self.points[name] if isinstance(self.points, dict) else (self.points or 1)
         return total
 
     @property

@@ -17,6 +17,7 @@ such ROMs are never good, and their sums of exponentials lose every digit.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -51,7 +52,7 @@ class BatchFitness:
     def build(cls, hom: BlockModal, rom: RomParametrisation, criterion: str) -> BatchFitness:
         """``hom``: the (normalised, stable) block-modal system the ROM is fitted to."""
         mags = np.abs(hom.eigenvalues)
-        common = {"pole_range": (mags.min() / POLE_RANGE, mags.max() * POLE_RANGE)}
+        common: dict[str, Any] = {"pole_range": (mags.min() / POLE_RANGE, mags.max() * POLE_RANGE)}
         if criterion == "l1":
             t = ga_time_grid(hom)
             weights = np.full(t.size, t[1] - t[0])
@@ -68,6 +69,7 @@ class BatchFitness:
             if self.criterion == "l1":
                 value = self._l1(poles, residues)
             elif self.criterion == "hinf":
+                assert self.w is not None and self.G_hom_jw is not None
                 resp = np.sum(residues[:, :, None] / (1j * self.w[None, None, :] - poles[:, :, None]), axis=1)
                 value = np.max(np.abs(self.G_hom_jw[None, :] - resp), axis=1)
             else:

@@ -217,18 +217,18 @@ def adaptive_grid(e: ErrorSignal, horizon: float, per_timescale: int = SAMPLES_P
         amp = np.linalg.norm(blk.b) * np.linalg.norm(blk.c) * BLOCK_AMPLITUDE
         fade += list(np.log(np.maximum(amp / (1e-16 * peak), 1.0)) / (-lam.real))
         scales += list(timescales(lam))
-    fade, scales = np.asarray(fade, float), np.asarray(scales, float)
-    breaks = np.unique(np.clip(np.concatenate([[0.0], fade, [horizon]]), 0.0, horizon))
+    fades, spans = np.asarray(fade, float), np.asarray(scales, float)
+    breaks = np.unique(np.clip(np.concatenate([[0.0], fades, [horizon]]), 0.0, horizon))
     pieces, total = [], 0
     for a, b in zip(breaks[:-1], breaks[1:]):
-        alive = fade > a
-        step = (np.min(scales[alive]) if np.any(alive) else b - a) / per_timescale
+        alive = fades > a
+        step = (np.min(spans[alive]) if np.any(alive) else b - a) / per_timescale
         n = max(int(np.ceil((b - a) / step)), 1) if np.isfinite(step) and step > 0 else 1
         total += n
         if total > MAX_GRID:
             raise NumericalError(
                 f"the error signal is too stiff to integrate: more than {MAX_GRID} grid points over the horizon "
-                f"{horizon:.3g} s (fastest timescale {np.min(scales):.3g} s)"
+                f"{horizon:.3g} s (fastest timescale {np.min(spans):.3g} s)"
             )
         pieces.append(np.linspace(a, b, n + 1)[:-1])
     work = total * sum(blk.A.shape[0] ** 2 for blk in e.blocks)
@@ -336,7 +336,9 @@ def error_norms_between(
             failures.extend((name, str(exc)) for name in names)
             return None
 
-    hinf, w_peak, sweep = float("nan"), float("nan"), None
+    hinf: float | None = float("nan")
+    w_peak: float | None = float("nan")
+    sweep = None
     if want("hinf"):
         hinf, w_peak = guarded(("hinf",), lambda: hinf_norm(e.system)) or (None, None)
         if only is None:  # the sweep checks the value; an optimiser asking for the criterion alone needs no check
@@ -369,19 +371,9 @@ def error_norms_between(
                 ise, h2, gram = gram, float(np.sqrt(max(gram, 0.0))), None
                 failures = [f for f in failures if f[0] not in ("ise", "h2")]
     return Norms(
-        l1=l1,
-        l1_tail_bound=tail,
-        horizon=T,
-        zero_crossings=n_cross,
-        ise=ise,
-        h2=h2,
-        hinf=hinf,
-        hinf_frequency=w_peak,
-        steady_state_error=sse,
-        ise_gramian=gram,
-        hinf_sweep=sweep,
-        failures=tuple(failures),
-    )
+        l1=l1, l1_tail_bound=tail, horizon=T, zero_crossings=n_cross, ise=ise, h2=h2, hinf=hinf,
+        hinf_frequency=w_peak, steady_state_error=sse, ise_gramian=gram, hinf_sweep=sweep, failures=tuple(failures),
+    )  # fmt: skip
 
 
 def unmatched_norms(hom: TransferFunction, rom: TransferFunction) -> Norms:
@@ -393,13 +385,6 @@ def unmatched_norms(hom: TransferFunction, rom: TransferFunction) -> Norms:
     on_axis = bool(lam.size) and bool(np.any(np.abs(lam.real) <= 1e-12 * max(float(np.max(np.abs(lam))), 1.0)))
     hinf, w = (float("inf"), 0.0) if on_axis else hinf_norm(system)
     return Norms(
-        l1=None,
-        l1_tail_bound=None,
-        horizon=None,
-        zero_crossings=None,
-        ise=None,
-        h2=None,
-        hinf=hinf,
-        hinf_frequency=w,
-        steady_state_error=float("nan"),
-    )
+        l1=None, l1_tail_bound=None, horizon=None, zero_crossings=None, ise=None, h2=None, hinf=hinf,
+        hinf_frequency=w, steady_state_error=float("nan"),
+    )  # fmt: skip

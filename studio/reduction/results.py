@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from studio.model import reduction as model
 from studio.reduction.stage import ReductionRun
 
@@ -35,15 +37,20 @@ def reduction_record(r: ReductionRun, notes: tuple[str, ...] = ()) -> model.Redu
     hybrid = None
     if r.hybrid is not None:
         ref = r.refinement
+        assert ref is not None  # a hybrid is a refinement's outcome
         hybrid = model.HybridModel(
             num=r.hybrid.tf.num,
             den=r.hybrid.tf.den,
             error=r.hybrid.error,
             seconds=r.hybrid.seconds,
-            ipopt=model.Ipopt(ref.status, ref.success, ref.iterations, ref.rounds, ref.seconds, list(ref.history)),
+            ipopt=model.Ipopt(
+                ref.status, ref.success, ref.iterations, ref.rounds, ref.seconds, np.asarray(ref.history, float)
+            ),
             gradient_norm=ref.gradient_norm,
             start=r.hybrid_start,
-            improvement_over_ga=(r.ga.error - r.hybrid.error) / r.ga.error if r.ga.error else None,
+            improvement_over_ga=(r.ga.error - r.hybrid.error) / r.ga.error
+            if r.ga.error and r.hybrid.error is not None
+            else None,
         )
     return model.Reduction(
         criterion=r.criterion,

@@ -85,7 +85,7 @@ class RomParametrisation:
         den = np.ones(1)
         for f in factors:
             den = np.polymul(den, f)
-        num = np.zeros(1)
+        num: np.ndarray = np.zeros(1)
         for i, n in enumerate(numerators):
             rest = np.ones(1)
             for j, f in enumerate(factors):

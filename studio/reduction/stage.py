@@ -12,7 +12,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from studio.errors import NumericalError
 from studio.model.check import Check
 from studio.plant.blocks import BlockModal
 from studio.plant.realisation import block_realisation
@@ -22,14 +21,14 @@ from studio.reduction.baselines import balanced_truncation, hankel_lower_bound
 from studio.reduction.checks import check, reduction_checks
 from studio.reduction.fitness import BatchFitness
 from studio.reduction.ga import GAResult, run_ga
+from studio.reduction.hybrid import NO_HYBRID, choose_hybrid
 from studio.reduction.norms import Norms, error_norms_between, unmatched_norms
-from studio.reduction.refine import POLE_SPAN, RefineResult, refine
+from studio.reduction.refine import RefineResult
 from studio.reduction.rom import RomParametrisation
-from studio.reduction.target import build_target, rescale_tf
+from studio.reduction.setting import Setting, reduction_setting
+from studio.reduction.target import rescale_tf
 
 BOUNDED_BY_HSV = ("l1", "hinf")
-HOPELESS = 10.0  # a start this many times worse than the best one is not refined
-TIE = 1e-9  # relative difference below which two optima found from different starts are the same
 
 
 @dataclass(frozen=True)
@@ -69,7 +68,7 @@ class ReductionRun:
     @property
     def rom(self) -> TransferFunction:
         """The ROM later stages use: the hybrid, or the GA's if refinement is off or failed."""
-        return (self.hybrid if self.rom_name == "hybrid" else self.ga).tf
+        return self.hybrid.tf if self.rom_name == "hybrid" and self.hybrid is not None else self.ga.tf
 
 
 def reduce_model(
@@ -91,170 +90,35 @@ def reduce_model(
     >>> bool(r.hybrid.error <= r.ga.error)
     True
     """
-    target = build_target(hom)
-    notes: list[str] = []
-    if target.feedthrough:
-        notes.append(f"the HOM's feedthrough D = {target.feedthrough:.6g} is carried by every ROM unchanged")
-    n_u = target.unstable_order
-    order = spec.order - n_u
-    if order < 1:
-        raise NumericalError(
-            f"reduction: order {spec.order} leaves no state for the stable part after the {n_u} unstable or marginal poles"
-        )
-    if n_u:
-        shown = ", ".join(f"{p.real:.4g}{p.imag:+.4g}j" for p in target.unstable_poles[:4])
-        notes.append(
-            f"the HOM has {n_u} unstable or marginal pole(s) ({shown}): kept exactly in every ROM; the stable part is "
-            f"reduced to order {order} and the reported errors are those of the stable part"
-        )
-    stable = target.stable
-    dc = None
-    if spec.match_dc_gain:
-        dc = float(stable(np.zeros(1))[0].real)
-    param = RomParametrisation(order, dc)
-    criterion = spec.criterion
-    horizon = spec.horizon * target.time_scale if spec.horizon is not None else None
-
-    def error_of(tf: TransferFunction) -> float:
-        """The accurate criterion of a normalised stable ROM (inf where it cannot be computed)."""
-        try:
-            v = error_norms_between(stable, block_realisation(tf), horizon, only=criterion).value(criterion)
-        except NumericalError:
-            return np.inf
-        return float(v) if v is not None and np.isfinite(v) else np.inf
-
-    def accurate(genes) -> float:
-        return error_of(param.transfer_function(genes))
-
-    rng = np.random.default_rng(spec.ga.seed)
+    setting = reduction_setting(hom, spec)
+    target, stable, param, criterion, notes = (
+        setting.target,
+        setting.stable,
+        setting.param,
+        spec.criterion,
+        setting.notes,
+    )
     t0 = time.perf_counter()
     ga_run = run_ga(
         BatchFitness.build(stable, param, criterion),
         initial_range(stable, param),
         spec.ga,
-        rng,
+        np.random.default_rng(spec.ga.seed),
         on_generation=on_generation,
     )
     ga_seconds = time.perf_counter() - t0
     ga_stable = param.transfer_function(ga_run.best)
+    bt_stable = balanced_truncation(stable, setting.order)
+    baselines_n = _baselines_of_the_order(setting, spec, bt_stable)
+    outcome = choose_hybrid(setting, spec, ga_run.best, ga_stable, baselines_n) if spec.refine.enabled else NO_HYBRID
+    notes += outcome.notes
+    hybrid_stable, refinement, start = outcome.model, outcome.refinement, outcome.start
+    rom_name = "hybrid" if refinement is not None else "ga"
+    hybrid_seconds = ga_seconds + outcome.seconds if refinement is not None else None
+    n_u, order = setting.unstable_order, setting.order
 
-    bt_stable = balanced_truncation(stable, order)
-    hybrid_stable, refinement, rom_name, start = None, None, "ga", None
-    hybrid_seconds = None
-
-    # the baselines of the ROM's order, in normalised units: starts for IPOPT, and models the hybrid must beat
-    baselines_n = {"balanced_truncation": bt_stable}
-    if n_u == 0 and not target.feedthrough:
-        for name, model in spec.published.items():
-            tf = TransferFunction.from_coefficients(model.num, model.den)
-            if tf.order == spec.order and tf.relative_degree >= 1 and np.all(tf.poles().real < 0):
-                baselines_n[name] = rescale_tf(tf, 1 / target.time_scale, 1 / target.gain_scale)
-    baseline_errors = {name: error_of(tf) for name, tf in baselines_n.items()}
-    ga_error = error_of(ga_stable)
-    if ga_error > baseline_errors["balanced_truncation"]:
-        notes.append(
-            f"the GA alone ({target.error_to_user(criterion, ga_error):.6g}) is worse than balanced truncation "
-            f"({target.error_to_user(criterion, baseline_errors['balanced_truncation']):.6g}): the hybrid's refinement "
-            "starts from the best of the GA, balanced truncation and the published ROMs of this order"
-        )
-    if spec.refine.enabled:
-        # IPOPT from the GA's best and from each baseline of this order; the best is the hybrid
-        starts = {"ga": ga_run.best}
-        for name, tf in baselines_n.items():
-            try:
-                starts[name] = param.from_transfer_function(tf)
-            except ValueError:
-                pass
-        runs = {}
-        start_errors = {"ga": ga_error, **baseline_errors}
-        best_start = min(start_errors[name] for name in starts)
-        skipped_ga = start_errors["ga"] > HOPELESS * best_start
-        for name, genes in starts.items():
-            if start_errors[name] > HOPELESS * best_start:
-                notes.append(
-                    f"IPOPT was not started from {name.replace('_', ' ')}: its error is more than {HOPELESS:g}x that of the "
-                    "best start, and a local method would not bring it back"
-                )
-                continue
-            try:
-                runs[name] = refine(
-                    stable,
-                    param,
-                    genes,
-                    criterion,
-                    accurate,
-                    spec.refine.max_iterations,
-                    spec.refine.tolerance,
-                    horizon,
-                )
-            except NumericalError as exc:
-                notes.append(f"the refinement from {name} failed: {exc}")
-        if runs:
-            start = better_start(runs)
-            refinement = runs[start]
-            hybrid_seconds = ga_seconds + sum(run.seconds for run in runs.values())
-            hybrid_stable = param.transfer_function(refinement.genes)
-            rom_name = "hybrid"
-            mags = np.abs(stable.eigenvalues)
-            rom_mags = np.abs(hybrid_stable.poles())
-            if np.any(rom_mags >= 0.99 * POLE_SPAN * mags.max()) or np.any(rom_mags <= 1.01 * mags.min() / POLE_SPAN):
-                notes.append(
-                    f"a hybrid ROM pole sits at the edge of the allowed range (within {POLE_SPAN:g}x of the HOM's slowest "
-                    "and fastest poles): the criterion would push it further, towards a ROM that mimics a feedthrough"
-                )
-            if not refinement.success:
-                notes.append(f"IPOPT returned {refinement.status}: the hybrid keeps the best point found before it")
-            if start != "ga" and (
-                not skipped_ga and "ga" not in runs or "ga" in runs and _beats(runs[start], runs["ga"])
-            ):
-                notes.append(
-                    f"the refinement from {start.replace('_', ' ')} ({target.error_to_user(criterion, runs[start].error):.6g}) "
-                    f"beat the one from the GA's best ({target.error_to_user(criterion, runs['ga'].error):.6g})"
-                    if "ga" in runs
-                    else f"the refinement from the GA's best failed; the hybrid starts from {start.replace('_', ' ')}"
-                )
-            # the GA's own model counts too: IPOPT starts inside its box bounds, and a GA best outside
-            # them is clipped first, which can make the start (and so the refinement) worse than the GA
-            candidates = {"ga": ga_error, **baseline_errors}
-            models = {"ga": ga_stable, **baselines_n}
-            best_baseline = min(candidates, key=candidates.get)
-            if candidates[best_baseline] < refinement.error:
-                # a model IPOPT could not start from (or not improve on) is the best found: it is the hybrid
-                hybrid_stable, start = models[best_baseline], best_baseline
-                label = "the GA's best" if best_baseline == "ga" else best_baseline.replace("_", " ")
-                notes.append(
-                    f"no refinement beat {label} "
-                    f"({target.error_to_user(criterion, candidates[best_baseline]):.6g}): the hybrid is that model"
-                )
-
-    stable_models: dict[str, BlockModal | None] = {
-        "ga": block_realisation(ga_stable),
-        **({"hybrid": block_realisation(hybrid_stable)} if hybrid_stable is not None else {}),
-        "balanced_truncation": block_realisation(bt_stable),
-    }
-    user_models = {
-        "ga": target.to_user(ga_stable),
-        **({"hybrid": target.to_user(hybrid_stable)} if hybrid_stable is not None else {}),
-        "balanced_truncation": target.to_user(bt_stable),
-    }
-    published = {}
-    for name, model in spec.published.items():
-        tf = TransferFunction.from_coefficients(model.num, model.den)
-        user_models[name] = tf
-        stable_models[name] = target.normalised_stable_part(tf)
-        if stable_models[name] is None:
-            notes.append(
-                f"the published model {name!r} does not keep the HOM's unstable part: time-domain errors undefined"
-            )
-        published[name] = {"source": model.source, "error": model.error, "criterion": model.criterion or criterion}
-
-    # every norm of every model, once, in normalised units, then in the user's
-    norms = {}
-    for name, system in stable_models.items():
-        if system is None:
-            norms[name] = unmatched_norms(hom, user_models[name])
-        else:
-            norms[name] = target.norms_to_user(error_norms_between(stable, system, horizon, required=criterion))
+    stable_models, user_models, published = _every_model(setting, spec, ga_stable, hybrid_stable, bt_stable)
+    norms = _every_norm(setting, hom, stable_models, user_models)
     ga_model = RunModel(user_models["ga"], norms["ga"].value(criterion), ga_seconds)
     hybrid = (
         RunModel(user_models["hybrid"], norms["hybrid"].value(criterion), hybrid_seconds)
@@ -295,22 +159,57 @@ def reduce_model(
     )
 
 
-def better_start(runs: dict) -> str:
-    """The refinement the hybrid takes: the lowest error, where two are tied (within
-    :data:`TIE`, the refinements' accuracy) the first of balanced truncation, the GA, then the
-    published ROMs. A tie decided by rounding would pick another start on another machine."""
-    preference = [k for k in ("balanced_truncation", "ga") if k in runs] + [
-        k for k in runs if k not in ("balanced_truncation", "ga")
-    ]
-    start = preference[0]
-    for name in preference[1:]:
-        if _beats(runs[name], runs[start]):
-            start = name
-    return start
+def _every_model(setting: Setting, spec: ReductionSpec, ga_stable, hybrid_stable, bt_stable):
+    """Every model of the run: normalised stable parts (None for a published model that does not
+    keep the HOM's unstable part), the same in the user's units, and the published models' sources."""
+    target = setting.target
+    stable_models: dict[str, BlockModal | None] = {
+        "ga": block_realisation(ga_stable),
+        **({"hybrid": block_realisation(hybrid_stable)} if hybrid_stable is not None else {}),
+        "balanced_truncation": block_realisation(bt_stable),
+    }
+    user_models = {
+        "ga": target.to_user(ga_stable),
+        **({"hybrid": target.to_user(hybrid_stable)} if hybrid_stable is not None else {}),
+        "balanced_truncation": target.to_user(bt_stable),
+    }
+    published = {}
+    for name, model in spec.published.items():
+        tf = TransferFunction.from_coefficients(model.num, model.den)
+        user_models[name] = tf
+        stable_models[name] = target.normalised_stable_part(tf)
+        if stable_models[name] is None:
+            setting.notes.append(
+                f"the published model {name!r} does not keep the HOM's unstable part: time-domain errors undefined"
+            )
+        criterion = model.criterion or setting.criterion
+        published[name] = {"source": model.source, "error": model.error, "criterion": criterion}
+    return stable_models, user_models, published
 
 
-def _beats(run, other) -> bool:
-    return run.error < other.error * (1 - TIE)
+def _every_norm(setting: Setting, hom: TransferFunction, stable_models: dict, user_models: dict) -> dict[str, Norms]:
+    """Every norm of every model, once, in normalised units, then in the user's."""
+    norms = {}
+    for name, system in stable_models.items():
+        if system is None:
+            norms[name] = unmatched_norms(hom, user_models[name])
+        else:
+            computed = error_norms_between(setting.stable, system, setting.horizon, required=setting.criterion)
+            norms[name] = setting.target.norms_to_user(computed)
+    return norms
+
+
+def _baselines_of_the_order(setting: Setting, spec: ReductionSpec, bt_stable: TransferFunction) -> dict:
+    """Balanced truncation and the published ROMs of the ROM's order, in normalised units: starts
+    for IPOPT, and models the hybrid must beat."""
+    target = setting.target
+    baselines_n = {"balanced_truncation": bt_stable}
+    if setting.unstable_order == 0 and not target.feedthrough:
+        for name, model in spec.published.items():
+            tf = TransferFunction.from_coefficients(model.num, model.den)
+            if tf.order == spec.order and tf.relative_degree >= 1 and np.all(tf.poles().real < 0):
+                baselines_n[name] = rescale_tf(tf, 1 / target.time_scale, 1 / target.gain_scale)
+    return baselines_n
 
 
 def initial_range(hom: BlockModal, param: RomParametrisation) -> tuple[np.ndarray, np.ndarray]:
@@ -334,7 +233,7 @@ def initial_range(hom: BlockModal, param: RomParametrisation) -> tuple[np.ndarra
     if param.linear:
         lower.append(-2 * gain * w)
         upper.append(2 * gain * w)
-    lower, upper = np.array(lower), np.array(upper)
+    lo_b, hi_b = np.array(lower), np.array(upper)
     if param.dc_gain is not None:
-        lower, upper = lower[:-1], upper[:-1]
-    return lower, upper
+        lo_b, hi_b = lo_b[:-1], hi_b[:-1]
+    return lo_b, hi_b

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -32,7 +33,7 @@ class Rich:
 class Table:
     header: list[str]
     rows: list[list]
-    status: list[str | None] = field(default_factory=list)  # per row: "pass", "fail" or None
+    status: Sequence[str | None] = field(default_factory=list)  # per row: "pass", "fail" or None
     caption: str = ""
 
 
@@ -60,7 +61,7 @@ class Figure:
 class Section:
     id: str
     title: str
-    text: list[str] = field(default_factory=list)
+    text: list[str | Rich] = field(default_factory=list)  # a paragraph, or one with formulas
     tables: list[Table] = field(default_factory=list)
     figures: list[Figure] = field(default_factory=list)
     subsections: list[Section] = field(default_factory=list)
@@ -103,7 +104,8 @@ def poly_str(p, var: str = "q⁻¹") -> Math:
     >>> str(poly_str([1.0, -0.5, 0.06])), poly_str([1.0, -0.5, 0.06]).typst
     ('1 −0.5 q⁻¹ +0.06 q⁻²', '1 - 0.5 q^(-1) + 0.06 q^(-2)')
     """
-    text, formula = [], []
+    text: list[str] = []
+    formula: list[str] = []
     for i, c in enumerate(p):
         if c == 0 and i:
             continue
@@ -131,7 +133,8 @@ def poly_s(coefficients) -> Math:
     ('1 s² +0.5 s +2', '1 s^(2) + 0.5 s + 2')
     """
     n = len(coefficients) - 1
-    text, formula = [], []
+    text: list[str] = []
+    formula: list[str] = []
     for i, c in enumerate(coefficients):
         k = n - i
         if c == 0:

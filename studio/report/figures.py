@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import re
+from typing import Any
 
 import matplotlib as mpl
 import matplotlib.backends.backend_svg  # noqa: F401 - loaded before the figure workers fork, not in each
@@ -16,7 +17,7 @@ from studio.report.svg import compact_svg
 
 # the report's look; applied while a figure is made and saved (matplotlib's global rcParams,
 # which a user's own plots read, are left alone)
-STYLE = {
+STYLE: dict[Any, Any] = {
     "svg.fonttype": "none",  # real text: smaller files, searchable in the PDF
     "font.family": "DejaVu Sans",
     "font.size": 8,
@@ -98,7 +99,7 @@ def curves_of(fig) -> list[dict]:
             }
             if isinstance(collection, PolyCollection):  # a filled band: its outline
                 paths = collection.get_paths()
-                if paths and len(paths[0].vertices):
+                if paths and np.asarray(paths[0].vertices).size:
                     v = np.asarray(paths[0].vertices, float)
                     out.append(
                         {
@@ -215,7 +216,7 @@ def figure(width: float = 6.5, height: float = 2.6, ncols: int = 1, nrows: int =
         wspace=0.35 if ncols > 1 else 0.2,
         hspace=(0.4 if kw.get("sharex") else 0.55) if nrows > 1 else 0.2,
     )
-    fig.layout = layout
+    fig.layout = layout  # type: ignore[attr-defined]  # studio's own tag: the layout a reused figure was made with
     return fig, axes
 
 
@@ -227,8 +228,9 @@ def _empty(fig: Figure) -> None:
             for artist in [*ax.lines, *ax.collections, *ax.patches, *ax.texts, *ax.images, *ax.tables, *ax.artists]:
                 artist.remove()
             ax.containers.clear()
-            if ax.get_legend() is not None:
-                ax.get_legend().remove()
+            legend = ax.get_legend()
+            if legend is not None:
+                legend.remove()
             for loc in ("left", "center", "right"):
                 ax.set_title("", loc=loc)
             for axis in (ax.xaxis, ax.yaxis):
@@ -258,15 +260,15 @@ def decimate(x: np.ndarray, *ys, points: int = 500):
     x = np.asarray(x)
     if x.size <= points:
         return (x, *ys)
-    ys = [np.asarray(y) for y in ys]
-    runs = max(1, (points - 1) // (1 + 2 * len(ys)))
+    arrays = [np.asarray(y) for y in ys]
+    runs = max(1, (points - 1) // (1 + 2 * len(arrays)))
     edges = np.linspace(0, x.size, runs + 1).astype(int)
     keep = [edges[:-1], [x.size - 1]]
-    for y in ys:
+    for y in arrays:
         finite = np.where(np.isfinite(y), y, np.nan)
         for lo, hi in zip(edges[:-1], edges[1:]):
             run = finite[lo:hi]
             if np.any(np.isfinite(run)):
                 keep.append([lo + int(np.nanargmax(run)), lo + int(np.nanargmin(run))])
     idx = np.unique(np.concatenate([np.asarray(k, int) for k in keep]))
-    return (x[idx], *(y[idx] for y in ys))
+    return (x[idx], *(y[idx] for y in arrays))

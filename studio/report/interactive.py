@@ -12,6 +12,7 @@ import base64
 import functools
 import json
 import math
+from typing import Any
 
 import numpy as np
 
@@ -67,11 +68,11 @@ def plotly_figure(curves: list[dict], size: tuple[float, float]) -> dict:
             trace.update(
                 type="scatter",
                 mode=mode,
-                line={"color": c.get("color"), "dash": DASH.get(c.get("dash"), "solid"), "width": 1.4},
+                line={"color": c.get("color"), "dash": DASH.get(c.get("dash") or "", "solid"), "width": 1.4},
                 marker={"color": c.get("color"), "size": 6, "symbol": "x" if marker == "x" else "circle"},
             )
         data.append(trace)
-    layout = {
+    layout: dict[str, Any] = {
         "height": int(size[1] * PIXELS_PER_INCH),
         "margin": {"l": 60, "r": 20, "t": 30, "b": 45},
         "legend": {"font": {"size": 10}},

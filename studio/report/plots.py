@@ -12,12 +12,20 @@ LABELS = {
     "ga": "GA only",
     "hybrid": "hybrid (GA + IPOPT)",
     "balanced_truncation": "balanced truncation",
-    "paper": "paper eq. (9)",
 }
 
 
-def label(name: str) -> str:
-    return LABELS.get(name, name)
+def label(name: str, labels: dict[str, str] | None = None) -> str:
+    """A model's name in legends and tables: a published model's ``label`` from the problem file,
+    studio's own models' names, or the key itself."""
+    return (labels or {}).get(name) or LABELS.get(name, name)
+
+
+def labels_of(problem) -> dict[str, str]:
+    """The labels the problem file gives its published models."""
+    if problem.reduction is None:
+        return {}
+    return {name: m.label for name, m in problem.reduction.published.items() if m.label}
 
 
 def hsv_bars(hsv: np.ndarray, order: int | None) -> str:
@@ -35,11 +43,15 @@ def hsv_bars(hsv: np.ndarray, order: int | None) -> str:
     return to_svg(fig)
 
 
-def bode_overlay(models: dict, w: np.ndarray, title: str | None = None) -> str:
+def bode_overlay(models: dict, w: np.ndarray, title: str | None = None, labels: dict | None = None) -> str:
     fig, axes = figure(6.5, 3.8, nrows=2, sharex=True)
     for i, (name, tf) in enumerate(models.items()):
         wd, mag, ph = decimate(w, *bode(tf, w), points=1500)
-        style = {"color": color(name, i), "ls": "-" if name in ("hom", "hybrid") else "--", "label": label(name)}
+        style = {
+            "color": color(name, i),
+            "ls": "-" if name in ("hom", "hybrid") else "--",
+            "label": label(name, labels),
+        }
         axes[0, 0].semilogx(wd, mag, **style)
         axes[1, 0].semilogx(wd, ph, **style)
     axes[0, 0].set_ylabel("magnitude (dB)")
@@ -51,24 +63,26 @@ def bode_overlay(models: dict, w: np.ndarray, title: str | None = None) -> str:
     return to_svg(fig)
 
 
-def time_overlay(models: dict, t: np.ndarray, kind: str, height: float = 2.6) -> str:
+def time_overlay(models: dict, t: np.ndarray, kind: str, height: float = 2.6, labels: dict | None = None) -> str:
     fig, ax = figure(6.5, height)
     ax = ax[0, 0]
     fn = impulse if kind == "impulse" else step
     for i, (name, tf) in enumerate(models.items()):
-        ax.plot(t, fn(tf, t), color=color(name, i), ls="-" if name in ("hom", "hybrid") else "--", label=label(name))
+        ax.plot(
+            t, fn(tf, t), color=color(name, i), ls="-" if name in ("hom", "hybrid") else "--", label=label(name, labels)
+        )
     ax.set_xlabel("t (s)")
     ax.set_ylabel(f"{kind} response (output/input)")
     ax.legend(loc="best", ncol=2)
     return to_svg(fig)
 
 
-def error_signal(hom, roms: dict, t: np.ndarray) -> str:
+def error_signal(hom, roms: dict, t: np.ndarray, labels: dict | None = None) -> str:
     fig, ax = figure(6.5, 2.4)
     ax = ax[0, 0]
     g = impulse(hom, t)
     for i, (name, tf) in enumerate(roms.items()):
-        ax.plot(t, g - impulse(tf, t), color=color(name, i), label=f"e(t), {label(name)}")
+        ax.plot(t, g - impulse(tf, t), color=color(name, i), label=f"e(t), {label(name, labels)}")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("g(t) − g_r(t) (output/input per s)")
     ax.legend(loc="best")

@@ -14,6 +14,7 @@ import hashlib
 import multiprocessing
 import os
 import pickle
+from typing import Any
 
 import matplotlib as mpl
 
@@ -92,7 +93,8 @@ class FigurePool:
 
     def __init__(self, figures: list[Figure], workers: int | None = None, drawn: dict[bytes, str] | None = None):
         self.figures = figures
-        self._ready, self._todo = [], []
+        self._ready: list[Any] = []
+        self._todo: list[Any] = []
         for i, f in enumerate(figures):
             svg = drawn.get(figure_key(f)) if drawn else None
             if svg is not None:

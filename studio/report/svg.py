@@ -1,8 +1,8 @@
 """Lossless compaction of matplotlib's SVG (smaller HTML and PDF, faster to draw in a browser).
 
-A renderer's time grows with the number of SVG nodes and of ``style`` declarations, not with
-what is drawn (WeasyPrint, the PDF engine before Typst, was the case in point). The rewrite
-below draws the same picture with fewer, simpler nodes:
+A renderer's time (a browser's, Typst's) grows with the number of SVG nodes and of ``style``
+declarations, not with what is drawn. The rewrite below draws the same picture with fewer,
+simpler nodes:
 
 * the document-wide ``* {stroke-linejoin; stroke-linecap}`` rule becomes attributes on the
   elements that do not set their own (inline style always won over it);
@@ -46,7 +46,7 @@ def _declarations(style: str) -> dict[str, str]:
 
 
 def _rewrite(parent: ET.Element, defaults: dict[str, str]) -> None:
-    children = []
+    children: list[ET.Element] = []
     for child in parent:
         _rewrite(child, defaults)
         if "style" in child.attrib:

@@ -21,7 +21,7 @@ import numpy as np
 import scipy.linalg
 
 from studio.control.rst import RST
-from studio.control.settling import SETTLING_BAND, last_exit  # noqa: F401 - their home before issue 17
+from studio.control.settling import SETTLING_BAND, last_exit
 from studio.plant.realisation import modal_realisation
 from studio.plant.transfer import TransferFunction
 
@@ -149,8 +149,10 @@ def simulate(
     y_star = _filter(Bm, Am, r_k)
     u_hist = np.zeros(n_samples + delay)
     y_meas = np.zeros(n_samples)
-    t_fine, y_fine, u_fine = [], [], []
-    extra_fine = {name: [] for name in extras}
+    t_fine: list[float] = []
+    y_fine: list[float] = []
+    u_fine: list[float] = []
+    extra_fine: dict[str, list[float]] = {name: [] for name in extras}
     y_now = float((prop.C @ x)[0]) if prop.n else 0.0
     for k in range(n_samples):
         y_meas[k] = y_now + dist(np.array([t_k[k]]))[0] + noise[k]
@@ -173,15 +175,15 @@ def simulate(
             x_extra[name] = xs[-1]
         x = prop.states(x, u_before, u_applied)[-1]
         y_now = float((prop.C @ x)[0]) + prop.D * u_applied
-    t_fine = np.concatenate([[0.0], np.array(t_fine)])
-    y_fine = np.concatenate([[0.0], np.array(y_fine)]) + dist(t_fine)
-    u_fine = np.concatenate([[u_hist[0] if delay == 0 else 0.0], np.array(u_fine)])
+    t_out = np.concatenate([[0.0], np.array(t_fine)])
+    y_out = np.concatenate([[0.0], np.array(y_fine)]) + dist(t_out)
+    u_out = np.concatenate([[u_hist[0] if delay == 0 else 0.0], np.array(u_fine)])
     extra = {name: np.concatenate([[0.0], np.array(v)]) for name, v in extra_fine.items()}
     return Simulation(
-        t=t_fine,
-        y=y_fine,
-        u=u_fine,
-        reference=np.full(t_fine.size, reference),
+        t=t_out,
+        y=y_out,
+        u=u_out,
+        reference=np.full(t_out.size, reference),
         y_star=y_star,
         t_samples=t_k,
         y_samples=y_meas,

@@ -25,7 +25,7 @@ def _runs(ctl: RST, models: Models, sim: SimulationSpec, ts: float, delay: int, 
     plants = {"hom": models.hom, **({"rom": models.rom} if models.rom is not None else {})}
     for model, plant in plants.items():
         runs = {}
-        scenarios = {"nominal": None}
+        scenarios: dict[str, tuple[float, float] | None] = {"nominal": None}
         if sim.disturbance is not None:
             scenarios["disturbed"] = (sim.disturbance.time, sim.disturbance.size)
         for scenario, disturbance in scenarios.items():

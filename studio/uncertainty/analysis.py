@@ -12,6 +12,7 @@ model; a solve's simulation also resolves the inter-sample response):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.signal
@@ -19,11 +20,11 @@ import scipy.signal
 from studio.control import polynomials as poly
 from studio.control.margins import analyse_loop
 from studio.control.rst import RST
+from studio.control.settling import SETTLING_BAND, last_exit
 from studio.model.codec import finite_or_none
 from studio.plant.build import build_plant
 from studio.plant.discretise import zoh
 from studio.problem.schema import Problem
-from studio.simulate.closed_loop import SETTLING_BAND, last_exit
 
 SWEEP_GRID_POINTS = 600  # margins per sample: the grid is densified around every resonance anyway
 ENVELOPE_POINTS = 200
@@ -63,6 +64,7 @@ class SweepContext:
 
 def build_context(problem: Problem, controllers: dict[str, RST], targets: dict) -> SweepContext:
     ctl = problem.control
+    assert ctl is not None and problem.uncertainty is not None  # a sweep's problem has both (checked on load)
     sim = problem.simulation
     ts = ctl.sampling_time
     nyquist = np.pi / ts
@@ -99,7 +101,8 @@ def analyse_sample(
     A, B = poly.plant_polynomials(zoh(plant.hom, ts, plant.delay, keep_coefficients=True, measure=False))
     n = int(round(context.duration / ts))
     noise = rng.standard_normal(n) * context.noise_std if context.noise_std > 0 and rng is not None else np.zeros(n)
-    row, curves = {}, {}
+    row: dict[str, Any] = {}
+    curves: dict[str, Any] = {}
     for name, ctl in context.controllers.items():
         a = analyse_loop(
             ctl.R,
@@ -187,7 +190,7 @@ def loop_curves(ctl: RST, A, B, d: int, ts: float, w: np.ndarray) -> np.ndarray:
 
 
 def _settled_after(t, err, band):
-    """:func:`studio.simulate.closed_loop.last_exit`, or None for no samples or a diverged response."""
+    """:func:`studio.control.settling.last_exit`, or None for no samples or a diverged response."""
     if not t.size or not np.all(np.isfinite(err)):
         return None
     return last_exit(t, err, band)

@@ -22,6 +22,7 @@ import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -67,7 +68,7 @@ def run_chunk(
     rows, failures = [], 0
     for k, v in enumerate(values):
         index = start + k
-        row = {"sample": index, "error": None}
+        row: dict[str, Any] = {"sample": index, "error": None}
         try:
             data, curves = analyse_sample(context, v, sample_stream(seed, index) if context.noise_std > 0 else None)
             for i, name in enumerate(designs):
@@ -93,12 +94,12 @@ def _redesign(context: SweepContext, values: np.ndarray, rng: np.random.Generato
     from studio.uncertainty.parameters import perturbed_problem
 
     problem = perturbed_problem(context.problem, dict(zip(context.names, map(float, values))))
-    update = {"uncertainty": None, "simulation": None, "paper": None, "report": None}
+    update: dict[str, Any] = {"uncertainty": None, "simulation": None, "paper": None, "report": None}
     if problem.reduction is not None:
         ga = problem.reduction.ga.model_copy(update={"seed": int(rng.integers(0, 2**63 - 1))})
         update["reduction"] = problem.reduction.model_copy(update={"ga": ga})
     results = resolve(problem.model_copy(update=update))
-    out = {}
+    out: dict[str, Any] = {}
     if results.reduction is not None:
         out["redesign.rom_error"] = float(results.reduction.error)
     for name, d in (results.control.designs if results.control is not None else {}).items():

@@ -53,9 +53,9 @@ def parameter_space(problem: Problem) -> dict[str, UncertainParameterInfo]:
             limit, strict = None, False
             for m in field.metadata:
                 if isinstance(m, Gt):
-                    limit, strict = float(m.gt), True
+                    limit, strict = float(m.gt), True  # type: ignore[arg-type]
                 elif isinstance(m, Ge):
-                    limit, strict = float(m.ge), False
+                    limit, strict = float(m.ge), False  # type: ignore[arg-type]
             out[name] = UncertainParameterInfo(name, float(value), limit, strict)
         return out
     out = {k: UncertainParameterInfo(k, 1.0, 0.0, True) for k in ("gain", "time_scale")}
@@ -148,6 +148,7 @@ def perturbed_problem(problem: Problem, values: dict[str, float]) -> Problem:
         )
         return problem.model_copy(update={"plant": plant.model_copy(update={"zpk": new})})
     tf = plant.transfer_function
+    assert tf is not None  # the other plant forms returned above
     coefficients = {"num": list(tf.num), "den": list(tf.den)}
     for name, v in values.items():
         m = _COEFFICIENT.match(name)
@@ -157,5 +158,5 @@ def perturbed_problem(problem: Problem, values: dict[str, float]) -> Problem:
         c = coefficients[key]
         coefficients[key] = [ci * k ** (len(c) - 1 - i) for i, ci in enumerate(c)]
     coefficients["num"] = [ci * gain for ci in coefficients["num"]]
-    new = tf.model_copy(update=coefficients)
-    return problem.model_copy(update={"plant": plant.model_copy(update={"transfer_function": new})})
+    perturbed = tf.model_copy(update=coefficients)
+    return problem.model_copy(update={"plant": plant.model_copy(update={"transfer_function": perturbed})})

@@ -35,7 +35,7 @@ def draw_samples(spec: UncertaintySpec, space: dict[str, UncertainParameterInfo]
     elif spec.sampling == "monte_carlo":
         unit = rng.random((n, p))
     else:
-        counts = [spec.points[k] if isinstance(spec.points, dict) else spec.points for k in names]
+        counts = [int(spec.points[k] if isinstance(spec.points, dict) else spec.points or 1) for k in names]
         axes = [(np.arange(c) + 0.5) / c for c in counts]
         unit = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, p)
     values = np.empty((n, p))

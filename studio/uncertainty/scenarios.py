@@ -9,6 +9,7 @@ scenario program needs independent draws.
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import numpy as np
 
@@ -33,6 +34,7 @@ def derived_seed(seed: int, purpose: int) -> int:
 def draw(problem: Problem, count: int, purpose: int) -> tuple[int, list[str], np.ndarray]:
     """(seed, parameter names, values one row per plant) of ``count`` plants for ``purpose``."""
     spec = problem.uncertainty
+    assert spec is not None  # scenarios are drawn only for a problem with uncertainty
     seed = derived_seed(spec.seed, purpose)
     sampling = "latin_hypercube" if spec.sampling == "grid" else spec.sampling
     own = spec.model_copy(update={"samples": int(count), "seed": seed, "sampling": sampling, "points": None})
@@ -45,6 +47,7 @@ def scenario_plants(problem: Problem, count: int) -> tuple[int, tuple[ScenarioPl
     from studio.errors import ProblemError
 
     seed, names, values = draw(problem, count, SCENARIOS)
+    assert problem.control is not None
     ts = problem.control.sampling_time
     out = []
     for i, row in enumerate(values):
@@ -84,7 +87,7 @@ def validate(
         if lowest < worst_score:
             worst_score, worst = lowest, r
     n = len(analysed)
-    out = {
+    out: dict[str, Any] = {
         "samples": samples,
         "analysed": n,
         "failed": len(rows) - n,

@@ -9,6 +9,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import scipy.stats
 
@@ -40,7 +42,7 @@ def summarise(
     """The sweep.json mapping of a finished sweep (``table``: one row per sample)."""
     cols = {c: table.column(c).to_numpy(zero_copy_only=False) for c in table.column_names if not c.endswith(".poles")}
     ok = np.array([e is None for e in cols["error"]])
-    out = {
+    out: dict[str, Any] = {
         "samples": int(table.num_rows),
         "failed": int((~ok).sum()),
         "failures": _failure_examples(table, ok),
@@ -52,7 +54,7 @@ def summarise(
         n = int(ok.sum())
         k = int(stable.sum())
         lo, hi = wilson_interval(k, n)
-        entry = {
+        entry: dict[str, Any] = {
             "p_stable": k / n if n else None,
             "p_stable_wilson95": [lo, hi],
             "stable": k,

@@ -74,7 +74,7 @@ def solve(
         with _timed(timings, "reduction"):
             reduction = reduce_model(plant.hom, hom.hankel_singular_values, spec, events.generation)
         rom = reduction.rom
-        notes = ()
+        notes: tuple[str, ...] = ()
         if plant.delay:
             notes = (
                 f"the plant's input delay of {plant.delay:.6g} s is kept exactly by every ROM: a common delay shifts the "
@@ -101,7 +101,7 @@ def solve(
             zoh_dc_check(plant.hom, hom_d).at("discretise", "hom"),
             zoh_coefficients_check(hom_d).at("discretise", "hom"),
         ]
-        if rom_d is not None:
+        if rom is not None and rom_d is not None:
             checks += [
                 zoh_dc_check(rom, rom_d).at("discretise", "rom"),
                 zoh_coefficients_check(rom_d).at("discretise", "rom"),
@@ -143,8 +143,10 @@ def _control(problem: Problem, plant, hom_d, rom, rom_d, published_d, engine: En
     outputs = {}
     if plant.chain is not None:
         outputs = {"actuator_extension": plant.chain.actuator_extension, "roll_moment": plant.chain.roll_moment}
+    assert problem.control is not None  # the control stage runs for a control section only
     synthesis = {n: d for n, d in problem.control.designs.items() if isinstance(d, SynthesisDesign)}
-    scenarios, scenario_seed, scenario_seconds = (), None, 0.0
+    scenarios: tuple = ()
+    scenario_seed, scenario_seconds = None, 0.0
     wanted = max((d.scenarios for d in synthesis.values() if "uncertainty" in (d.robust_over or ())), default=0)
     if wanted and problem.uncertainty is not None:
         from studio.uncertainty.scenarios import scenario_plants
@@ -241,6 +243,12 @@ def _validated(problem: Problem, control, synthesis: dict, engine: Engine, say: 
     return replace(control, designs=designs)
 
 
+def _published_label(problem: Problem, name: str) -> str:
+    """A published model's ``label`` from the problem file, else its key."""
+    published = problem.reduction.published if problem.reduction is not None else {}
+    return (published[name].label if name in published else None) or name
+
+
 def _discrete(problem: Problem, hom_d, rom_d, published_d: dict, rom_name: str | None) -> Discrete:
     """ZOH models, and the printed section 4.1 coefficients beside them where the file has them."""
     paper = problem.paper
@@ -260,11 +268,13 @@ def _discrete(problem: Problem, hom_d, rom_d, published_d: dict, rom_name: str |
     if rom_d is not None:
         printed = None
         if paper is not None and paper.discrete_rom is not None:
-            # the printed ROM is the paper's eq. (9) discretised: compare like with like when the file has it
+            # the printed discrete ROM is the paper's own ROM discretised: compare like with like where the file has it
             own = published_d.get("paper", rom_d)
             printed = {
                 **_printed_against(paper.discrete_rom, own),
-                "compared_with": "paper ROM eq. (9), discretised by studio" if "paper" in published_d else rom_name,
+                "compared_with": f"{_published_label(problem, 'paper')}, discretised by studio"
+                if "paper" in published_d
+                else rom_name,
             }
         rom = DiscreteModel(
             model=rom_name, num=rom_d.num, den=rom_d.den, poles=rom_d.poles(), zeros=rom_d.zeros(), paper=printed
@@ -293,7 +303,7 @@ def _provenance(timings: dict[str, float]) -> dict:
 def _versions() -> tuple[tuple[str, str | None], ...]:
     """The dependencies' installed versions, looked up once per process (the record of the
     plant and reduction sent to the report carries a provenance too)."""
-    found = []
+    found: list[tuple[str, str | None]] = []
     for name in _DEPENDENCIES:
         try:
             found.append((name, metadata.version(name)))

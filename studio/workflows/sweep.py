@@ -44,6 +44,8 @@ def with_samples(problem: Problem, samples: int | None, source: str) -> Problem:
 
 def controllers_of(results: ResultsRecord) -> dict[str, RST]:
     """The fixed designs of a nominal solve, as RST controllers."""
+    if results.control is None:
+        return {}
     return {
         name: RST(R=d.R, S=d.S, T=d.T, P=d.P, Am=d.Am, Bm=d.Bm, H_S=d.H_S, H_R=d.H_R, design_model=d.design_model)
         for name, d in results.control.designs.items()
@@ -89,6 +91,9 @@ def run_campaign(
                 problem, source, Events(progress=events.progress, generation=events.generation), problem_file
             )
             controllers = controllers_of(results)
+            assert (
+                results.control is not None and problem.uncertainty is not None
+            )  # checked by with_samples, prepare_plant
             context = build_context(problem, controllers, asdict(results.control.targets))
             spec = problem.uncertainty
             names, values = draw_samples(spec, parameter_space(problem))

@@ -104,7 +104,7 @@ def test_ga_ranks_ignore_the_last_bits_and_keep_position_on_ties():
 def test_the_hybrid_start_is_decided_beyond_the_refinements_accuracy():
     from types import SimpleNamespace
 
-    from studio.reduction.stage import TIE, better_start
+    from studio.reduction.hybrid import TIE, better_start
 
     def runs(**errors):
         return {name: SimpleNamespace(error=e) for name, e in errors.items()}

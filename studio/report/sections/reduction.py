@@ -17,13 +17,14 @@ def reduction_section(results) -> Section:
         s.text.append("No reduction section in the problem.")
         return s
     models = {"ga": red.ga, **({"hybrid": red.hybrid} if red.hybrid is not None else {}), **red.baselines}
+    labels = plots.labels_of(results.problem)
     rows = []
     for name, m in models.items():
         n = red.norms[name]
         evals = red.ga.evaluations if name in ("ga", "hybrid") else None
         rows.append(
             [
-                plots.label(name),
+                plots.label(name, labels),
                 fmt(n.l1),
                 fmt(n.ise),
                 fmt(n.h2),
@@ -44,7 +45,7 @@ def reduction_section(results) -> Section:
     s.tables.append(
         Table(
             ["model", "numerator", "denominator"],
-            [[plots.label(k), poly_s(m.num), poly_s(m.den)] for k, m in models.items()],
+            [[plots.label(k, labels), poly_s(m.num), poly_s(m.den)] for k, m in models.items()],
             caption="Reduced models",
         )
     )
@@ -81,11 +82,13 @@ def reduction_section(results) -> Section:
     hom = tf_of(results.analysis)
     tfs = {"hom": hom, **{k: tf_of(m) for k, m in models.items()}}
     t = response_times(results)
-    s.figures.append(Figure("time_overlay", (tfs, t, "impulse"), "Impulse responses (paper fig. 2)"))
-    s.figures.append(Figure("time_overlay", (tfs, t, "step"), "Step responses (paper fig. 3)"))
-    s.figures.append(Figure("bode_overlay", (tfs, bode_grid(list(tfs.values()))), "Bode plots (paper fig. 4)"))
+    s.figures.append(Figure("time_overlay", (tfs, t, "impulse", 2.6, labels), "Impulse responses (paper fig. 2)"))
+    s.figures.append(Figure("time_overlay", (tfs, t, "step", 2.6, labels), "Step responses (paper fig. 3)"))
+    s.figures.append(
+        Figure("bode_overlay", (tfs, bode_grid(list(tfs.values())), None, labels), "Bode plots (paper fig. 4)")
+    )
     roms = {k: tfs[k] for k in ("hybrid", "paper") if k in tfs} or {"ga": tfs["ga"]}
-    s.figures.append(Figure("error_signal", (hom, roms, t), "Impulse-response error e(t)"))
+    s.figures.append(Figure("error_signal", (hom, roms, t, labels), "Impulse-response error e(t)"))
     return s
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from studio.model.rules import goal_met
@@ -164,7 +166,7 @@ def _synthesis(sub: Section, s) -> None:
                 caption=f"Validation on held-out plants (seed {v['seed']}, {v['engine']}, {v['seconds']:.1f} s)",
             )
         )
-    chosen = next(
+    chosen: dict[str, Any] | None = next(
         (
             p
             for p in search["trade_off"]

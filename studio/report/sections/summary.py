@@ -20,7 +20,10 @@ def targets(results) -> list[tuple[str, bool, str]]:
         out.append(("hybrid better than balanced truncation", hy < bt, f"{fmt(hy)} vs {fmt(bt)}"))
         for name, b in red.baselines.items():
             if name != "balanced_truncation" and b.error is not None:
-                out.append((f"hybrid better than {plots.label(name)}", hy < b.error, f"{fmt(hy)} vs {fmt(b.error)}"))
+                out.append(
+                    (f"hybrid better than {plots.label(name, plots.labels_of(results.problem))}", hy < b.error,
+                     f"{fmt(hy)} vs {fmt(b.error)}")
+                )  # fmt: skip
     ctl = results.control
     if ctl is not None:
         tg = ctl.targets
@@ -49,7 +52,7 @@ def summary_section(results, goals) -> Section:
         f"Plant of order {hom.order}, DC gain {fmt(hom.dc_gain)}, "
         f"{'stable' if hom.stable else 'UNSTABLE'}; {hom.minimality.verdict}"
     )
-    rows = []
+    rows: list[list] = []
     red = results.reduction
     if red is not None:
         rows.append(
@@ -57,7 +60,7 @@ def summary_section(results, goals) -> Section:
         )
         rows.append(["… GA alone", fmt(red.ga.error)])
         for name, b in red.baselines.items():
-            rows.append([f"… {plots.label(name)}", fmt(b.error)])
+            rows.append([f"… {plots.label(name, plots.labels_of(results.problem))}", fmt(b.error)])
         if red.lower_bound is not None:
             rows.append(
                 [

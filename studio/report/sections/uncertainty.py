@@ -107,10 +107,10 @@ def uncertainty_section(sweep) -> Section:
         )
     )
     step = max(1, table.num_rows // MAX_SCATTER)
-    params = {n: _column(table, n)[::step] for n in names}
+    columns = {n: _column(table, n)[::step] for n in names}
     for d in designs:
         stable = np.array([bool(x) for x in _column(table, f"{d}.stable", float_=False)])[::step]
-        s.figures.append(Figure("parameter_scatter", (params, stable, d), f"'{d}': the samples coloured by stability"))
+        s.figures.append(Figure("parameter_scatter", (columns, stable, d), f"'{d}': the samples coloured by stability"))
     env = summary["envelopes"]
     env = {**env, "designs": {d: v for d, v in env["designs"].items() if d in designs}}
     s.figures.append(
