@@ -74,22 +74,10 @@ def synthesise(
     >>> d.margins["hom"].stable, d.scores["hom"]["modulus_margin"] >= 1
     (True, True)
     """
-    from studio.api.problems import as_problem
     from studio.api.solving import solve
     from studio.problem.load import validate_mapping
 
-    if isinstance(problem_or_plant, (Problem, str, Path)):
-        problem, _, _ = as_problem(problem_or_plant, "synthesise")
-        base = problem.model_dump(exclude_none=True)
-        if "control" not in base and sampling_time is None:
-            raise ProblemError("synthesise: the problem has no control section: give sampling_time")
-    else:
-        from studio.api.reduce import as_coefficients
-
-        if sampling_time is None:
-            raise ProblemError("synthesise: sampling_time is needed for a plant")
-        num, den = as_coefficients(problem_or_plant)
-        base = {"name": name, "plant": {"transfer_function": {"num": num, "den": den}}}
+    base = _base_mapping(problem_or_plant, sampling_time, name)
     has_rom = "reduction" in base
     control = dict(base.get("control", {}))
     if sampling_time is not None:
@@ -113,3 +101,21 @@ def synthesise(
     mapping["report"] = {"formats": []}
     problem = validate_mapping(mapping, "synthesise")
     return solve(problem, workers=workers, scheduler=scheduler).designs[name]
+
+
+def _base_mapping(problem_or_plant, sampling_time: float | None, name: str) -> dict:
+    """The problem (or the plant's) as a mapping a synthesis design is added to."""
+    from studio.api.problems import as_problem
+
+    if isinstance(problem_or_plant, (Problem, str, Path)):
+        problem, _, _ = as_problem(problem_or_plant, "synthesise")
+        base = problem.model_dump(exclude_none=True)
+        if "control" not in base and sampling_time is None:
+            raise ProblemError("synthesise: the problem has no control section: give sampling_time")
+        return base
+    from studio.api.reduce import as_coefficients
+
+    if sampling_time is None:
+        raise ProblemError("synthesise: sampling_time is needed for a plant")
+    num, den = as_coefficients(problem_or_plant)
+    return {"name": name, "plant": {"transfer_function": {"num": num, "den": den}}}

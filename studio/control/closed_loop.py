@@ -8,8 +8,8 @@ dynamics): an eigenvalue of a block-diagonal realisation keeps its own condition
 from __future__ import annotations
 
 import numpy as np
-import scipy.signal
 
+from studio.plant.realisation import controllable_canonical
 from studio.plant.sampled import SampledStateSpace, with_input_delay
 
 
@@ -22,8 +22,8 @@ def controller_state_space(R, S) -> tuple[np.ndarray, np.ndarray, np.ndarray, fl
         raise ValueError("S(0) = 0: the controller is not causal")
     if m == 1:
         return np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), float(Rz[0] / Sz[0])
-    A, B, C, D = scipy.signal.tf2ss(Rz, Sz)
-    return A, B, C, float(D[0, 0])
+    A, B, C, D = controllable_canonical(Rz, Sz)  # scipy's tf2ss would drop coefficients below 1e-14
+    return A, B, C, D
 
 
 def closed_loop_matrix(R, S, plant: SampledStateSpace, delay: int = 0) -> np.ndarray:

@@ -110,13 +110,40 @@ def synthesise_design(
         )
     A, B = np.asarray(A, float), np.asarray(B, float)
     scenario_poles = _representative_poles([poly.roots_z(s.A) for s in scenarios])
-    grid_poles = np.concatenate([hom.poles, poly.roots_z(A), scenario_poles])
-    w = frequency_grid(ts, grid_poles, points=spec.search.grid_points)
+    w = frequency_grid(ts, np.concatenate([hom.poles, poly.roots_z(A), scenario_poles]), points=spec.search.grid_points)
     w = w[w > 0]
-    fr = lambda p: poly.frequency_response(p, w, ts)  # noqa: E731
-    G = fr(poly.shift(B, delay)) / fr(A)
     G_hom = hom.frequency_response(w) * np.exp(-1j * w * ts * delay)
+    labels, deltas = _mismatches(spec, robust_over, (A, B), models, scenarios, G_hom, w, delay, ts, where)
+    nyquist = np.pi / ts
+    frequencies = spec.search.natural_frequencies or list(np.geomspace(nyquist / 100, 0.4 * nyquist, 14))
+    data = _search_data(spec, A, B, delay, ts, w, labels, deltas, G_hom, hom, hom_polynomials, frequencies)
+    try:
+        central_controller(
+            data, closed_loop_for(data, Candidate(frequencies[0], spec.search.dampings[0], spec.search.auxiliary[0]))
+        )
+    except ProblemError as exc:
+        raise ProblemError(f"{where}: {exc}", key=where) from None
+    outcomes, best = _searched(spec, data, frequencies, engine, where)
+    assert best.q is not None and best.fir_length is not None and best.objective is not None  # feasible
+    return SynthesisResult(
+        controller=_controller(spec, data, best, B, ts),
+        candidate=best.candidate,
+        fir_length=best.fir_length,
+        q=best.q,
+        objective=best.objective,
+        outcomes=tuple(outcomes),
+        data=data,
+        seconds=time.perf_counter() - t0,
+        grid_points=w.size,
+        search_seconds=time.perf_counter() - t0,
+    )
 
+
+def _mismatches(spec, robust_over, design, models, scenarios, G_hom, w, delay, ts, where):
+    """The labels and relative mismatches G_M/G - 1 on ``w`` of every ``robust_over`` model."""
+    fr = lambda p: poly.frequency_response(p, w, ts)  # noqa: E731
+    A, B = design
+    G = fr(poly.shift(B, delay)) / fr(A)
     labels, deltas = [], []
     for model in robust_over:
         if model == spec.model:
@@ -137,27 +164,27 @@ def synthesise_design(
                 f"{where}.robust_over: no model {model!r} here (have {sorted({*models, 'hom', 'uncertainty'})})",
                 key=f"{where}.robust_over",
             )
-    H_S = np.array([1.0, -1.0]) if spec.integrator else np.ones(1)
-    H_R = np.array([1.0, 1.0]) if spec.open_at_nyquist else np.ones(1)
+    return labels, deltas
+
+
+def _search_data(spec, A, B, delay, ts, w, labels, deltas, G_hom, hom, hom_polynomials, frequencies) -> SynthesisData:
+    """The search's problem as plain arrays, the goals tightened by the grid's allowance."""
     tau = delay_target(ts, spec.goals.delay_margin)
-    nyquist = np.pi / ts
-    frequencies = spec.search.natural_frequencies or list(np.geomspace(nyquist / 100, 0.4 * nyquist, 14))
     horizon = int(
         min(ITSE_CAP, max(100, math.ceil(6 * 4 / (min(spec.search.dampings + [1.0]) * min(frequencies) * ts))))
     )
-    data = SynthesisData(
+    sup_max_db = spec.goals.sup_max_db
+    return SynthesisData(
         A=A,
         B=B,
         delay=delay,
         sampling_time=ts,
-        H_S=H_S,
-        H_R=H_R,
+        H_S=np.array([1.0, -1.0]) if spec.integrator else np.ones(1),
+        H_R=np.array([1.0, 1.0]) if spec.open_at_nyquist else np.ones(1),
         w=w,
         modulus_margin=spec.goals.modulus_margin * (1 + GRID_ALLOWANCE),
         delay_margin=tau * (1 + GRID_ALLOWANCE),
-        sup_max=10 ** (spec.goals.sup_max_db / 20) / (1 + GRID_ALLOWANCE)
-        if spec.goals.sup_max_db is not None
-        else None,
+        sup_max=10 ** (sup_max_db / 20) / (1 + GRID_ALLOWANCE) if sup_max_db is not None else None,
         objective=spec.objective,
         labels=tuple(labels),
         delta=np.array(deltas) if deltas else np.zeros((0, w.size), complex),
@@ -167,13 +194,10 @@ def synthesise_design(
         fir_lengths=tuple(sorted(set(spec.search.fir_lengths))),
         horizon=horizon,
     )
-    try:
-        central_controller(
-            data, closed_loop_for(data, Candidate(frequencies[0], spec.search.dampings[0], spec.search.auxiliary[0]))
-        )
-    except ProblemError as exc:
-        raise ProblemError(f"{where}: {exc}", key=where) from None
 
+
+def _searched(spec, data: SynthesisData, frequencies, engine: Engine, where: str) -> tuple[list[Outcome], Outcome]:
+    """Every candidate's outcome (a second, finer pass about the best where asked) and the best."""
     candidates = [
         Candidate(float(f), float(z), float(a))
         for f in frequencies
@@ -194,36 +218,28 @@ def synthesise_design(
         feasible = [o for o in outcomes if o.q is not None]
     if not feasible:
         raise _infeasible(data, outcomes, spec, where)
-    best = _best(feasible, spec.objective)
-    assert best.q is not None and best.fir_length is not None and best.objective is not None  # feasible
+    return outcomes, _best(feasible, spec.objective)
+
+
+def _controller(spec, data: SynthesisData, best: Outcome, B, ts: float) -> RST:
+    """The RST of the best candidate, T for the tracking reference model."""
+    assert best.q is not None
     P = closed_loop_for(data, best.candidate)
     R, S = controller_of(data, P, best.q)
     sol = central_controller(data, P)
     Am, Bm = reference_model(spec.tracking, ts)
-    controller = RST(
+    return RST(
         R=R,
         S=S,
         T=P / poly.at_one(B),
         P=P,
         Am=Am,
         Bm=Bm,
-        H_S=H_S,
-        H_R=H_R,
+        H_S=data.H_S,
+        H_R=data.H_R,
         design_model=spec.model,
         bezout_residual=sol.residual,
         condition_number=sol.condition_number,
-    )
-    return SynthesisResult(
-        controller=controller,
-        candidate=best.candidate,
-        fir_length=best.fir_length,
-        q=best.q,
-        objective=best.objective,
-        outcomes=tuple(outcomes),
-        data=data,
-        seconds=time.perf_counter() - t0,
-        grid_points=w.size,
-        search_seconds=time.perf_counter() - t0,
     )
 
 
