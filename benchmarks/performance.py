@@ -134,9 +134,8 @@ def best_known_l1(reduction) -> tuple[float, object]:
     """The best accurate L1 we know: an independent Nelder-Mead polish of the hybrid."""
     from studio.plant import TransferFunction  # noqa: F401
     from studio.problem import load_problem
-    from studio.reduction.target import error_norms
     from studio.reduction.rom import RomParametrisation
-    from studio.reduction.target import build_target, rescale_tf
+    from studio.reduction.target import build_target, error_norms, rescale_tf
     from studio.workflows.check import prepare_plant
 
     plant, _ = prepare_plant(load_problem(PROBLEM))

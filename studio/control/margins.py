@@ -148,10 +148,11 @@ def analyse_loop(
 
     def loop_error(x):
         num, den = poly.frequency_response(BR, x, sampling_time), poly.frequency_response(AS, x, sampling_time)
-        relative = poly.frequency_response_error(BR, x) / np.abs(num) + poly.frequency_response_error(AS, x) / np.abs(
-            den
-        )
-        return np.abs(num / den) * relative
+        with np.errstate(divide="ignore", invalid="ignore"):  # a zero of L or an integrator: no finite bound
+            relative = poly.frequency_response_error(BR, x) / np.abs(num) + poly.frequency_response_error(
+                AS, x
+            ) / np.abs(den)
+            return np.abs(num / den) * relative
 
     Pw = poly.frequency_response(P, w, sampling_time)
     sensitivities = (

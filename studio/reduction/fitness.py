@@ -24,6 +24,7 @@ import numpy as np
 from studio.plant.blocks import BlockModal
 from studio.plant.frequency import resonance_grid
 from studio.reduction.norms import ErrorSignal, automatic_horizon, ise_gramian
+from studio.reduction.recurrences import COMPILE_BREAK_EVEN, weighted_l1_of_recurrences_numpy
 from studio.reduction.rom import RomParametrisation
 
 GA_TAIL_TOLERANCE = 1e-8
@@ -47,12 +48,20 @@ class BatchFitness:
     G_hom_jw: np.ndarray | None = None
     hom_ise: float = 0.0
     pole_range: tuple[float, float] = (0.0, np.inf)
+    compiled: bool = True  # the L1 sums by numba's kernel, or by its numpy twin
 
     @classmethod
-    def build(cls, hom: BlockModal, rom: RomParametrisation, criterion: str) -> BatchFitness:
-        """``hom``: the (normalised, stable) block-modal system the ROM is fitted to."""
+    def build(
+        cls, hom: BlockModal, rom: RomParametrisation, criterion: str, evaluations: int | None = None
+    ) -> BatchFitness:
+        """``hom``: the (normalised, stable) block-modal system the ROM is fitted to;
+        ``evaluations``: how many the run will make (the L1 kernel is compiled only for runs
+        long enough to pay for it, :data:`~studio.reduction.recurrences.COMPILE_BREAK_EVEN`)."""
         mags = np.abs(hom.eigenvalues)
-        common: dict[str, Any] = {"pole_range": (mags.min() / POLE_RANGE, mags.max() * POLE_RANGE)}
+        common: dict[str, Any] = {
+            "pole_range": (mags.min() / POLE_RANGE, mags.max() * POLE_RANGE),
+            "compiled": evaluations is None or evaluations > COMPILE_BREAK_EVEN,
+        }
         if criterion == "l1":
             t = ga_time_grid(hom)
             weights = np.full(t.size, t[1] - t[0])
@@ -81,10 +90,12 @@ class BatchFitness:
         return np.where(inside & np.isfinite(value) & (value >= 0), value, np.inf)
 
     def _l1(self, poles, residues):
-        from studio.reduction.kernels import weighted_l1_of_recurrences
-
+        if self.compiled:
+            from studio.reduction.kernels import weighted_l1_of_recurrences as kernel
+        else:
+            kernel = weighted_l1_of_recurrences_numpy
         a1, a2, h0, h1 = self._recurrences(poles, residues)
-        body = weighted_l1_of_recurrences(self.g_hom, self.weights, a1, a2, h0, h1)
+        body = kernel(self.g_hom, self.weights, a1, a2, h0, h1)
         horizon = self.t[-1]
         decay = -poles.real
         tail = np.sum(np.abs(residues) * np.exp(-decay * horizon) / decay, axis=1)

@@ -100,7 +100,7 @@ def reduce_model(
     )
     t0 = time.perf_counter()
     ga_run = run_ga(
-        BatchFitness.build(stable, param, criterion),
+        BatchFitness.build(stable, param, criterion, spec.ga.population * (spec.ga.generations + 1)),
         initial_range(stable, param),
         spec.ga,
         np.random.default_rng(spec.ga.seed),

@@ -25,13 +25,15 @@ def direct_l1(f: BatchFitness, genes: np.ndarray) -> np.ndarray:
         return body + np.sum(np.abs(residues) * np.exp(-decay * f.t[-1]) / decay, axis=1)
 
 
+@pytest.mark.parametrize("compiled", [True, False], ids=["numba", "numpy"])
 @pytest.mark.parametrize("hom", HOMS)
 @pytest.mark.parametrize("order", [1, 2, 3, 4, 5])
-def test_l1_fitness_equals_direct_evaluation(hom, order):
+def test_l1_fitness_equals_direct_evaluation(hom, order, compiled):
     num, den = HOMS[hom]
     bm = block_realisation(TransferFunction.from_coefficients(num, den))
     param = RomParametrisation(order)
-    f = BatchFitness.build(bm, param, "l1")
+    f = BatchFitness.build(bm, param, "l1", evaluations=None if compiled else 100)
+    assert f.compiled is compiled
     rng = np.random.default_rng(order)
     genes = np.column_stack([rng.uniform(-2, 2, (64, order)), rng.normal(0, 2, (64, order))])
     got, want = f(genes), direct_l1(f, genes)
@@ -48,3 +50,23 @@ def test_l1_fitness_repeated_rom_pole_scores_inf():
     genes = np.array([[np.log(2.0), np.log(1.0), 0.0, 1.0], [np.log(3.0), np.log(2.0), 0.0, 1.0]])
     got = f(genes)
     assert np.isinf(got[0]) and got[1] < 1e-6
+
+
+def test_the_two_l1_kernels_agree_to_rounding():
+    """The numpy twin steps the compiled kernel's recurrences in the same order."""
+    from dataclasses import replace
+
+    bm = block_realisation(TransferFunction.from_coefficients(*HOMS["resonant"]))
+    f = BatchFitness.build(bm, RomParametrisation(3), "l1")
+    genes = np.column_stack([np.random.default_rng(5).uniform(-2, 2, (200, 3)), np.ones((200, 3))])
+    a, b = f(genes), replace(f, compiled=False)(genes)
+    ok = np.isfinite(a)
+    np.testing.assert_allclose(b[ok], a[ok], rtol=1e-13)
+
+
+def test_a_short_run_is_not_compiled():
+    from studio.reduction.recurrences import COMPILE_BREAK_EVEN
+
+    bm = block_realisation(TransferFunction.from_coefficients(*HOMS["real poles"]))
+    assert not BatchFitness.build(bm, RomParametrisation(1), "l1", evaluations=COMPILE_BREAK_EVEN).compiled
+    assert BatchFitness.build(bm, RomParametrisation(1), "l1", evaluations=COMPILE_BREAK_EVEN + 1).compiled
