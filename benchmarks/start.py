@@ -27,6 +27,9 @@ from pathlib import Path
 
 import yaml
 
+sys.path.insert(0, str(Path(__file__).parent))
+from report import reference  # noqa: E402 - the report benchmark's machine-speed loop
+
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEM = ROOT / "problems" / "antiroll_bar.yaml"
 
@@ -56,15 +59,6 @@ def per_call(fn):
 print(json.dumps({{"numba_import": t1 - t0, "first_call": t3 - t2, "numba_call": per_call(f),
                   "numpy_call": per_call(replace(f, compiled=False))}}))
 """
-
-
-def reference() -> float:
-    """Seconds of a fixed pure-Python loop: how fast the machine is right now."""
-    t = time.perf_counter()
-    total = 0
-    for i in range(3_000_000):
-        total += i
-    return time.perf_counter() - t
 
 
 def solve_seconds(problem: Path, out: Path) -> float:
