@@ -18,6 +18,7 @@ from studio.plant.realisation import (
 from studio.plant.transfer import TransferFunction
 
 NEAR_CANCELLATION = 1e-6  # relative pole-zero distance that counts as a cancellation
+ACCURACY_MARGIN = 10.0  # a value within this factor of its error bound has no digit to trust
 NEGLIGIBLE_HSV = 1e-12  # sigma_min / sigma_max under which a state is numerically absent
 
 
@@ -147,7 +148,13 @@ def _minimality(tf, poles, zeros, realisation, hsv, stable: bool, hsv_error: flo
         )
     else:
         parts.append("no finite zeros, so no pole-zero cancellation")
-    if hsv_ratio is not None:
+    if hsv_ratio is not None and hsv_ratio <= ACCURACY_MARGIN * hsv_error:
+        # a ratio near or below the HSV's own accuracy is set by rounding: said so, no span printed
+        parts.append(
+            f"the smallest Hankel singular values are below their accuracy here (sigma_min/sigma_max {hsv_ratio:.2g}; "
+            f"the two methods differ by {hsv_error:.2g} of sigma_1)"
+        )
+    elif hsv_ratio is not None:
         span = f"span {1 / hsv_ratio:.3g}" if hsv_ratio > 0 else "include an exact zero"
         parts.append(f"Hankel singular values {span} (sigma_min/sigma_max = {hsv_ratio:.3g})")
     else:

@@ -127,10 +127,12 @@ def _hybrid_notes(setting: Setting, runs: dict, start: str, skipped_ga: bool, mo
         )
     if not refinement.success:
         notes.append(f"IPOPT returned {refinement.status}: the hybrid keeps the best point found before it")
-    if start != "ga" and (not skipped_ga and "ga" not in runs or "ga" in runs and _beats(runs[start], runs["ga"])):
+    # what the GA's own refinement reached is left out: a local optimiser near a saddle can end
+    # in another optimum under other BLAS kernels, and the note would change with it
+    if start != "ga" and ("ga" in runs or not skipped_ga):
         notes.append(
-            f"the refinement from {start.replace('_', ' ')} ({target.error_to_user(criterion, runs[start].error):.6g}) "
-            f"beat the one from the GA's best ({target.error_to_user(criterion, runs['ga'].error):.6g})"
+            f"the hybrid is the refinement from {start.replace('_', ' ')} "
+            f"({target.error_to_user(criterion, runs[start].error):.6g}), not from the GA's best"
             if "ga" in runs
             else f"the refinement from the GA's best failed; the hybrid starts from {start.replace('_', ' ')}"
         )

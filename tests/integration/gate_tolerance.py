@@ -27,6 +27,8 @@ from __future__ import annotations
 import math
 import re
 
+import numpy as np
+
 # run-dependent (wall times, provenance) or set by the optimiser's path, not by its optimum
 VOLATILE = {"seconds", "samples_per_second", "provenance", "iterations", "rounds", "gradient_norm"}
 VOLATILE_PATHS = (re.compile(r"ipopt\.history"),)
@@ -40,6 +42,7 @@ OPTIMISED = re.compile(
 MODEL_RTOL, OPTIMISED_RTOL, LIST_ATOL, DB_ATOL = 1e-6, 1e-3, 1e-6, 1e-3
 ABS_TOL = 1e-10  # the shipped problems' scales are near 1: below this a number is rounding (an overshoot of 1e-12)
 TEXT_RTOL = 5e-3  # numbers printed to three or more significant digits
+CLUSTER = 1e-3  # roots closer than this to each other are compared as a cluster
 NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
 
 
@@ -150,14 +153,29 @@ def _same_text(e: str, a: str) -> bool:
 
 
 def _root_set_differences(expected: list, actual: list, path: str) -> list[str]:
+    """Roots away from z = 0 as sets: each within 1e-5, or, in a cluster of k within 1e-3 of each
+    other, within (1e-12)^(1/k) (rounding splits a k-fold root by its k-th root; the cluster's
+    mean, which rounding leaves alone, still within 1e-5)."""
+
     def big(roots):
         return sorted((r for r in roots if abs(_complex(r)) > 0.01), key=_root_key)
 
     e, a = big(expected), big(actual)
     if len(e) != len(a):
         return [f"{path}: {len(a)} roots away from z = 0 != {len(e)}"]
-    far = [i for i, (x, y) in enumerate(zip(e, a, strict=True)) if abs(_complex(x) - _complex(y)) > 1e-5]
-    return [f"{path}[{i}] (sorted): {a[i]!r} != {e[i]!r}" for i in far]
+    ez, az = np.array([_complex(x) for x in e]), np.array([_complex(x) for x in a])
+    out = []
+    for i, z in enumerate(ez):
+        cluster = np.abs(ez - z) < CLUSTER
+        k = int(cluster.sum())
+        near = az[np.abs(az - z) < CLUSTER]
+        if near.size != k or abs(near.mean() - ez[cluster].mean()) > 1e-5:
+            out.append(
+                f"{path}: the {k} root(s) near {z:.6g}: {near.size} found, mean {near.mean() if near.size else None}"
+            )
+        elif np.min(np.abs(az - z)) > max(1e-5, 1e-12 ** (1 / k)):
+            out.append(f"{path}[{i}] (sorted): no root within {max(1e-5, 1e-12 ** (1 / k)):.1g} of {z:.8g}")
+    return out
 
 
 def _complex(root) -> complex:

@@ -132,9 +132,19 @@ def test_zoh_against_expm_of_companion(name):
     z = np.exp(1j * np.linspace(0.05, 3.0, 9))
     reference = np.array([(C @ np.linalg.solve(zk * np.eye(n) - E[:n, :n], E[:n, n:]))[0, 0] + D[0, 0] for zk in z])
     scale = np.max(np.abs(reference))
+    # the reference's own accuracy: the same expm on the balanced companion form (a similarity,
+    # exact in exact arithmetic); where the two differ, the companion form's rounding shows
+    T = scipy.linalg.matrix_balance(M, permute=False, separate=True)[1][0]
+    Eb = scipy.linalg.expm((M * ts * T[None, :]) / T[:, None])
+    Phi_b, Gam_b, C_b = Eb[:n, :n], Eb[:n, n:], C * T[None, :n]
+    second = np.array([(C_b @ np.linalg.solve(zk * np.eye(n) - Phi_b, Gam_b))[0, 0] + D[0, 0] for zk in z])
+    reference_error = float(np.max(np.abs(second - reference)))
     ss = gd.ss
     state_space = np.array([(ss.C @ np.linalg.solve(zk * np.eye(ss.A.shape[0]) - ss.A, ss.B))[0, 0] + ss.D for zk in z])
-    np.testing.assert_allclose(state_space, reference, rtol=0, atol=1e-7 * scale)
+    # the block ZOH's own accuracy: 1.2e-7 of the peak on the time-scale-1e-4 plant under
+    # SandyBridge kernels, 8e-8 under SkylakeX (measured; its partial fractions cancel by seven
+    # digits); 3e-7 holds it with room and still fails on a wrong ZOH (errors of 1e-3 and more)
+    np.testing.assert_allclose(state_space, reference, rtol=0, atol=max(3e-7 * scale, 10 * reference_error))
     # the coefficient form, where the discrete poles are not crowded at z = 1 (there a
     # polynomial in z cannot hold them: studio's zoh_dc_gain check reports it)
     # (a 20-pole cluster in z is beyond any coefficient list: there only the state space is exact,

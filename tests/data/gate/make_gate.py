@@ -58,6 +58,10 @@ the ROM "gain margin" of 1.4e-13 at DC of the paper and printed designs of antir
 z = 1 is infinite through S's integrator; rounding made it finite), and 199 grid points
 densified about a root at rounding level from z = 0 (servo_integrator's robustified ROM loop,
 whose angle pi was read as a mode at Nyquist). Every other number agreed to the tolerances.
+Then every problem once more, after a run under SandyBridge kernels differed only in words: the
+note on the hybrid's start no longer quotes what the GA's own refinement reached (an IPOPT path
+that ends in another local optimum under other kernels), and a minimality verdict whose smallest
+HSV is within 10x of the two methods' disagreement says so instead of printing its span.
 """
 
 import gzip
