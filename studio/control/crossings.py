@@ -91,7 +91,7 @@ def disk_margin(loop: SampledLoop, refine: bool) -> tuple[float, float]:
         L = value_at(loop.loop, x)
         return abs(1 - L) / (2 * abs(1 + L))
 
-    peak = 10 ** (20 * np.log10(refined_peak(balanced, loop.w, at, refine)[0]) / 20)
+    peak = refined_peak(balanced, loop.w, at, refine)[0]
     return float(1 / peak), float(loop.w[int(np.argmax(balanced))])
 
 

@@ -143,36 +143,54 @@ def analyse_loop(
     lowest = lowest_frequency(np.concatenate([open_poles, poly.decided_roots(B), poly.decided_roots(R)]), sampling_time)
     w = frequency_grid(sampling_time, open_poles, points, lowest)
 
+    def responses(x):
+        return poly.frequency_response(BR, x, sampling_time), poly.frequency_response(AS, x, sampling_time)
+
     def loop(x):
-        return poly.frequency_response(BR, x, sampling_time) / poly.frequency_response(AS, x, sampling_time)
+        num, den = responses(x)
+        return num / den
 
     def loop_error(x):
-        num, den = poly.frequency_response(BR, x, sampling_time), poly.frequency_response(AS, x, sampling_time)
-        with np.errstate(divide="ignore", invalid="ignore"):  # a zero of L or an integrator: no finite bound
-            relative = poly.frequency_response_error(BR, x) / np.abs(num) + poly.frequency_response_error(
-                AS, x
-            ) / np.abs(den)
-            return np.abs(num / den) * relative
+        return _ratio_error(*responses(x), BR, AS, x)
 
+    num, den = responses(w)  # once on the grid: L, its error bound and the sensitivities share them
     Pw = poly.frequency_response(P, w, sampling_time)
-    sensitivities = (
-        np.abs(poly.frequency_response(AS, w, sampling_time) / Pw),
-        np.abs(poly.frequency_response(poly.mul(A, R), w, sampling_time) / Pw),
-        np.abs(poly.frequency_response(BR, w, sampling_time) / Pw),
-    )
     with np.errstate(divide="ignore", invalid="ignore"):
         sampled = SampledLoop(
             poles,
             "roots of P",
             w,
-            loop(w),
-            loop_error(w),
-            *sensitivities,
+            num / den,
+            _ratio_error(num, den, BR, AS, w),
+            np.abs(den / Pw),
+            np.abs(poly.frequency_response(poly.mul(A, R), w, sampling_time) / Pw),
+            np.abs(num / Pw),
             loop,
             _controller(R, S, sampling_time),
             loop_error,
         )
     return _analysis(sampled, sampling_time, modulus_target, delay_target, refine_peaks)
+
+
+def _ratio_error(num, den, p_num, p_den, x) -> np.ndarray:
+    """A bound of the rounding error of num/den, from Horner's bounds of both polynomials
+    (infinite at a zero of either: no finite bound there)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        relative = poly.frequency_response_error(p_num, x) / np.abs(num) + poly.frequency_response_error(
+            p_den, x
+        ) / np.abs(den)
+        return np.abs(num / den) * relative
+
+
+def _loop_error(G, Rx, Sx, plant: SampledStateSpace, R, S, x) -> np.ndarray:
+    """A bound of the rounding error of L = G R/S q^-d: the plant's solves' bound and Horner's."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        relative = (
+            plant.frequency_response_error(x) / np.abs(G)
+            + poly.frequency_response_error(R, x) / np.abs(Rx)
+            + poly.frequency_response_error(S, x) / np.abs(Sx)
+        )
+        return np.abs(G * Rx / Sx) * relative
 
 
 def _controller(R, S, sampling_time: float):
@@ -203,37 +221,29 @@ def analyse_sampled_loop(
     lowest = lowest_frequency(np.concatenate([open_poles, poly.roots_z(R)]), ts)
     w = frequency_grid(ts, open_poles, points, lowest)
 
-    def plant_response(x):
-        return plant.frequency_response(x) * np.exp(-1j * x * ts * delay)
+    def responses(x):
+        """G (without the delay: |q^-d| = 1 leaves the error bound alone), R and S at ``x``."""
+        x = np.asarray(x, float)
+        return plant.frequency_response(x), poly.frequency_response(R, x, ts), poly.frequency_response(S, x, ts)
 
     def loop(x):
-        x = np.asarray(x, float)
+        G, Rx, Sx = responses(x)
         with np.errstate(divide="ignore", invalid="ignore"):
-            return plant_response(x) * poly.frequency_response(R, x, ts) / poly.frequency_response(S, x, ts)
+            return G * np.exp(-1j * np.asarray(x, float) * ts * delay) * Rx / Sx
 
-    def loop_error(x, g=None):
-        x = np.asarray(x, float)
-        g = plant.frequency_response(x) if g is None else g
-        Rx, Sx = poly.frequency_response(R, x, ts), poly.frequency_response(S, x, ts)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            relative = (
-                plant.frequency_response_error(x) / np.abs(g)
-                + poly.frequency_response_error(R, x) / np.abs(Rx)
-                + poly.frequency_response_error(S, x) / np.abs(Sx)
-            )
-            return np.abs(g * Rx / Sx) * relative
+    def loop_error(x):
+        return _loop_error(*responses(x), plant, R, S, x)
 
-    Sw = poly.frequency_response(S, w, ts)
-    Rw = poly.frequency_response(R, w, ts)
+    G, Rw, Sw = responses(w)  # once on the grid: a high-order plant's response is the costly part
     with np.errstate(divide="ignore", invalid="ignore"):
-        g = plant_response(w)  # once on the grid: a high-order plant's response is the costly part
+        g = G * np.exp(-1j * w * ts * delay)
         den = Sw + g * Rw  # (1 + L) S: finite where S has its integrator root
         sampled = SampledLoop(
             poles,
             "eigenvalues of the closed-loop state matrix",
             w,
             g * Rw / Sw,
-            loop_error(w, g * np.exp(1j * w * ts * delay)),
+            _loop_error(G, Rw, Sw, plant, R, S, w),
             np.abs(Sw / den),
             np.abs(Rw / den),
             np.abs(g * Rw / den),
