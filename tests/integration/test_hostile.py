@@ -31,6 +31,17 @@ def _run(argv, capsys):
         ),
         (MINIMAL.replace("name: tiny", "name: " + "é" * 200), r"name: name is 400 bytes"),
         (MINIMAL + "report: {formats: [exe]}\n", r"report\.formats\[0\]"),
+        (
+            MINIMAL + "reduction: {order: 1, published: {p: {num: [1.0], den: [1.0, 1.0], label: [1, 2]}}}\n",
+            r"reduction\.published\.p\.label",
+        ),
+        (
+            MINIMAL
+            + "reduction: {order: 1, published: {p: {num: [1.0], den: [1.0, 1.0], label: "
+            + "x" * 201
+            + "}}}\n",
+            r"reduction\.published\.p\.label",
+        ),
         ("a: &a [1, 2]\n" + "".join(f"b{i}: &b{i} [*a, *a]\n" for i in range(60)), r"more than 50 aliases"),
         (MINIMAL.replace("    den: [1.0, 3.0, 2.0]\n", "    den: [1.0, 3.0, 2.0]\n  delay: -0.1\n"), r"plant\.delay"),
         (

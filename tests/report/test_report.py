@@ -349,3 +349,14 @@ def test_the_self_checks_are_listed_by_stage(solved):
     assert f"{passed} passed" in table.caption and table.caption in (solved / "report.html").read_text().replace(
         "&#39;", "'"
     )
+
+
+def test_a_published_model_is_named_by_its_label_from_the_problem_file():
+    import studio
+    from studio.report import plots
+
+    problem = studio.load_problem("problems/antiroll_bar.yaml")
+    labels = plots.labels_of(problem)
+    assert labels == {"paper": "paper ROM eq. (9)"}
+    assert plots.label("paper", labels) == "paper ROM eq. (9)" and plots.label("paper") == "paper"
+    assert plots.label("hybrid", labels) == "hybrid (GA + IPOPT)"
