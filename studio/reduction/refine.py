@@ -27,8 +27,11 @@ around the peak between rounds.
 
 from __future__ import annotations
 
+import functools
+import threading
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -46,6 +49,7 @@ ACTIVE_LEVEL = 0.3  # ... those where the start's error is within this fraction 
 POLE_SPAN = 1e2  # ROM pole magnitudes kept within this factor of the HOM's slowest and fastest poles
 MIN_DAMPING = 1e-6  # c1 = 2 zeta w of a quadratic factor kept above 2 MIN_DAMPING w_min
 _IPOPT = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes"}
+_SOLVERS = threading.local()
 
 
 @dataclass(frozen=True)
@@ -105,22 +109,15 @@ def refine(
 
 
 def _refine_l1(hom, rom, x0, criterion, accurate_error, max_iterations, tolerance, horizon):
-    x = ca.MX.sym("x", rom.genes)
-    t = ca.MX.sym("t", 1, 1)
-    impulse_fn = ca.Function("g", [x, t], [_impulse(rom, x, t)])
-    d_impulse = ca.Function("dg", [x, t], [ca.jacobian(_impulse(rom, x, t), x)])
-
     current = np.clip(x0, *_bounds(rom, hom))
     err = accurate_error(current)
     radius, iterations, status, rounds = 0.5, 0, "Solve_Succeeded", 0
     for rounds in range(1, MAX_ROUNDS + 1):  # noqa: B007 -- the count of rounds run is returned
-        model = _l1_model(hom, rom, current, horizon, impulse_fn, d_impulse)
+        model = _l1_model(hom, rom, current, horizon)
         lower = np.maximum(current - radius * (1 + np.abs(current)), model.lbx)
         upper = np.minimum(current + radius * (1 + np.abs(current)), model.ubx)
-        solver = ca.nlpsol(
-            "l1_model", "ipopt", model.nlp, {**_IPOPT, "ipopt.max_iter": max_iterations, "ipopt.tol": tolerance}
-        )
-        sol = solver(x0=current, lbx=lower, ubx=upper)
+        solver = _l1_solver(rom, model.edges, max_iterations, tolerance)
+        sol = solver(x0=current, lbx=lower, ubx=upper, p=model.parameters)
         stats = solver.stats()
         iterations += int(stats["iter_count"])
         if not stats["success"] and stats["return_status"] != "Maximum_Iterations_Exceeded":
@@ -141,45 +138,43 @@ def _refine_l1(hom, rom, x0, criterion, accurate_error, max_iterations, toleranc
             radius /= 4
         if radius < 1e-12:
             break
-    grad = _l1_model(hom, rom, current, horizon, impulse_fn, d_impulse).gradient_norm
+    grad = _l1_model(hom, rom, current, horizon).gradient_norm
     return current, status, iterations, rounds, grad
 
 
 @dataclass
 class _L1Model:
-    nlp: dict
+    """The local model of L1 at ``genes``: the data of its NLP (``parameters``) and its value there."""
+
+    edges: int
+    parameters: np.ndarray
     value: float
     gradient_norm: float
     lbx: np.ndarray
     ubx: np.ndarray
 
 
-def _l1_model(hom, rom, genes, horizon, impulse_fn, d_impulse) -> _L1Model:
+def _l1_model(hom, rom, genes, horizon) -> _L1Model:
     e = _error(hom, rom, genes)
     T = automatic_horizon(e) if horizon is None else horizon
     crossings = zero_crossings(e, adaptive_grid(e, T))
     edges = np.concatenate([[0.0], crossings, [T]])
     mid = (edges[:-1] + edges[1:]) / 2
     signs = np.sign(e(mid))
-    hom_step = hom.integral(edges)
-
-    x = ca.MX.sym("x", rom.genes)
-    E = ca.DM(hom_step) - _step(rom, x, ca.DM(edges))
-    l1 = ca.dot(ca.DM(signs), E[1:] - E[:-1])
     # curvature from the crossings' motion: 2 sum g g^T / |e'(t_k)|
     if crossings.size:
-        g = _error_sensitivity(d_impulse, genes, crossings)
+        g = _error_sensitivity(rom, genes, crossings)
         slope = np.abs(e.derivative(crossings))
         M = 2 * (g / np.maximum(slope, 1e-300)[:, None]).T @ g
     else:
         M = np.zeros((rom.genes, rom.genes))
-    dx = x - ca.DM(genes)
-    f = l1 + 0.5 * ca.mtimes([dx.T, ca.DM(M), dx])
-    value_fn = ca.Function("f", [x], [l1, ca.gradient(l1, x)])
-    value, gradient = value_fn(genes)
+    edges, signs = _padded(edges, signs)
+    parameters = np.concatenate([edges, hom.integral(edges), signs, M.ravel(order="F"), genes])
+    value, gradient = _l1_functions(rom, edges.size)[0](genes, parameters)
     lbx, ubx = _bounds(rom, hom)
     return _L1Model(
-        nlp={"x": x, "f": f},
+        edges=edges.size,
+        parameters=parameters,
         value=float(value),
         gradient_norm=float(np.linalg.norm(np.asarray(gradient))),
         lbx=lbx,
@@ -187,13 +182,61 @@ def _l1_model(hom, rom, genes, horizon, impulse_fn, d_impulse) -> _L1Model:
     )
 
 
+@functools.lru_cache(maxsize=64)
+def _l1_functions(rom: RomParametrisation, edges: int):
+    """L1's local model on ``edges`` time edges, as CasADi functions of (genes, data).
+
+    The data are the edges, the HOM's step response there, the signs of the error between
+    them, the curvature M (column-major) and the genes the model is centred on. Built once per
+    size (see :func:`_padded`), so that a round does not build a new NLP.
+    """
+    x = ca.MX.sym("x", rom.genes)
+    p = ca.MX.sym("p", 3 * edges - 1 + rom.genes * (rom.genes + 1))
+    t, hom_step = p[:edges], p[edges : 2 * edges]
+    signs = p[2 * edges : 3 * edges - 1]
+    M = ca.reshape(p[3 * edges - 1 : 3 * edges - 1 + rom.genes**2], rom.genes, rom.genes)
+    centre = p[3 * edges - 1 + rom.genes**2 :]
+    E = hom_step - _step(rom, x, t)
+    l1 = ca.dot(signs, E[1:] - E[:-1])
+    dx = x - centre
+    f = l1 + 0.5 * ca.mtimes([dx.T, M, dx])
+    return ca.Function("l1", [x, p], [l1, ca.gradient(l1, x)]), {"x": x, "p": p, "f": f}
+
+
+def _padded(edges: np.ndarray, signs: np.ndarray, bucket: int = 8) -> tuple[np.ndarray, np.ndarray]:
+    """Edges padded with the horizon, signs with 0, to a multiple of ``bucket``: the padded
+    intervals are empty and weigh nothing, and few sizes of NLP are ever built."""
+    extra = -edges.size % bucket
+    return np.pad(edges, (0, extra), mode="edge"), np.pad(signs, (0, extra))
+
+
+def _l1_solver(rom: RomParametrisation, edges: int, max_iterations: int, tolerance: float):
+    """IPOPT on L1's local model, one per thread (a solver's statistics are those of its last call)."""
+    solvers = _SOLVERS.__dict__.setdefault("l1", {})
+    key = (rom, edges, max_iterations, tolerance)
+    if key not in solvers:
+        if len(solvers) >= 64:  # a campaign's plants each bring their own DC gain: keep the cache small
+            solvers.clear()
+        options: dict[str, Any] = {**_IPOPT, "ipopt.max_iter": max_iterations, "ipopt.tol": tolerance}
+        solvers[key] = ca.nlpsol("l1_model", "ipopt", _l1_functions(rom, edges)[1], options)
+    return solvers[key]
+
+
+@functools.lru_cache(maxsize=8)
+def _impulse_sensitivity(rom: RomParametrisation):
+    """dg_r(t)/dx as a CasADi function of (genes, t)."""
+    x = ca.SX.sym("x", rom.genes)
+    t = ca.SX.sym("t")
+    return ca.Function("dg", [x, t], [ca.jacobian(_impulse(rom, x, t), x)])
+
+
 def _error(hom: BlockModal, rom: RomParametrisation, genes) -> ErrorSignal:
     return ErrorSignal.of(hom - block_realisation(rom.transfer_function(genes)))
 
 
-def _error_sensitivity(d_impulse, genes, times) -> np.ndarray:
+def _error_sensitivity(rom: RomParametrisation, genes, times) -> np.ndarray:
     """de(t)/dx = -dg_r(t)/dx, one row per time."""
-    rows = d_impulse.map(times.size)(ca.repmat(ca.DM(genes), 1, times.size), ca.DM(times).T)
+    rows = _impulse_sensitivity(rom).map(times.size)(ca.repmat(ca.DM(genes), 1, times.size), ca.DM(times).T)
     return -np.asarray(rows).reshape(times.size, genes.size)
 
 
