@@ -30,6 +30,7 @@ _API = {
     "ReducedModel",
     "Reduction",
     "Results",
+    "WorstCase",
     "analyse_loop",
     "batch",
     "check",
@@ -43,6 +44,7 @@ _API = {
     "solve",
     "sweep",
     "synthesise",
+    "worst_case",
 }
 _ERRORS = {"NumericalError", "ProblemError", "StudioError"}
 

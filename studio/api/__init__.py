@@ -9,10 +9,12 @@ from studio.api.campaigns import batch, sweep
 from studio.api.loops import Controller, LoopInfo, analyse_loop, place_rst
 from studio.api.problems import check, exit_status, load_problem, parse_problem
 from studio.api.reduce import reduce
+from studio.api.robustness import worst_case
 from studio.api.solving import Results, output_folder, render_report, solve
 from studio.api.synthesis import synthesise
 from studio.model.control import Design, Margins
 from studio.model.reduction import ReducedModel, Reduction
+from studio.model.worst_case import WorstCase
 
 __all__ = [
     "Controller",
@@ -21,6 +23,7 @@ __all__ = [
     "Margins",
     "ReducedModel",
     "Reduction",
+    "WorstCase",
     "Results",
     "analyse_loop",
     "batch",
@@ -35,4 +38,5 @@ __all__ = [
     "solve",
     "sweep",
     "synthesise",
+    "worst_case",
 ]

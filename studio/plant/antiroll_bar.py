@@ -51,6 +51,30 @@ class ActuatorChain:
         return self.actuator_extension * self.roll
 
 
+def actuator_coefficients(p) -> dict[str, tuple[list, list]]:
+    """(num, den) of each factor of eqs. (1)-(4), descending powers of s, from the Table 2 parameters.
+
+    Plain arithmetic on ``p``'s attributes (those of :class:`AntirollBarParameters`), so the
+    same physics serves floats and the ball arithmetic of :mod:`studio.robustness`.
+    """
+    four_beta_ap2 = 4 * p.beta_e * p.A_p**2
+    a11 = p.V_t * p.M_t / four_beta_ap2
+    a12 = p.K_pe * p.M_t / p.A_p**2 + p.V_t * p.B_p / four_beta_ap2
+    a13 = 1 + p.K_pe * p.B_p / p.A_p**2 + p.V_t * p.K_h / four_beta_ap2
+    a14 = p.K_pe * p.K_h / p.A_p**2
+    ratio = p.L / p.d_a if p.transducer_ratio else 1.0
+    w2 = p.omega_c**2 * (p.alpha**2 + p.beta**2)
+    return {
+        "prefilter": ([p.tau_1, 1.0], [p.tau_2, 1.0]),
+        "servo_valve": ([w2], [1.0, 2 * p.alpha * p.omega_c, w2]),
+        "hydraulics": ([p.K_x / p.A_p], [a11, a12, a13, a14]),
+        "roll": (
+            [ratio * p.I_arb, 0.0, ratio * p.K_arb],
+            [p.I_p + p.I_arb, 2 * p.C * p.d_T * p.d_d, 2 * p.k_s * p.d_s * p.d_T + p.K_arb - p.mgh],
+        ),
+    }
+
+
 def antiroll_bar_actuator(p: AntirollBarParameters) -> ActuatorChain:
     """Build the chain of eqs. (1)-(4) from the Table 2 parameters.
 
@@ -60,26 +84,5 @@ def antiroll_bar_actuator(p: AntirollBarParameters) -> ActuatorChain:
     >>> chain.output.order
     8
     """
-    four_beta_ap2 = 4 * p.beta_e * p.A_p**2
-    a11 = p.V_t * p.M_t / four_beta_ap2
-    a12 = p.K_pe * p.M_t / p.A_p**2 + p.V_t * p.B_p / four_beta_ap2
-    a13 = 1 + p.K_pe * p.B_p / p.A_p**2 + p.V_t * p.K_h / four_beta_ap2
-    a14 = p.K_pe * p.K_h / p.A_p**2
-    hydraulics = TransferFunction.from_coefficients([p.K_x / p.A_p], [a11, a12, a13, a14])
-
-    ratio = p.L / p.d_a if p.transducer_ratio else 1.0
-    roll = TransferFunction.from_coefficients(
-        [ratio * p.I_arb, 0.0, ratio * p.K_arb],
-        [p.I_p + p.I_arb, 2 * p.C * p.d_T * p.d_d, 2 * p.k_s * p.d_s * p.d_T + p.K_arb - p.mgh],
-    )
-
-    w2 = p.omega_c**2 * (p.alpha**2 + p.beta**2)
-    servo_valve = TransferFunction.from_coefficients([w2], [1.0, 2 * p.alpha * p.omega_c, w2])
-    prefilter = TransferFunction.from_coefficients([p.tau_1, 1.0], [p.tau_2, 1.0])
-    return ActuatorChain(
-        prefilter=prefilter,
-        servo_valve=servo_valve,
-        hydraulics=hydraulics,
-        roll=roll,
-        bar_stiffness_per_extension=p.K_arb / p.d_a,
-    )
+    factors = {name: TransferFunction.from_coefficients(*nd) for name, nd in actuator_coefficients(p).items()}
+    return ActuatorChain(**factors, bar_stiffness_per_extension=p.K_arb / p.d_a)

@@ -1,0 +1,174 @@
+"""A plant family: the plant's transfer function as factors whose coefficients are functions of
+the uncertain parameters, evaluated alike on floats and on balls (python-flint ``arb``).
+
+The box comes from the problem's ``uncertainty`` section: a ``relative`` range is nominal·(1 ± r),
+a ``uniform`` range its two ends, a ``normal`` range mean ± ``reach`` standard deviations.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from types import SimpleNamespace
+
+import numpy as np
+
+from studio.errors import ProblemError
+from studio.plant.antiroll_bar import actuator_coefficients
+from studio.problem.schema import Problem, RelativeRange, UniformRange
+from studio.uncertainty.parameters import parameter_space
+
+NORMAL_REACH = 3.0  # a normal range is taken as mean ± 3 std unless asked otherwise
+
+Factors = list[tuple[list, list]]  # (num, den) per factor, descending powers of s
+
+
+@dataclass(frozen=True)
+class ParameterBox:
+    """The uncertain parameters' names, nominal point and ranges; ``limits`` are physical (open)."""
+
+    names: tuple[str, ...]
+    nominal: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    limits: tuple[tuple[float | None, float | None], ...]
+
+    def scaled(self, k: float) -> ParameterBox:
+        """The box scaled by ``k`` about its nominal point (clipped to nothing: check ``physical``)."""
+        lo = self.nominal - k * (self.nominal - self.lower)
+        hi = self.nominal + k * (self.upper - self.nominal)
+        return ParameterBox(self.names, self.nominal, lo, hi, self.limits)
+
+    @property
+    def physical(self) -> bool:
+        """Whether every value in the (closed) box respects the parameters' physical limits."""
+        for lo, hi, (low_limit, high_limit) in zip(self.lower, self.upper, self.limits):
+            if low_limit is not None and lo <= low_limit:
+                return False
+            if high_limit is not None and hi >= high_limit:
+                return False
+        return True
+
+    def largest_physical_scale(self) -> float:
+        """The supremum of k for which :meth:`scaled` stays physical (inf if unlimited)."""
+        k = np.inf
+        for nom, lo, hi, (low_limit, high_limit) in zip(self.nominal, self.lower, self.upper, self.limits):
+            if low_limit is not None and nom > lo:
+                k = min(k, (nom - low_limit) / (nom - lo))
+            if high_limit is not None and hi > nom:
+                k = min(k, (high_limit - nom) / (hi - nom))
+        return float(k)
+
+
+@dataclass(frozen=True)
+class PlantFamily:
+    """The plant as factors of parameters: ``factors(values)`` reads every number it uses from
+    ``values`` (``constants`` updated with the uncertain parameters' values), so that ball
+    arithmetic sees exact inputs; ``delay``: the continuous input delay (s), not uncertain."""
+
+    box: ParameterBox
+    constants: dict[str, float]
+    factors: Callable[[dict], Factors]
+    delay: float
+    reach: float | None  # the normal ranges' reach in standard deviations, if any
+
+    def values(self, uncertain: dict, number: Callable = float) -> dict:
+        """Every value ``factors`` reads, the constants converted by ``number``."""
+        return {**{k: number(v) for k, v in self.constants.items()}, **uncertain}
+
+    def plant_factors(self, point: np.ndarray, number: Callable = float) -> Factors:
+        """The factors at a point of the box (a float array in ``box.names`` order)."""
+        return self.factors(self.values(dict(zip(self.box.names, map(number, point))), number))
+
+
+def plant_family(problem: Problem, reach: float = NORMAL_REACH, source: str = "problem") -> PlantFamily:
+    """The family of plants the problem's ``uncertainty`` section describes."""
+    spec = problem.uncertainty
+    if spec is None:
+        raise ProblemError(f"{source}: worst_case: needs an uncertainty section (got none)")
+    space = parameter_space(problem)
+    names, nominal, lower, upper, limits = [], [], [], [], []
+    has_normal = False
+    for name, dist in spec.parameters.items():
+        if name not in space:
+            raise ProblemError(f"{source}: uncertainty.parameters.{name}: unknown parameter for this plant")
+        info = space[name]
+        if isinstance(dist, RelativeRange):
+            a, b = sorted((info.nominal * (1 - dist.relative), info.nominal * (1 + dist.relative)))
+            centre = info.nominal
+        elif isinstance(dist, UniformRange):
+            a, b = dist.uniform
+            centre = info.nominal if a <= info.nominal <= b else (a + b) / 2
+        else:
+            has_normal = True
+            a, b = dist.normal.mean - reach * dist.normal.std, dist.normal.mean + reach * dist.normal.std
+            centre = dist.normal.mean
+        names.append(name)
+        nominal.append(centre)
+        lower.append(a)
+        upper.append(b)
+        limits.append((info.lower_limit, info.upper_limit))
+    box = ParameterBox(tuple(names), np.array(nominal), np.array(lower), np.array(upper), tuple(limits))
+    if not box.physical:
+        raise ProblemError(f"{source}: uncertainty: the box reaches a non-physical value (normal reach {reach:g})")
+    constants, factors = _factors_of(problem, source)
+    nominal_factors = factors({**constants, **dict(zip(box.names, box.nominal))})
+    degree = sum(len(den) - len(num) for num, den in nominal_factors)
+    if degree < 1:
+        raise ProblemError(
+            f"{source}: worst_case: the plant must be strictly proper for its ZOH (relative degree {degree})"
+        )
+    return PlantFamily(box, constants, factors, float(problem.plant.delay), reach if has_normal else None)
+
+
+def _factors_of(problem: Problem, source: str) -> tuple[dict[str, float], Callable[[dict], Factors]]:
+    """The constants and the factor function of the problem's plant form."""
+    plant = problem.plant
+    if plant.physical is not None:
+        base = {k: v for k, v in plant.physical.parameters.model_dump().items() if not isinstance(v, bool)}
+        ratio = bool(plant.physical.parameters.transducer_ratio)
+
+        def physical(values: dict) -> Factors:
+            return list(actuator_coefficients(SimpleNamespace(**values, transducer_ratio=ratio)).values())
+
+        return {k: float(v) for k, v in base.items()}, physical
+    scale = {"gain": 1.0, "time_scale": 1.0}
+    if plant.transfer_function is not None:
+        tf = plant.transfer_function
+        constants = {**scale, **{f"num[{i}]": c for i, c in enumerate(tf.num)}}
+        constants.update({f"den[{i}]": c for i, c in enumerate(tf.den)})
+        n_num, n_den = len(tf.num), len(tf.den)
+
+        def coefficients(values: dict) -> Factors:
+            k = values["time_scale"]
+            num = [values["gain"] * c for c in _with_time_scale([values[f"num[{i}]"] for i in range(n_num)], k)]
+            return [(num, _with_time_scale([values[f"den[{i}]"] for i in range(n_den)], k))]
+
+        return constants, coefficients
+    if plant.zpk is not None:
+        z = plant.zpk
+        constants = {**scale, "zpk.gain": float(z.gain)}
+        kinds = {}
+        for key in ("zeros", "poles"):
+            for i, r in enumerate(getattr(z, key)):
+                kinds[f"{key}[{i}]"] = isinstance(r, list)
+                constants[f"{key}[{i}].re"] = float(r[0]) if isinstance(r, list) else float(r)
+                constants[f"{key}[{i}].im"] = float(r[1]) if isinstance(r, list) else 0.0
+
+        def zpk(values: dict) -> Factors:
+            k = values["time_scale"]
+            factors = [([values["zpk.gain"] * values["gain"]], [1.0])]
+            for name, pair in kinds.items():
+                a, b = values[f"{name}.re"], values[f"{name}.im"]
+                factor = _with_time_scale([1.0, -2 * a, a * a + b * b] if pair else [1.0, -a], k)
+                factors.append((factor, [1.0]) if name.startswith("zeros") else ([1.0], factor))
+            return factors
+
+        return constants, zpk
+    raise ProblemError(f"{source}: worst_case: state-space plants are not covered yet (plant.state_space)")
+
+
+def _with_time_scale(coefficients: list, k) -> list:
+    """The coefficients of p(k s): the coefficient of s^m takes k^m."""
+    n = len(coefficients) - 1
+    return [c * k ** (n - i) if n - i else c for i, c in enumerate(coefficients)]

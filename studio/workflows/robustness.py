@@ -1,0 +1,49 @@
+"""Worst cases of a problem's designs over its uncertainty box (:mod:`studio.robustness`)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from studio.control import polynomials as poly
+from studio.control.margins import analyse_loop
+from studio.model.rules import delay_target
+from studio.model.worst_case import WorstCase
+from studio.plant.build import build_plant
+from studio.plant.discretise import zoh
+from studio.problem.schema import Problem
+from studio.robustness.family import NORMAL_REACH, PlantFamily, plant_family
+from studio.robustness.stage import DEFAULT_BUDGET, Budget, worst_case
+from studio.uncertainty.analysis import SWEEP_GRID_POINTS
+from studio.uncertainty.parameters import perturbed_problem
+
+
+def design_worst_cases(
+    problem: Problem,
+    controllers: dict[str, tuple[np.ndarray, np.ndarray]],
+    budget: Budget = DEFAULT_BUDGET,
+    reach: float = NORMAL_REACH,
+    source: str = "problem",
+) -> dict[str, WorstCase]:
+    """Per design (name -> (R, S)), its worst case over the problem's uncertainty box."""
+    assert problem.control is not None  # a problem with designs
+    family = plant_family(problem, reach, source)
+    ts, d = problem.control.sampling_time, problem.control.delay
+    out = {}
+    for name, (R, S) in controllers.items():
+        analyse = plant_margins(problem, family, R, S)
+        out[name] = worst_case(family, R, S, d, ts, budget, analyse)
+    return out
+
+
+def plant_margins(problem: Problem, family: PlantFamily, R, S):
+    """studio's own loop analysis of (R, S) on the plant at a point of the box (as a sweep's sample)."""
+    assert problem.control is not None
+    ts, d = problem.control.sampling_time, problem.control.delay
+
+    def analyse(point: np.ndarray) -> dict:
+        plant = build_plant(perturbed_problem(problem, dict(zip(family.box.names, map(float, point)))).plant)
+        A, B = poly.plant_polynomials(zoh(plant.hom, ts, plant.delay, keep_coefficients=True, measure=False))
+        a = analyse_loop(R, S, A, B, d, ts, 0.5, delay_target(ts, None), SWEEP_GRID_POINTS)
+        return {"stable": bool(a.stable), "modulus_margin": a.modulus_margin, "delay_margin": a.delay_margin}
+
+    return analyse

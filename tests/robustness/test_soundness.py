@@ -1,0 +1,95 @@
+"""Soundness on random families: every enclosure holds the values studio's own ZOH (matrix
+exponentials, an independent algorithm) gives at points inside its cell, and no plant of a grid
+over the box goes below a certified modulus margin."""
+
+import numpy as np
+import pytest
+
+import studio
+from studio.control import polynomials as poly
+from studio.plant.build import build_plant
+from studio.plant.discretise import zoh
+from studio.robustness.branch import Cell, minimise
+from studio.robustness.family import plant_family
+from studio.robustness.stage import _loop, _modulus, _modulus_bounds
+from studio.uncertainty.parameters import perturbed_problem
+
+T = 0.1
+
+
+def random_family(rng: np.random.Generator):
+    """A stable first- or second-order plant with two uncertain coefficients, and an RST loop
+    (an integrator and a random R) that is stable at the nominal plant."""
+    if rng.random() < 0.5:
+        den = [1.0, float(rng.uniform(0.3, 3.0))]
+        num = [float(rng.uniform(0.5, 2.0))]
+        names = ["num[0]", "den[1]"]
+    else:
+        w, zeta = rng.uniform(0.5, 4.0), rng.uniform(0.1, 0.9)
+        den = [1.0, float(2 * zeta * w), float(w * w)]
+        num = [float(rng.uniform(0.5, 2.0) * w * w)]
+        names = ["den[1]", "den[2]"]
+    parameters = {n: {"relative": float(rng.uniform(0.05, 0.3))} for n in names}
+    problem = studio.parse_problem(
+        {"name": "r", "plant": {"transfer_function": {"num": num, "den": den}},
+         "control": {"sampling_time": T, "designs": {"c": {"type": "given", "model": "hom", "R": [1.0], "S": [1.0]}}},
+         "uncertainty": {"parameters": parameters}}
+    )  # fmt: skip
+    A, B = poly.plant_polynomials(zoh(build_plant(problem.plant).hom, T, 0.0, keep_coefficients=True))
+    S = np.array([1.0, -1.0])
+    while True:  # a random PI that stabilises the nominal plant (its closed-loop roots)
+        gain = rng.uniform(0.05, 0.6) / (num[0] / den[-1])
+        R = np.array([gain, -gain * rng.uniform(0.5, 0.95)])
+        if np.max(np.abs(poly.roots_z(poly.add(poly.mul(A, S), poly.mul(B, R))))) < 0.999:
+            return problem, R, S
+
+
+def zoh_return_difference(problem, names, point, R, S, w):
+    """(|N/S|, |R/N|) of the plant at ``point`` from studio's state-space ZOH, at frequencies ``w``."""
+    plant = build_plant(perturbed_problem(problem, dict(zip(names, map(float, point)))).plant)
+    gd = zoh(plant.hom, T, plant.delay)
+    z = np.exp(1j * w * T)
+    g = gd(z)
+    s_value, r_value = np.polyval(S[::-1], 1 / z), np.polyval(R[::-1], 1 / z)
+    n = s_value + g * r_value
+    return np.abs(n / s_value), np.abs(r_value / n)
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_every_enclosure_holds_the_state_space_values_inside_its_cell(seed):
+    rng = np.random.default_rng(1000 + seed)
+    problem, R, S = random_family(rng)
+    family = plant_family(problem)
+    box = family.box
+    loop = _loop(family, box, R, S, 0, T)
+    for _ in range(6):
+        width = (box.upper - box.lower) * 10 ** rng.uniform(-3, 0, box.lower.size)
+        lower = box.lower + rng.random(box.lower.size) * (box.upper - box.lower - width)
+        w_width = 10 ** rng.uniform(-3, 0.5)
+        w_lower = rng.uniform(0.0, np.pi / T - w_width)
+        cell = Cell(lower, lower + width, w_lower, w_lower + w_width)
+        enclosure = loop.enclose(cell)
+        low, high = enclosure.modulus_margin()
+        sup_low, sup_high = enclosure.sup()
+        w = np.linspace(cell.w_lower, cell.w_upper, 7)
+        for corner in range(4):
+            point = lower + width * np.array([(corner >> i) & 1 for i in range(box.lower.size)]) * (1 - 1e-12)
+            margin, sup = zoh_return_difference(problem, box.names, point, R, S, w)
+            slack = 1e-8  # the state-space ZOH's own accuracy
+            assert np.all(margin >= low * (1 - slack)) and np.all(margin <= high * (1 + slack))
+            assert np.all(sup >= sup_low * (1 - slack)) and np.all(sup <= sup_high * (1 + slack))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_no_plant_of_a_grid_goes_below_the_certified_modulus_margin(seed):
+    rng = np.random.default_rng(2000 + seed)
+    problem, R, S = random_family(rng)
+    family = plant_family(problem)
+    box = family.box
+    loop = _loop(family, box, R, S, 0, T)
+    m = minimise(loop, box, _modulus_bounds, _modulus, 0.05, 4000, 5, (0.0, np.pi / T))
+    w = np.linspace(1e-4, np.pi / T, 1500)
+    grid = np.stack(np.meshgrid(*[np.linspace(lo, hi, 12) for lo, hi in zip(box.lower, box.upper)]), -1).reshape(-1, 2)
+    values = [np.min(zoh_return_difference(problem, box.names, point, R, S, w)[0]) for point in grid]
+    assert min(values) >= m.lower * (1 - 1e-8)
+    assert m.attained >= m.lower
