@@ -8,10 +8,9 @@ import numpy as np
 
 from studio.api.problems import as_problem
 from studio.errors import ProblemError
+from studio.model.rules import WORST_CASE_REACH
 from studio.model.worst_case import WorstCase
 from studio.problem.schema import Problem
-from studio.robustness.family import NORMAL_REACH
-from studio.robustness.stage import Budget
 
 
 def worst_case(
@@ -23,7 +22,7 @@ def worst_case(
     tolerance: float = 0.01,
     max_seconds: float = 60.0,
     max_boxes: int = 40_000,
-    reach: float = NORMAL_REACH,
+    reach: float = WORST_CASE_REACH,
 ) -> WorstCase | dict[str, WorstCase]:
     """Worst-case margins of a design over every plant of the problem's uncertainty box.
 
@@ -47,6 +46,8 @@ def worst_case(
         The relative gap between the certified and the attained bounds to reach.
     max_seconds, max_boxes : float, int
         The branch and bound's limits per bound; ``reached`` says whether the tolerance was met.
+    reach : float
+        A ``normal`` range is taken as mean ± ``reach`` standard deviations.
 
     Returns
     -------
@@ -63,6 +64,7 @@ def worst_case(
     >>> w.stable_over_box, w.modulus_margin.lower <= w.modulus_margin.upper
     (True, True)
     """
+    from studio.robustness.stage import Budget
     from studio.workflows.robustness import design_worst_cases
 
     p, source, _ = as_problem(problem, "worst_case")

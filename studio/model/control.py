@@ -9,6 +9,7 @@ import numpy as np
 
 from studio.model.codec import CONTEXT, OPTIONAL, Complex, Json, Real, key
 from studio.model.rules import goal_met
+from studio.model.worst_case import WorstCase
 
 
 @dataclass(frozen=True)
@@ -207,6 +208,7 @@ class Design:
     robust: Robust | None = field(default=None, metadata=OPTIONAL)
     synthesis: Synthesis | None = field(default=None, metadata=OPTIONAL)
     simulation: dict[str, dict[str, SimulationRun]] | None = field(default=None, metadata=OPTIONAL)
+    worst_case: WorstCase | None = field(default=None, metadata=OPTIONAL)
     # filled in by the Control record that holds the design (not stored in results.json)
     name: str = field(default="", metadata=CONTEXT)
     sampling_time: float = field(default=1.0, metadata=CONTEXT)

@@ -35,3 +35,6 @@ def delay_target(sampling_time: float, delay_margin: float | None = None) -> flo
     (0.1, 0.25)
     """
     return sampling_time if delay_margin is None else delay_margin
+
+
+WORST_CASE_REACH = 3.0  # a normal range is taken as mean ± this many standard deviations in a worst case

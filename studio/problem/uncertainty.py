@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import Discriminator, Field, Tag, model_validator
+from pydantic import Discriminator, Field, Tag, field_validator, model_validator
 
+from studio.model.rules import WORST_CASE_REACH
 from studio.problem.types import Finite, Seed, Strict
 
 
@@ -54,6 +55,18 @@ UncertainParameter = Annotated[
 MAX_SAMPLES = 10_000_000
 
 
+class WorstCaseSpec(Strict):
+    """``uncertainty.worst_case``: certified worst-case margins of every design over the box
+    (``true`` for these defaults). ``tolerance``: the relative gap to reach between the certified
+    and the attained bound; ``max_boxes``, ``max_seconds``: the branch and bound's limits per
+    bound; ``reach``: a ``normal`` range is taken as mean ± this many standard deviations."""
+
+    tolerance: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 0.01
+    max_boxes: int = Field(40_000, ge=100, le=10_000_000)
+    max_seconds: Annotated[float, Field(gt=0, le=86_400, allow_inf_nan=False)] = 60.0
+    reach: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = WORST_CASE_REACH
+
+
 class UncertaintySpec(Strict):
     """Parameter uncertainty for ``studio sweep``; every sample's parameters are drawn from ``seed``
     up front. ``grid`` takes ``points`` per parameter (a number for all, or one per name) and
@@ -65,6 +78,15 @@ class UncertaintySpec(Strict):
     points: int | dict[str, Annotated[int, Field(ge=1, le=MAX_SAMPLES)]] | None = None
     parameters: dict[str, UncertainParameter] = Field(min_length=1, max_length=50)
     redesign: bool = False
+    worst_case: WorstCaseSpec | None = None
+
+    @field_validator("worst_case", mode="before")
+    @classmethod
+    def _worst_case_switch(cls, value):
+        """``true`` asks for the defaults, ``false`` for none."""
+        if value is True:
+            return {}
+        return None if value is False else value
 
     @model_validator(mode="after")
     def _grid_points(self) -> UncertaintySpec:

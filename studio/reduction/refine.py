@@ -41,6 +41,7 @@ from studio.plant.realisation import block_realisation
 from studio.reduction.fitness import hinf_grid
 from studio.reduction.norms import ErrorSignal, adaptive_grid, automatic_horizon, gauss_panels, on_nodes, zero_crossings
 from studio.reduction.rom import RomParametrisation
+from studio.reduction.rom_casadi import frequency_response, impulse, step
 
 MAX_ROUNDS = 40
 HINF_ROUNDS = 8
@@ -196,7 +197,7 @@ def _l1_functions(rom: RomParametrisation, edges: int):
     signs = p[2 * edges : 3 * edges - 1]
     M = ca.reshape(p[3 * edges - 1 : 3 * edges - 1 + rom.genes**2], rom.genes, rom.genes)
     centre = p[3 * edges - 1 + rom.genes**2 :]
-    E = hom_step - _step(rom, x, t)
+    E = hom_step - step(rom, x, t)
     l1 = ca.dot(signs, E[1:] - E[:-1])
     dx = x - centre
     f = l1 + 0.5 * ca.mtimes([dx.T, M, dx])
@@ -227,7 +228,7 @@ def _impulse_sensitivity(rom: RomParametrisation):
     """dg_r(t)/dx as a CasADi function of (genes, t)."""
     x = ca.SX.sym("x", rom.genes)
     t = ca.SX.sym("t")
-    return ca.Function("dg", [x, t], [ca.jacobian(_impulse(rom, x, t), x)])
+    return ca.Function("dg", [x, t], [ca.jacobian(impulse(rom, x, t), x)])
 
 
 def _error(hom: BlockModal, rom: RomParametrisation, genes) -> ErrorSignal:
@@ -308,7 +309,7 @@ def _ise_problem(hom, rom, genes, horizon):
     nodes, weights = gauss_panels(np.unique(np.concatenate([grid[::12], grid[-1:]])))
     g_hom = on_nodes(hom.impulse, nodes)
     x = ca.MX.sym("x", rom.genes)
-    err = ca.DM(g_hom) - _impulse(rom, x, ca.DM(nodes))
+    err = ca.DM(g_hom) - impulse(rom, x, ca.DM(nodes))
     lbx, ubx = _bounds(rom, hom)
     return {"x": x, "f": ca.dot(ca.DM(weights), err**2)}, lbx, ubx, [], [], np.clip(genes, lbx, ubx)
 
@@ -329,7 +330,7 @@ def _hinf_problem(hom, rom, genes, extra):
         w, G = w[keep], G[keep]
     x = ca.MX.sym("x", rom.genes)
     gamma2 = ca.MX.sym("gamma2")
-    re, im = _frequency_response(rom, x, ca.DM(w))
+    re, im = frequency_response(rom, x, ca.DM(w))
     mag2 = (ca.DM(G.real) - re) ** 2 + (ca.DM(G.imag) - im) ** 2
     lbx, ubx = _bounds(rom, hom)
     start = np.concatenate([np.clip(genes, lbx, ubx), [np.max(np.abs(G - rom_tf(1j * w))) ** 2]])
@@ -341,81 +342,3 @@ def _hinf_problem(hom, rom, genes, extra):
         np.full(w.size, np.inf),
         start,
     )
-
-
-def _split(rom: RomParametrisation, x):
-    c = ca.exp(x[: rom.order])
-    beta = [x[rom.order + i] for i in range(rom.genes - rom.order)]
-    if rom.dc_gain is not None:
-        free = 0
-        for k in range(rom.quadratics):
-            if 2 * k + 1 < len(beta):
-                free += beta[2 * k + 1] / c[2 * k + 1]
-        beta.append(c[rom.order - 1] * (rom.dc_gain - free))
-    return c, beta
-
-
-def _factor_terms(rom: RomParametrisation, x):
-    """Per quadratic factor: (c0, sigma, q, d, b1, b0) with sigma = c1/2, d = c0 - sigma^2, q = sqrt|d|."""
-    c, beta = _split(rom, x)
-    for k in range(rom.quadratics):
-        c1, c0, b1, b0 = c[2 * k], c[2 * k + 1], beta[2 * k], beta[2 * k + 1]
-        sigma = c1 / 2
-        d = c0 - sigma**2
-        yield c0, sigma, ca.sqrt(ca.fabs(d) + 1e-300), d, b1, b0
-
-
-def _mode(c0, sigma, q, d, alpha, beta, t):
-    """exp(-sigma t)(alpha cos(q t) + beta sin(q t)/q), continued analytically to real poles (d < 0).
-
-    For real poles, exp(-sigma t)(alpha cosh(q t) + beta sinh(q t)/q) written as
-    exp((q - sigma) t) (alpha (1 + exp(-2qt))/2 - beta expm1(-2qt)/(2q)): no overflow, and no
-    cancellation as the two poles merge (q -> 0), where the residues of partial fractions blow up.
-    """
-    oscillating = ca.exp(-sigma * t) * (alpha * ca.cos(q * t) + beta * ca.sin(q * t) / q)
-    slow = -c0 / (sigma + q)  # = q - sigma, without the cancellation when the poles are far apart
-    m = ca.expm1(-2 * q * t)
-    two_real = ca.exp(slow * t) * (alpha * (2 + m) / 2 - beta * m / (2 * q))
-    return ca.if_else(d > 0, oscillating, two_real)
-
-
-def _impulse(rom: RomParametrisation, x, t):
-    """The ROM's impulse response at times ``t`` (a column), in real arithmetic."""
-    total = 0
-    for c0, sigma, q, d, b1, b0 in _factor_terms(rom, x):
-        total = total + _mode(c0, sigma, q, d, b1, b0 - b1 * sigma, t)
-    if rom.linear:
-        c, beta = _split(rom, x)
-        total = total + beta[-1] * ca.exp(-c[rom.order - 1] * t)
-    return total
-
-
-def _step(rom: RomParametrisation, x, t):
-    """The ROM's step response (integral of the impulse response) at times ``t``."""
-    total = 0
-    for c0, sigma, q, d, b1, b0 in _factor_terms(rom, x):
-        a = -b0 / c0
-        total = total + b0 / c0 + _mode(c0, sigma, q, d, a, b1 + sigma * a, t)
-    if rom.linear:
-        c, beta = _split(rom, x)
-        cl = c[rom.order - 1]
-        total = total + beta[-1] / cl * (1 - ca.exp(-cl * t))
-    return total
-
-
-def _frequency_response(rom: RomParametrisation, x, w):
-    """Real and imaginary parts of the ROM's frequency response at ``w`` (a column)."""
-    c, beta = _split(rom, x)
-    re, im = 0, 0
-    for k in range(rom.quadratics):
-        c1, c0, b1, b0 = c[2 * k], c[2 * k + 1], beta[2 * k], beta[2 * k + 1]
-        real_d = c0 - w**2
-        den = real_d**2 + (c1 * w) ** 2
-        re = re + (b0 * real_d + b1 * c1 * w**2) / den
-        im = im + (b1 * w * real_d - b0 * c1 * w) / den
-    if rom.linear:
-        cl, bl = c[rom.order - 1], beta[-1]
-        den = cl**2 + w**2
-        re = re + bl * cl / den
-        im = im - bl * w / den
-    return re, im

@@ -17,6 +17,7 @@ from studio.report.sections.rst import rst_section
 from studio.report.sections.simulations import simulations_section
 from studio.report.sections.summary import summary_section, targets
 from studio.report.sections.uncertainty import uncertainty_section
+from studio.report.sections.worst_case import worst_case_section
 
 SECTIONS = ("summary", "hom", "reduction", "discrete", "rst", "simulations", "paper", "provenance")
 
@@ -37,6 +38,9 @@ def build_report(results, workers: int | None = None, draw: bool = True, sweep=N
         paper_section(results),
         provenance_section(results),
     ]
+    worst = worst_case_section(results)
+    if worst is not None:
+        sections.insert(-2, worst)
     if sweep is not None:
         sections.insert(-1, uncertainty_section(sweep))
     if draw:

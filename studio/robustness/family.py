@@ -14,11 +14,12 @@ from types import SimpleNamespace
 import numpy as np
 
 from studio.errors import ProblemError
+from studio.model.rules import WORST_CASE_REACH
 from studio.plant.antiroll_bar import actuator_coefficients
 from studio.problem.schema import Problem, RelativeRange, UniformRange
 from studio.uncertainty.parameters import parameter_space
 
-NORMAL_REACH = 3.0  # a normal range is taken as mean ± 3 std unless asked otherwise
+NORMAL_REACH = WORST_CASE_REACH
 
 Factors = list[tuple[list, list]]  # (num, den) per factor, descending powers of s
 
@@ -81,11 +82,13 @@ class PlantFamily:
         return self.factors(self.values(dict(zip(self.box.names, map(number, point))), number))
 
 
-def plant_family(problem: Problem, reach: float = NORMAL_REACH, source: str = "problem") -> PlantFamily:
-    """The family of plants the problem's ``uncertainty`` section describes."""
+def plant_family(
+    problem: Problem, reach: float = NORMAL_REACH, source: str = "problem", key: str = "worst_case"
+) -> PlantFamily:
+    """The family of plants the problem's ``uncertainty`` section describes (errors name ``key``)."""
     spec = problem.uncertainty
     if spec is None:
-        raise ProblemError(f"{source}: worst_case: needs an uncertainty section (got none)")
+        raise ProblemError(f"{source}: {key}: needs an uncertainty section (got none)")
     space = parameter_space(problem)
     names, nominal, lower, upper, limits = [], [], [], [], []
     has_normal = False
@@ -110,18 +113,18 @@ def plant_family(problem: Problem, reach: float = NORMAL_REACH, source: str = "p
         limits.append((info.lower_limit, info.upper_limit))
     box = ParameterBox(tuple(names), np.array(nominal), np.array(lower), np.array(upper), tuple(limits))
     if not box.physical:
-        raise ProblemError(f"{source}: uncertainty: the box reaches a non-physical value (normal reach {reach:g})")
-    constants, factors = _factors_of(problem, source)
+        raise ProblemError(
+            f"{source}: {key}: the box reaches a non-physical value (normal ranges taken as mean ± {reach:g} std)"
+        )
+    constants, factors = _factors_of(problem, source, key)
     nominal_factors = factors({**constants, **dict(zip(box.names, box.nominal))})
     degree = sum(len(den) - len(num) for num, den in nominal_factors)
     if degree < 1:
-        raise ProblemError(
-            f"{source}: worst_case: the plant must be strictly proper for its ZOH (relative degree {degree})"
-        )
+        raise ProblemError(f"{source}: {key}: the plant must be strictly proper for its ZOH (relative degree {degree})")
     return PlantFamily(box, constants, factors, float(problem.plant.delay), reach if has_normal else None)
 
 
-def _factors_of(problem: Problem, source: str) -> tuple[dict[str, float], Callable[[dict], Factors]]:
+def _factors_of(problem: Problem, source: str, key: str) -> tuple[dict[str, float], Callable[[dict], Factors]]:
     """The constants and the factor function of the problem's plant form."""
     plant = problem.plant
     if plant.physical is not None:
@@ -165,7 +168,7 @@ def _factors_of(problem: Problem, source: str) -> tuple[dict[str, float], Callab
             return factors
 
         return constants, zpk
-    raise ProblemError(f"{source}: worst_case: state-space plants are not covered yet (plant.state_space)")
+    raise ProblemError(f"{source}: {key}: state-space plants are not covered yet (plant.state_space)")
 
 
 def _with_time_scale(coefficients: list, k) -> list:

@@ -67,6 +67,10 @@ def check_against_plant(problem: Problem, hom: HomAnalysis, order: int, source: 
             )
     if problem.uncertainty is not None:
         check_uncertainty(problem, source)
+        if problem.uncertainty.worst_case is not None:
+            from studio.robustness.family import plant_family
+
+            plant_family(problem, problem.uncertainty.worst_case.reach, source, key="uncertainty.worst_case")
     spec = problem.reduction
     if spec is None:
         return

@@ -118,6 +118,9 @@ def solve(
 
     if parts.get("control") is not None:
         checks += [c.at("control") for c in _control_checks(parts["control"])]
+        if problem.uncertainty is not None and problem.uncertainty.worst_case is not None:
+            with _timed(timings, "worst_case"):
+                parts["control"] = _worst_cases(problem, parts["control"], source, say)
     parts["checks"] = tuple(checks)
     failed = [c for c in checks if c.failed]
     if failed:
@@ -220,6 +223,23 @@ def _control_checks(control) -> list[Check]:
                 )
             )
     return out
+
+
+def _worst_cases(problem: Problem, control, source: str, say: Callable[[str], None]):
+    """Every design's certified worst case over the uncertainty box, into its record."""
+    from dataclasses import replace
+
+    from studio.robustness.stage import Budget
+    from studio.workflows.robustness import design_worst_cases
+
+    assert problem.uncertainty is not None and problem.uncertainty.worst_case is not None  # asked for
+    spec = problem.uncertainty.worst_case
+    say(f"worst cases over the uncertainty box: {', '.join(control.designs)} (ball arithmetic)")
+    budget = Budget(spec.tolerance, spec.max_boxes, spec.max_seconds)
+    controllers = {name: (np.asarray(d.R), np.asarray(d.S)) for name, d in control.designs.items()}
+    cases = design_worst_cases(problem, controllers, budget, spec.reach, source)
+    designs = {name: replace(d, worst_case=cases[name]) for name, d in control.designs.items()}
+    return replace(control, designs=designs)
 
 
 def _validated(problem: Problem, control, synthesis: dict, engine: Engine, say: Callable[[str], None]):

@@ -19,7 +19,7 @@ LAYERS = [
     {"studio.control"},
     {"studio.simulate"},
     {"studio.results"},
-    {"studio.uncertainty", "studio.paper"},
+    {"studio.uncertainty", "studio.paper", "studio.robustness"},
     {"studio.report"},
     {"studio.workflows"},
     {"studio.api", "studio"},

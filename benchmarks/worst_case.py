@@ -1,0 +1,72 @@
+"""Worst-case benchmark (issue 25): certified bounds over the uncertainty box, per design.
+
+    python benchmarks/worst_case.py [--tolerance 0.01] [--samples 10000] [--problems antiroll_bar_uncertain ...]
+
+For each shipped uncertain problem: one solve (no report), then every design's worst case over
+the box (modulus margin, |Sup| peak, stability margin) with its time and gap, and beside it the
+least modulus margin of a Latin-hypercube sample of the same box (studio's own loop analysis of
+each plant): no sample may go below a certified bound, and the attained bound is at or below the
+samples' minimum wherever the tolerance was reached.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+import studio
+from studio.robustness.family import plant_family
+from studio.robustness.stage import Budget, worst_case
+from studio.uncertainty.parameters import parameter_space
+from studio.uncertainty.sampling import draw_samples
+from studio.workflows.robustness import plant_margins
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def sampled_minimum(problem, family, R, S, samples: int) -> tuple[float | None, int]:
+    """The least modulus margin over ``samples`` LHS plants of the box, and how many were unstable."""
+    spec = problem.uncertainty.model_copy(update={"samples": samples, "sampling": "latin_hypercube"})
+    _, values = draw_samples(spec, parameter_space(problem))
+    analyse = plant_margins(problem, family, R, S)
+    margins = [analyse(v) for v in values]
+    stable = [m["modulus_margin"] for m in margins if m["stable"] and m["modulus_margin"] is not None]
+    return (min(stable) if stable else None), len(margins) - len(stable)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--tolerance", type=float, default=0.01)
+    parser.add_argument("--max-seconds", type=float, default=60.0)
+    parser.add_argument("--samples", type=int, default=10_000)
+    parser.add_argument("--problems", nargs="*", default=["antiroll_bar_uncertain", "antiroll_bar_synthesis"])
+    args = parser.parse_args()
+    print("| problem | design | stable over box | ΔM certified | ΔM attained | gap | stability margin | "
+          "max \\|Sup\\| dB certified | seconds | min ΔM of samples (unstable) |")  # fmt: skip
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for name in args.problems:
+        problem = studio.load_problem(ROOT / "problems" / f"{name}.yaml")
+        results = studio.solve(problem)
+        family = plant_family(problem)
+        ts, d = problem.control.sampling_time, problem.control.delay
+        for design, record in results.control.designs.items():
+            R, S = np.asarray(record.R), np.asarray(record.S)
+            t0 = time.perf_counter()
+            w = worst_case(family, R, S, d, ts, Budget(args.tolerance, 1_000_000, args.max_seconds),
+                           plant_margins(problem, family, R, S))  # fmt: skip
+            seconds = time.perf_counter() - t0
+            low, unstable = sampled_minimum(problem, family, R, S, args.samples)
+            m, k, sup = w.modulus_margin, w.stability_margin, w.sup_peak_db
+            fmt = lambda x: "–" if x is None else f"{x:.4g}"  # noqa: E731
+            print(f"| {name} | {design} | {w.stable_over_box} | {fmt(m.lower)} | {fmt(m.upper)} | "
+                  f"{fmt(None if m.gap is None else 100 * m.gap)} % | [{fmt(k.lower)}, {fmt(k.upper)}] | {fmt(sup.upper)} | "
+                  f"{seconds:.1f} | {fmt(low)} ({unstable}) |")  # fmt: skip
+            if low is not None and m.lower is not None and w.stable_over_box:
+                assert low >= m.lower, f"{name}.{design}: a sample below the certified bound"
+
+
+if __name__ == "__main__":
+    main()

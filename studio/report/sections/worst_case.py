@@ -1,0 +1,61 @@
+"""The report's "Worst case over the uncertainty box" section (``uncertainty.worst_case``)."""
+
+from __future__ import annotations
+
+from studio.report.document import Section, Table, fmt
+
+
+def worst_case_section(results) -> Section | None:
+    """A table per bound kind, one row per design; None where no design has a worst case."""
+    designs = {n: d.worst_case for n, d in (results.control.designs.items() if results.control else ())}
+    designs = {n: w for n, w in designs.items() if w is not None}
+    if not designs:
+        return None
+    s = Section("worst_case", "Worst case over the uncertainty box")
+    s.text.append(
+        "Over every plant of the box (not sampled): the certified side of each bound comes from enclosures of the "
+        "sampled loop's frequency response in ball arithmetic (a margin's lower bound, a peak's upper bound); the other "
+        "side is attained by the critical plant, whose parameters rebuild it. The delay margin is attained only."
+    )
+    rows, status = [], []
+    for name, w in designs.items():
+        m, k, sup, tau = w.modulus_margin, w.stability_margin, w.sup_peak_db, w.delay_margin
+        critical = m.critical or k.critical
+        where = ", ".join(f"{p} = {v:.5g}" for p, v in critical.parameters.items()) if critical else ""
+        if critical is not None and critical.frequency is not None:
+            where += f" at {critical.frequency:.4g} rad/s"
+        rows.append(
+            [
+                name,
+                "yes" if w.stable_over_box else "not proved",
+                f"[{fmt(k.lower, 4)}, {fmt(k.upper, 4) if k.upper is not None else '—'}]",
+                f"[{fmt(m.lower, 4)}, {fmt(m.upper, 4)}]"
+                + (f" ({fmt(100 * m.gap, 2)} %)" if m.gap is not None else ""),
+                f"[{fmt(sup.lower, 4)}, {fmt(sup.upper, 4)}]",
+                fmt(tau.upper, 4) if tau.upper is not None else "—",
+                where,
+                f"{w.boxes} in {w.seconds:.1f} s" + ("" if w.reached else " (tolerance not reached)"),
+            ]
+        )
+        status.append("pass" if w.stable_over_box else "fail")
+    s.tables.append(
+        Table(
+            [
+                "design",
+                "stable over the box",
+                "stability margin [certified, unstable at]",
+                "ΔM [certified, attained] (gap)",
+                "max |Sup| dB [attained, certified]",
+                "Δτ attained (s)",
+                "critical plant (ΔM)",
+                "boxes",
+            ],
+            rows,
+            status,
+            caption="Per design: bounds over the whole box",
+        )
+    )
+    for name, w in designs.items():
+        for note in w.notes:
+            s.text.append(f"{name}: {note}")
+    return s
