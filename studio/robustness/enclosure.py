@@ -267,22 +267,22 @@ class LoopEnclosure:
     input_sensitivity: tuple = ()  # enclosures of Sup = R/N itself
 
     def modulus_margin(self) -> tuple[float, float]:
-        """(lower, upper) floats bounding |N|/|S| over the cell."""
-        low = _abs_lower(self.N) / _abs_upper(self.S)
-        s_low = _abs_lower(self.S)
-        high = _abs_upper(self.N) / s_low if s_low > 0 else arb("inf")
-        if self.return_difference:
-            low, high = _tighter(low, high, self.return_difference)
-        return max(below(low), 0.0), above(high) if high.is_finite() else math.inf
+        """(lower, upper) floats bounding |N|/|S| = |1 + L| over the cell."""
+        return _ratio_bounds(self.N, self.S, self.return_difference)
 
     def sup(self) -> tuple[float, float]:
         """(lower, upper) floats bounding |R|/|N| = |Sup| over the cell."""
-        low = _abs_lower(self.R) / _abs_upper(self.N)
-        n = _abs_lower(self.N)
-        high = _abs_upper(self.R) / n if n > 0 else arb("inf")
-        if self.input_sensitivity:
-            low, high = _tighter(low, high, self.input_sensitivity)
-        return max(below(low), 0.0), above(high) if high.is_finite() else math.inf
+        return _ratio_bounds(self.R, self.N, self.input_sensitivity)
+
+
+def _ratio_bounds(numerator: tuple, denominator: tuple, direct: tuple) -> tuple[float, float]:
+    """Floats bounding |numerator/denominator|, from the parts' enclosures and the ratio's own."""
+    low = _abs_lower(numerator) / _abs_upper(denominator)
+    d_low = _abs_lower(denominator)
+    high = _abs_upper(numerator) / d_low if d_low > 0 else arb("inf")
+    if direct:
+        low, high = _tighter(low, high, direct)
+    return max(below(low), 0.0), above(high) if high.is_finite() else math.inf
 
 
 def _tighter(low: arb, high: arb, enclosures) -> tuple[arb, arb]:

@@ -55,13 +55,17 @@ def zoh_return_difference(problem, names, point, R, S, w):
     return np.abs(n / s_value), np.abs(r_value / n)
 
 
-@pytest.mark.parametrize("seed", range(20))
-def test_every_enclosure_holds_the_state_space_values_inside_its_cell(seed):
-    rng = np.random.default_rng(1000 + seed)
+def family_loop(seed: int):
+    """A random family, its box, its loop, and the rest of its random stream."""
+    rng = np.random.default_rng(seed)
     problem, R, S = random_family(rng)
     family = plant_family(problem)
-    box = family.box
-    loop = _loop(family, box, R, S, 0, T)
+    return problem, R, S, family.box, _loop(family, family.box, R, S, 0, T), rng
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_every_enclosure_holds_the_state_space_values_inside_its_cell(seed):
+    problem, R, S, box, loop, rng = family_loop(1000 + seed)
     for _ in range(6):
         width = (box.upper - box.lower) * 10 ** rng.uniform(-3, 0, box.lower.size)
         lower = box.lower + rng.random(box.lower.size) * (box.upper - box.lower - width)
@@ -82,11 +86,7 @@ def test_every_enclosure_holds_the_state_space_values_inside_its_cell(seed):
 
 @pytest.mark.parametrize("seed", range(4))
 def test_no_plant_of_a_grid_goes_below_the_certified_modulus_margin(seed):
-    rng = np.random.default_rng(2000 + seed)
-    problem, R, S = random_family(rng)
-    family = plant_family(problem)
-    box = family.box
-    loop = _loop(family, box, R, S, 0, T)
+    problem, R, S, box, loop, _ = family_loop(2000 + seed)
     m = minimise(loop, box, _modulus_bounds, _modulus, 0.05, 4000, 5, (0.0, np.pi / T))
     w = np.linspace(1e-4, np.pi / T, 1500)
     grid = np.stack(np.meshgrid(*[np.linspace(lo, hi, 12) for lo, hi in zip(box.lower, box.upper)]), -1).reshape(-1, 2)
