@@ -42,7 +42,9 @@ def build_report(results, workers: int | None = None, draw: bool = True, sweep=N
     if worst is not None:
         sections.insert(-2, worst)
     if sweep is not None:
-        sections.insert(-1, uncertainty_section(sweep))
+        designs = results.control.designs if results.control is not None else {}
+        cases = {n: d.worst_case for n, d in designs.items() if d.worst_case is not None}
+        sections.insert(-1, uncertainty_section(sweep, cases))
     if draw:
         draw_figures(sections, workers)
     return Report(name=results.problem.name, description=results.problem.description, sections=sections, targets=goals)

@@ -70,3 +70,24 @@ def test_bad_worst_case_exits_2_with_one_line(tmp_path, capsys, worst, den, patt
     assert re.search(pattern, " ".join(err.split())), err
     assert "Traceback" not in err and sum(line.startswith("error:") for line in err.splitlines()) == 1
     assert not (tmp_path / "out").exists()
+
+
+def test_the_sweep_section_flags_a_sample_below_the_certified_bound():
+    from studio.model.worst_case import WorstBound, WorstCase
+    from studio.report.sections.uncertainty import certified_rows
+
+    def case(lower):
+        bound = WorstBound(lower, 0.6, None, None, "lower")
+        none = WorstBound(None, None, None, None, "none")
+        return WorstCase(bound, bound, none, none, True, 1.0, 10, 0.01, True, None)
+
+    summary = {
+        "designs": {
+            "a": {"worst": {"stable": True, "modulus_margin": 0.52}},
+            "b": {"worst": {"stable": True, "modulus_margin": 0.49}},
+            "c": {"worst": {"stable": True, "modulus_margin": 0.3}},
+        }
+    }
+    rows, status = certified_rows(summary, {"a": case(0.5), "b": case(0.5)})
+    assert [r[0] for r in rows] == ["a", "b"] and status == ["pass", "fail"]
+    assert "CHECK FAILED" in rows[1][-1]

@@ -9,7 +9,26 @@ from studio.report.document import Figure, Section, Table, fmt
 MAX_SCATTER = 5000  # points per scatter figure: a deterministic thinning beyond (every k-th sample)
 
 
-def uncertainty_section(sweep) -> Section:
+def certified_rows(summary: dict, worst_cases: dict) -> tuple[list[list], list[str]]:
+    """Per design with a worst case: the sweep's least ΔM beside the certified bound over the box,
+    "fail" where a sample went below it (it may never: the bound holds for every plant)."""
+    rows, status = [], []
+    for d, e in summary["designs"].items():
+        w = worst_cases.get(d)
+        if w is None or w.modulus_margin.lower is None:
+            continue
+        worst = e.get("worst") or {}
+        sampled = worst.get("modulus_margin") if worst.get("stable") else None
+        below = sampled is not None and sampled < w.modulus_margin.lower
+        rows.append([d, fmt(sampled, 4), fmt(w.modulus_margin.lower, 4), fmt(w.modulus_margin.upper, 4),
+                     "CHECK FAILED: a sample below the certified bound" if below else "samples at or above it"])  # fmt: skip
+        status.append("fail" if below else "pass")
+    return rows, status
+
+
+def uncertainty_section(sweep, worst_cases: dict | None = None) -> Section:
+    """``worst_cases`` (design -> WorstCase, from the nominal solve) adds the certified bounds
+    beside the sampled minimum."""
     summary, table = sweep.summary, sweep.table
     s = Section("uncertainty", "Robustness over uncertainty")
     names = summary["parameters"]
@@ -80,6 +99,16 @@ def uncertainty_section(sweep) -> Section:
             ["design"] + names, corr_rows, caption="Spearman rank correlation of each parameter with ΔM (unstable = 0)"
         )
     )
+    rows, status = certified_rows(summary, worst_cases or {})
+    if rows:
+        s.tables.append(
+            Table(
+                ["design", "least ΔM sampled", "ΔM certified over the box", "ΔM attained", "check"],
+                rows,
+                status,
+                caption="The samples against the worst case over the whole box (uncertainty.worst_case)",
+            )
+        )
     if summary["failures"]:
         s.tables.append(
             Table(
