@@ -40,7 +40,8 @@ def sampled_minimum(problem, family, R, S, samples: int) -> tuple[float | None, 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tolerance", type=float, default=0.01)
-    parser.add_argument("--max-seconds", type=float, default=60.0)
+    parser.add_argument("--max-boxes", type=int, default=40_000)
+    parser.add_argument("--max-seconds", type=float, default=600.0)
     parser.add_argument("--samples", type=int, default=10_000)
     parser.add_argument("--problems", nargs="*", default=["antiroll_bar_uncertain", "antiroll_bar_synthesis"])
     args = parser.parse_args()
@@ -55,7 +56,7 @@ def main() -> None:
         for design, record in results.control.designs.items():
             R, S = np.asarray(record.R), np.asarray(record.S)
             t0 = time.perf_counter()
-            w = worst_case(family, R, S, d, ts, Budget(args.tolerance, 1_000_000, args.max_seconds),
+            w = worst_case(family, R, S, d, ts, Budget(args.tolerance, args.max_boxes, args.max_seconds),
                            plant_margins(problem, family, R, S))  # fmt: skip
             seconds = time.perf_counter() - t0
             low, unstable = sampled_minimum(problem, family, R, S, args.samples)

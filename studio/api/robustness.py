@@ -20,7 +20,7 @@ def worst_case(
     results=None,
     controller=None,
     tolerance: float = 0.01,
-    max_seconds: float = 60.0,
+    max_seconds: float = 600.0,
     max_boxes: int = 40_000,
     reach: float = WORST_CASE_REACH,
 ) -> WorstCase | dict[str, WorstCase]:
@@ -45,7 +45,9 @@ def worst_case(
     tolerance : float
         The relative gap between the certified and the attained bounds to reach.
     max_seconds, max_boxes : float, int
-        The branch and bound's limits per bound; ``reached`` says whether the tolerance was met.
+        The branch and bound's limits per bound (each step of the stability margin's bisection
+        takes 1/16 of them); ``reached`` says whether the tolerance was met. ``max_boxes`` binds
+        first by default, so that the same problem gives the same bounds on any machine.
     reach : float
         A ``normal`` range is taken as mean ± ``reach`` standard deviations.
 

@@ -58,12 +58,13 @@ MAX_SAMPLES = 10_000_000
 class WorstCaseSpec(Strict):
     """``uncertainty.worst_case``: certified worst-case margins of every design over the box
     (``true`` for these defaults). ``tolerance``: the relative gap to reach between the certified
-    and the attained bound; ``max_boxes``, ``max_seconds``: the branch and bound's limits per
+    and the attained bound; ``max_boxes`` (which binds first by default, so that a run is
+    reproducible), ``max_seconds`` (a safety net): the branch and bound's limits per
     bound; ``reach``: a ``normal`` range is taken as mean ± this many standard deviations."""
 
     tolerance: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 0.01
     max_boxes: int = Field(40_000, ge=100, le=10_000_000)
-    max_seconds: Annotated[float, Field(gt=0, le=86_400, allow_inf_nan=False)] = 60.0
+    max_seconds: Annotated[float, Field(gt=0, le=86_400, allow_inf_nan=False)] = 600.0
     reach: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = WORST_CASE_REACH
 
 

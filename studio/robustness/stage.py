@@ -29,6 +29,7 @@ from studio.robustness.stability import plants_stable, winding_number
 TAIL_TOLERANCE = 1e-5  # the aliasing tail's bound, relative to the plant's peak: far below the gaps asked for
 SCALE_LIMIT = 8.0  # the stability margin is searched up to this scale of the box
 SCALE_STEPS = 5  # bisection steps on the scale
+SCALE_BOXES = 16  # each step's share of the budget: 1/16 of max_boxes (and of max_seconds)
 CROSSING = 1e-6  # a scaled box is proved stable once min |N|/|S| is certainly above this
 
 
@@ -38,7 +39,7 @@ class Budget:
 
     tolerance: float = 0.01
     max_boxes: int = 40_000
-    max_seconds: float = 60.0
+    max_seconds: float = 600.0  # a safety net: a run stopped by it depends on the machine's speed
 
 
 DEFAULT_BUDGET = Budget()
@@ -255,8 +256,8 @@ def _certify_scale(family, box, R, S, delay, sampling_time, budget) -> tuple[boo
     """Whether every plant of ``box`` is certainly stable in the loop (zero exclusion), and the search."""
     shifted = PlantFamily(box, family.constants, family.factors, family.delay, family.reach)
     loop = _loop(shifted, box, R, S, delay, sampling_time)
-    m = minimise(loop, box, _modulus_bounds, _modulus, budget.tolerance, budget.max_boxes // 4,
-                 budget.max_seconds / 4, (0.0, math.pi / sampling_time), target=CROSSING)  # fmt: skip
+    m = minimise(loop, box, _modulus_bounds, _modulus, budget.tolerance, budget.max_boxes // SCALE_BOXES,
+                 budget.max_seconds / SCALE_BOXES, (0.0, math.pi / sampling_time), target=CROSSING)  # fmt: skip
     return bool(m.reached and plants_stable(shifted, box) is True), m
 
 
