@@ -74,9 +74,6 @@ class Jet:
             out = out * self
         return out
 
-    def scale(self, factor) -> Jet:
-        return Jet(self.value * factor, tuple(a * factor for a in self.gradient))
-
 
 def real_part(x) -> arb:
     """The real ball of a real quantity held as acb (or arb)."""

@@ -82,12 +82,3 @@ def plants_stable(family: PlantFamily, box: ParameterBox, depth: int = 0) -> boo
     )
     results = [plants_stable(family, half, depth + 1) for half in halves]
     return True if all(r is True for r in results) else None
-
-
-def unstable_plant(family: PlantFamily, point: np.ndarray) -> bool:
-    """Whether the plant at ``point`` has a pole in the closed right half-plane (floats)."""
-    for _, den in family.plant_factors(point):
-        roots = np.roots(np.asarray(den, dtype=float))
-        if roots.size and np.max(roots.real) >= 0:
-            return True
-    return False
