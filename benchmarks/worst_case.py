@@ -3,8 +3,8 @@
     python benchmarks/worst_case.py [--tolerance 0.01] [--samples 10000] [--problems antiroll_bar_uncertain ...]
 
 For each shipped uncertain problem: one solve (no report), then every design's worst case over
-the box (modulus margin, |Sup| peak, stability margin) with its time and gap, and beside it the
-least modulus margin of a Latin-hypercube sample of the same box (studio's own loop analysis of
+the box (modulus margin, |Sup| peak, stability margin, delay margin) with its time and gap, and beside it the
+least modulus and delay margins of a Latin-hypercube sample of the same box (studio's own loop analysis of
 each plant): no sample may go below a certified bound, and the attained bound is at or below the
 samples' minimum wherever the tolerance was reached.
 """
@@ -27,14 +27,16 @@ from studio.workflows.robustness import plant_margins
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def sampled_minimum(problem, family, R, S, samples: int) -> tuple[float | None, int]:
-    """The least modulus margin over ``samples`` LHS plants of the box, and how many were unstable."""
+def sampled_minimum(problem, family, R, S, samples: int) -> tuple[float | None, float | None, int]:
+    """The least modulus and delay margins over ``samples`` LHS plants of the box, and how many
+    were unstable."""
     spec = problem.uncertainty.model_copy(update={"samples": samples, "sampling": "latin_hypercube"})
     _, values = draw_samples(spec, parameter_space(problem))
     analyse = plant_margins(problem, family, R, S)
     margins = [analyse(v) for v in values]
     stable = [m["modulus_margin"] for m in margins if m["stable"] and m["modulus_margin"] is not None]
-    return (min(stable) if stable else None), len(margins) - len(stable)
+    delays = [m["delay_margin"] for m in margins if m["stable"] and m["delay_margin"] is not None]
+    return (min(stable) if stable else None), (min(delays) if delays else None), len(margins) - len(stable)
 
 
 def main() -> None:
@@ -46,8 +48,9 @@ def main() -> None:
     parser.add_argument("--problems", nargs="*", default=["antiroll_bar_uncertain", "antiroll_bar_synthesis"])
     args = parser.parse_args()
     print("| problem | design | stable over box | ΔM certified | ΔM attained | gap | stability margin | "
-          "max \\|Sup\\| dB certified | seconds | min ΔM of samples (unstable) |")  # fmt: skip
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+          "max \\|Sup\\| dB certified | Δτ certified | Δτ attained | Δτ gap | seconds | min ΔM of samples (unstable) | "
+          "min Δτ of samples |")  # fmt: skip
+    print("| --- " * 14 + "|")
     for name in args.problems:
         problem = studio.load_problem(ROOT / "problems" / f"{name}.yaml")
         results = studio.solve(problem)
@@ -59,14 +62,17 @@ def main() -> None:
             w = worst_case(family, R, S, d, ts, Budget(args.tolerance, args.max_boxes, args.max_seconds),
                            plant_margins(problem, family, R, S))  # fmt: skip
             seconds = time.perf_counter() - t0
-            low, unstable = sampled_minimum(problem, family, R, S, args.samples)
-            m, k, sup = w.modulus_margin, w.stability_margin, w.sup_peak_db
+            low, least_delay, unstable = sampled_minimum(problem, family, R, S, args.samples)
+            m, k, sup, tau = w.modulus_margin, w.stability_margin, w.sup_peak_db, w.delay_margin
             fmt = lambda x: "–" if x is None else f"{x:.4g}"  # noqa: E731
             print(f"| {name} | {design} | {w.stable_over_box} | {fmt(m.lower)} | {fmt(m.upper)} | "
                   f"{fmt(None if m.gap is None else 100 * m.gap)} % | [{fmt(k.lower)}, {fmt(k.upper)}] | {fmt(sup.upper)} | "
-                  f"{seconds:.1f} | {fmt(low)} ({unstable}) |")  # fmt: skip
+                  f"{fmt(tau.lower)} | {fmt(tau.upper)} | {fmt(None if tau.gap is None else 100 * tau.gap)} % | "
+                  f"{seconds:.1f} | {fmt(low)} ({unstable}) | {fmt(least_delay)} |")  # fmt: skip
             if low is not None and m.lower is not None and w.stable_over_box:
                 assert low >= m.lower, f"{name}.{design}: a sample below the certified bound"
+            if least_delay is not None and tau.lower is not None and w.stable_over_box:
+                assert least_delay >= tau.lower, f"{name}.{design}: a sample below the certified delay margin"
 
 
 if __name__ == "__main__":

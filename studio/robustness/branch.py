@@ -14,7 +14,7 @@ import heapq
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.optimize
@@ -96,12 +96,13 @@ class LoopFamily:
         radii = [_radius(lo, c, hi) for lo, c, hi in zip(cell.lower, theta, cell.upper)]
         radii.append(_radius(cell.w_lower, w, cell.w_upper))
         centre = loop_parts(self.sampled, self._point(theta), self.R, self.S, self.delay, arb(float(w)))
-        return centred_enclosure(centre, parts, radii)
+        return replace(centred_enclosure(centre, parts, radii), frequency=(cell.w_lower, cell.w_upper))
 
     def naive(self, cell: Cell) -> LoopEnclosure:
         """N, S, R over the cell by plain ball evaluation."""
         factors = self._balls(cell.lower, cell.upper)
-        return loop_enclosure(self.sampled, factors, self.R, self.S, self.delay, ball(cell.w_lower, cell.w_upper))
+        e = loop_enclosure(self.sampled, factors, self.R, self.S, self.delay, ball(cell.w_lower, cell.w_upper))
+        return replace(e, frequency=(cell.w_lower, cell.w_upper))
 
     def _balls(self, lower: np.ndarray, upper: np.ndarray):
         names = self.family.box.names
@@ -125,6 +126,7 @@ class LoopFamily:
 
 Bounds = Callable[[LoopEnclosure], tuple[float, float]]  # (lower, upper) of the objective on a cell
 Objective = Callable[[complex, complex, complex], float]  # its value at one point, from (N, S, R)
+Attain = Callable[["LoopFamily", Cell], tuple[float, float]]  # a value attained in a cell, and where (ω)
 
 
 @dataclass(frozen=True)
@@ -145,29 +147,42 @@ def minimise(
     loop: LoopFamily,
     box: ParameterBox,
     bounds: Bounds,
-    objective: Objective,
+    objective: Objective | None,
     tolerance: float,
     max_boxes: int,
     max_seconds: float,
     frequency_range: tuple[float, float],
     target: float | None = None,
+    attain: Attain | None = None,
+    refine: bool = True,
+    start: tuple[float, np.ndarray, float] | None = None,
 ) -> Minimum:
     """The minimum over the box and the frequency range of the objective ``bounds`` encloses.
 
     With a ``target``, only which side of it the minimum lies on: the search stops once every
     cell's lower bound is above it (``reached``) or a point below it is found (not ``reached``).
+    ``attain`` gives the attained value in a cell (default: ``objective`` at its centre);
+    ``refine`` polishes the best point by a local search on ``objective`` and replaces its value
+    by its enclosure's upper end (for an objective defined at every point); ``start`` is a
+    known attained (value, parameters, frequency).
     """
     t0 = time.perf_counter()
+    if attain is None:
+        assert objective is not None, "an objective or an attain function"
+        attain = _centre_value(objective)
+    refine = refine and objective is not None
     edges = np.linspace(*frequency_range, FREQUENCY_CELLS + 1)
     heap: list[tuple[float, int, Cell, np.ndarray, int]] = []
-    best = (math.inf, box.nominal, float(edges[0]))
+    best = start or (math.inf, box.nominal, float(edges[0]))
     boxes = 0
     for a, b in zip(edges[:-1], edges[1:]):
         cell = Cell(box.lower.copy(), box.upper.copy(), float(a), float(b))
-        low, best = _examine(loop, cell, bounds, objective, best)
+        low, best = _examine(loop, cell, bounds, attain, best)
         boxes += 1
-        heapq.heappush(heap, (low, boxes, cell, _spread(loop, cell, bounds), 0))
-    best = _polish(loop, objective, best, box, frequency_range)
+        if low < math.inf:
+            heapq.heappush(heap, (low, boxes, cell, _spread(loop, cell, bounds), 0))
+    if refine:
+        best = _polish(loop, objective, best, box, frequency_range)
     polished = boxes
     reached = False
     while heap:
@@ -175,13 +190,13 @@ def minimise(
         if target is not None and (low > target or best[0] < target):
             reached = low > target
             break
-        if target is None and best[0] - low <= tolerance * abs(best[0]):
+        if target is None and math.isfinite(best[0]) and best[0] - low <= tolerance * abs(best[0]):
             reached = True
             break
         if boxes >= max_boxes or time.perf_counter() - t0 > max_seconds:
             break
         heapq.heappop(heap)
-        if boxes - polished >= POLISH_EVERY:
+        if refine and boxes - polished >= POLISH_EVERY:
             best, polished = _polish(loop, objective, best, box, frequency_range), boxes
         if age >= PROBE_EVERY:
             spread, age = _spread(loop, cell, bounds), 0
@@ -189,23 +204,24 @@ def minimise(
         inherited = spread.copy()
         inherited[dim] /= 2  # an enclosure's width is about proportional to its intervals'
         for child in cell.split(dim):
-            child_low, best = _examine(loop, child, bounds, objective, best)
+            child_low, best = _examine(loop, child, bounds, attain, best)
             boxes += 1
             if child_low < best[0]:
                 heapq.heappush(heap, (child_low, boxes, child, inherited, age + 1))
-    if target is None or not reached:
+    if refine and (target is None or not reached):
         best = _polish(loop, objective, best, box, frequency_range)
-    best = _enclosed(loop, bounds, best)
+    if refine:
+        best = _enclosed(loop, bounds, best)
     lower = min(heap[0][0] if heap else best[0], best[0])
-    if target is not None and not heap:
-        reached = lower > target
+    if not heap:  # every cell proved above the best point (or free of the objective)
+        reached = lower > target if target is not None else True
     return Minimum(lower, best[0], best[1], best[2], boxes, reached, time.perf_counter() - t0)
 
 
-def _polish(loop: LoopFamily, objective: Objective, best, box: ParameterBox, frequency_range):
+def _polish(loop: LoopFamily, objective: Objective | None, best, box: ParameterBox, frequency_range):
     """The best attained point improved by a bounded local search (Powell) on the objective."""
     value, theta, w = best
-    if not math.isfinite(value):
+    if objective is None or not math.isfinite(value):
         return best
     span = np.append(box.upper - box.lower, frequency_range[1] - frequency_range[0])
     span = np.where(span > 0, span, 1.0)
@@ -234,13 +250,20 @@ def _enclosed(loop: LoopFamily, bounds: Bounds, best):
     return bounds(loop.enclose(Cell(theta, theta, w, w)))[1], theta, w
 
 
-def _examine(loop: LoopFamily, cell: Cell, bounds: Bounds, objective: Objective, best):
-    """The cell's lower bound; the best attained value updated with its centre's."""
+def _centre_value(objective: Objective) -> Attain:
+    def attain(loop: LoopFamily, cell: Cell) -> tuple[float, float]:
+        theta, w = cell.centre
+        return float(objective(*loop.at(theta, w))), w
+
+    return attain
+
+
+def _examine(loop: LoopFamily, cell: Cell, bounds: Bounds, attain: Attain, best):
+    """The cell's lower bound; the best attained value updated with the cell's."""
     low, _ = bounds(loop.enclose(cell))
-    theta, w = cell.centre
-    value = float(objective(*loop.at(theta, w)))
+    value, w = attain(loop, cell)
     if value < best[0]:
-        best = (value, theta, w)
+        best = (value, cell.centre[0], w)
     return low, best
 
 

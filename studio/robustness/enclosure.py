@@ -265,6 +265,7 @@ class LoopEnclosure:
     R: tuple
     return_difference: tuple = ()  # enclosures of 1 + L = N/S itself (its own mean-value form)
     input_sensitivity: tuple = ()  # enclosures of Sup = R/N itself
+    frequency: tuple[float, float] = (0.0, math.inf)  # the cell's interval of ω (rad/s)
 
     def modulus_margin(self) -> tuple[float, float]:
         """(lower, upper) floats bounding |N|/|S| = |1 + L| over the cell."""

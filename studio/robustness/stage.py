@@ -3,8 +3,8 @@
 In order: every continuous plant of the box stable (Kharitonov), the nominal loop stable (its
 winding number), then branch and bound on the modulus margin (whose positive lower bound is
 also the zero exclusion that makes the whole box stable), on the peak of |Sup|, and on the
-stability margin (the box scaled about its nominal point, by bisection on the scale). The
-delay margin is attained only: the least among the plants examined.
+stability margin (the box scaled about its nominal point, by bisection on the scale), and on
+the delay margin (the least PM/ω over every plant's gain crossovers).
 """
 
 from __future__ import annotations
@@ -21,7 +21,8 @@ from studio.control import polynomials as poly
 from studio.model.worst_case import Critical, WorstBound, WorstCase
 from studio.plant.discretise import zoh
 from studio.plant.transfer import TransferFunction
-from studio.robustness.branch import LoopFamily, Minimum, minimise
+from studio.robustness.branch import Cell, LoopFamily, Minimum, minimise
+from studio.robustness.delay import crossover_delay, delay_bounds
 from studio.robustness.enclosure import ball, sampled_family
 from studio.robustness.family import ParameterBox, PlantFamily
 from studio.robustness.stability import plants_stable, winding_number
@@ -58,8 +59,8 @@ def worst_case(
     """Certified worst-case margins of the loop (R, S, ``delay`` samples) over ``family.box``.
 
     ``analyse`` (optional) gives studio's own margins of one plant (keys ``stable``,
-    ``modulus_margin``, ``delay_margin``): the attained delay margin, and a check that no
-    attained value is below a certified bound.
+    ``modulus_margin``, ``delay_margin``, ``delay_margin_frequency``): attained values from the
+    box's vertices and the critical plants, and a check that none is below a certified bound.
     """
     t0 = time.perf_counter()
     box = family.box
@@ -83,7 +84,9 @@ def worst_case(
     sup = minimise(loop, box, _negative_sup_bounds, _negative_sup, budget.tolerance, budget.max_boxes,
                    budget.max_seconds, (0.0, nyquist))  # fmt: skip
     scale, scale_boxes = _stability_margin(family, R, S, delay, sampling_time, stable, modulus, budget)
-    delay_bound = _attained_delay_margin(box, analyse, [box.nominal, modulus.parameters, sup.parameters], notes)
+    delay_bound, delay_search = _delay_margin(
+        loop, box, stable, budget, analyse, [box.nominal, modulus.parameters, sup.parameters]
+    )
     if analyse is not None:
         notes += _cross_checks(box, analyse, modulus)
     return WorstCase(
@@ -93,9 +96,9 @@ def worst_case(
         sup_peak_db=_peak_bound(box, sup),
         stable_over_box=stable,
         seconds=time.perf_counter() - t0,
-        boxes=modulus.boxes + sup.boxes + scale_boxes,
+        boxes=modulus.boxes + sup.boxes + scale_boxes + delay_search.boxes,
         tolerance=budget.tolerance,
-        reached=modulus.reached and sup.reached,
+        reached=modulus.reached and sup.reached and delay_search.reached,
         normal_reach=family.reach,
         notes=tuple(notes),
     )
@@ -261,23 +264,48 @@ def _certify_scale(family, box, R, S, delay, sampling_time, budget) -> tuple[boo
     return bool(m.reached and plants_stable(shifted, box) is True), m
 
 
-def _attained_delay_margin(box: ParameterBox, analyse: Analyse | None, candidates, notes: list[str]) -> WorstBound:
-    """The least delay margin studio's own analysis finds among the candidates and the box's
-    vertices (attained; no certified bound)."""
-    if analyse is None:
-        return WorstBound(None, None, None, None, "none", "not computed: no plant analysis given")
+def _delay_margin(loop: LoopFamily, box: ParameterBox, stable: bool, budget: Budget, analyse: Analyse | None,
+                  candidates) -> tuple[WorstBound, Minimum]:  # fmt: skip
+    """The worst delay margin: certified below by branch and bound on the crossovers' PM/ω
+    (:mod:`studio.robustness.delay`), attained by the critical plants' own loop analysis."""
     points = [np.asarray(c, float) for c in candidates] + _vertices(box)
-    best, where = math.inf, None
+    start = _least_delay(analyse, points) if analyse is not None else None
+    m = minimise(loop, box, delay_bounds, None, budget.tolerance, budget.max_boxes, budget.max_seconds,
+                 (0.0, math.pi / loop.sampled.sampling_time), attain=_crossover, refine=False, start=start)  # fmt: skip
+    attained, where, frequency = m.attained, m.parameters, m.frequency
+    if analyse is not None:
+        own = _least_delay(analyse, [m.parameters])
+        if own is not None and own[0] < attained:
+            attained, where, frequency = own
+    critical = _critical(box, where, frequency) if math.isfinite(attained) else None
+    upper = attained if math.isfinite(attained) else None
+    if not stable:
+        note = "the box is not certified stable: no positive lower bound"
+        return WorstBound(0.0, upper, None, critical, "lower", note), m
+    if attained < m.lower * (1 - 1e-9):
+        note = f"CHECK FAILED: an attained delay margin {attained:.6g} s is below the certified bound {m.lower:.6g} s"
+        return WorstBound(m.lower, upper, None, critical, "lower", note), m
+    if not math.isfinite(m.lower):
+        note = "no gain crossover on any plant of the box: no delay destabilises"
+        return WorstBound(None, upper, None, critical, "lower", note), m
+    return WorstBound(m.lower, upper, _gap(m.lower, attained), critical, "lower", None), m
+
+
+def _crossover(loop: LoopFamily, cell: Cell) -> tuple[float, float]:
+    theta = cell.centre[0]
+    return crossover_delay(lambda w: loop.at(theta, w), cell.w_lower, cell.w_upper)
+
+
+def _least_delay(analyse: Analyse, points) -> tuple[float, np.ndarray, float] | None:
+    """(delay margin, plant, crossover) of the least delay margin studio's own loop analysis
+    finds among the plants; None if every one is infinite."""
+    best: tuple[float, np.ndarray, float] | None = None
     for point in points:
         margins = analyse(point)
-        value = margins.get("delay_margin")
-        if not margins.get("stable"):
-            value = 0.0
-        if value is not None and value < best:
-            best, where = value, point
-    note = f"attained only: the least delay margin of {len(points)} plants (the box's vertices and the critical plants)"
-    return WorstBound(None, best if math.isfinite(best) else None, None,
-                      _critical(box, where, None) if where is not None else None, "none", note)  # fmt: skip
+        value = margins.get("delay_margin") if margins.get("stable") else 0.0
+        if value is not None and math.isfinite(value) and (best is None or value < best[0]):
+            best = (float(value), point, float(margins.get("delay_margin_frequency") or 0.0))
+    return best
 
 
 def _vertices(box: ParameterBox) -> list[np.ndarray]:

@@ -44,6 +44,16 @@ def plant_margins(problem: Problem, family: PlantFamily, R, S):
         plant = build_plant(perturbed_problem(problem, dict(zip(family.box.names, map(float, point)))).plant)
         A, B = poly.plant_polynomials(zoh(plant.hom, ts, plant.delay, keep_coefficients=True, measure=False))
         a = analyse_loop(R, S, A, B, d, ts, 0.5, delay_target(ts, None), SWEEP_GRID_POINTS)
-        return {"stable": bool(a.stable), "modulus_margin": a.modulus_margin, "delay_margin": a.delay_margin}
+        return {"stable": bool(a.stable), "modulus_margin": a.modulus_margin, "delay_margin": a.delay_margin,
+                "delay_margin_frequency": _least_delay_crossover(a)}  # fmt: skip
 
     return analyse
+
+
+def _least_delay_crossover(a) -> float | None:
+    """The gain crossover (rad/s) whose PM/ω is the loop's delay margin."""
+    if not a.gain_crossover_frequencies:
+        return None
+    w = np.asarray(a.gain_crossover_frequencies, float)
+    delays = np.radians(np.asarray(a.phase_margins, float) % 360) / w
+    return float(w[int(np.argmin(delays))])

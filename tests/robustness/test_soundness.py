@@ -1,9 +1,10 @@
 """Soundness on random families: every enclosure holds the values studio's own ZOH (matrix
 exponentials, an independent algorithm) gives at points inside its cell, and no plant of a grid
-over the box goes below a certified modulus margin."""
+over the box goes below a certified modulus or delay margin."""
 
 import numpy as np
 import pytest
+import scipy.optimize
 
 import studio
 from studio.control import polynomials as poly
@@ -11,7 +12,7 @@ from studio.plant.build import build_plant
 from studio.plant.discretise import zoh
 from studio.robustness.branch import Cell, minimise
 from studio.robustness.family import plant_family
-from studio.robustness.stage import _loop, _modulus, _modulus_bounds
+from studio.robustness.stage import Budget, _delay_margin, _loop, _modulus, _modulus_bounds
 from studio.uncertainty.parameters import perturbed_problem
 
 T = 0.1
@@ -84,12 +85,39 @@ def test_every_enclosure_holds_the_state_space_values_inside_its_cell(seed):
             assert np.all(sup >= sup_low * (1 - slack)) and np.all(sup <= sup_high * (1 + slack))
 
 
+def zoh_delay_margin(problem, names, point, R, S) -> float:
+    """The least PM/ω over the gain crossovers of the plant at ``point``, from studio's
+    state-space ZOH, crossovers bracketed on a dense grid and refined by root finding."""
+    plant = build_plant(perturbed_problem(problem, dict(zip(names, map(float, point)))).plant)
+    gd = zoh(plant.hom, T, plant.delay)
+
+    def loop(w):
+        z = np.exp(1j * np.asarray(w) * T)
+        return gd(z) * np.polyval(R[::-1], 1 / z) / np.polyval(S[::-1], 1 / z)
+
+    w = np.linspace(1e-6, np.pi / T, 3000)
+    f = np.abs(loop(w)) - 1
+    delays = [np.inf]
+    for i in np.flatnonzero(np.sign(f[:-1]) != np.sign(f[1:])):
+        wc = scipy.optimize.brentq(lambda x: abs(loop(x)) - 1, w[i], w[i + 1], xtol=1e-14)
+        delays.append((np.angle(loop(wc)) + np.pi) / wc)
+    return float(min(delays))
+
+
 @pytest.mark.parametrize("seed", range(4))
-def test_no_plant_of_a_grid_goes_below_the_certified_modulus_margin(seed):
+def test_no_plant_of_a_grid_goes_below_the_certified_modulus_and_delay_margins(seed):
     problem, R, S, box, loop, _ = family_loop(2000 + seed)
     m = minimise(loop, box, _modulus_bounds, _modulus, 0.05, 4000, 5, (0.0, np.pi / T))
+    delay, _ = _delay_margin(loop, box, True, Budget(tolerance=0.05, max_boxes=4000, max_seconds=5), None, [])
     w = np.linspace(1e-4, np.pi / T, 1500)
     grid = np.stack(np.meshgrid(*[np.linspace(lo, hi, 12) for lo, hi in zip(box.lower, box.upper)]), -1).reshape(-1, 2)
     values = [np.min(zoh_return_difference(problem, box.names, point, R, S, w)[0]) for point in grid]
     assert min(values) >= m.lower * (1 - 1e-8)
     assert m.attained >= m.lower
+    delays = [zoh_delay_margin(problem, box.names, point, R, S) for point in grid[::7]]
+    assert min(delays) >= delay.lower * (1 - 1e-8)
+    assert delay.upper >= delay.lower
+    # the attained delay margin is a crossover of the critical plant: that plant's own margin is at most it
+    assert zoh_delay_margin(problem, box.names, list(delay.critical.parameters.values()), R, S) <= delay.upper * (
+        1 + 1e-6
+    )

@@ -8,6 +8,7 @@ import json
 
 import numpy as np
 import pytest
+import scipy.optimize
 
 import studio
 from studio.errors import ProblemError
@@ -15,7 +16,15 @@ from studio.robustness.branch import LoopFamily, minimise
 from studio.robustness.enclosure import sampled_family
 from studio.robustness.family import plant_family
 from studio.robustness.stability import winding_number
-from studio.robustness.stage import Budget, _loop, _modulus, _modulus_bounds, closed_loop_radius, worst_case
+from studio.robustness.stage import (
+    Budget,
+    _delay_margin,
+    _loop,
+    _modulus,
+    _modulus_bounds,
+    closed_loop_radius,
+    worst_case,
+)
 from studio.uncertainty.parameters import parameter_space
 from studio.uncertainty.sampling import draw_samples
 from studio.workflows.robustness import plant_margins
@@ -27,13 +36,14 @@ T = 0.1
 PI = (np.array([0.3, -0.25]), np.array([1.0, -1.0]))
 
 
-def problem(plant: dict, parameters: dict, sampling_time: float = T):
+def problem(plant: dict, parameters: dict, sampling_time: float = T, delay: int = 0):
     return studio.parse_problem(
         {
             "name": "w",
             "plant": plant,
             "control": {
                 "sampling_time": sampling_time,
+                "delay": delay,
                 "designs": {"c": {"type": "given", "model": "hom", "R": [1.0], "S": [1.0]}},
             },
             "uncertainty": {"parameters": parameters},
@@ -41,10 +51,11 @@ def problem(plant: dict, parameters: dict, sampling_time: float = T):
     )
 
 
-FIRST_ORDER = problem(
+FIRST_ORDER_PLANT = (
     {"transfer_function": {"num": [1.0], "den": [1.0, 1.0]}},
     {"num[0]": {"uniform": [0.8, 1.2]}, "den[1]": {"uniform": [0.5, 2.0]}},
 )
+FIRST_ORDER = problem(*FIRST_ORDER_PLANT)
 
 
 def first_order_return_difference(k, a, w, R, S):
@@ -75,6 +86,52 @@ def test_first_order_family_brackets_the_dense_grid_minimum():
     # |Sup| = |R|/|N| from the same closed form
     sup_db = result.sup_peak_db
     assert sup_db.certified == "upper" and sup_db.lower <= sup_db.upper
+
+
+def first_order_delay_margin(k, a, R, S, delay=0):
+    """The delay margin (least PM/ω over the gain crossovers) of k/(s + a) under a ZOH at T, in
+    closed form, crossovers bracketed on a dense grid and found by root finding."""
+
+    def loop(w):
+        z = np.exp(1j * w * T)
+        gd = (k / a) * (1 - np.exp(-a * T)) / (z - np.exp(-a * T))
+        q = 1 / z
+        return gd * q**delay * np.polyval(R[::-1], q) / np.polyval(S[::-1], q)
+
+    w = np.linspace(1e-6, np.pi / T, 20001)
+    f = np.abs(loop(w)) - 1
+    delays = [np.inf]
+    for i in np.flatnonzero(np.sign(f[:-1]) != np.sign(f[1:])):
+        wc = scipy.optimize.brentq(lambda x: abs(loop(x)) - 1, w[i], w[i + 1], xtol=1e-14)
+        delays.append((np.angle(loop(wc)) + np.pi) / wc)
+    return min(delays)
+
+
+@pytest.mark.parametrize("delay", [0, 1])
+def test_the_certified_delay_margin_brackets_the_closed_form_one(delay):
+    family = plant_family(FIRST_ORDER)
+    loop = _loop(family, family.box, *PI, delay, T)
+    p = problem(*FIRST_ORDER_PLANT, delay=delay)
+    bound, m = _delay_margin(loop, family.box, True, Budget(tolerance=0.01, max_seconds=30),
+                             plant_margins(p, family, *PI), [family.box.nominal])  # fmt: skip
+    grid = [
+        first_order_delay_margin(k, a, *PI, delay) for k in np.linspace(0.8, 1.2, 21) for a in np.linspace(0.5, 2, 21)
+    ]
+    assert m.reached and bound.certified == "lower" and bound.gap <= 0.01 + 1e-12
+    assert bound.lower <= min(grid)
+    assert bound.upper <= min(grid) * (1 + 1e-6)  # the worst plant is a vertex, on the grid
+    c = bound.critical
+    rebuilt = first_order_delay_margin(c.parameters["num[0]"], c.parameters["den[1]"], *PI, delay)
+    assert rebuilt == pytest.approx(bound.upper, rel=1e-6)
+
+
+def test_a_loop_without_gain_crossover_has_no_finite_delay_margin():
+    family = plant_family(FIRST_ORDER)
+    R, S = np.array([0.1]), np.array([1.0])  # |L| <= 0.1 k/a <= 0.24 on the whole box
+    loop = _loop(family, family.box, R, S, 0, T)
+    bound, m = _delay_margin(loop, family.box, True, Budget(max_seconds=10), None, [])
+    assert bound.lower is None and bound.upper is None and "no gain crossover" in bound.note
+    assert m.reached and m.boxes < 200  # a few splits prove every cell free of crossovers
 
 
 def resonant_family():

@@ -15,7 +15,8 @@ def worst_case_section(results) -> Section | None:
     s.text.append(
         "Over every plant of the box (not sampled): the certified side of each bound comes from enclosures of the "
         "sampled loop's frequency response in ball arithmetic (a margin's lower bound, a peak's upper bound); the other "
-        "side is attained by the critical plant, whose parameters rebuild it. The delay margin is attained only."
+        "side is attained by the critical plant, whose parameters rebuild it. The delay margin's lower bound is the least "
+        "PM/ω over every gain crossover of the box, enclosed the same way."
     )
     rows, status = [], []
     for name, w in designs.items():
@@ -32,7 +33,7 @@ def worst_case_section(results) -> Section | None:
                 f"[{fmt(m.lower, 4)}, {fmt(m.upper, 4)}]"
                 + (f" ({fmt(100 * m.gap, 2)} %)" if m.gap is not None else ""),
                 f"[{fmt(sup.lower, 4)}, {fmt(sup.upper, 4)}]",
-                fmt(tau.upper, 4) if tau.upper is not None else "—",
+                _delay_cell(tau),
                 where,
                 f"{w.boxes} in {w.seconds:.1f} s" + ("" if w.reached else " (tolerance not reached)"),
             ]
@@ -46,7 +47,7 @@ def worst_case_section(results) -> Section | None:
                 "stability margin [certified, unstable at]",
                 "ΔM [certified, attained] (gap)",
                 "max |Sup| dB [attained, certified]",
-                "Δτ attained (s)",
+                "Δτ (s) [certified, attained] (gap)",
                 "critical plant (ΔM)",
                 "boxes",
             ],
@@ -59,3 +60,10 @@ def worst_case_section(results) -> Section | None:
         for note in w.notes:
             s.text.append(f"{name}: {note}")
     return s
+
+
+def _delay_cell(tau) -> str:
+    if tau.lower is None and tau.upper is None:
+        return "∞ (no gain crossover)"
+    cell = f"[{fmt(tau.lower, 4) if tau.lower is not None else '—'}, {fmt(tau.upper, 4) if tau.upper is not None else '—'}]"
+    return cell + (f" ({fmt(100 * tau.gap, 2)} %)" if tau.gap is not None else "")

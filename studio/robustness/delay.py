@@ -1,0 +1,89 @@
+"""The delay margin over a box: enclosures of the delay at which each gain crossover reaches -1.
+
+A delay τ rotates the loop L(e^{jωT}) by e^{-jωτ}. At a gain crossover (|L| = 1) it reaches -1
+once ωτ = PM with PM = π + arg L in (0, 2π] (arg in (-π, π]), so the delay margin of a plant
+is the least PM/ω over its crossovers, as studio's loop analysis defines it. Over the pairs
+(plant, ω) of a cell the quantity to minimise is
+
+    g(θ, ω) = PM(θ, ω)/ω where |L(θ, ω)| = 1,   +∞ elsewhere,
+
+and its minimum over the box is the worst delay margin. A cell on which |L| is enclosed away
+from 1 holds no crossover (g = +∞ there: the branch and bound drops it); on the others
+g ≥ lower(PM)/upper(ω). The nominal loop stable and every plant of the box stable in it (zero
+exclusion of N) and no crossover reaching -1 for τ below that bound: by continuity of the
+Nyquist curve in τ, every plant keeps its loop stable under every delay below it.
+"""
+
+from __future__ import annotations
+
+import cmath
+import math
+
+import numpy as np
+import scipy.optimize
+from flint import arb
+
+from studio.robustness.enclosure import LoopEnclosure, above, below
+
+TWO_PI = 2 * math.pi
+
+
+def delay_bounds(enclosure: LoopEnclosure) -> tuple[float, float]:
+    """(lower, upper) floats bounding g over the enclosure's cell (both +∞ without a crossover)."""
+    w_lower, w_upper = enclosure.frequency
+    low, high, forms = _loop_gain(enclosure)
+    if low > 1 or high < 1:
+        return math.inf, math.inf
+    pm_low, pm_high = arb(0), arb(TWO_PI)
+    for form in forms:
+        pm = form.arg() + arb.pi()
+        if pm.lower() > pm_low:
+            pm_low = pm.lower()
+        if pm.upper() < pm_high:
+            pm_high = pm.upper()
+    if w_upper <= 0:
+        return (math.inf, math.inf) if pm_low > 0 else (0.0, math.inf)
+    lower = max(below(pm_low / arb(w_upper)), 0.0)
+    upper = above(pm_high / arb(w_lower)) if w_lower > 0 else math.inf
+    return lower, upper
+
+
+def _loop_gain(enclosure: LoopEnclosure) -> tuple[arb, arb, list]:
+    """Bounds of |L| over the cell and L's enclosures (L = (1 + L) - 1 from the return
+    difference's own forms; where S may vanish, |N - S|/|S| from the parts, which only bounds |L|)."""
+    forms = [e - 1 for e in enclosure.return_difference]
+    if forms:
+        low = max((f.abs_lower() for f in forms), key=float)
+        high = min((f.abs_upper() for f in forms), key=float)
+        return low, high, forms
+    x_low = max(((n - s).abs_lower() for n in enclosure.N for s in enclosure.S), key=float)
+    x_high = min(((n - s).abs_upper() for n in enclosure.N for s in enclosure.S), key=float)
+    s_low = max((s.abs_lower() for s in enclosure.S), key=float)
+    s_high = min((s.abs_upper() for s in enclosure.S), key=float)
+    high = x_high / s_low if s_low > 0 else arb("inf")
+    return x_low / s_high, high, []
+
+
+def crossover_delay(at, w_lower: float, w_upper: float) -> tuple[float, float]:
+    """(PM/ω, ω) at a gain crossover of one plant inside [w_lower, w_upper], found by root
+    finding on log|L| between the ends (floating point; ``at(ω)`` gives (N, S, R)); (+∞, centre)
+    where |L| - 1 does not change sign between the ends."""
+
+    def log_gain(w: float) -> float:
+        N, S, _ = at(w)
+        if S == 0:
+            return math.inf
+        value = abs((N - S) / S)
+        return math.log(value) if value > 0 else -math.inf
+
+    a, b = log_gain(w_lower), log_gain(w_upper)
+    if not (np.isfinite(a) or np.isfinite(b)) or (a > 0) == (b > 0) or a == 0 or b == 0:
+        return math.inf, (w_lower + w_upper) / 2
+    w = scipy.optimize.brentq(lambda x: _finite(log_gain(x)), w_lower, w_upper, xtol=1e-13 * w_upper)
+    N, S, _ = at(w)
+    pm = cmath.phase((N - S) / S) + math.pi
+    return (pm / w if w > 0 else math.inf), w
+
+
+def _finite(x: float) -> float:
+    return float(np.clip(x, -1e300, 1e300))
