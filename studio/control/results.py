@@ -60,6 +60,7 @@ def _design(d: DesignResult, targets: model.Targets, simulation) -> model.Design
         robust=robust,
         synthesis=synthesis,
         simulation=simulation or None,
+        worst_case=d.worst_case,
     )
 
 
@@ -156,5 +157,6 @@ def _synthesis(summary: dict) -> model.Synthesis:
         grid_points=r.grid_points,
         worst_scenario=plain(summary["worst_scenario"]),
         validation=summary.get("validation"),
+        certificate=summary.get("certificate"),
         worst_scenario_curves=_curves(summary["worst_analysis"]) if summary.get("worst_analysis") is not None else None,
     )

@@ -51,6 +51,7 @@ class ScenarioPlant:
     parameters: dict
     A: np.ndarray
     B: np.ndarray
+    frequency: float | None = None  # rad/s where a certification found this plant critical (joins the grid)
 
 
 @dataclass(frozen=True)
@@ -111,7 +112,8 @@ def synthesise_design(
     A, B = np.asarray(A, float), np.asarray(B, float)
     scenario_poles = _representative_poles([poly.roots_z(s.A) for s in scenarios])
     w = frequency_grid(ts, np.concatenate([hom.poles, poly.roots_z(A), scenario_poles]), points=spec.search.grid_points)
-    w = w[w > 0]
+    critical = [s.frequency for s in scenarios if s.frequency is not None and 0 < s.frequency < np.pi / ts]
+    w = np.unique(np.concatenate([w[w > 0], critical]))
     G_hom = hom.frequency_response(w) * np.exp(-1j * w * ts * delay)
     labels, deltas = _mismatches(spec, robust_over, (A, B), models, scenarios, G_hom, w, delay, ts, where)
     nyquist = np.pi / ts

@@ -13,6 +13,7 @@ from studio.control.rst import RST, given, pole_placement
 from studio.errors import ProblemError
 from studio.infra.engine import LOCAL, Engine
 from studio.model.rules import delay_target, goal_met
+from studio.model.worst_case import WorstCase
 from studio.plant.discretise import DiscreteTransferFunction
 from studio.plant.sampled import SampledStateSpace
 from studio.plant.transfer import TransferFunction
@@ -28,6 +29,7 @@ class DesignResult:
     robust: RobustResult | None = None
     bezout_against: dict | None = None
     synthesis: dict | None = None  # the search, the scores, the bound (:func:`_synthesis_summary`)
+    worst_case: WorstCase | None = None  # over the uncertainty box, where a certification computed it
 
 
 @dataclass(frozen=True)
@@ -52,6 +54,7 @@ class Models:
     scenarios: tuple = ()  # ScenarioPlant (studio.control.search), drawn from the uncertainty section
     scenario_seed: int | None = None
     scenario_seconds: float = 0.0  # drawing and sampling them
+    added: dict[str, tuple] = field(default_factory=dict)  # design -> critical plants its certification added
     engine: Engine = LOCAL  # where a synthesis runs its candidates
 
 
@@ -105,7 +108,7 @@ def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
         margins = _margins_on_every_model(design, ctl, spec, plants, targets)
         summary = None
         if isinstance(design, SynthesisDesign):
-            summary = _synthesis_summary(design, syntheses[name], margins, models, spec.delay, spec.sampling_time)
+            summary = _synthesis_summary(name, design, syntheses[name], margins, models, spec.delay, spec.sampling_time)
         designs[name] = DesignResult(
             name=name,
             kind=design.type,
@@ -116,6 +119,27 @@ def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
             synthesis=summary,
         )
     return ControlResult(sampling_time=spec.sampling_time, delay=spec.delay, designs=designs, targets=targets)
+
+
+def resynthesise(spec: ControlSpec, models: Models, result: ControlResult, name: str) -> ControlResult:
+    """``result`` with the synthesis design ``name`` searched again on ``models`` (its scenarios
+    and the plants ``models.added`` gives it), the other designs kept."""
+    design = spec.designs[name]
+    assert isinstance(design, SynthesisDesign)
+    plants = _design_models(models)
+    synthesis = _synthesised(name, design, spec, plants, models)
+    margins = _margins_on_every_model(design, synthesis.controller, spec, plants, result.targets)
+    summary = _synthesis_summary(name, design, synthesis, margins, models, spec.delay, spec.sampling_time)
+    redone = DesignResult(name, design.type, synthesis.controller, margins, synthesis=summary)
+    return ControlResult(result.sampling_time, result.delay, {**result.designs, name: redone}, result.targets)
+
+
+def design_scenarios(name: str, design: SynthesisDesign, models: Models) -> tuple:
+    """The scenario plants a synthesis design is made on: its share of the drawn ones and the
+    critical plants a certification added."""
+    if "uncertainty" not in (design.robust_over or ()):
+        return ()
+    return tuple(models.scenarios[: design.scenarios]) + tuple(models.added.get(name, ()))
 
 
 def _design_models(models: Models) -> _DesignModels:
@@ -154,7 +178,7 @@ def _synthesised(name: str, design: SynthesisDesign, spec: ControlSpec, plants: 
 
     A, B = plants.of(name, design.model)
     others = {k: v for k, v in plants.polynomials.items() if k != design.model}
-    scenarios = models.scenarios[: design.scenarios] if "uncertainty" in (design.robust_over or ()) else ()
+    scenarios = design_scenarios(name, design, models)
     hom_polynomials = plants.polynomials.get("hom") if "hom" in plants.discrete else None
     return synthesise_design(
         design, name, A, B, spec.delay, spec.sampling_time, others, scenarios, plants.hom, hom_polynomials,
@@ -205,7 +229,9 @@ def _targets(spec: ControlSpec) -> dict:
     return {"modulus_margin": dm, "delay_margin": delay_target(spec.sampling_time, tau)}
 
 
-def _synthesis_summary(design: SynthesisDesign, result, margins: dict, models: Models, d: int, ts: float) -> dict:
+def _synthesis_summary(
+    name: str, design: SynthesisDesign, result, margins: dict, models: Models, d: int, ts: float
+) -> dict:
     """The search, the chosen poles and Q, and the goals' scores on every model (exact analyses)."""
     import time
     from dataclasses import replace
@@ -222,7 +248,8 @@ def _synthesis_summary(design: SynthesisDesign, result, margins: dict, models: M
     on = [design.model] + [m for m in robust_over if m not in ("uncertainty", design.model)]
     scores = {m: search.goal_scores(margins[m], goals) for m in on if m in margins}
     worst, met, scenario_analysis = None, None, None
-    scenarios = models.scenarios[: design.scenarios] if "uncertainty" in robust_over else ()
+    scenarios = design_scenarios(name, design, models) if "uncertainty" in robust_over else ()
+    added = len(models.added.get(name, ())) if scenarios else 0
     if scenarios:
         per, analyses = search.scenario_scores(result.controller, scenarios, d, ts, goals)
         k = int(np.argmin([min(sc.values()) for sc in per]))
@@ -249,10 +276,11 @@ def _synthesis_summary(design: SynthesisDesign, result, margins: dict, models: M
         "worst_analysis": scenario_analysis,
         "scenarios": {
             "count": len(scenarios),
+            "critical_added": added,
             "meeting_all_goals": met,
             "seed": models.scenario_seed,
             "seconds": models.scenario_seconds if scenarios else 0.0,
         },
-        "bound": search.bound(result, len(scenarios), design.confidence),
+        "bound": search.bound(result, len(scenarios) - added, design.confidence),
         "poles": {"natural_frequency": c.natural_frequency, "damping": c.damping, "auxiliary": c.auxiliary},
     }

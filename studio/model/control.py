@@ -137,6 +137,7 @@ class Synthesis:
     grid_points: int
     worst_scenario: Json = field(default=None, metadata=OPTIONAL)
     validation: Json = field(default=None, metadata=OPTIONAL)
+    certificate: Json = field(default=None, metadata=OPTIONAL)
     worst_scenario_curves: Curves | None = field(default=None, metadata=OPTIONAL)
 
     @property

@@ -48,6 +48,7 @@ class SynthesisDesign(Strict):
     objective: Literal["disturbance_rejection", "sup_peak", "modulus_margin", "bandwidth"] = "disturbance_rejection"
     robust_over: list[str] | None = Field(None, max_length=20)  # default: the ROM (if any) and the HOM
     scenarios: int = Field(200, ge=1, le=5000)
+    certify_rounds: int = Field(3, ge=0, le=10)  # with uncertainty.worst_case: re-searches with the critical plants
     validation_samples: int = Field(2000, ge=0, le=MAX_SAMPLES)
     confidence: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 1e-6  # beta of the scenario bound
     tracking: Tracking = Tracking()

@@ -15,6 +15,7 @@ import numpy as np
 
 from studio.control import polynomials as poly
 from studio.control.search import ScenarioPlant, goal_scores
+from studio.errors import ProblemError
 from studio.infra.engine import LOCAL, Engine
 from studio.model.rules import goal_met
 from studio.plant.build import build_plant
@@ -44,21 +45,25 @@ def draw(problem: Problem, count: int, purpose: int) -> tuple[int, list[str], np
 
 def scenario_plants(problem: Problem, count: int) -> tuple[int, tuple[ScenarioPlant, ...]]:
     """``count`` perturbed plants, ZOH-sampled at the control sampling time (a non-physical draw is skipped)."""
-    from studio.errors import ProblemError
-
     seed, names, values = draw(problem, count, SCENARIOS)
-    assert problem.control is not None
-    ts = problem.control.sampling_time
     out = []
     for i, row in enumerate(values):
-        parameters = dict(zip(names, map(float, row)))
         try:
-            plant = build_plant(perturbed_problem(problem, parameters).plant)
+            out.append(scenario_plant(problem, i, dict(zip(names, map(float, row)))))
         except ProblemError:
             continue
-        A, B = poly.plant_polynomials(zoh(plant.hom, ts, plant.delay, keep_coefficients=True, measure=False))
-        out.append(ScenarioPlant(index=i, parameters=parameters, A=A, B=B))
     return seed, tuple(out)
+
+
+def scenario_plant(problem: Problem, index: int, parameters: dict, frequency: float | None = None) -> ScenarioPlant:
+    """The plant at ``parameters`` (name -> value), ZOH-sampled at the control sampling time;
+    ProblemError where those values are not physical."""
+    assert problem.control is not None
+    plant = build_plant(perturbed_problem(problem, parameters).plant)
+    A, B = poly.plant_polynomials(
+        zoh(plant.hom, problem.control.sampling_time, plant.delay, keep_coefficients=True, measure=False)
+    )
+    return ScenarioPlant(index=index, parameters=dict(parameters), A=A, B=B, frequency=frequency)
 
 
 def validate(

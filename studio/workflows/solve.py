@@ -110,7 +110,7 @@ def solve(
             say(f"RST designs: {', '.join(problem.control.designs)}")
             with _timed(timings, "control"):
                 try:
-                    parts["control"] = _control(problem, plant, hom_d, rom, rom_d, published_d, engine, say)
+                    parts["control"] = _control(problem, plant, hom_d, rom, rom_d, published_d, engine, say, source)
                 except ProblemError as exc:  # a design's own error names its key; the file goes in front
                     if str(exc).startswith(f"{source}:"):
                         raise
@@ -137,7 +137,9 @@ def solve(
     return replace(record, paper_comparison=tuple(comparison) if comparison else None, provenance=provenance)
 
 
-def _control(problem: Problem, plant, hom_d, rom, rom_d, published_d, engine: Engine, say: Callable[[str], None]):
+def _control(
+    problem: Problem, plant, hom_d, rom, rom_d, published_d, engine: Engine, say: Callable[[str], None], source: str
+):
     from studio.control import Models, design_controllers
     from studio.control.results import control_record
     from studio.problem.schema import SynthesisDesign
@@ -177,6 +179,7 @@ def _control(problem: Problem, plant, hom_d, rom, rom_d, published_d, engine: En
             + (f" on {engine.workers} Dask workers" if engine.kind == "dask" else "")
         )
     control = design_controllers(problem.control, models)
+    control = _certified(problem, control, models, synthesis, say, source)
     control = _validated(problem, control, synthesis, engine, say)
     simulations = None
     if problem.simulation is not None:
@@ -222,6 +225,10 @@ def _control_checks(control) -> list[Check]:
                     limit=1.0,
                 )
             )
+            certificate = d.synthesis.certificate
+            if certificate is not None:
+                out.append(Check("synthesis_certificate", bool(certificate["certified"]), certificate["statement"],
+                                 model=name))  # fmt: skip
     return out
 
 
@@ -236,10 +243,26 @@ def _worst_cases(problem: Problem, control, source: str, say: Callable[[str], No
     spec = problem.uncertainty.worst_case
     say(f"worst cases over the uncertainty box: {', '.join(control.designs)} (ball arithmetic)")
     budget = Budget(spec.tolerance, spec.max_boxes, spec.max_seconds)
-    controllers = {name: (np.asarray(d.R), np.asarray(d.S)) for name, d in control.designs.items()}
+    todo = {name: d for name, d in control.designs.items() if d.worst_case is None}  # a certification made some
+    controllers = {name: (np.asarray(d.R), np.asarray(d.S)) for name, d in todo.items()}
     cases = design_worst_cases(problem, controllers, budget, spec.reach, source)
-    designs = {name: replace(d, worst_case=cases[name]) for name, d in control.designs.items()}
+    designs = {name: replace(d, worst_case=cases[name]) if name in cases else d for name, d in control.designs.items()}
     return replace(control, designs=designs)
+
+
+def _certified(problem: Problem, control, models, synthesis: dict, say: Callable[[str], None], source: str):
+    """Each synthesis over ``uncertainty`` certified over the box where the problem asks for
+    worst cases (:mod:`studio.workflows.certify`)."""
+    spec = problem.uncertainty.worst_case if problem.uncertainty is not None else None
+    over_box = [n for n, d in synthesis.items() if "uncertainty" in (d.robust_over or ())]
+    if spec is None or not over_box:
+        return control
+    from studio.robustness.stage import Budget
+    from studio.workflows.certify import certify_syntheses
+
+    say(f"certifying {', '.join(over_box)} over the uncertainty box (at most certify_rounds re-searches)")
+    budget = Budget(spec.tolerance, spec.max_boxes, spec.max_seconds)
+    return certify_syntheses(problem, control, models, budget, spec.reach, source, say)
 
 
 def _validated(problem: Problem, control, synthesis: dict, engine: Engine, say: Callable[[str], None]):

@@ -107,6 +107,32 @@ def _design(name: str, d, tg) -> Section:
     return sub
 
 
+def _certificate(sub: Section, c: dict) -> None:
+    """One row per search: the certified bounds over the whole box and the goals they miss."""
+    rows, status = [], []
+    for i, r in enumerate(c["rounds"], 1):
+        misses = "; ".join(f"{m['goal']} {fmt(m['certified'], 4)} < {fmt(m['required'], 4)}" for m in r["misses"])
+        rows.append([i, r["critical_added"], "yes" if r["stable_over_box"] else "not proved", fmt(r["modulus_margin"], 4),
+                     fmt(r["delay_margin"], 4), fmt(r["sup_peak_db"], 4), misses or "none"])  # fmt: skip
+        status.append("fail" if r["misses"] else "pass")
+    sub.tables.append(
+        Table(
+            [
+                "search",
+                "critical plants added",
+                "stable over the box",
+                "ΔM ≥",
+                "Δτ ≥ (s)",
+                "max |Sup| ≤ (dB)",
+                "goals missed",
+            ],  # fmt: skip
+            rows,
+            status,
+            caption="Certificate over the whole uncertainty box (certified bounds, ball arithmetic): " + c["statement"],
+        )
+    )
+
+
 def _synthesis(sub: Section, s) -> None:
     """The search, the scores per model and goal, the validation and the scenario bound."""
     value = f"{fmt(s.objective_value, 4)} {s.objective_unit}".strip()
@@ -147,6 +173,8 @@ def _synthesis(sub: Section, s) -> None:
             f"variables and β = {fmt(b['beta'], 3)} shared by {b['candidates']} candidates, a new plant violates the "
             f"design's robustness constraints with probability at most ε = {fmt(b['epsilon'], 4)}."
         )
+    if s.certificate is not None:
+        _certificate(sub, s.certificate)
     v = s.validation
     if v:
         lo, hi = v["p_stable_wilson95"]

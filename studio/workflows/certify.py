@@ -1,0 +1,185 @@
+"""Synthesis designs certified over the whole uncertainty box (``certify_rounds``).
+
+After its search, a synthesis design with ``uncertainty`` in ``robust_over`` gets its worst case
+over the box (:mod:`studio.robustness`). Where a certified bound misses a goal, the plants that
+attain the missed bounds join the design's scenarios (their critical frequencies join the
+design grid) and the search runs again, at most ``certify_rounds`` times. The design that comes
+out either meets every goal on every plant of the box, certified, or its record says by how
+much the certified bounds miss and on which plants.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import replace
+
+import numpy as np
+
+from studio.control.stage import ControlResult, Models, resynthesise
+from studio.errors import ProblemError
+from studio.model.worst_case import WorstCase
+from studio.problem.schema import Problem, SynthesisDesign
+from studio.robustness.family import PlantFamily, plant_family
+from studio.robustness.stage import Budget, worst_case
+from studio.uncertainty.scenarios import scenario_plant
+from studio.workflows.robustness import plant_margins
+
+SAME_PLANT = 1e-9  # relative distance under which a critical plant is one already added
+
+
+def certify_syntheses(
+    problem: Problem,
+    control: ControlResult,
+    models: Models,
+    budget: Budget,
+    reach: float,
+    source: str,
+    say: Callable[[str], None],
+) -> ControlResult:
+    """``control`` with each synthesis design over ``uncertainty`` certified (or re-searched),
+    its worst case and its ``synthesis.certificate`` filled in."""
+    assert problem.control is not None
+    family = plant_family(problem, reach, source)
+    for name, design in problem.control.designs.items():
+        if isinstance(design, SynthesisDesign) and "uncertainty" in (design.robust_over or ()):
+            control = _certified(problem, family, control, models, name, design, budget, say)
+    return control
+
+
+def goal_misses(case: WorstCase, goals: dict) -> list[dict]:
+    """The goals a worst case does not certify: each with the required value, the certified
+    bound, the attained one and the plant that attains it (``critical``, None if none is known)."""
+    misses = []
+    if not case.stable_over_box:
+        k = case.stability_margin
+        misses.append(_miss("stable_over_box", 1.0, k.lower, k.upper, k.critical))
+    m = case.modulus_margin
+    if m.lower is None or m.lower < goals["modulus_margin"]:
+        misses.append(_miss("modulus_margin", goals["modulus_margin"], m.lower, m.upper, m.critical))
+    tau = case.delay_margin
+    no_crossover = tau.lower is None and tau.upper is None and case.stable_over_box
+    if goals.get("delay_margin") is not None and not no_crossover:
+        if tau.lower is None or tau.lower < goals["delay_margin"]:
+            misses.append(_miss("delay_margin", goals["delay_margin"], tau.lower, tau.upper, tau.critical))
+    sup = case.sup_peak_db
+    if goals.get("sup_max_db") is not None and (sup.upper is None or sup.upper > goals["sup_max_db"]):
+        misses.append(_miss("sup_max_db", goals["sup_max_db"], sup.upper, sup.lower, sup.critical))
+    return misses
+
+
+def _miss(goal: str, required: float, certified, attained, critical) -> dict:
+    return {
+        "goal": goal,
+        "required": required,
+        "certified": certified,
+        "attained": attained,
+        "critical": None
+        if critical is None
+        else {"parameters": dict(critical.parameters), "frequency": critical.frequency},
+    }
+
+
+def _certified(problem, family: PlantFamily, control, models, name, design, budget, say):
+    """One design's rounds of worst case and re-search."""
+    assert problem.control is not None
+    spec = problem.control
+    rounds: list[dict] = []
+    added: list = []
+    while True:
+        d = control.designs[name]
+        R, S = d.controller.R, d.controller.S
+        case = worst_case(family, R, S, spec.delay, spec.sampling_time, budget, plant_margins(problem, family, R, S))
+        misses = goal_misses(case, d.synthesis["goals"])
+        rounds.append(_round(case, misses, len(added)))
+        if not misses or len(rounds) > design.certify_rounds:
+            break
+        new = _critical_plants(problem, family, misses, added, models)
+        if not new:
+            rounds[-1]["note"] = "no new critical plant inside the box to add: the search cannot be tightened"
+            break
+        say(
+            f"{name}: the certificate misses {', '.join(m['goal'] for m in misses)}; "
+            f"search {len(rounds) + 1} with {len(added) + len(new)} critical plant(s) among its scenarios"
+        )
+        tighter = replace(models, added={**models.added, name: tuple(added + new)})
+        try:
+            control = resynthesise(spec, tighter, control, name)
+        except ProblemError as exc:  # the goals cannot be met with these plants: keep the last design
+            rounds[-1]["note"] = f"the search with the critical plants added failed: {exc}"
+            break
+        added, models = added + new, tighter
+    d = control.designs[name]
+    certificate = {
+        "certified": not misses,
+        "rounds": rounds,
+        "critical_added": [dict(s.parameters) for s in added],
+        "statement": _statement(misses, d.synthesis["goals"], len(rounds)) + _note(rounds[-1]),
+    }
+    redone = replace(d, synthesis={**d.synthesis, "certificate": certificate}, worst_case=case)
+    return replace(control, designs={**control.designs, name: redone})
+
+
+def _round(case: WorstCase, misses: list[dict], added: int) -> dict:
+    return {
+        "critical_added": added,
+        "stable_over_box": case.stable_over_box,
+        "modulus_margin": case.modulus_margin.lower,
+        "delay_margin": case.delay_margin.lower,
+        "sup_peak_db": case.sup_peak_db.upper,
+        "reached": case.reached,
+        "boxes": case.boxes,
+        "seconds": case.seconds,
+        "misses": misses,
+    }
+
+
+def _critical_plants(problem, family: PlantFamily, misses: list[dict], added: list, models: Models) -> list:
+    """The sampled plants of the misses' critical parameters inside the box, each once."""
+    box = family.box
+    start = 1 + max([s.index for s in models.scenarios] + [s.index for s in added], default=-1)
+    out: list = []
+    for miss in misses:
+        c = miss["critical"]
+        if c is None:
+            continue
+        point = np.array([c["parameters"][n] for n in box.names])
+        if np.any(point < box.lower) or np.any(point > box.upper):
+            continue  # a destabilising plant outside the box: not a plant the design must hold on
+        if any(_same(point, s, box.names) for s in [*added, *out]):
+            continue
+        frequency = c["frequency"] if c["frequency"] is not None and math.isfinite(c["frequency"]) else None
+        try:
+            out.append(scenario_plant(problem, start + len(out), c["parameters"], frequency))
+        except ProblemError:
+            continue
+    return out
+
+
+def _same(point: np.ndarray, plant, names) -> bool:
+    other = np.array([plant.parameters[n] for n in names])
+    return bool(np.all(np.abs(point - other) <= SAME_PLANT * np.maximum(np.abs(other), 1.0)))
+
+
+def _note(last: dict) -> str:
+    return f" ({last['note']})" if "note" in last else ""
+
+
+def _statement(misses: list[dict], goals: dict, rounds: int) -> str:
+    if not misses:
+        said = [f"ΔM ≥ {goals['modulus_margin']:.4g}"]
+        if goals.get("delay_margin") is not None:
+            said.append(f"Δτ ≥ {goals['delay_margin']:.4g} s")
+        if goals.get("sup_max_db") is not None:
+            said.append(f"max |Sup| ≤ {goals['sup_max_db']:.4g} dB")
+        return f"every plant of the box is stable in the loop with {', '.join(said)} (certified, search {rounds})"
+    parts = []
+    for m in misses:
+        value = "not bounded" if m["certified"] is None else f"{m['certified']:.4g}"
+        where = ""
+        if m["critical"] is not None:
+            where = " at " + ", ".join(f"{k} = {v:.5g}" for k, v in m["critical"]["parameters"].items())
+        parts.append(f"{m['goal']} certified {value} against {m['required']:.4g}{where}")
+        if m["goal"] == "stable_over_box":
+            parts[-1] = f"stability over the box not proved (scale certified {value}){where}"
+    return f"not certified after {rounds} search(es): " + "; ".join(parts)
