@@ -7,6 +7,10 @@ the box (modulus margin, |Sup| peak, stability margin, delay margin) with its ti
 least modulus and delay margins of a Latin-hypercube sample of the same box (studio's own loop analysis of
 each plant): no sample may go below a certified bound, and the attained bound is at or below the
 samples' minimum wherever the tolerance was reached.
+
+With ``--certify``, each problem is solved again with ``uncertainty.worst_case`` on: every
+synthesis over the uncertainty is certified over the box (``certify_rounds``), and its rounds
+(certified bounds, goals missed, critical plants added, seconds) are printed.
 """
 
 from __future__ import annotations
@@ -46,7 +50,12 @@ def main() -> None:
     parser.add_argument("--max-seconds", type=float, default=600.0)
     parser.add_argument("--samples", type=int, default=10_000)
     parser.add_argument("--problems", nargs="*", default=["antiroll_bar_uncertain", "antiroll_bar_synthesis"])
+    parser.add_argument("--certify", action="store_true", help="only the syntheses' certification rounds")
     args = parser.parse_args()
+    if args.certify:
+        for name in args.problems:
+            certification(name, Budget(args.tolerance, args.max_boxes, args.max_seconds))
+        return
     print("| problem | design | stable over box | ΔM certified | ΔM attained | gap | stability margin | "
           "max \\|Sup\\| dB certified | Δτ certified | Δτ attained | Δτ gap | seconds | min ΔM of samples (unstable) | "
           "min Δτ of samples |")  # fmt: skip
@@ -73,6 +82,28 @@ def main() -> None:
                 assert low >= m.lower, f"{name}.{design}: a sample below the certified bound"
             if least_delay is not None and tau.lower is not None and w.stable_over_box:
                 assert least_delay >= tau.lower, f"{name}.{design}: a sample below the certified delay margin"
+
+
+def certification(name: str, budget: Budget) -> None:
+    """The solve of ``name`` with worst cases on, its syntheses' certificates round by round."""
+    problem = studio.load_problem(ROOT / "problems" / f"{name}.yaml")
+    spec = {"tolerance": budget.tolerance, "max_boxes": budget.max_boxes, "max_seconds": budget.max_seconds}
+    uncertainty = problem.uncertainty.model_copy(update={"worst_case": problem.uncertainty.worst_case or spec})
+    problem = problem.model_copy(update={"uncertainty": uncertainty})
+    t0 = time.perf_counter()
+    results = studio.solve(problem)
+    print(f"\n{name}: solve with certification {time.perf_counter() - t0:.1f} s")
+    print("| design | search | critical plants added | stable over box | ΔM ≥ | Δτ ≥ (s) | max \\|Sup\\| ≤ (dB) | "
+          "goals missed | seconds |")  # fmt: skip
+    print("| --- " * 9 + "|")
+    for design, record in results.control.designs.items():
+        c = record.synthesis.certificate if record.synthesis is not None else None
+        for i, r in enumerate(c["rounds"] if c else [], 1):
+            missed = ", ".join(m["goal"] for m in r["misses"]) or "none"
+            print(f"| {design} | {i} | {r['critical_added']} | {r['stable_over_box']} | {r['modulus_margin']:.4g} | "
+                  f"{r['delay_margin']:.4g} | {r['sup_peak_db']:.4g} | {missed} | {r['seconds']:.1f} |")  # fmt: skip
+        if c:
+            print(f"\n{design}: {c['statement']}")
 
 
 if __name__ == "__main__":

@@ -330,3 +330,36 @@ def _unstable_nominal(box, winding, budget, seconds, reach, notes) -> WorstCase:
     none = WorstBound(None, None, None, None, "none", "the nominal loop is not stable")
     scale = WorstBound(0.0, 0.0 if winding is not None else None, None, nominal, "lower")
     return WorstCase(scale, none, none, none, False, seconds, 0, budget.tolerance, False, reach, tuple(notes))
+
+
+def goal_violations(
+    family: PlantFamily,
+    R: np.ndarray,
+    S: np.ndarray,
+    delay: int,
+    sampling_time: float,
+    goals: dict,
+    budget: Budget = DEFAULT_BUDGET,
+) -> list[tuple[str, float, Critical]]:
+    """Plants of the box found to miss a goal, by branch and bound towards each goal as a target
+    (it stops at the first plant below it): (goal, the plant's value, the plant) per goal missed.
+
+    Empty where none was found, which proves nothing: only :func:`worst_case` certifies. Cheaper
+    than it where a goal is missed, so that a certification's failing rounds stay short."""
+    box = family.box
+    loop = _loop(family, box, R, S, delay, sampling_time)
+    band = (0.0, math.pi / sampling_time)
+    found = []
+    searches: list[tuple] = [("modulus_margin", goals["modulus_margin"], _modulus_bounds, _modulus, None, 1.0)]
+    if goals.get("delay_margin") is not None:
+        searches.append(("delay_margin", goals["delay_margin"], delay_bounds, None, _crossover, 1.0))
+    if goals.get("sup_max_db") is not None:
+        searches.append(("sup_max_db", -(10 ** (goals["sup_max_db"] / 20)), _negative_sup_bounds, _negative_sup,
+                         None, -1.0))  # fmt: skip
+    for goal, target, bounds, objective, attain, sign in searches:
+        m = minimise(loop, box, bounds, objective, budget.tolerance, budget.max_boxes, budget.max_seconds, band,
+                     target=target, attain=attain, refine=False)  # fmt: skip
+        if m.attained < target:
+            value = m.attained if sign > 0 else 20 * math.log10(-m.attained)
+            found.append((goal, float(value), _critical(box, m.parameters, m.frequency)))
+    return found

@@ -21,7 +21,7 @@ from studio.errors import ProblemError
 from studio.model.worst_case import WorstCase
 from studio.problem.schema import Problem, SynthesisDesign
 from studio.robustness.family import PlantFamily, plant_family
-from studio.robustness.stage import Budget, worst_case
+from studio.robustness.stage import Budget, goal_violations, worst_case
 from studio.uncertainty.scenarios import scenario_plant
 from studio.workflows.robustness import plant_margins
 
@@ -86,38 +86,63 @@ def _certified(problem, family: PlantFamily, control, models, name, design, budg
     spec = problem.control
     rounds: list[dict] = []
     added: list = []
-    while True:
+    case: WorstCase | None = None
+    searches = 1
+    while case is None:
         d = control.designs[name]
-        R, S = d.controller.R, d.controller.S
-        case = worst_case(family, R, S, spec.delay, spec.sampling_time, budget, plant_margins(problem, family, R, S))
-        misses = goal_misses(case, d.synthesis["goals"])
-        rounds.append(_round(case, misses, len(added)))
-        if not misses or len(rounds) > design.certify_rounds:
+        R, S, goals = d.controller.R, d.controller.S, d.synthesis["goals"]
+        found = goal_violations(family, R, S, spec.delay, spec.sampling_time, goals, budget)
+        if found and len(rounds) < design.certify_rounds:  # a failing round: no need for the whole worst case
+            misses = [_miss(goal, goals[goal], None, value, critical) for goal, value, critical in found]
+            rounds.append(_screened(misses, len(added)))
+        else:
+            case = worst_case(
+                family, R, S, spec.delay, spec.sampling_time, budget, plant_margins(problem, family, R, S)
+            )
+            misses = goal_misses(case, goals)
+            rounds.append(_round(case, misses, len(added)))
+            if not misses or len(rounds) > design.certify_rounds:
+                break
+        stuck = _tightened(problem, family, spec, control, models, name, misses, added, rounds[-1], say)
+        if stuck is None:  # nothing to tighten: the kept design's worst case closes the rounds
+            if case is None:
+                case = worst_case(family, R, S, spec.delay, spec.sampling_time, budget,
+                                  plant_margins(problem, family, R, S))  # fmt: skip
+                note = rounds[-1]["note"]
+                misses = goal_misses(case, goals)
+                rounds.append({**_round(case, misses, len(added)), "note": note})
             break
-        new = _critical_plants(problem, family, misses, added, models)
-        if not new:
-            rounds[-1]["note"] = "no new critical plant inside the box to add: the search cannot be tightened"
-            break
-        say(
-            f"{name}: the certificate misses {', '.join(m['goal'] for m in misses)}; "
-            f"search {len(rounds) + 1} with {len(added) + len(new)} critical plant(s) among its scenarios"
-        )
-        tighter = replace(models, added={**models.added, name: tuple(added + new)})
-        try:
-            control = resynthesise(spec, tighter, control, name)
-        except ProblemError as exc:  # the goals cannot be met with these plants: keep the last design
-            rounds[-1]["note"] = f"the search with the critical plants added failed: {exc}"
-            break
-        added, models = added + new, tighter
+        (control, models, added), case = stuck, None
+        searches += 1
     d = control.designs[name]
     certificate = {
         "certified": not misses,
         "rounds": rounds,
         "critical_added": [dict(s.parameters) for s in added],
-        "statement": _statement(misses, d.synthesis["goals"], len(rounds)) + _note(rounds[-1]),
+        "searches": searches,
+        "statement": _statement(misses, d.synthesis["goals"], searches) + _note(rounds[-1]),
     }
     redone = replace(d, synthesis={**d.synthesis, "certificate": certificate}, worst_case=case)
     return replace(control, designs={**control.designs, name: redone})
+
+
+def _tightened(problem, family, spec, control, models, name, misses, added, last: dict, say):
+    """(control, models, added) after a search with the misses' critical plants added, or None
+    (with ``last["note"]`` saying why) where there is none to add or that search fails."""
+    new = _critical_plants(problem, family, misses, added, models)
+    if not new:
+        last["note"] = "no new critical plant inside the box to add: the search cannot be tightened"
+        return None
+    say(
+        f"{name}: the certificate misses {', '.join(m['goal'] for m in misses)}; "
+        f"search again with {len(added) + len(new)} critical plant(s) among its scenarios"
+    )
+    tighter = replace(models, added={**models.added, name: tuple(added + new)})
+    try:
+        return resynthesise(spec, tighter, control, name), tighter, added + new
+    except ProblemError as exc:  # the goals cannot be met with these plants: keep the last design
+        last["note"] = f"the search with the critical plants added failed: {exc}"
+        return None
 
 
 def _round(case: WorstCase, misses: list[dict], added: int) -> dict:
@@ -132,6 +157,11 @@ def _round(case: WorstCase, misses: list[dict], added: int) -> dict:
         "seconds": case.seconds,
         "misses": misses,
     }
+
+
+def _screened(misses: list[dict], added: int) -> dict:
+    """A round that found plants below the goals before any bound was certified."""
+    return {"critical_added": added, "screened": True, "misses": misses}
 
 
 def _critical_plants(problem, family: PlantFamily, misses: list[dict], added: list, models: Models) -> list:

@@ -47,12 +47,13 @@ def test_a_design_that_misses_on_the_box_is_searched_again_with_its_critical_pla
     d = certified.control.designs["tuned"]
     c = d.synthesis.certificate
     first, last = c["rounds"][0], c["rounds"][-1]
-    assert {m["goal"] for m in first["misses"]} >= {"modulus_margin"}
-    for miss in first["misses"]:  # each miss is a certified bound below its goal, attained by a plant of the box
-        assert miss["certified"] < miss["required"] and miss["critical"] is not None
+    assert first["screened"] and {m["goal"] for m in first["misses"]} >= {"modulus_margin"}
+    # the first design is not kept: its misses are plants of the box found below the goals
+    for miss in first["misses"]:
+        assert miss["certified"] is None and miss["attained"] < miss["required"] and miss["critical"] is not None
         assert abs(miss["critical"]["parameters"]["gain"] - 1) <= GAIN * (1 + 1e-12)
     assert len(c["critical_added"]) >= 1 and last["misses"] == [] and c["certified"] is True
-    assert len(c["rounds"]) == len(c["critical_added"]) + 1 <= 4
+    assert c["searches"] == len(c["rounds"]) <= 4 and len(c["critical_added"]) >= c["searches"] - 1
     assert "certified, search" in c["statement"]
     # the record's worst case is the last round's, and it certifies the goals
     w = d.worst_case
@@ -60,7 +61,9 @@ def test_a_design_that_misses_on_the_box_is_searched_again_with_its_critical_pla
     assert w.delay_margin.lower == last["delay_margin"] >= GOALS["delay_margin"]
     # the scenario bound counts the drawn scenario only; the scores cover the critical plants too
     scenarios = d.synthesis.scenarios
-    assert scenarios["count"] == 1 + scenarios["critical_added"] and scenarios["critical_added"] == len(c["rounds"]) - 1
+    assert scenarios["count"] == 1 + scenarios["critical_added"] and scenarios["critical_added"] == len(
+        c["critical_added"]
+    )
     assert d.synthesis.scenario_bound["scenarios"] == 1
     checks = {(c.model, c.name): c for c in certified.checks}
     assert checks[("tuned", "synthesis_certificate")].passed is True
@@ -102,9 +105,11 @@ def test_a_search_the_critical_plants_make_infeasible_keeps_the_last_design(monk
     monkeypatch.setattr(certify, "resynthesise", infeasible)
     res = studio.solve(one_scenario_problem())
     c = res.control.designs["tuned"].synthesis.certificate
-    assert c["certified"] is False and len(c["rounds"]) == 1 and c["critical_added"] == []
-    assert "the search with the critical plants added failed" in c["rounds"][0]["note"]
-    assert "cannot be met" in c["statement"]
+    # the screened round found the misses; the kept design's whole worst case closes the rounds
+    assert c["certified"] is False and c["searches"] == 1 and c["critical_added"] == []
+    assert [r.get("screened", False) for r in c["rounds"]] == [True, False]
+    assert "the search with the critical plants added failed" in c["rounds"][-1]["note"]
+    assert "cannot be met" in c["statement"] and c["rounds"][-1]["misses"]
 
 
 def bound(lower, upper, parameters=None):

@@ -108,17 +108,25 @@ def _design(name: str, d, tg) -> Section:
 
 
 def _certificate(sub: Section, c: dict) -> None:
-    """One row per search: the certified bounds over the whole box and the goals they miss."""
+    """One row per round: the certified bounds over the whole box and the goals they miss (a
+    screened round: the plants found below the goals, no bound certified)."""
     rows, status = [], []
     for i, r in enumerate(c["rounds"], 1):
-        misses = "; ".join(f"{m['goal']} {fmt(m['certified'], 4)} < {fmt(m['required'], 4)}" for m in r["misses"])
-        rows.append([i, r["critical_added"], "yes" if r["stable_over_box"] else "not proved", fmt(r["modulus_margin"], 4),
-                     fmt(r["delay_margin"], 4), fmt(r["sup_peak_db"], 4), misses or "none"])  # fmt: skip
+        if r.get("screened"):
+            found = "; ".join(f"{m['goal']}: a plant at {fmt(m['attained'], 4)} (goal {fmt(m['required'], 4)})"
+                              for m in r["misses"])  # fmt: skip
+            rows.append([i, r["critical_added"], "screened", "–", "–", "–", found])
+        else:
+            misses = "; ".join(f"{m['goal']} {fmt(m['certified'], 4)} against {fmt(m['required'], 4)}"
+                               for m in r["misses"])  # fmt: skip
+            rows.append([i, r["critical_added"], "yes" if r["stable_over_box"] else "not proved",
+                         fmt(r["modulus_margin"], 4), fmt(r["delay_margin"], 4), fmt(r["sup_peak_db"], 4),
+                         misses or "none"])  # fmt: skip
         status.append("fail" if r["misses"] else "pass")
     sub.tables.append(
         Table(
             [
-                "search",
+                "round",
                 "critical plants added",
                 "stable over the box",
                 "ΔM ≥",
