@@ -88,8 +88,9 @@ def certification(name: str, budget: Budget) -> None:
     """The solve of ``name`` with worst cases on, its syntheses' certificates round by round."""
     problem = studio.load_problem(ROOT / "problems" / f"{name}.yaml")
     spec = {"tolerance": budget.tolerance, "max_boxes": budget.max_boxes, "max_seconds": budget.max_seconds}
-    uncertainty = problem.uncertainty.model_copy(update={"worst_case": problem.uncertainty.worst_case or spec})
-    problem = problem.model_copy(update={"uncertainty": uncertainty})
+    mapping = problem.model_dump(exclude_none=True)
+    mapping["uncertainty"].setdefault("worst_case", spec)
+    problem = studio.parse_problem(mapping)
     t0 = time.perf_counter()
     results = studio.solve(problem)
     print(f"\n{name}: solve with certification {time.perf_counter() - t0:.1f} s")
@@ -100,6 +101,9 @@ def certification(name: str, budget: Budget) -> None:
         c = record.synthesis.certificate if record.synthesis is not None else None
         for i, r in enumerate(c["rounds"] if c else [], 1):
             missed = ", ".join(m["goal"] for m in r["misses"]) or "none"
+            if r.get("screened"):
+                print(f"| {design} | {i} | {r['critical_added']} | screened | – | – | – | {missed} | – |")
+                continue
             print(f"| {design} | {i} | {r['critical_added']} | {r['stable_over_box']} | {r['modulus_margin']:.4g} | "
                   f"{r['delay_margin']:.4g} | {r['sup_peak_db']:.4g} | {missed} | {r['seconds']:.1f} |")  # fmt: skip
         if c:
