@@ -248,7 +248,7 @@ def _synthesis_summary(
     on = [design.model] + [m for m in robust_over if m not in ("uncertainty", design.model)]
     scores = {m: search.goal_scores(margins[m], goals) for m in on if m in margins}
     worst, met, scenario_analysis = None, None, None
-    scenarios = design_scenarios(name, design, models) if "uncertainty" in robust_over else ()
+    scenarios = design_scenarios(name, design, models)
     added = len(models.added.get(name, ())) if scenarios else 0
     if scenarios:
         per, analyses = search.scenario_scores(result.controller, scenarios, d, ts, goals)

@@ -88,17 +88,21 @@ def _certified(problem, family: PlantFamily, control, models, name, design, budg
     added: list = []
     case: WorstCase | None = None
     searches = 1
+
+    def whole(R, S) -> WorstCase:
+        return worst_case(family, R, S, spec.delay, spec.sampling_time, budget, plant_margins(problem, family, R, S))
+
     while case is None:
         d = control.designs[name]
         R, S, goals = d.controller.R, d.controller.S, d.synthesis["goals"]
-        found = goal_violations(family, R, S, spec.delay, spec.sampling_time, goals, budget)
-        if found and len(rounds) < design.certify_rounds:  # a failing round: no need for the whole worst case
+        # a round with a search left is screened first: a failing one needs no whole worst case
+        found = goal_violations(family, R, S, spec.delay, spec.sampling_time, goals, budget) if (
+            len(rounds) < design.certify_rounds) else []  # fmt: skip
+        if found:
             misses = [_miss(goal, goals[goal], None, value, critical) for goal, value, critical in found]
             rounds.append(_screened(misses, len(added)))
         else:
-            case = worst_case(
-                family, R, S, spec.delay, spec.sampling_time, budget, plant_margins(problem, family, R, S)
-            )
+            case = whole(R, S)
             misses = goal_misses(case, goals)
             rounds.append(_round(case, misses, len(added)))
             if not misses or len(rounds) > design.certify_rounds:
@@ -106,9 +110,7 @@ def _certified(problem, family: PlantFamily, control, models, name, design, budg
         stuck = _tightened(problem, family, spec, control, models, name, misses, added, rounds[-1], say)
         if stuck is None:  # nothing to tighten: the kept design's worst case closes the rounds
             if case is None:
-                case = worst_case(family, R, S, spec.delay, spec.sampling_time, budget,
-                                  plant_margins(problem, family, R, S))  # fmt: skip
-                note = rounds[-1]["note"]
+                case, note = whole(R, S), rounds[-1]["note"]
                 misses = goal_misses(case, goals)
                 rounds.append({**_round(case, misses, len(added)), "note": note})
             break

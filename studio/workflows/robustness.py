@@ -4,17 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from studio.control import polynomials as poly
 from studio.control.margins import analyse_loop
 from studio.model.rules import delay_target
 from studio.model.worst_case import WorstCase
-from studio.plant.build import build_plant
-from studio.plant.discretise import zoh
 from studio.problem.schema import Problem
 from studio.robustness.family import NORMAL_REACH, PlantFamily, plant_family
 from studio.robustness.stage import DEFAULT_BUDGET, Budget, worst_case
 from studio.uncertainty.analysis import SWEEP_GRID_POINTS
-from studio.uncertainty.parameters import perturbed_problem
+from studio.uncertainty.scenarios import scenario_plant
 
 
 def design_worst_cases(
@@ -41,9 +38,8 @@ def plant_margins(problem: Problem, family: PlantFamily, R, S):
     ts, d = problem.control.sampling_time, problem.control.delay
 
     def analyse(point: np.ndarray) -> dict:
-        plant = build_plant(perturbed_problem(problem, dict(zip(family.box.names, map(float, point)))).plant)
-        A, B = poly.plant_polynomials(zoh(plant.hom, ts, plant.delay, keep_coefficients=True, measure=False))
-        a = analyse_loop(R, S, A, B, d, ts, 0.5, delay_target(ts, None), SWEEP_GRID_POINTS)
+        plant = scenario_plant(problem, 0, dict(zip(family.box.names, map(float, point))))
+        a = analyse_loop(R, S, plant.A, plant.B, d, ts, 0.5, delay_target(ts, None), SWEEP_GRID_POINTS)
         return {"stable": bool(a.stable), "modulus_margin": a.modulus_margin, "delay_margin": a.delay_margin,
                 "delay_margin_frequency": _least_delay_crossover(a)}  # fmt: skip
 

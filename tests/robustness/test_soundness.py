@@ -4,7 +4,6 @@ over the box goes below a certified modulus or delay margin."""
 
 import numpy as np
 import pytest
-import scipy.optimize
 
 import studio
 from studio.control import polynomials as poly
@@ -14,6 +13,7 @@ from studio.robustness.branch import Cell, minimise
 from studio.robustness.family import plant_family
 from studio.robustness.stage import Budget, _delay_margin, _loop, _modulus, _modulus_bounds
 from studio.uncertainty.parameters import perturbed_problem
+from tests.robustness.delay_reference import least_crossover_delay
 
 T = 0.1
 
@@ -95,13 +95,7 @@ def zoh_delay_margin(problem, names, point, R, S) -> float:
         z = np.exp(1j * np.asarray(w) * T)
         return gd(z) * np.polyval(R[::-1], 1 / z) / np.polyval(S[::-1], 1 / z)
 
-    w = np.linspace(1e-6, np.pi / T, 3000)
-    f = np.abs(loop(w)) - 1
-    delays = [np.inf]
-    for i in np.flatnonzero(np.sign(f[:-1]) != np.sign(f[1:])):
-        wc = scipy.optimize.brentq(lambda x: abs(loop(x)) - 1, w[i], w[i + 1], xtol=1e-14)
-        delays.append((np.angle(loop(wc)) + np.pi) / wc)
-    return float(min(delays))
+    return least_crossover_delay(loop, np.pi / T, 3000)
 
 
 @pytest.mark.parametrize("seed", range(4))

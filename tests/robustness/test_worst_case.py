@@ -8,7 +8,6 @@ import json
 
 import numpy as np
 import pytest
-import scipy.optimize
 
 import studio
 from studio.errors import ProblemError
@@ -29,6 +28,7 @@ from studio.uncertainty.parameters import parameter_space
 from studio.uncertainty.sampling import draw_samples
 from studio.workflows.robustness import plant_margins
 from tests.conftest import PROBLEMS, ROOT
+from tests.robustness.delay_reference import least_crossover_delay
 
 DATA = ROOT / "tests" / "data"
 
@@ -98,13 +98,7 @@ def first_order_delay_margin(k, a, R, S, delay=0):
         q = 1 / z
         return gd * q**delay * np.polyval(R[::-1], q) / np.polyval(S[::-1], q)
 
-    w = np.linspace(1e-6, np.pi / T, 20001)
-    f = np.abs(loop(w)) - 1
-    delays = [np.inf]
-    for i in np.flatnonzero(np.sign(f[:-1]) != np.sign(f[1:])):
-        wc = scipy.optimize.brentq(lambda x: abs(loop(x)) - 1, w[i], w[i + 1], xtol=1e-14)
-        delays.append((np.angle(loop(wc)) + np.pi) / wc)
-    return min(delays)
+    return least_crossover_delay(loop, np.pi / T, 20001)
 
 
 @pytest.mark.parametrize("delay", [0, 1])
