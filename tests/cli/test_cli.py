@@ -116,6 +116,14 @@ reduction: {order: 1, criterion: CRIT}
             + "control:\n  sampling_time: 0.1\n  designs:\n    a: {type: pole_placement, model: paper, closed_loop: {}}\n",
             r"control\.designs\.a\.model: must be one of \['hom'\] \(got 'paper'\)",
         ),
+        *[
+            (
+                MINIMAL + "control:\n  sampling_time: 0.1\n  designs:\n    a: {type: synthesis, model: hom, "
+                f"certify_rounds: {value}}}\n",
+                rf"control\.designs\.a\.synthesis\.certify_rounds: .*\(got '?{value}'?\)",  # with the union's tag
+            )
+            for value in ("-1", "11", "many")
+        ],
     ],
 )
 @pytest.mark.parametrize("command", ["solve", "check"])
