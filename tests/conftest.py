@@ -43,6 +43,8 @@ def fast_copy(tmp_path: Path, name: str = "antiroll_bar", report: bool = False, 
         ss["file"] = str((PROBLEMS / ss["file"]).resolve())
     if ss and "reduction" in data:  # a benchmark model: IPOPT's rounds capped too (its full run is in benchmarks/)
         data["reduction"]["refine"] = {**data["reduction"].get("refine", {}), "max_iterations": 100}
+    if (data.get("uncertainty") or {}).get("worst_case"):  # a looser certificate (the 1 % one is in benchmarks/)
+        data["uncertainty"]["worst_case"] = {"tolerance": 0.1, "max_seconds": 2}
     for design in data.get("control", {}).get("designs", {}).values():
         if design.get("type") == "synthesis":  # a narrower search, fewer scenarios and held-out plants
             design["scenarios"] = min(design.get("scenarios", 200), 20)

@@ -3,8 +3,8 @@
 A record is a frozen dataclass whose fields are the keys of its results.json block. The
 field's annotation says how its value is stored:
 
-* ``Real`` / ``Complex``: a numpy array; stored as a list (complex numbers as ``[re, im]``,
-  non-finite values as ``null``);
+* ``Real`` / ``Complex``: a numpy array; stored as a list (a real matrix as a list of rows,
+  complex numbers as ``[re, im]``, non-finite values as ``null``);
 * a record class, ``dict[str, X]``, ``tuple[X, ...]`` or ``X | None`` of those;
 * ``Json``: any plain JSON value (a list of check entries, the provenance), kept as read;
 * ``float``, ``int``, ``bool``, ``str``: scalars (``float`` also takes ``null`` for NaN/∞).
@@ -121,7 +121,7 @@ def _write(value, hint):
         return [_write(v, arg) for v in value]
     if kind == "real":
         a = np.asarray(value, float)
-        return a.tolist() if np.all(np.isfinite(a)) else [_finite(x) for x in a.tolist()]
+        return a.tolist() if np.all(np.isfinite(a)) else np.where(np.isfinite(a), a, None).tolist()
     if kind == "complex":
         return [[_finite(z.real), _finite(z.imag)] for z in np.asarray(value, complex).ravel().tolist()]
     return plain(value)
@@ -203,6 +203,11 @@ def _read(data, hint, path: str, source: str):
 def _array(data, kind: str, path: str, source: str) -> np.ndarray:
     if not isinstance(data, list):
         _fail(source, path, "must be a list of numbers")
+    if kind == "real" and data and all(isinstance(row, list) for row in data):  # a matrix, by rows
+        rows = [_array(row, kind, f"{path}[{i}]", source) for i, row in enumerate(data)]
+        if len({r.shape for r in rows}) > 1:
+            _fail(source, path, "must be a list of rows of one length")
+        return np.array(rows, float)
     try:
         if kind == "real":
             return np.array([np.nan if x is None else float(x) for x in data], float)

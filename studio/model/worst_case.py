@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from studio.model.codec import OPTIONAL
+from studio.model.codec import OPTIONAL, Complex, Real
 
 
 @dataclass(frozen=True)
@@ -34,6 +34,37 @@ class WorstBound:
 
 
 @dataclass(frozen=True)
+class CriticalNyquist:
+    """The loop L(e^{jωT}) on the nominal plant and on the modulus margin's critical plant, at
+    ``frequency`` (rad/s, up to the Nyquist frequency)."""
+
+    frequency: Real
+    nominal: Complex
+    critical: Complex
+
+
+@dataclass(frozen=True)
+class MarginMap:
+    """ΔM = min over a frequency grid of |1 + L| (0 for an unstable loop) on a grid of plants: the
+    two most influential parameters (``parameters``, one for a one-parameter box) over their
+    ranges ``x`` and ``y``, every other at its ``fixed`` value (the ``critical`` plant's, beside
+    the ``nominal`` plant's parameters). Sampled: it shows where the worst case lies; the
+    certified bound is the ``modulus_margin``'s.
+
+    ``modulus_margin`` is indexed [y, x] (1-D over ``x`` for one parameter); ``influence``: per
+    parameter, the spread (max − min) of ΔM along its range through the critical plant."""
+
+    parameters: tuple[str, ...]
+    x: Real
+    y: Real
+    modulus_margin: Real
+    fixed: dict[str, float]
+    influence: dict[str, float]
+    critical: dict[str, float]
+    nominal: dict[str, float]
+
+
+@dataclass(frozen=True)
 class WorstCase:
     """Worst-case margins of one design over the box, and how they were obtained."""
 
@@ -48,3 +79,5 @@ class WorstCase:
     reached: bool
     normal_reach: float | None  # a normal range was taken as mean ± this many standard deviations
     notes: tuple[str, ...] = ()
+    nyquist: CriticalNyquist | None = field(default=None, metadata=OPTIONAL)
+    margin_map: MarginMap | None = field(default=None, metadata=OPTIONAL)

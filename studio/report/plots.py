@@ -6,6 +6,8 @@ import numpy as np
 
 from studio.report.figures import PALETTE, color, decimate, figure, to_svg
 from studio.report.responses import bode, impulse, step
+from studio.report.worst_plots import critical_nyquist as critical_nyquist  # figures are looked up here by name
+from studio.report.worst_plots import margin_map as margin_map
 
 LABELS = {
     "hom": "HOM",

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from flint import arb
@@ -80,9 +80,11 @@ def worst_case(
 
     modulus = minimise(loop, box, _modulus_bounds, _modulus, budget.tolerance, budget.max_boxes,
                        budget.max_seconds, (0.0, nyquist))  # fmt: skip
+    modulus = _exactly(family, modulus, _modulus, R, S, delay, sampling_time)
     stable = plants is True and modulus.lower > 0
     sup = minimise(loop, box, _negative_sup_bounds, _negative_sup, budget.tolerance, budget.max_boxes,
                    budget.max_seconds, (0.0, nyquist))  # fmt: skip
+    sup = _exactly(family, sup, _negative_sup, R, S, delay, sampling_time)
     scale, scale_boxes = _stability_margin(family, R, S, delay, sampling_time, stable, modulus, budget)
     delay_bound, delay_search = _delay_margin(
         loop, box, stable, budget, analyse, [box.nominal, modulus.parameters, sup.parameters]
@@ -120,6 +122,19 @@ def _plant_scale(factors) -> float:
     for num, den in factors:
         g *= np.polyval(np.asarray(num, float), 1j * w) / np.polyval(np.asarray(den, float), 1j * w)
     return float(np.max(np.abs(g[np.isfinite(g)]))) if np.any(np.isfinite(g)) else 1.0
+
+
+def _exactly(family: PlantFamily, m: Minimum, objective, R, S, delay: int, sampling_time: float) -> Minimum:
+    """``m`` with its attained value recomputed at its plant and frequency from that plant's own
+    ZOH (the search's point values truncate the aliasing tail: :data:`TAIL_TOLERANCE`)."""
+    if not math.isfinite(m.attained):
+        return m
+    A, B = sampled_plant(family, m.parameters, sampling_time)
+    q = np.exp(-1j * m.frequency * sampling_time)
+    value = lambda c: complex(np.polyval(np.asarray(c, float)[::-1], q))  # noqa: E731 - ascending powers of q^-1
+    s_value, r_value = value(S), value(R)
+    n_value = s_value + q**delay * value(B) / value(A) * r_value
+    return replace(m, attained=float(objective(n_value, s_value, r_value)))
 
 
 def _modulus_bounds(enclosure) -> tuple[float, float]:
@@ -242,17 +257,22 @@ def _first_unstable(family, R, S, delay, sampling_time, direction, limit):
 def closed_loop_radius(family, point, R, S, delay, sampling_time) -> tuple[float, float | None]:
     """The largest closed-loop pole modulus of the loop on the plant at ``point`` (floating point)
     and that pole's frequency (rad/s), from the ZOH model q^-d B/A."""
-    num, den = np.ones(1), np.ones(1)
-    for n, d in family.plant_factors(point):
-        num, den = np.polymul(num, np.asarray(n, float)), np.polymul(den, np.asarray(d, float))
-    gd = zoh(TransferFunction.from_coefficients(num, den), sampling_time, family.delay, keep_coefficients=True,
-             measure=False)  # fmt: skip
-    A, B = poly.plant_polynomials(gd)
+    A, B = sampled_plant(family, point, sampling_time)
     roots = poly.roots_z(poly.add(poly.mul(A, S), poly.shift(poly.mul(B, R), delay)))
     if not roots.size:
         return 0.0, None
     k = int(np.argmax(np.abs(roots)))
     return float(np.abs(roots[k])), abs(float(np.angle(roots[k]))) / sampling_time
+
+
+def sampled_plant(family: PlantFamily, point: np.ndarray, sampling_time: float) -> tuple[np.ndarray, np.ndarray]:
+    """A and B (ascending q^-1, the plant's own delay in B) of the ZOH of the plant at ``point``."""
+    num, den = np.ones(1), np.ones(1)
+    for n, d in family.plant_factors(point):
+        num, den = np.polymul(num, np.asarray(n, float)), np.polymul(den, np.asarray(d, float))
+    gd = zoh(TransferFunction.from_coefficients(num, den), sampling_time, family.delay, keep_coefficients=True,
+             measure=False)  # fmt: skip
+    return poly.plant_polynomials(gd)
 
 
 def _certify_scale(family, box, R, S, delay, sampling_time, budget) -> tuple[bool, Minimum]:

@@ -22,6 +22,7 @@ from studio.model.worst_case import WorstCase
 from studio.problem.schema import Problem, SynthesisDesign
 from studio.robustness.family import PlantFamily, plant_family
 from studio.robustness.stage import Budget, goal_violations, worst_case
+from studio.robustness.views import with_views
 from studio.uncertainty.scenarios import scenario_plant
 from studio.workflows.robustness import plant_margins
 
@@ -124,6 +125,8 @@ def _certified(problem, family: PlantFamily, control, models, name, design, budg
         "searches": searches,
         "statement": _statement(misses, d.synthesis["goals"], searches) + _note(rounds[-1]),
     }
+    assert case is not None  # the rounds end on a whole worst case
+    case = with_views(family, d.controller.R, d.controller.S, spec.delay, spec.sampling_time, case)
     redone = replace(d, synthesis={**d.synthesis, "certificate": certificate}, worst_case=case)
     return replace(control, designs={**control.designs, name: redone})
 

@@ -10,6 +10,7 @@ from studio.model.worst_case import WorstCase
 from studio.problem.schema import Problem
 from studio.robustness.family import NORMAL_REACH, PlantFamily, plant_family
 from studio.robustness.stage import DEFAULT_BUDGET, Budget, worst_case
+from studio.robustness.views import with_views
 from studio.uncertainty.analysis import SWEEP_GRID_POINTS
 from studio.uncertainty.scenarios import scenario_plant
 
@@ -28,7 +29,7 @@ def design_worst_cases(
     out = {}
     for name, (R, S) in controllers.items():
         analyse = plant_margins(problem, family, R, S)
-        out[name] = worst_case(family, R, S, d, ts, budget, analyse)
+        out[name] = with_views(family, R, S, d, ts, worst_case(family, R, S, d, ts, budget, analyse))
     return out
 
 

@@ -98,7 +98,7 @@ def zoh_delay_margin(problem, names, point, R, S) -> float:
     return least_crossover_delay(loop, np.pi / T, 3000)
 
 
-@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("seed", range(2))  # 30 more families below, by another ZOH
 def test_no_plant_of_a_grid_goes_below_the_certified_modulus_and_delay_margins(seed):
     problem, R, S, box, loop, _ = family_loop(2000 + seed)
     m = minimise(loop, box, _modulus_bounds, _modulus, 0.05, 4000, 5, (0.0, np.pi / T))
@@ -115,3 +115,18 @@ def test_no_plant_of_a_grid_goes_below_the_certified_modulus_and_delay_margins(s
     assert zoh_delay_margin(problem, box.names, list(delay.critical.parameters.values()), R, S) <= delay.upper * (
         1 + 1e-6
     )
+
+
+def test_thirty_random_families_on_dense_grids_never_go_below_a_certified_bound():
+    """benchmarks/soundness.py in a quick mode (its full run: 30 families, >= 10^5 plants, 10^4
+    frequencies): a small budget (60 boxes a search: the boxes bind, not
+    the clock) gives loose bounds, which must hold all the same."""
+    from benchmarks.soundness import run, violations
+
+    results = run(30, grid=10, frequencies=600, seed=5, tolerance=0.1, max_seconds=60, max_boxes=60)
+    assert [violations(r) for r in results] == [[]] * 30
+    proved = [r for r in results if r["stable_over_box"]]  # at this budget some boxes are left unproved (bound 0)
+    assert len(proved) >= 20 and all(r["certified_modulus"] > 0 for r in proved)
+    assert (
+        sum(r["certified_delay"] is not None and r["certified_delay"] > 0 for r in proved) >= 8
+    )  # delay needs more boxes

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from studio.report.document import Section, Table, fmt
+from studio.report.document import Figure, Section, Table, fmt
 
 
 def worst_case_section(results) -> Section | None:
@@ -59,7 +59,40 @@ def worst_case_section(results) -> Section | None:
     for name, w in designs.items():
         for note in w.notes:
             s.text.append(f"{name}: {note}")
+    for name, w in designs.items():
+        s.figures += _figures(name, w)
     return s
+
+
+def _figures(name: str, w) -> list[Figure]:
+    """The critical plant's Nyquist curve beside the nominal's, and the ΔM map."""
+    out = []
+    m = w.modulus_margin
+    if w.nyquist is not None:
+        n = w.nyquist
+        out.append(
+            Figure(
+                "critical_nyquist",
+                (n.frequency, n.nominal, n.critical, m.lower, m.upper),
+                f"{name}: the loop on the nominal and on the critical plant (ΔM's); no plant of the box enters the "
+                "certified circle about −1",
+            )
+        )
+    if w.margin_map is not None:
+        g = w.margin_map
+        others = ", ".join(f"{p} = {v:.5g}" for p, v in g.fixed.items())
+        influence = ", ".join(f"{p} {v:.3g}" for p, v in sorted(g.influence.items(), key=lambda kv: -kv[1]))
+        out.append(
+            Figure(
+                "margin_map",
+                (g.parameters, g.x, g.y, g.modulus_margin, g.critical, g.nominal, m.lower),
+                f"{name}: ΔM sampled over {' and '.join(g.parameters)}"
+                + (f" ({others}, the critical plant's)" if others else "")
+                + f"; spread of ΔM along each parameter: {influence}"
+                + ("; white: within 5 % of the certified bound" if len(g.parameters) == 2 else ""),
+            )
+        )
+    return out
 
 
 def _delay_cell(tau) -> str:
