@@ -25,7 +25,8 @@ import scipy.linalg
 
 import studio
 from studio.robustness.family import plant_family
-from studio.robustness.stage import Budget, worst_case
+from studio.robustness.objectives import Budget
+from studio.robustness.stage import worst_case
 
 T = 0.1
 CHUNK = 64  # plants evaluated at once on the whole frequency grid

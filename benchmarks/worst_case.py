@@ -1,6 +1,7 @@
 """Worst-case benchmark (issue 25): certified bounds over the uncertainty box, per design.
 
     python benchmarks/worst_case.py [--tolerance 0.01] [--samples 10000] [--problems antiroll_bar_uncertain ...]
+                                    [--designs tuned ...] [--workers 2]
 
 For each shipped uncertain problem: one solve (no report), then every design's worst case over
 the box (modulus margin, |Sup| peak, stability margin, delay margin) with its time and gap, and beside it the
@@ -23,7 +24,9 @@ import numpy as np
 
 import studio
 from studio.robustness.family import plant_family
-from studio.robustness.stage import Budget, worst_case
+from studio.robustness.objectives import Budget
+from studio.robustness.stage import worst_case
+from studio.uncertainty.engine import engine
 from studio.uncertainty.parameters import parameter_space
 from studio.uncertainty.sampling import draw_samples
 from studio.workflows.robustness import plant_margins
@@ -50,12 +53,20 @@ def main() -> None:
     parser.add_argument("--max-seconds", type=float, default=600.0)
     parser.add_argument("--samples", type=int, default=10_000)
     parser.add_argument("--problems", nargs="*", default=["antiroll_bar_uncertain", "antiroll_bar_synthesis"])
+    parser.add_argument("--designs", nargs="*", default=None, help="only these designs (default: all)")
+    parser.add_argument("--workers", type=int, default=2, help="Dask workers for the searches (1: in this process)")
     parser.add_argument("--certify", action="store_true", help="only the syntheses' certification rounds")
     args = parser.parse_args()
     if args.certify:
         for name in args.problems:
-            certification(name, Budget(args.tolerance, args.max_boxes, args.max_seconds))
+            certification(name, Budget(args.tolerance, args.max_boxes, args.max_seconds), args.workers)
         return
+    with engine(args.workers, None) as e:
+        table(args, e)
+
+
+def table(args, e) -> None:
+    """One row per design of each problem: its worst case on the engine ``e``, and the samples."""
     print("| problem | design | stable over box | ΔM certified | ΔM attained | gap | stability margin | "
           "max \\|Sup\\| dB certified | Δτ certified | Δτ attained | Δτ gap | seconds | min ΔM of samples (unstable) | "
           "min Δτ of samples |")  # fmt: skip
@@ -66,10 +77,12 @@ def main() -> None:
         family = plant_family(problem)
         ts, d = problem.control.sampling_time, problem.control.delay
         for design, record in results.control.designs.items():
+            if args.designs and design not in args.designs:
+                continue
             R, S = np.asarray(record.R), np.asarray(record.S)
             t0 = time.perf_counter()
             w = worst_case(family, R, S, d, ts, Budget(args.tolerance, args.max_boxes, args.max_seconds),
-                           plant_margins(problem, family, R, S))  # fmt: skip
+                           plant_margins(problem, family, R, S), e)  # fmt: skip
             seconds = time.perf_counter() - t0
             low, least_delay, unstable = sampled_minimum(problem, family, R, S, args.samples)
             m, k, sup, tau = w.modulus_margin, w.stability_margin, w.sup_peak_db, w.delay_margin
@@ -84,7 +97,7 @@ def main() -> None:
                 assert least_delay >= tau.lower, f"{name}.{design}: a sample below the certified delay margin"
 
 
-def certification(name: str, budget: Budget) -> None:
+def certification(name: str, budget: Budget, workers: int) -> None:
     """The solve of ``name`` with worst cases on, its syntheses' certificates round by round."""
     problem = studio.load_problem(ROOT / "problems" / f"{name}.yaml")
     spec = {"tolerance": budget.tolerance, "max_boxes": budget.max_boxes, "max_seconds": budget.max_seconds}
@@ -92,7 +105,7 @@ def certification(name: str, budget: Budget) -> None:
     mapping["uncertainty"].setdefault("worst_case", spec)
     problem = studio.parse_problem(mapping)
     t0 = time.perf_counter()
-    results = studio.solve(problem)
+    results = studio.solve(problem, workers=workers)
     print(f"\n{name}: solve with certification {time.perf_counter() - t0:.1f} s")
     print("| design | search | critical plants added | stable over box | ΔM ≥ | Δτ ≥ (s) | max \\|Sup\\| ≤ (dB) | "
           "goals missed | seconds |")  # fmt: skip

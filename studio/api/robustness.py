@@ -23,6 +23,8 @@ def worst_case(
     max_seconds: float = 600.0,
     max_boxes: int = 40_000,
     reach: float = WORST_CASE_REACH,
+    workers: int | None = 1,
+    scheduler: str | None = None,
 ) -> WorstCase | dict[str, WorstCase]:
     """Worst-case margins of a design over every plant of the problem's uncertainty box.
 
@@ -50,6 +52,11 @@ def worst_case(
         first by default, so that the same problem gives the same bounds on any machine.
     reach : float
         A ``normal`` range is taken as mean ± ``reach`` standard deviations.
+    workers : int or None
+        Processes of an embedded Dask cluster for the searches (two run at a time; None: one per
+        core; 1: in this process). The bounds are the same for any number.
+    scheduler : str, optional
+        The address of a running Dask scheduler to use instead.
 
     Returns
     -------
@@ -66,7 +73,8 @@ def worst_case(
     >>> w.stable_over_box, w.modulus_margin.lower <= w.modulus_margin.upper
     (True, True)
     """
-    from studio.robustness.stage import Budget
+    from studio.robustness.objectives import Budget
+    from studio.uncertainty.engine import engine
     from studio.workflows.robustness import design_worst_cases
 
     p, source, _ = as_problem(problem, "worst_case")
@@ -86,5 +94,6 @@ def worst_case(
             raise ProblemError(f"{source}: worst_case: no design {missing[0]!r} (designs: {', '.join(designs)})")
         controllers = {n: (np.asarray(designs[n].R, float), np.asarray(designs[n].S, float)) for n in names}
     budget = Budget(tolerance, max_boxes, max_seconds)
-    out = design_worst_cases(p, controllers, budget, reach, source)
+    with engine(workers, scheduler) as e:
+        out = design_worst_cases(p, controllers, budget, reach, source, e)
     return out[design or "controller"] if (design is not None or controller is not None) else out

@@ -217,12 +217,13 @@ def solve(
 
 
 def _engine(problem: Problem, workers: int | None, scheduler: str | None):
-    """The engine a solve runs on: a Dask cluster only for a synthesis to spread (and more than
-    one worker asked), else this process."""
+    """The engine a solve runs on: a Dask cluster only for a synthesis or worst cases to spread
+    (and more than one worker asked), else this process."""
     from studio.problem.schema import SynthesisDesign
 
     designs = problem.control.designs.values() if problem.control is not None else ()
-    if not any(isinstance(d, SynthesisDesign) for d in designs):
+    worst_cases = problem.uncertainty is not None and problem.uncertainty.worst_case is not None
+    if not worst_cases and not any(isinstance(d, SynthesisDesign) for d in designs):
         return contextlib.nullcontext(LOCAL)
     from studio.uncertainty.engine import engine
 

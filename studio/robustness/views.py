@@ -16,7 +16,7 @@ import numpy as np
 from studio.control import polynomials as poly
 from studio.model.worst_case import CriticalNyquist, MarginMap, WorstCase
 from studio.robustness.family import PlantFamily
-from studio.robustness.stage import sampled_plant
+from studio.robustness.objectives import sampled_plant
 
 FREQUENCIES = 400  # the views' frequency grid, log-spaced up to the Nyquist frequency
 MAP_POINTS = 15  # per axis of the two-parameter map

@@ -18,10 +18,12 @@ import numpy as np
 
 from studio.control.stage import ControlResult, Models, resynthesise
 from studio.errors import ProblemError
+from studio.infra.engine import LOCAL, Engine
 from studio.model.worst_case import WorstCase
 from studio.problem.schema import Problem, SynthesisDesign
 from studio.robustness.family import PlantFamily, plant_family
-from studio.robustness.stage import Budget, goal_violations, worst_case
+from studio.robustness.objectives import Budget
+from studio.robustness.stage import goal_violations, worst_case
 from studio.robustness.views import with_views
 from studio.uncertainty.scenarios import scenario_plant
 from studio.workflows.robustness import plant_margins
@@ -37,6 +39,7 @@ def certify_syntheses(
     reach: float,
     source: str,
     say: Callable[[str], None],
+    engine: Engine = LOCAL,
 ) -> ControlResult:
     """``control`` with each synthesis design over ``uncertainty`` certified (or re-searched),
     its worst case and its ``synthesis.certificate`` filled in."""
@@ -44,7 +47,7 @@ def certify_syntheses(
     family = plant_family(problem, reach, source)
     for name, design in problem.control.designs.items():
         if isinstance(design, SynthesisDesign) and "uncertainty" in (design.robust_over or ()):
-            control = _certified(problem, family, control, models, name, design, budget, say)
+            control = _certified(problem, family, control, models, name, design, budget, say, engine)
     return control
 
 
@@ -81,7 +84,7 @@ def _miss(goal: str, required: float, certified, attained, critical) -> dict:
     }
 
 
-def _certified(problem, family: PlantFamily, control, models, name, design, budget, say):
+def _certified(problem, family: PlantFamily, control, models, name, design, budget, say, engine: Engine):
     """One design's rounds of worst case and re-search."""
     assert problem.control is not None
     spec = problem.control
@@ -91,7 +94,8 @@ def _certified(problem, family: PlantFamily, control, models, name, design, budg
     searches = 1
 
     def whole(R, S) -> WorstCase:
-        return worst_case(family, R, S, spec.delay, spec.sampling_time, budget, plant_margins(problem, family, R, S))
+        return worst_case(family, R, S, spec.delay, spec.sampling_time, budget, plant_margins(problem, family, R, S),
+                          engine)  # fmt: skip
 
     while case is None:
         d = control.designs[name]

@@ -5,11 +5,13 @@ from __future__ import annotations
 import numpy as np
 
 from studio.control.margins import analyse_loop
+from studio.infra.engine import LOCAL, Engine
 from studio.model.rules import delay_target
 from studio.model.worst_case import WorstCase
 from studio.problem.schema import Problem
 from studio.robustness.family import NORMAL_REACH, PlantFamily, plant_family
-from studio.robustness.stage import DEFAULT_BUDGET, Budget, worst_case
+from studio.robustness.objectives import DEFAULT_BUDGET, Budget
+from studio.robustness.stage import worst_case
 from studio.robustness.views import with_views
 from studio.uncertainty.analysis import SWEEP_GRID_POINTS
 from studio.uncertainty.scenarios import scenario_plant
@@ -21,6 +23,7 @@ def design_worst_cases(
     budget: Budget = DEFAULT_BUDGET,
     reach: float = NORMAL_REACH,
     source: str = "problem",
+    engine: Engine = LOCAL,
 ) -> dict[str, WorstCase]:
     """Per design (name -> (R, S)), its worst case over the problem's uncertainty box."""
     assert problem.control is not None  # a problem with designs
@@ -29,7 +32,7 @@ def design_worst_cases(
     out = {}
     for name, (R, S) in controllers.items():
         analyse = plant_margins(problem, family, R, S)
-        out[name] = with_views(family, R, S, d, ts, worst_case(family, R, S, d, ts, budget, analyse))
+        out[name] = with_views(family, R, S, d, ts, worst_case(family, R, S, d, ts, budget, analyse, engine))
     return out
 
 

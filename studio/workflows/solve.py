@@ -120,7 +120,7 @@ def solve(
         checks += [c.at("control") for c in _control_checks(parts["control"])]
         if problem.uncertainty is not None and problem.uncertainty.worst_case is not None:
             with _timed(timings, "worst_case"):
-                parts["control"] = _worst_cases(problem, parts["control"], source, say)
+                parts["control"] = _worst_cases(problem, parts["control"], source, say, engine)
     parts["checks"] = tuple(checks)
     failed = [c for c in checks if c.failed]
     if failed:
@@ -179,7 +179,7 @@ def _control(
             + (f" on {engine.workers} Dask workers" if engine.kind == "dask" else "")
         )
     control = design_controllers(problem.control, models)
-    control = _certified(problem, control, models, synthesis, say, source)
+    control = _certified(problem, control, models, synthesis, say, source, engine)
     control = _validated(problem, control, synthesis, engine, say)
     simulations = None
     if problem.simulation is not None:
@@ -232,11 +232,11 @@ def _control_checks(control) -> list[Check]:
     return out
 
 
-def _worst_cases(problem: Problem, control, source: str, say: Callable[[str], None]):
+def _worst_cases(problem: Problem, control, source: str, say: Callable[[str], None], engine: Engine):
     """Every design's certified worst case over the uncertainty box, into its record."""
     from dataclasses import replace
 
-    from studio.robustness.stage import Budget
+    from studio.robustness.objectives import Budget
     from studio.workflows.robustness import design_worst_cases
 
     assert problem.uncertainty is not None and problem.uncertainty.worst_case is not None  # asked for
@@ -245,24 +245,26 @@ def _worst_cases(problem: Problem, control, source: str, say: Callable[[str], No
     budget = Budget(spec.tolerance, spec.max_boxes, spec.max_seconds)
     todo = {name: d for name, d in control.designs.items() if d.worst_case is None}  # a certification made some
     controllers = {name: (np.asarray(d.R), np.asarray(d.S)) for name, d in todo.items()}
-    cases = design_worst_cases(problem, controllers, budget, spec.reach, source)
+    cases = design_worst_cases(problem, controllers, budget, spec.reach, source, engine)
     designs = {name: replace(d, worst_case=cases[name]) if name in cases else d for name, d in control.designs.items()}
     return replace(control, designs=designs)
 
 
-def _certified(problem: Problem, control, models, synthesis: dict, say: Callable[[str], None], source: str):
+def _certified(
+    problem: Problem, control, models, synthesis: dict, say: Callable[[str], None], source: str, engine: Engine
+):
     """Each synthesis over ``uncertainty`` certified over the box where the problem asks for
     worst cases (:mod:`studio.workflows.certify`)."""
     spec = problem.uncertainty.worst_case if problem.uncertainty is not None else None
     over_box = [n for n, d in synthesis.items() if "uncertainty" in (d.robust_over or ())]
     if spec is None or not over_box:
         return control
-    from studio.robustness.stage import Budget
+    from studio.robustness.objectives import Budget
     from studio.workflows.certify import certify_syntheses
 
     say(f"certifying {', '.join(over_box)} over the uncertainty box (at most certify_rounds re-searches)")
     budget = Budget(spec.tolerance, spec.max_boxes, spec.max_seconds)
-    return certify_syntheses(problem, control, models, budget, spec.reach, source, say)
+    return certify_syntheses(problem, control, models, budget, spec.reach, source, say, engine)
 
 
 def _validated(problem: Problem, control, synthesis: dict, engine: Engine, say: Callable[[str], None]):

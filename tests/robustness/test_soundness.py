@@ -11,7 +11,8 @@ from studio.plant.build import build_plant
 from studio.plant.discretise import zoh
 from studio.robustness.branch import Cell, minimise
 from studio.robustness.family import plant_family
-from studio.robustness.stage import Budget, _delay_margin, _loop, _modulus, _modulus_bounds
+from studio.robustness.objectives import Budget, loop_of, modulus_at, modulus_bounds
+from studio.robustness.stage import delay_margin
 from studio.uncertainty.parameters import perturbed_problem
 from tests.robustness.delay_reference import least_crossover_delay
 
@@ -61,7 +62,7 @@ def family_loop(seed: int):
     rng = np.random.default_rng(seed)
     problem, R, S = random_family(rng)
     family = plant_family(problem)
-    return problem, R, S, family.box, _loop(family, family.box, R, S, 0, T), rng
+    return problem, R, S, family.box, loop_of(family, family.box, R, S, 0, T), rng
 
 
 @pytest.mark.parametrize("seed", range(20))
@@ -101,8 +102,8 @@ def zoh_delay_margin(problem, names, point, R, S) -> float:
 @pytest.mark.parametrize("seed", range(2))  # 30 more families below, by another ZOH
 def test_no_plant_of_a_grid_goes_below_the_certified_modulus_and_delay_margins(seed):
     problem, R, S, box, loop, _ = family_loop(2000 + seed)
-    m = minimise(loop, box, _modulus_bounds, _modulus, 0.05, 4000, 5, (0.0, np.pi / T))
-    delay, _ = _delay_margin(loop, box, True, Budget(tolerance=0.05, max_boxes=4000, max_seconds=5), None, [])
+    m = minimise(loop, box, modulus_bounds, modulus_at, 0.05, 4000, 5, (0.0, np.pi / T))
+    delay, _ = delay_margin(loop, box, True, Budget(tolerance=0.05, max_boxes=4000, max_seconds=5), None, [])
     w = np.linspace(1e-4, np.pi / T, 1500)
     grid = np.stack(np.meshgrid(*[np.linspace(lo, hi, 12) for lo, hi in zip(box.lower, box.upper)]), -1).reshape(-1, 2)
     values = [np.min(zoh_return_difference(problem, box.names, point, R, S, w)[0]) for point in grid]

@@ -60,7 +60,7 @@ def test_the_nyquist_curves_are_the_closed_form_loops(two_parameters):
     np.testing.assert_allclose(n.critical, critical, rtol=1e-9)
     # the critical plant attains the attained bound at its frequency (and perhaps less nearby)
     at = int(np.flatnonzero(n.frequency == w.modulus_margin.critical.frequency)[0])
-    # to the aliasing tail the branch and bound's point values truncate (robustness.stage.TAIL_TOLERANCE)
+    # to the aliasing tail the branch and bound's point values truncate (robustness.objectives.TAIL_TOLERANCE)
     assert abs(1 + critical[at]) == pytest.approx(w.modulus_margin.upper, rel=1e-5)
     assert w.modulus_margin.lower <= np.min(np.abs(1 + critical)) <= w.modulus_margin.upper
 
@@ -151,3 +151,16 @@ def test_a_ragged_matrix_in_results_json_is_refused_with_its_key(two_parameters)
     with pytest.raises(ProblemError, match=r"margin_map\.modulus_margin: must be a list of rows of one length"):
         from_json(WorstCase, back)
     _ = read_results  # the same codec reads results.json
+
+
+def test_two_dask_workers_give_the_same_worst_case_as_one_process(two_parameters):
+    p = two_parameters[0]
+    controller = studio.Controller(R, S, np.ones(1), np.ones(1))
+    # the boxes bind, not the clock (which two searches sharing a machine would slow)
+    options = {"controller": controller, "tolerance": 0.02, "max_boxes": 400, "max_seconds": 600}
+    here = studio.worst_case(p, "pi", **options)
+    spread = studio.worst_case(p, "pi", workers=2, **options)
+    for key in ("modulus_margin", "stability_margin", "delay_margin", "sup_peak_db"):
+        a, b = getattr(here, key), getattr(spread, key)
+        assert (a.lower, a.upper, a.critical) == (b.lower, b.upper, b.critical), key
+    assert spread.boxes == here.boxes and spread.margin_map.influence == here.margin_map.influence

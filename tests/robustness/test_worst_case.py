@@ -14,16 +14,10 @@ from studio.errors import ProblemError
 from studio.robustness.branch import LoopFamily, minimise
 from studio.robustness.enclosure import sampled_family
 from studio.robustness.family import plant_family
+from studio.robustness.objectives import Budget, loop_of, modulus_at, modulus_bounds
+from studio.robustness.scale import closed_loop_radius
 from studio.robustness.stability import winding_number
-from studio.robustness.stage import (
-    Budget,
-    _delay_margin,
-    _loop,
-    _modulus,
-    _modulus_bounds,
-    closed_loop_radius,
-    worst_case,
-)
+from studio.robustness.stage import delay_margin, worst_case
 from studio.uncertainty.parameters import parameter_space
 from studio.uncertainty.sampling import draw_samples
 from studio.workflows.robustness import plant_margins
@@ -104,9 +98,9 @@ def first_order_delay_margin(k, a, R, S, delay=0):
 @pytest.mark.parametrize("delay", [0, 1])
 def test_the_certified_delay_margin_brackets_the_closed_form_one(delay):
     family = plant_family(FIRST_ORDER)
-    loop = _loop(family, family.box, *PI, delay, T)
+    loop = loop_of(family, family.box, *PI, delay, T)
     p = problem(*FIRST_ORDER_PLANT, delay=delay)
-    bound, m = _delay_margin(loop, family.box, True, Budget(tolerance=0.01, max_seconds=30),
+    bound, m = delay_margin(loop, family.box, True, Budget(tolerance=0.01, max_seconds=30),
                              plant_margins(p, family, *PI), [family.box.nominal])  # fmt: skip
     grid = [
         first_order_delay_margin(k, a, *PI, delay) for k in np.linspace(0.8, 1.2, 21) for a in np.linspace(0.5, 2, 21)
@@ -122,8 +116,8 @@ def test_the_certified_delay_margin_brackets_the_closed_form_one(delay):
 def test_a_loop_without_gain_crossover_has_no_finite_delay_margin():
     family = plant_family(FIRST_ORDER)
     R, S = np.array([0.1]), np.array([1.0])  # |L| <= 0.1 k/a <= 0.24 on the whole box
-    loop = _loop(family, family.box, R, S, 0, T)
-    bound, m = _delay_margin(loop, family.box, True, Budget(max_seconds=10), None, [])
+    loop = loop_of(family, family.box, R, S, 0, T)
+    bound, m = delay_margin(loop, family.box, True, Budget(max_seconds=10), None, [])
     assert bound.lower is None and bound.upper is None and "no gain crossover" in bound.note
     assert m.reached and m.boxes < 200  # a few splits prove every cell free of crossovers
 
@@ -144,8 +138,8 @@ def resonant_family():
 def test_a_worst_case_inside_the_box_is_found_where_vertex_checks_miss_it():
     p, R, S = resonant_family()
     family = plant_family(p)
-    loop = _loop(family, family.box, R, S, 0, 0.05)
-    m = minimise(loop, family.box, _modulus_bounds, _modulus, 0.1, 20_000, 40, (0.0, np.pi / 0.05))
+    loop = loop_of(family, family.box, R, S, 0, 0.05)
+    m = minimise(loop, family.box, modulus_bounds, modulus_at, 0.1, 20_000, 40, (0.0, np.pi / 0.05))
     analyse = plant_margins(p, family, R, S)
     grid = np.linspace(0.6, 1.0, 81)
     reference = np.array([analyse(np.array([k]))["modulus_margin"] for k in grid])
@@ -210,8 +204,8 @@ def test_the_shipped_actuator_bound_is_below_every_sample():
     design = gate["control"]["designs"]["robust"]
     R, S = np.asarray(design["R"]), np.asarray(design["S"])
     family = plant_family(p)
-    loop = _loop(family, family.box, R, S, 0, T)
-    m = minimise(loop, family.box, _modulus_bounds, _modulus, 0.05, 20_000, 30, (0.0, np.pi / T))
+    loop = loop_of(family, family.box, R, S, 0, T)
+    m = minimise(loop, family.box, modulus_bounds, modulus_at, 0.05, 20_000, 30, (0.0, np.pi / T))
     assert m.reached and 0 < m.lower <= m.attained
     analyse = plant_margins(p, family, R, S)
     _, values = draw_samples(p.uncertainty.model_copy(update={"samples": 30}), parameter_space(p))
