@@ -92,7 +92,7 @@ def analyse_hom(tf: TransferFunction) -> HomAnalysis:
             stable_part = realisation  # the same matrices: its Gramians are solved once, for the HSV and the verdict
         hsv = hankel_singular_values(stable_part)
         if stable:
-            checks.append(hsv_check(hsv, hsv_second_method(bm)))
+            checks.append(hsv_check(hsv, hsv_second_method(stable_part)))
     return HomAnalysis(
         poles=poles,
         zeros=zeros,

@@ -1,35 +1,45 @@
-"""Gramians and Hankel singular values by the square-root method, with a second method."""
+"""Gramians and Hankel singular values by the square-root method on Cholesky factors, with a second method."""
 
 from __future__ import annotations
 
 import numpy as np
 import scipy.linalg
+from slycot import sb03od
 
 from studio.model.check import Check
-from studio.plant.blocks import BlockModal
 from studio.plant.realisation import StateSpace
 
 HSV_AGREEMENT = 1e-6  # |sigma_i - sigma_i'| / sigma_1 allowed between the two methods
 
 
-def gramians(ss: StateSpace) -> tuple[np.ndarray, np.ndarray]:
-    """Controllability and observability Gramians of a stable continuous realisation (solved
-    once per realisation object: a 1000-state Lyapunov solve takes seconds)."""
-    cached = ss.__dict__.get("_gramians")
+def gramian_factors(ss: StateSpace) -> tuple[np.ndarray, np.ndarray]:
+    """Cholesky factors of the Gramians of a stable continuous realisation, by Hammarling's method
+    (SLICOT SB03OD): P = U_P U_P^T, Q = U_Q^T U_Q, never forming P or Q first (solved once per
+    realisation object: a 1000-state solve takes seconds)."""
+    cached = ss.__dict__.get("_factors")
     if cached is not None:
         return cached
-    P = scipy.linalg.solve_continuous_lyapunov(ss.A, -ss.B @ ss.B.T)
-    Q = scipy.linalg.solve_continuous_lyapunov(ss.A.T, -ss.C.T @ ss.C)
-    cached = ((P + P.T) / 2, (Q + Q.T) / 2)
-    object.__setattr__(ss, "_gramians", cached)
+    cached = (_cholesky_factor(ss.A, ss.B, "T"), _cholesky_factor(ss.A, ss.C, "N"))
+    object.__setattr__(ss, "_factors", cached)
+    return cached
+
+
+def gramians(ss: StateSpace) -> tuple[np.ndarray, np.ndarray]:
+    """Controllability and observability Gramians, from their Cholesky factors."""
+    cached = ss.__dict__.get("_gramians")
+    if cached is None:
+        up, uq = gramian_factors(ss)
+        cached = (up @ up.T, uq.T @ uq)
+        object.__setattr__(ss, "_gramians", cached)
     return cached
 
 
 def hankel_singular_values(ss: StateSpace) -> np.ndarray:
-    """Hankel singular values, descending, from SVD of the Gramians' square-root factors.
+    """Hankel singular values, descending: the singular values of U_Q U_P (Hammarling's
+    Cholesky factors), the square-root method.
 
-    Taking the SVD of L_Q^T L_P rather than the eigenvalues of P Q keeps the small values
-    real and accurate to about eps times the largest.
+    Forming P and Q and taking their eigenvalues loses every HSV below about sqrt(eps) of the
+    largest (their eigenvalues are known to eps of the largest only); the factors keep them.
 
     Examples
     --------
@@ -39,23 +49,22 @@ def hankel_singular_values(ss: StateSpace) -> np.ndarray:
     >>> round(float(hankel_singular_values(modal_realisation(g))[0]), 12)  # b/(2a) for 1/(s+1)
     0.5
     """
-    P, Q = gramians(ss)
-    return scipy.linalg.svdvals(_square_root(Q).T @ _square_root(P))
+    up, uq = gramian_factors(ss)
+    return scipy.linalg.svdvals(uq @ up)
 
 
-def hsv_second_method(bm: BlockModal) -> np.ndarray | None:
-    """HSV of the orthogonal Schur form (before any decoupling), by sqrt(eig(P Q)).
-
-    A different realisation and a different formula: agreement with
-    :func:`hankel_singular_values` on the block-diagonal form checks both.
-    """
-    if bm.schur is None:
+def hsv_second_method(ss: StateSpace) -> np.ndarray | None:
+    """HSV of the same realisation by another route: the Gramians themselves solved by
+    Bartels-Stewart (scipy), their square roots from symmetric eigendecompositions, and the SVD
+    of their product. It agrees with :func:`hankel_singular_values` to about sqrt(eps) of the
+    largest HSV (its own accuracy), which is what the check asks of both."""
+    if ss.A.shape[0] == 0:
         return None
-    T, b, c = bm.schur
-    P = scipy.linalg.solve_continuous_lyapunov(T, -np.outer(b, b))
-    Q = scipy.linalg.solve_continuous_lyapunov(T.T, -np.outer(c, c))
-    values = np.sqrt(np.abs(np.linalg.eigvals(P @ Q)))
-    return np.sort(values)[::-1]
+    P = scipy.linalg.solve_continuous_lyapunov(ss.A, -ss.B @ ss.B.T)
+    Q = scipy.linalg.solve_continuous_lyapunov(ss.A.T, -ss.C.T @ ss.C)
+    if not (np.all(np.isfinite(P)) and np.all(np.isfinite(Q))):
+        return None
+    return scipy.linalg.svdvals(_square_root((Q + Q.T) / 2).T @ _square_root((P + P.T) / 2))
 
 
 def hsv_check(first: np.ndarray, second: np.ndarray | None) -> Check:
@@ -67,11 +76,29 @@ def hsv_check(first: np.ndarray, second: np.ndarray | None) -> Check:
     return Check(
         "hsv_two_methods",
         bool(gap <= HSV_AGREEMENT),
-        "max |sigma_i - sigma_i'| / sigma_1 between the square-root method on the block-diagonal "
-        "realisation and sqrt(eig(PQ)) on the Schur form",
+        "max |sigma_i - sigma_i'| / sigma_1 between Hammarling's Cholesky factors (SLICOT SB03OD) and "
+        "Bartels-Stewart Gramians with symmetric square roots, on the block-diagonal realisation",
         value=gap,
         limit=HSV_AGREEMENT,
     )
+
+
+def _cholesky_factor(A: np.ndarray, M: np.ndarray, trans: str) -> np.ndarray:
+    """U with A U U^T + U U^T A^T = -M M^T (``trans="T"``, M a column block) or U^T U with
+    A^T U^T U + U^T U A = -M^T M (``"N"``, M a row block), by SLICOT SB03OD."""
+    n = A.shape[0]
+    if n == 0:
+        return np.zeros((0, 0))
+    if trans == "T":
+        m = M.shape[1]
+        padded = np.zeros((n, max(n, m)))
+        padded[:, :m] = M
+    else:
+        m = M.shape[0]
+        padded = np.zeros((max(n, m), n))
+        padded[:m, :] = M
+    U, scale, _ = sb03od(n, m, np.array(A, float), np.zeros((n, n)), padded, "C", trans=trans)
+    return np.triu(U[:n, :n]) / scale
 
 
 def _square_root(M: np.ndarray) -> np.ndarray:

@@ -16,12 +16,14 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
+from flint import acb_poly
 
 from studio.plant.blocks import BlockModal, block_modal
 from studio.plant.transfer import TransferFunction
 
 UNSTABLE_TOLERANCE = 1e-9  # fallback without a Schur form: Re p > -tol·max|p| is unstable or marginal
 MARGIN_FACTOR = 10.0  # safety factor on the first-order eigenvalue error bound
+ISOLATED_DEGREE = 200  # the denominators whose roots are isolated in ball arithmetic (under 0.2 s at 200)
 
 
 def eigenvalue_error_bound(bm: BlockModal):
@@ -182,7 +184,13 @@ def stable_split(tf: TransferFunction) -> StableSplit:
     bm = block_realisation(tf)
     bound = eigenvalue_error_bound(bm)
     keep = bm.poles.real < -bound(bm.poles)
-    stable_block = lambda b: bool(np.all(b.eigenvalues.real < -bound(b.eigenvalues, b.A.shape[0], np.linalg.norm(b.A))))  # noqa: E731
+    proved = _proved_stable(tf)
+    keep |= proved(bm.poles)
+
+    def stable_block(b) -> bool:
+        values = b.eigenvalues
+        return bool(np.all(values.real < -bound(values, b.A.shape[0], np.linalg.norm(b.A))) or np.all(proved(values)))
+
     blocks_stable = tuple(b for b in bm.blocks if stable_block(b))
     blocks_unstable = tuple(b for b in bm.blocks if not stable_block(b))
     stable = BlockModal(bm.poles[keep], bm.residues[keep], blocks_stable, bm.D, bm.condition)
@@ -195,6 +203,36 @@ def stable_split(tf: TransferFunction) -> StableSplit:
     num = np.real(np.poly(A - B @ C)) - den
     unstable = TransferFunction.from_coefficients(num, den)
     return StableSplit(stable, unstable, unstable_bm.eigenvalues)
+
+
+def _proved_stable(tf: TransferFunction):
+    """For a plant given by its coefficients: a function telling, for computed poles, which are
+    proved stable, each matched to a root of the denominator as stored, isolated in ball
+    arithmetic (python-flint) with its enclosure strictly left of the imaginary axis.
+
+    The eigenvalue bounds of a realisation are pessimistic where the realisation is non-normal
+    (a balanced companion of coefficients spanning decades); the roots of the polynomial itself
+    are not. A repeated root (roots cannot be isolated), a degree above
+    :data:`ISOLATED_DEGREE`, or a plant given by poles or matrices proves nothing here."""
+    never = lambda values: np.zeros(np.shape(values), bool)  # noqa: E731
+    if tf.zpk is not None or tf.ss is not None or not 0 < tf.den.size - 1 <= ISOLATED_DEGREE:
+        return never
+    try:
+        roots = acb_poly([float(c) for c in tf.den[::-1]]).roots()
+    except ValueError:  # repeated roots, or not enough precision to isolate them
+        return never
+    centres = np.array([complex(float(r.real.mid()), float(r.imag.mid())) for r in roots])
+    left = np.array([float(r.real.upper()) < 0 for r in roots])
+
+    def proved(values) -> np.ndarray:
+        values = np.asarray(values, complex).ravel()
+        if not values.size:
+            return np.zeros(0, bool)
+        nearest = np.argmin(np.abs(values[:, None] - centres[None, :]), axis=1)
+        one_to_one = np.unique(nearest).size == nearest.size
+        return left[nearest] & one_to_one
+
+    return proved
 
 
 def companion_realisation(tf: TransferFunction) -> StateSpace:
