@@ -101,7 +101,9 @@ class Norms:
     horizon: float | None
     zero_crossings: int | None
     ise_gramian: float | None = None  # the second method for ISE
-    hinf_sweep: float | None = None  # the largest |E(jw)| on a sweep: a lower bound on hinf
+    hinf_sweep: float | None = None  # the largest |E(jw)| on a sweep, its peak refined: a lower bound on hinf
+    # AB13DD's value where the refined sweep peak exceeds it: hinf is then the sweep's (attained, so nearer the truth)
+    hinf_ab13dd: float | None = field(default=None, metadata=OPTIONAL)
     failures: tuple[tuple[str, str], ...] = field(default=(), metadata=CONTEXT)
 
     def value(self, criterion: str) -> float | None:

@@ -66,14 +66,19 @@ def reduction_checks(norms: dict[str, Norms], hsv: np.ndarray | None, models: di
                     )
                 )
         if hinf is not None and n.hinf_sweep is not None:
+            ab13dd = n.hinf_ab13dd if n.hinf_ab13dd is not None else hinf
+            taken = (
+                "" if n.hinf_ab13dd is None
+                else f"; the refined sweep peak at {n.hinf_frequency:.6g} rad/s is reported (a value attained)"
+            )  # fmt: skip
             out.append(
                 check(
                     "hinf_two_methods",
-                    bool(n.hinf_sweep <= hinf * (1 + SLACK)),
-                    f"frequency sweep {n.hinf_sweep:.6g} <= AB13DD {hinf:.6g}",
+                    bool(n.hinf_sweep <= ab13dd * (1 + SLACK)),
+                    f"frequency sweep, peak refined, {n.hinf_sweep:.6g} <= AB13DD {ab13dd:.6g}" + taken,
                     name,
                     n.hinf_sweep,
-                    hinf,
+                    ab13dd,
                 )
             )
         if n.ise is not None and n.ise_gramian is not None:

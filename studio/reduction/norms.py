@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
+import scipy.optimize
 
 from studio.errors import NumericalError
 from studio.model.reduction import Norms
@@ -41,6 +42,7 @@ MAX_GRID = 2_000_000  # points of the L1 grid: beyond it the error signal is too
 MAX_BLOCK_WORK = 2e10  # grid points x dense-block size^2: beyond it a time-domain norm would take minutes
 GAUSS_NODES = 8
 HINF_TOLERANCE = 1e-10
+HINF_AGREEMENT = 1e-6  # a refined sweep peak above AB13DD by more than this (relative) replaces it
 ISE_AGREEMENT = 1e-6
 BLOCK_AMPLITUDE = 1e8  # bound on a dense block's modal amplitudes relative to ‖b‖‖c‖ (grid placement only)
 
@@ -296,13 +298,24 @@ def _first_line(exc) -> str:
     return text[0] if text else ""
 
 
-def hinf_sweep(system: BlockModal, points: int = 2000) -> float:
-    """max |E(jw)| on a log sweep through every pole's frequency: a lower bound on the H-infinity norm."""
+def hinf_sweep(system: BlockModal, points: int = 2000) -> tuple[float, float]:
+    """max |E(jw)| on a log sweep through every pole's frequency, the peak refined between its
+    grid neighbours (bounded scalar search): a value attained, so a lower bound on the
+    H-infinity norm; and its frequency (rad/s)."""
     lam = system.eigenvalues
     mags = np.abs(lam[lam != 0])
     lo, hi = (mags.min() / 100, mags.max() * 100) if mags.size else (1e-3, 1e3)
     w = np.unique(np.concatenate([[0.0], np.logspace(np.log10(lo), np.log10(hi), points), np.abs(lam.imag), mags]))
-    return float(np.max(np.abs(system(1j * w))))
+    gains = np.abs(system(1j * w))
+    k = int(np.argmax(gains))
+    best, where = float(gains[k]), float(w[k])
+    if 0 < k < w.size - 1:
+        gain = lambda x: -float(np.abs(system(np.array([1j * x])))[0])  # noqa: E731
+        found = scipy.optimize.minimize_scalar(gain, bounds=(w[k - 1], w[k + 1]), method="bounded",
+                                               options={"xatol": 1e-12 * w[k + 1]})  # fmt: skip
+        if -found.fun > best:
+            best, where = float(-found.fun), float(found.x)
+    return best, where
 
 
 def error_norms_between(
@@ -338,11 +351,13 @@ def error_norms_between(
 
     hinf: float | None = float("nan")
     w_peak: float | None = float("nan")
-    sweep = None
+    sweep = ab13dd = None
     if want("hinf"):
         hinf, w_peak = guarded(("hinf",), lambda: hinf_norm(e.system)) or (None, None)
         if only is None:  # the sweep checks the value; an optimiser asking for the criterion alone needs no check
-            sweep = hinf_sweep(e.system)
+            sweep, w_sweep = hinf_sweep(e.system)
+            if hinf is not None and sweep > hinf * (1 + HINF_AGREEMENT):  # AB13DD fell short of a value attained
+                ab13dd, hinf, w_peak = hinf, sweep, w_sweep
     l1 = tail = T = n_cross = ise = h2 = gram = None
     if want("l1") or want("ise") or want("h2"):
         T = automatic_horizon(e) if horizon is None else float(horizon)
@@ -372,7 +387,8 @@ def error_norms_between(
                 failures = [f for f in failures if f[0] not in ("ise", "h2")]
     return Norms(
         l1=l1, l1_tail_bound=tail, horizon=T, zero_crossings=n_cross, ise=ise, h2=h2, hinf=hinf,
-        hinf_frequency=w_peak, steady_state_error=sse, ise_gramian=gram, hinf_sweep=sweep, failures=tuple(failures),
+        hinf_frequency=w_peak, steady_state_error=sse, ise_gramian=gram, hinf_sweep=sweep, hinf_ab13dd=ab13dd,
+        failures=tuple(failures),
     )  # fmt: skip
 
 

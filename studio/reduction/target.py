@@ -68,6 +68,7 @@ class Target:
             steady_state_error=mul(n.steady_state_error, k0),
             ise_gramian=mul(n.ise_gramian, w0 * k0**2),
             hinf_sweep=mul(n.hinf_sweep, k0),
+            hinf_ab13dd=mul(n.hinf_ab13dd, k0),
         )
 
     def error_to_user(self, criterion: str, value: float) -> float:
