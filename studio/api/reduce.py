@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -32,13 +33,15 @@ def as_coefficients(plant, where: str = "plant") -> tuple[list[float], list[floa
 
 def reduce(
     plant,
-    order: int,
+    order: int | str,
     criterion: str = "l1",
     seed: int = 0,
     ga: Mapping | None = None,
     refine: bool | Mapping = True,
     match_dc_gain: bool = False,
     horizon: float | None = None,
+    tolerance: float | Mapping | None = None,
+    orders: list[int] | None = None,
 ) -> Reduction:
     """Reduce a continuous SISO plant by the GA, then IPOPT (the hybrid), as ``reduction`` does.
 
@@ -46,8 +49,9 @@ def reduce(
     ----------
     plant : control.TransferFunction, control.StateSpace or (num, den)
         Continuous, SISO; coefficients in descending powers of s.
-    order : int
-        ROM order (counting any unstable poles, which are kept exactly).
+    order : int or "auto"
+        ROM order (counting any unstable poles, which are kept exactly), or ``"auto"``: the
+        smallest order whose error meets ``tolerance``.
     criterion : {'l1', 'ise', 'h2', 'hinf'}
         The error norm minimised.
     seed : int
@@ -60,6 +64,11 @@ def reduce(
         Constrain the ROM's DC gain to the HOM's (``reduction.match_dc_gain``).
     horizon : float, optional
         Time horizon of the time-domain norms in seconds (``reduction.horizon``).
+    tolerance : float or {"relative": r}, optional
+        ``order="auto"``'s error budget in the criterion: absolute, or relative to the HOM's norm.
+    orders : list of int, optional
+        Orders to reduce at (``auto``'s candidates, or the table beside ``order``); the result's
+        ``orders`` lists each order's errors and bounds.
 
     Returns
     -------
@@ -82,18 +91,32 @@ def reduce(
     """
     from studio.problem.load import validate_mapping
     from studio.reduction import reduce_model
+    from studio.reduction.orders import reduce_at_orders
     from studio.reduction.results import reduction_record
     from studio.workflows.check import prepare_plant
 
     num, den = as_coefficients(plant)
-    spec = {"order": order, "criterion": criterion, "match_dc_gain": match_dc_gain, "ga": {**(ga or {}), "seed": seed}}
+    spec: dict[str, Any] = {
+        "order": order,
+        "criterion": criterion,
+        "match_dc_gain": match_dc_gain,
+        "ga": {**(ga or {}), "seed": seed},
+    }
     if horizon is not None:
         spec["horizon"] = horizon
+    if tolerance is not None:
+        spec["tolerance"] = dict(tolerance) if isinstance(tolerance, Mapping) else tolerance
+    if orders is not None:
+        spec["orders"] = list(orders)
     spec["refine"] = dict(refine) if isinstance(refine, Mapping) else {"enabled": bool(refine)}
     # the same validation as a problem file's plant.transfer_function and reduction
     problem = validate_mapping(
         {"name": "api", "plant": {"transfer_function": {"num": num, "den": den}}, "reduction": spec}, "reduce"
     )
     built, hom = prepare_plant(problem, source="reduce")
-    assert problem.reduction is not None  # given just above
-    return reduction_record(reduce_model(built.hom, hom.hankel_singular_values, problem.reduction))
+    reduction = problem.reduction
+    assert reduction is not None  # given just above
+    if reduction.order == "auto" or reduction.orders is not None:
+        ordered = reduce_at_orders(built.hom, hom.hankel_singular_values, reduction, hom.unstable_order)
+        return reduction_record(ordered.run, (), ordered)
+    return reduction_record(reduce_model(built.hom, hom.hankel_singular_values, reduction))

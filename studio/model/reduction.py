@@ -120,6 +120,22 @@ class Normalisation:
 
 
 @dataclass(frozen=True)
+class OrderTrial:
+    """One order of an error-against-order table: each model's error in the criterion (None
+    where it was not obtained), the HSV bounds (``lower_bound`` σ_{r+1} for L1 and H∞,
+    ``upper_bound`` balanced truncation's 2 Σ_{k>r} σ_k for H∞; None where they bound nothing)
+    and the seconds the order took."""
+
+    order: int
+    hybrid: float | None
+    ga: float | None
+    balanced_truncation: float | None
+    lower_bound: float | None
+    upper_bound: float | None
+    seconds: float
+
+
+@dataclass(frozen=True)
 class Reduction:
     """The reduction stage's results (the ``reduction`` key of results.json).
 
@@ -147,6 +163,9 @@ class Reduction:
     unstable_order: int
     normalisation: Normalisation
     hybrid: HybridModel | None = field(default=None, metadata=OPTIONAL)
+    # with order: auto or orders: every order reduced at, and the absolute error budget of auto
+    orders: tuple[OrderTrial, ...] | None = field(default=None, metadata=OPTIONAL)
+    tolerance: float | None = field(default=None, metadata=OPTIONAL)
 
     @property
     def chosen(self) -> ReducedModel:

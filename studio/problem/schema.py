@@ -11,6 +11,14 @@ from typing import Annotated, Literal
 from pydantic import Field, field_validator, model_validator
 
 from studio.problem.poles import ClosedLoopPoles, ContinuousPair, Tracking  # noqa: F401
+from studio.problem.reduction import (  # noqa: F401
+    AUTO_ORDERS,
+    GASettings,
+    PublishedModel,
+    ReductionSpec,
+    RefineSettings,
+    RelativeTolerance,
+)
 from studio.problem.synthesis import SynthesisDesign, SynthesisGoals, SynthesisSearch  # noqa: F401
 from studio.problem.types import (  # noqa: F401 - re-exported: the schema's public names
     COEFFICIENT_LIMIT,
@@ -192,58 +200,6 @@ class PlantSpec(Strict):
         if order is not None and order > MAX_ORDER:
             raise ValueError(f"plant order {order} is above the supported {MAX_ORDER}")
         return self
-
-
-class GASettings(Strict):
-    """MATLAB ``ga`` options; the defaults are the paper's Table 1."""
-
-    population: int = Field(150, ge=4, le=10_000)  # memory: population x modes x 1200 samples of complex
-    generations: int = Field(1500, ge=1, le=1_000_000)
-    elite: int = Field(10, ge=0)
-    crossover_fraction: Fraction = 0.8
-    mutation_rate: Fraction = 0.02
-    mutation_scale: Positive = 1.0
-    mutation_shrink: Fraction = 1.0
-    selection: Literal["roulette", "stochastic_uniform", "tournament"] = "roulette"
-    tournament_size: int = Field(4, ge=2, le=10_000)
-    crossover: Literal["scattered"] = "scattered"
-    mutation: Literal["gaussian"] = "gaussian"
-    stall_generations: int = Field(1500, ge=1, le=1_000_000)
-    function_tolerance: NonNegative = 1e-6
-    seed: Seed = 0
-
-    @model_validator(mode="after")
-    def _elite_fits(self) -> GASettings:
-        if self.elite >= self.population:
-            raise ValueError(f"elite ({self.elite}) must be smaller than population ({self.population})")
-        return self
-
-
-class RefineSettings(Strict):
-    enabled: bool = True
-    max_iterations: int = Field(500, ge=1, le=100_000)
-    tolerance: Positive = 1e-10
-
-
-class PublishedModel(Strict):
-    """A reduced model printed in the literature, evaluated like any other."""
-
-    num: list[Coefficient] = Field(min_length=1, max_length=101)
-    den: list[Coefficient] = Field(min_length=1, max_length=101)
-    error: Finite | None = None
-    criterion: Literal["l1", "ise", "h2", "hinf"] | None = None
-    source: str = ""
-    label: str | None = Field(None, max_length=200)  # its name in the report's legends and tables (default: its key)
-
-
-class ReductionSpec(Strict):
-    order: int = Field(ge=1, le=99)
-    criterion: Literal["l1", "ise", "h2", "hinf"] = "l1"
-    horizon: Positive | None = None
-    match_dc_gain: bool = False
-    ga: GASettings = GASettings()
-    refine: RefineSettings = RefineSettings()
-    published: dict[str, PublishedModel] = {}
 
 
 class PolePlacementDesign(Strict):

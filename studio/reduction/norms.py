@@ -35,14 +35,13 @@ from studio.model.reduction import Norms
 from studio.plant.blocks import LARGE_BLOCK, Block, BlockModal
 from studio.plant.realisation import stable_split
 from studio.plant.transfer import TransferFunction
+from studio.reduction.hinf import HINF_AGREEMENT, hinf_norm, hinf_sweep
 
 TAIL_TOLERANCE = 1e-13  # tail bound relative to the scale of e when the horizon is automatic
 SAMPLES_PER_TIMESCALE = 24
 MAX_GRID = 2_000_000  # points of the L1 grid: beyond it the error signal is too stiff to integrate here
 MAX_BLOCK_WORK = 2e10  # grid points x dense-block size^2: beyond it a time-domain norm would take minutes
 GAUSS_NODES = 8
-HINF_TOLERANCE = 1e-10
-HINF_AGREEMENT = 1e-6  # a refined sweep peak above AB13DD by more than this (relative) replaces it
 ISE_AGREEMENT = 1e-6
 BLOCK_AMPLITUDE = 1e8  # bound on a dense block's modal amplitudes relative to ‖b‖‖c‖ (grid placement only)
 
@@ -275,47 +274,6 @@ def ise_gramian(e: ErrorSignal) -> float:
         return 0.0
     P = scipy.linalg.solve_continuous_lyapunov(A, -B @ B.T)
     return float((C @ P @ C.T)[0, 0])
-
-
-def hinf_norm(system: BlockModal, tolerance: float = HINF_TOLERANCE) -> tuple[float, float]:
-    """Peak gain and its frequency (rad/s) by slycot AB13DD; an L-infinity norm if unstable."""
-    import slycot
-
-    A, B, C, D = system.state_space()
-    n = A.shape[0]
-    if n == 0:
-        return abs(system.D), 0.0
-    E = np.eye(n)
-    try:
-        gpeak, fpeak = slycot.ab13dd("C", "I", "N", "D", n, 1, 1, A, E, B, C, np.array([[D]]), tolerance)
-    except (ValueError, ArithmeticError) as exc:
-        raise NumericalError(f"H-infinity norm (AB13DD) failed: {exc.__class__.__name__}: {_first_line(exc)}") from None
-    return float(gpeak), float(fpeak)
-
-
-def _first_line(exc) -> str:
-    text = str(exc).strip().splitlines()
-    return text[0] if text else ""
-
-
-def hinf_sweep(system: BlockModal, points: int = 2000) -> tuple[float, float]:
-    """max |E(jw)| on a log sweep through every pole's frequency, the peak refined between its
-    grid neighbours (bounded scalar search): a value attained, so a lower bound on the
-    H-infinity norm; and its frequency (rad/s)."""
-    lam = system.eigenvalues
-    mags = np.abs(lam[lam != 0])
-    lo, hi = (mags.min() / 100, mags.max() * 100) if mags.size else (1e-3, 1e3)
-    w = np.unique(np.concatenate([[0.0], np.logspace(np.log10(lo), np.log10(hi), points), np.abs(lam.imag), mags]))
-    gains = np.abs(system(1j * w))
-    k = int(np.argmax(gains))
-    best, where = float(gains[k]), float(w[k])
-    if 0 < k < w.size - 1:
-        gain = lambda x: -float(np.abs(system(np.array([1j * x])))[0])  # noqa: E731
-        found = scipy.optimize.minimize_scalar(gain, bounds=(w[k - 1], w[k + 1]), method="bounded",
-                                               options={"xatol": 1e-12 * w[k + 1]})  # fmt: skip
-        if -found.fun > best:
-            best, where = float(-found.fun), float(found.x)
-    return best, where
 
 
 def error_norms_between(

@@ -5,11 +5,15 @@ from __future__ import annotations
 import numpy as np
 
 from studio.model import reduction as model
+from studio.reduction.orders import OrderedRun
 from studio.reduction.stage import ReductionRun
 
 
-def reduction_record(r: ReductionRun, notes: tuple[str, ...] = ()) -> model.Reduction:
-    """The record results.json's ``reduction`` holds; ``notes`` are appended to the stage's own."""
+def reduction_record(
+    r: ReductionRun, notes: tuple[str, ...] = (), ordered: OrderedRun | None = None
+) -> model.Reduction:
+    """The record results.json's ``reduction`` holds; ``notes`` are appended to the stage's own;
+    ``ordered`` (a reduction at several orders) adds the error-against-order table."""
     run = r.ga_run
     ga = model.GaModel(
         num=r.ga.tf.num,
@@ -66,4 +70,6 @@ def reduction_record(r: ReductionRun, notes: tuple[str, ...] = ()) -> model.Redu
         unstable_order=r.unstable_order,
         normalisation=model.Normalisation(r.time_scale, r.gain_scale),
         hybrid=hybrid,
+        orders=ordered.trials if ordered is not None else None,
+        tolerance=ordered.tolerance if ordered is not None else None,
     )

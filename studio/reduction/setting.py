@@ -53,6 +53,7 @@ def reduction_setting(hom: TransferFunction, spec: ReductionSpec) -> Setting:
     if target.feedthrough:
         notes.append(f"the HOM's feedthrough D = {target.feedthrough:.6g} is carried by every ROM unchanged")
     n_u = target.unstable_order
+    assert isinstance(spec.order, int), "one order here: reduction.orders.reduce_at_orders tries several"
     order = spec.order - n_u
     if order < 1:
         raise NumericalError(

@@ -139,7 +139,7 @@ def reduce_model(
             checks.append(check("side_norm_computed", False, f"{norm}: {why}", name))
     return ReductionRun(
         criterion=criterion,
-        order=spec.order,
+        order=setting.order + n_u,
         ga=ga_model,
         ga_run=ga_run,
         hybrid=hybrid,

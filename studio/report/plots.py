@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from studio.report.figures import PALETTE, color, decimate, figure, to_svg
+from studio.report.order_plots import error_against_order as error_against_order  # figures are looked up here by name
 from studio.report.responses import bode, impulse, step
-from studio.report.worst_plots import critical_nyquist as critical_nyquist  # figures are looked up here by name
+from studio.report.worst_plots import critical_nyquist as critical_nyquist
 from studio.report.worst_plots import margin_map as margin_map
 
 LABELS = {

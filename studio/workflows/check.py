@@ -74,18 +74,25 @@ def check_against_plant(problem: Problem, hom: HomAnalysis, order: int, source: 
     spec = problem.reduction
     if spec is None:
         return
-    if spec.order >= order:
-        raise ProblemError(f"{source}: reduction.order: must be below the HOM order {order} (got {spec.order})")
-    needed = _fitness_bytes(spec.criterion, spec.ga.population, spec.order)
+    orders = spec.candidate_orders(order, hom.unstable_order)
+    key = "reduction.orders" if spec.orders is not None else "reduction.order"
+    if not orders:  # auto, with no order between the unstable part's and the HOM's
+        raise ProblemError(
+            f"{source}: reduction.order: auto has no order to try between the {hom.unstable_order} unstable or marginal "
+            f"pole(s) and the HOM order {order} (got auto)"
+        )
+    if max(orders) >= order:
+        raise ProblemError(f"{source}: {key}: must be below the HOM order {order} (got {max(orders)})")
+    needed = _fitness_bytes(spec.criterion, spec.ga.population, max(orders))
     if needed > MAX_GA_BYTES:
         raise ProblemError(
-            f"{source}: reduction.ga.population: {spec.ga.population} individuals of order {spec.order} need about "
+            f"{source}: reduction.ga.population: {spec.ga.population} individuals of order {max(orders)} need about "
             f"{needed / 1024**3:.1f} GiB for the fitness, above the {MAX_GA_BYTES / 1024**3:.0f} GiB limit (got {spec.ga.population})"
         )
-    if hom.unstable_order and spec.order <= hom.unstable_order:
+    if hom.unstable_order and min(orders) <= hom.unstable_order:
         raise ProblemError(
-            f"{source}: reduction.order: must exceed the {hom.unstable_order} unstable or marginal pole(s), which every ROM "
-            f"keeps exactly (got {spec.order})"
+            f"{source}: {key}: must exceed the {hom.unstable_order} unstable or marginal pole(s), which every ROM "
+            f"keeps exactly (got {min(orders)})"
         )
     if spec.match_dc_gain and hom.unstable_order == 0 and hom.dc_gain == 0:
         raise ProblemError(

@@ -64,6 +64,7 @@ def solve(
     reduction, rom = None, None
     if problem.reduction is not None:
         from studio.reduction import reduce_model
+        from studio.reduction.orders import reduce_at_orders
         from studio.reduction.results import reduction_record
 
         spec = problem.reduction
@@ -72,7 +73,13 @@ def solve(
             + (", then IPOPT" if spec.refine.enabled else "")
         )
         with _timed(timings, "reduction"):
-            reduction = reduce_model(plant.hom, hom.hankel_singular_values, spec, events.generation)
+            ordered = None
+            if spec.order == "auto" or spec.orders is not None:
+                ordered = reduce_at_orders(plant.hom, hom.hankel_singular_values, spec, hom.unstable_order,
+                                           events.generation)  # fmt: skip
+                reduction = ordered.run
+            else:
+                reduction = reduce_model(plant.hom, hom.hankel_singular_values, spec, events.generation)
         rom = reduction.rom
         notes: tuple[str, ...] = ()
         if plant.delay:
@@ -80,7 +87,7 @@ def solve(
                 f"the plant's input delay of {plant.delay:.6g} s is kept exactly by every ROM: a common delay shifts the "
                 "impulse-response error in time, so every norm is that of the rational parts",
             )
-        parts["reduction"] = reduction_record(reduction, notes)
+        parts["reduction"] = reduction_record(reduction, notes, ordered)
         checks += [c.at("reduction") for c in reduction.checks]
 
     if problem.control is not None:

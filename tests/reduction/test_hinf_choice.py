@@ -9,7 +9,7 @@ import pytest
 
 from studio.plant.realisation import block_realisation
 from studio.plant.transfer import TransferFunction
-from studio.reduction import norms
+from studio.reduction import hinf, norms
 from studio.reduction.checks import reduction_checks
 
 W0, ZETA = 278.0, 0.01
@@ -28,7 +28,7 @@ WHERE = W0 * math.sqrt(1 - 2 * ZETA**2)
 
 
 def test_the_refined_sweep_peak_is_the_closed_form_resonance():
-    value, w = norms.hinf_sweep(resonance(), points=200)  # a coarse grid: the refinement finds the peak
+    value, w = hinf.hinf_sweep(resonance(), points=200)  # a coarse grid: the refinement finds the peak
     assert value == pytest.approx(PEAK, rel=1e-9) and w == pytest.approx(WHERE, rel=1e-6)
 
 
@@ -44,7 +44,7 @@ def test_ab13dd_agrees_and_is_kept():
 
 def test_a_value_below_the_attained_peak_is_replaced_and_said(monkeypatch):
     short = PEAK * (1 - 9e-4)  # an AB13DD 0.09 % below the peak, as issue 27 met on a benchmark
-    monkeypatch.setattr(norms, "hinf_norm", lambda system, tolerance=norms.HINF_TOLERANCE: (short, 200.0))
+    monkeypatch.setattr(norms, "hinf_norm", lambda system, tolerance=hinf.HINF_TOLERANCE: (short, 200.0))
     n = norms.error_norms_between(resonance(), zero())
     assert n.hinf == pytest.approx(PEAK, rel=1e-9) and n.hinf_frequency == pytest.approx(WHERE, rel=1e-6)
     assert n.hinf_ab13dd == short
@@ -56,7 +56,7 @@ def test_the_larger_norm_survives_the_results_round_trip(monkeypatch):
     from studio.model.codec import from_json, to_json
     from studio.model.reduction import Norms
 
-    monkeypatch.setattr(norms, "hinf_norm", lambda system, tolerance=norms.HINF_TOLERANCE: (PEAK * 0.99, 200.0))
+    monkeypatch.setattr(norms, "hinf_norm", lambda system, tolerance=hinf.HINF_TOLERANCE: (PEAK * 0.99, 200.0))
     n = norms.error_norms_between(resonance(), zero())
     back = from_json(Norms, to_json(n))
     assert back.hinf == n.hinf and back.hinf_ab13dd == n.hinf_ab13dd

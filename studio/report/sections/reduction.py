@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from studio.report import plots
@@ -61,6 +63,8 @@ def reduction_section(results) -> Section:
                 )
             )
         )
+    if red.orders is not None:
+        _orders(s, red)
     if red.hybrid is not None:
         hy, ip = red.hybrid, red.hybrid.ipopt
         s.text.append(
@@ -90,6 +94,31 @@ def reduction_section(results) -> Section:
     roms = {k: tfs[k] for k in ("hybrid", "paper") if k in tfs} or {"ga": tfs["ga"]}
     s.figures.append(Figure("error_signal", (hom, roms, t, labels), "Impulse-response error e(t)"))
     return s
+
+
+def _orders(s: Section, red) -> None:
+    """The error-against-order table and figure (``order: auto`` or ``orders``)."""
+    rows = [
+        [t.order, fmt(t.hybrid), fmt(t.ga), fmt(t.balanced_truncation), fmt(t.lower_bound), fmt(t.upper_bound),
+         fmt(t.seconds, 3)]
+        for t in red.orders
+    ]  # fmt: skip
+    budget = f"; the budget {fmt(red.tolerance)}" if red.tolerance is not None else ""
+    s.tables.append(
+        Table(
+            ["order", "hybrid", "GA", "balanced truncation", "σ_{r+1}", "2 Σ σ_{k>r}", "seconds"],
+            rows,
+            caption=f"{red.criterion.upper()} error at every order tried (order {red.order} kept{budget})",
+        )
+    )
+    data = [dataclasses.asdict(t) for t in red.orders]
+    s.figures.append(
+        Figure(
+            "error_against_order",
+            (data, red.order, red.tolerance, red.criterion),
+            "Error against order: every model, the Hankel bounds, the budget and the order kept",
+        )  # fmt: skip
+    )
 
 
 def response_times(results) -> np.ndarray:
