@@ -49,10 +49,12 @@ def reduce_at_orders(
     budget = absolute_tolerance(spec, hom)
     runs: dict[int, ReductionRun] = {}
     trials = []
+    previous = None
     for order in spec.candidate_orders(hom.order, unstable_order):
         t0 = time.perf_counter()
-        run = reduce_model(hom, hsv, spec.model_copy(update={"order": order, "orders": None, "tolerance": None}),
-                           on_generation)  # fmt: skip
+        one = spec.model_copy(update={"order": order, "orders": None, "tolerance": None})
+        run = reduce_model(hom, hsv, one, on_generation, previous)
+        previous = run.stable_rom
         runs[order] = run
         trials.append(_trial(run, hsv, order - unstable_order, time.perf_counter() - t0))
         error = _error(run)

@@ -64,6 +64,7 @@ class ReductionRun:
     unstable_order: int = 0
     time_scale: float = 1.0
     gain_scale: float = 1.0
+    stable_rom: TransferFunction | None = None  # the ROM's stable part in normalised units (a next order's start)
 
     @property
     def rom(self) -> TransferFunction:
@@ -72,14 +73,20 @@ class ReductionRun:
 
 
 def reduce_model(
-    hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionSpec, on_generation=None
+    hom: TransferFunction,
+    hsv: np.ndarray | None,
+    spec: ReductionSpec,
+    on_generation=None,
+    previous: TransferFunction | None = None,
 ) -> ReductionRun:
     """Reduce ``hom`` to ``spec.order`` by the GA, then refine it with IPOPT.
 
     IPOPT starts from the GA's best and, where it is representable, from balanced truncation;
     the better refinement is the hybrid (``hybrid_start`` says which). Every ``error`` is the
     accurate value of the criterion, in the user's units. ``hsv`` are the Hankel singular
-    values of the HOM's stable part (for the lower bound).
+    values of the HOM's stable part (for the lower bound). ``previous`` (a lower order's
+    ``stable_rom``) is one more start: itself with a cancelling pole-zero pair, the same model at
+    this order, so that the hybrid is never worse than the order below.
 
     Examples
     --------
@@ -110,6 +117,8 @@ def reduce_model(
     ga_stable = param.transfer_function(ga_run.best)
     bt_stable = balanced_truncation(stable, setting.order)
     baselines_n = _baselines_of_the_order(setting, spec, bt_stable)
+    if previous is not None and previous.order == setting.order - 1:
+        baselines_n["previous_order"] = _with_cancelling_pair(previous)
     outcome = choose_hybrid(setting, spec, ga_run.best, ga_stable, baselines_n) if spec.refine.enabled else NO_HYBRID
     notes += outcome.notes
     hybrid_stable, refinement, start = outcome.model, outcome.refinement, outcome.start
@@ -156,6 +165,7 @@ def reduce_model(
         unstable_order=n_u,
         time_scale=target.time_scale,
         gain_scale=target.gain_scale,
+        stable_rom=hybrid_stable if hybrid_stable is not None else ga_stable,
     )
 
 
@@ -210,6 +220,13 @@ def _baselines_of_the_order(setting: Setting, spec: ReductionSpec, bt_stable: Tr
             if tf.order == spec.order and tf.relative_degree >= 1 and np.all(tf.poles().real < 0):
                 baselines_n[name] = rescale_tf(tf, 1 / target.time_scale, 1 / target.gain_scale)
     return baselines_n
+
+
+def _with_cancelling_pair(tf: TransferFunction) -> TransferFunction:
+    """``tf`` times (s + a)/(s + a), a a real pole twice as fast as its fastest: the same model, one
+    order up, where IPOPT can move the pair apart."""
+    a = 2.0 * max(float(np.max(np.abs(tf.poles()))), 1e-3) if tf.order else 1.0
+    return TransferFunction.from_coefficients(np.polymul(tf.num, [1.0, a]), np.polymul(tf.den, [1.0, a]))
 
 
 def initial_range(hom: BlockModal, param: RomParametrisation) -> tuple[np.ndarray, np.ndarray]:

@@ -110,3 +110,13 @@ def test_auto_in_a_problem_file_writes_the_table(tmp_path):
     assert red["order"] == red["orders"][-1]["order"] and red["tolerance"] == 0.1
     assert set(red["orders"][0]) == {"order", "hybrid", "ga", "balanced_truncation", "lower_bound", "upper_bound",
                                      "seconds"}  # fmt: skip
+
+
+def test_no_order_is_worse_than_the_order_below():
+    # a poor GA (2 generations): each order's hybrid also starts from the order below's ROM with a
+    # cancelling pole-zero pair, the same model one order up, so the errors never increase
+    red = studio.reduce(
+        plant(), order=4, orders=[1, 2, 3], criterion="l1", ga={"population": 10, "generations": 2, "elite": 2}
+    )
+    errors = [t.hybrid for t in red.orders]
+    assert all(b <= a * (1 + 1e-9) for a, b in zip(errors, errors[1:])), errors
