@@ -239,7 +239,17 @@ def engine(
     """An :class:`~studio.infra.engine.Engine`: on ``client`` (yours, neither started nor
     closed here), on the cluster at ``scheduler``, on an embedded LocalCluster of ``workers``
     processes (None: one per core), or, for one worker and no scheduler, in this process
-    (unless ``here_for_one`` is false: a sweep's and a batch's work always runs in workers)."""
+    (unless ``here_for_one`` is false: a sweep's and a batch's work always runs in workers).
+
+    Raises
+    ------
+    ProblemError
+        ``workers: must be a whole number >= 1 or None`` for anything else (0, -1, "2", 1.5).
+    """
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        from studio.errors import ProblemError
+
+        raise ProblemError(f"workers: must be a whole number >= 1 or None (got {workers!r})", key="workers")
     if client is not None:
         yield Engine(client)
     elif scheduler is None and workers == 1 and here_for_one:

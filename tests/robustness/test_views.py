@@ -164,3 +164,12 @@ def test_two_dask_workers_give_the_same_worst_case_as_one_process(two_parameters
         a, b = getattr(here, key), getattr(spread, key)
         assert (a.lower, a.upper, a.critical) == (b.lower, b.upper, b.critical), key
     assert spread.boxes == here.boxes and spread.margin_map.influence == here.margin_map.influence
+
+
+@pytest.mark.parametrize("workers", [0, -1, 1.5, "2", True])
+def test_a_bad_worker_count_is_refused_with_its_name(two_parameters, workers):
+    from studio.errors import ProblemError
+
+    controller = studio.Controller(R, S, np.ones(1), np.ones(1))
+    with pytest.raises(ProblemError, match=r"^workers: must be a whole number >= 1 or None \(got "):
+        studio.worst_case(two_parameters[0], "pi", controller=controller, max_seconds=1, workers=workers)
