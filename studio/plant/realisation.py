@@ -16,7 +16,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
-from flint import acb_poly
 
 from studio.plant.blocks import BlockModal, block_modal
 from studio.plant.transfer import TransferFunction
@@ -184,12 +183,15 @@ def stable_split(tf: TransferFunction) -> StableSplit:
     bm = block_realisation(tf)
     bound = eigenvalue_error_bound(bm)
     keep = bm.poles.real < -bound(bm.poles)
-    proved = _proved_stable(tf)
-    keep |= proved(bm.poles)
+    bounded = lambda b: bool(np.all(b.eigenvalues.real < -bound(b.eigenvalues, b.A.shape[0], np.linalg.norm(b.A))))  # noqa: E731
+    if np.all(keep) and all(bounded(b) for b in bm.blocks):
+        proved = lambda values: np.ones(np.shape(values), bool)  # noqa: E731 - the bounds already say stable
+    else:  # only then are the denominator's roots isolated
+        proved = _proved_stable(tf)
+        keep |= proved(bm.poles)
 
     def stable_block(b) -> bool:
-        values = b.eigenvalues
-        return bool(np.all(values.real < -bound(values, b.A.shape[0], np.linalg.norm(b.A))) or np.all(proved(values)))
+        return bounded(b) or bool(np.all(proved(b.eigenvalues)))
 
     blocks_stable = tuple(b for b in bm.blocks if stable_block(b))
     blocks_unstable = tuple(b for b in bm.blocks if not stable_block(b))
@@ -217,6 +219,8 @@ def _proved_stable(tf: TransferFunction):
     never = lambda values: np.zeros(np.shape(values), bool)  # noqa: E731
     if tf.zpk is not None or tf.ss is not None or not 0 < tf.den.size - 1 <= ISOLATED_DEGREE:
         return never
+    from flint import acb_poly  # 0.1 s to import: only for a plant given by its coefficients
+
     try:
         roots = acb_poly([float(c) for c in tf.den[::-1]]).roots()
     except ValueError:  # repeated roots, or not enough precision to isolate them

@@ -4,7 +4,6 @@ sweep beside it (a value attained, so a lower bound)."""
 from __future__ import annotations
 
 import numpy as np
-import scipy.optimize
 
 from studio.errors import NumericalError
 from studio.plant.blocks import BlockModal
@@ -46,6 +45,8 @@ def hinf_sweep(system: BlockModal, points: int = 2000) -> tuple[float, float]:
     k = int(np.argmax(gains))
     best, where = float(gains[k]), float(w[k])
     if 0 < k < w.size - 1:
+        import scipy.optimize  # 0.2 s to import: only where a peak is refined
+
         gain = lambda x: -float(np.abs(system(np.array([1j * x])))[0])  # noqa: E731
         found = scipy.optimize.minimize_scalar(gain, bounds=(w[k - 1], w[k + 1]), method="bounded",
                                                options={"xatol": 1e-12 * w[k + 1]})  # fmt: skip

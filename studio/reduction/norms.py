@@ -28,7 +28,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
-import scipy.optimize
 
 from studio.errors import NumericalError
 from studio.model.reduction import Norms
