@@ -247,6 +247,23 @@ def _empty(fig: Figure) -> None:
             ax.set_ylim(0, 1, auto=True)
 
 
+def margin_circle(ax, radius: float, style: str, label: str) -> None:
+    """The circle |1 + L| = ``radius`` about the critical point -1."""
+    t = np.linspace(0, 2 * np.pi, 200)
+    ax.plot(-1 + radius * np.cos(t), radius * np.sin(t), style, lw=0.8, label=label)
+
+
+def nyquist_frame(ax) -> None:
+    """The Nyquist view's frame: the critical point, a window about it, equal axes, labels."""
+    ax.plot([-1], [0], "r+", ms=8)
+    ax.set_xlim(-3, 1.5)
+    ax.set_ylim(-2.2, 2.2)
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel("Re L (–)")
+    ax.set_ylabel("Im L (–)")
+    ax.legend(loc="lower right", fontsize=6)
+
+
 def decimate(x: np.ndarray, *ys, points: int = 500):
     """At most about ``points`` samples of ``x`` and the curves ``ys`` (SVG size and PDF time),
     keeping in each run of consecutive samples its first, and the largest and smallest value of

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from studio.report.figures import PALETTE, color, decimate, figure, to_svg
+from studio.report.figures import PALETTE, color, decimate, figure, margin_circle, nyquist_frame, to_svg
 from studio.report.order_plots import error_against_order as error_against_order  # figures are looked up here by name
 from studio.report.responses import bode, impulse, step
 from studio.report.worst_plots import critical_nyquist as critical_nyquist
@@ -327,21 +327,8 @@ def nyquist(curves_by_model: dict, modulus_target: float) -> str:
         shown = np.where(keep, L, np.nan)
         ax.plot(shown.real, shown.imag, color=colour, ls=ls, label=model.upper() if model in styles else model)
         ax.plot(shown.real, -shown.imag, color=colour, ls=ls, lw=0.5, alpha=0.5)
-    t = np.linspace(0, 2 * np.pi, 200)
-    ax.plot(
-        -1 + modulus_target * np.cos(t),
-        modulus_target * np.sin(t),
-        "r--",
-        lw=0.8,
-        label=f"|1 + L| = ΔM = {modulus_target}",
-    )
-    ax.plot([-1], [0], "r+", ms=8)
-    ax.set_xlim(-3, 1.5)
-    ax.set_ylim(-2.2, 2.2)
-    ax.set_aspect("equal", adjustable="box")
-    ax.set_xlabel("Re L (–)")
-    ax.set_ylabel("Im L (–)")
-    ax.legend(loc="lower right", fontsize=6)
+    margin_circle(ax, modulus_target, "r--", f"|1 + L| = ΔM = {modulus_target}")
+    nyquist_frame(ax)
     return to_svg(fig)
 
 

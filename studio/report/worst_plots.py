@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from studio.report.figures import figure, to_svg
+from studio.report.figures import figure, margin_circle, nyquist_frame, to_svg
 
 WINDOW = 4.0  # the Nyquist view keeps |1 + L| below this: near -1 is what a margin is about
 
@@ -22,17 +22,10 @@ def critical_nyquist(frequency, nominal, critical, certified: float | None, atta
         shown = np.where(np.abs(1 + L) < WINDOW, L, np.nan)
         ax.plot(shown.real, shown.imag, color=colour, ls=ls, label=name)
         ax.plot(shown.real, -shown.imag, color=colour, ls=ls, lw=0.5, alpha=0.5)
-    t = np.linspace(0, 2 * np.pi, 200)
     for radius, style, text in ((certified, "b:", "certified"), (attained, "r--", "attained")):
         if radius is not None and radius > 0:
-            ax.plot(-1 + radius * np.cos(t), radius * np.sin(t), style, lw=0.8, label=f"ΔM {text} = {radius:.4g}")
-    ax.plot([-1], [0], "r+", ms=8)
-    ax.set_xlim(-3, 1.5)
-    ax.set_ylim(-2.2, 2.2)
-    ax.set_aspect("equal", adjustable="box")
-    ax.set_xlabel("Re L (–)")
-    ax.set_ylabel("Im L (–)")
-    ax.legend(loc="lower right", fontsize=6)
+            margin_circle(ax, radius, style, f"ΔM {text} = {radius:.4g}")
+    nyquist_frame(ax)
     return to_svg(fig)
 
 

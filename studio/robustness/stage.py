@@ -18,6 +18,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from studio.control import polynomials as poly
 from studio.infra.engine import LOCAL, Engine
 from studio.model.worst_case import Critical, WorstBound, WorstCase
 from studio.robustness.branch import LoopFamily, Minimum, minimise
@@ -124,10 +125,10 @@ def _exactly(family: PlantFamily, m: Minimum, objective, R, S, delay: int, sampl
     if not math.isfinite(m.attained):
         return m
     A, B = sampled_plant(family, m.parameters, sampling_time)
-    q = np.exp(-1j * m.frequency * sampling_time)
-    value = lambda c: complex(np.polyval(np.asarray(c, float)[::-1], q))  # noqa: E731 - ascending powers of q^-1
+    w = np.array([m.frequency])
+    value = lambda c: complex(poly.frequency_response(c, w, sampling_time)[0])  # noqa: E731
     s_value, r_value = value(S), value(R)
-    n_value = s_value + q**delay * value(B) / value(A) * r_value
+    n_value = s_value + value(poly.shift(B, delay)) / value(A) * r_value
     return replace(m, attained=float(objective(n_value, s_value, r_value)))
 
 

@@ -60,8 +60,7 @@ class _SampledLoop:
         B = poly.shift(B, self.delay)
         characteristic = poly.add(poly.mul(A, self.S), poly.mul(B, self.R))
         stable = bool(np.all(np.abs(poly.roots_z(characteristic)) < 1))
-        q = np.exp(-1j * self.frequency * self.sampling_time)  # q^-1 on the unit circle
-        value = lambda c: np.polyval(np.asarray(c)[::-1], q)  # noqa: E731 - ascending powers of q^-1
+        value = lambda c: poly.frequency_response(c, self.frequency, self.sampling_time)  # noqa: E731
         return value(B) * value(self.R) / (value(A) * value(self.S)), stable
 
     def modulus_margin(self, point: np.ndarray) -> float:
