@@ -53,7 +53,8 @@ def check_memory(n: int, where: str) -> None:
 def state_space_matrices(
     spec: StateSpaceSpec, base: Path | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    """(A, B, C, D) of the SISO channel the spec names: A n x n, B n x 1, C 1 x n, D a number.
+    """(A, B, C, D) of the SISO channel the spec names, scaled by its ``gain`` and ``time_scale``:
+    A n x n, B n x 1, C 1 x n, D a number.
 
     Examples
     --------
@@ -99,7 +100,21 @@ def state_space_matrices(
         raise ProblemError(
             f"{where}: the chosen channel has B or C identically zero (input {spec.input}, output {spec.output})"
         )
-    return A, b, c, float(D[spec.output, spec.input])
+    return scaled_realisation(A, b, c, float(D[spec.output, spec.input]), spec.gain, spec.time_scale)
+
+
+def scaled_realisation(A, B, C, D: float, gain: float = 1.0, time_scale: float = 1.0):
+    """A realisation of gain·G(time_scale·s): C (k s I - A)^-1 B = C (s I - A/k)^-1 (B/k).
+
+    Examples
+    --------
+    >>> A, B, C, D = scaled_realisation(np.array([[-1.0]]), np.array([[1.0]]), np.array([[1.0]]), 0.0, 2.0, 4.0)
+    >>> float(A[0, 0]), float(B[0, 0]), float(C[0, 0])
+    (-0.25, 0.25, 2.0)
+    """
+    if gain == 1.0 and time_scale == 1.0:
+        return A, B, C, D
+    return A / time_scale, B / time_scale, C * gain, D * gain
 
 
 def read_model_file(path: Path, shown: str) -> dict:

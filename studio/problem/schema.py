@@ -153,7 +153,9 @@ class StateSpaceSpec(Strict):
 
     ``file`` is a MATLAB ``.mat`` (v4-v7; sparse matrices accepted) or numpy ``.npz`` holding
     ``A``, ``B``, ``C`` and optionally ``D`` (default 0), relative to the problem file's
-    folder; ``input`` and ``output`` pick one channel of a MIMO model (0-based).
+    folder; ``input`` and ``output`` pick one channel of a MIMO model (0-based). ``gain`` and
+    ``time_scale`` make the plant gain·G(time_scale·s) (the ``uncertainty`` section's
+    parameters of the same names perturb them).
     """
 
     A: Matrix | None = None
@@ -163,6 +165,8 @@ class StateSpaceSpec(Strict):
     file: Annotated[str, Field(min_length=1, max_length=4096)] | None = None
     input: Annotated[int, Field(ge=0, le=100_000)] = 0
     output: Annotated[int, Field(ge=0, le=100_000)] = 0
+    gain: Positive = 1.0
+    time_scale: Positive = 1.0
 
     @model_validator(mode="after")
     def _one_source(self) -> StateSpaceSpec:

@@ -137,20 +137,32 @@ class SampledFamily:
         return -c * (1 - expi(omega * T)) * zeta / (T * ws * ws)
 
 
-def sampled_family(box_factors: Factors, sampling_time: float, delay: float, tolerance: float) -> SampledFamily:
+def sampled_family(
+    box_factors: Factors, sampling_time: float, delay: float, tolerance: float, cover: list[Factors] | None = None
+) -> SampledFamily:
     """The fewest aliases (up to :data:`MAX_TERMS`) whose tail over the box is below
-    ``tolerance``, and that tail; ``box_factors`` are the factors' enclosures over the whole box."""
+    ``tolerance``, and that tail; ``box_factors`` are the factors' enclosures over the whole box,
+    ``cover`` (optional) their enclosures over sub-boxes covering it, whose largest tail is taken
+    (tighter where the whole box's enclosure is too wide to bound the tail at all)."""
     degree = relative_degree(box_factors)
     if degree < 1:
         raise ValueError("a worst case needs a strictly proper plant (relative degree >= 1)")
     integrator = degree == 1 and not delay
-    remainder = without_integrator(box_factors) if integrator else box_factors
+    pieces = cover or [box_factors]
+    remainders = [without_integrator(p) for p in pieces] if integrator else pieces
     terms = 2
-    tail = alias_tail(remainder, sampling_time, terms)
-    while tail > tolerance and terms < MAX_TERMS:
+    tail = max(alias_tail(r, sampling_time, terms) for r in remainders)
+    while not tail <= tolerance and terms < MAX_TERMS:
         terms *= 2
-        tail = alias_tail(remainder, sampling_time, terms)
-    return SampledFamily(sampling_time, delay, terms, tail, integrator)
+        tail = max(alias_tail(r, sampling_time, terms) for r in remainders)
+    return SampledFamily(sampling_time, delay, terms, tail if tail == tail else math.inf, integrator)
+
+
+def tail_is_bounded(box_factors: Factors, sampling_time: float, delay: float) -> bool:
+    """Whether the enclosures over a box bound its aliasing tail (at the most aliases summed)."""
+    integrator = relative_degree(box_factors) == 1 and not delay
+    remainder = without_integrator(box_factors) if integrator else box_factors
+    return math.isfinite(alias_tail(remainder, sampling_time, MAX_TERMS))
 
 
 def without_integrator(factors: Factors) -> Factors:

@@ -16,7 +16,9 @@ import numpy as np
 from studio.errors import ProblemError
 from studio.model.rules import WORST_CASE_REACH
 from studio.plant.antiroll_bar import actuator_coefficients
-from studio.problem.schema import Problem, RelativeRange, UniformRange
+from studio.plant.state_space import state_space_matrices
+from studio.problem.schema import Problem, RelativeRange, StateSpaceSpec, UniformRange
+from studio.robustness.realisation import MAX_ORDER, enclosed_transfer_function, midpoints
 from studio.uncertainty.parameters import parameter_space
 
 NORMAL_REACH = WORST_CASE_REACH
@@ -39,6 +41,17 @@ class ParameterBox:
         lo = self.nominal - k * (self.nominal - self.lower)
         hi = self.nominal + k * (self.upper - self.nominal)
         return ParameterBox(self.names, self.nominal, lo, hi, self.limits)
+
+    def halves(self) -> tuple[ParameterBox, ParameterBox]:
+        """The box cut in two across its widest range (relative to the nominal values)."""
+        dim = int(np.argmax((self.upper - self.lower) / np.maximum(np.abs(self.nominal), 1e-300)))
+        mid = (self.lower[dim] + self.upper[dim]) / 2
+        upper, lower = self.upper.copy(), self.lower.copy()
+        upper[dim], lower[dim] = mid, mid
+        return (
+            ParameterBox(self.names, self.nominal, self.lower, upper, self.limits),
+            ParameterBox(self.names, self.nominal, lower, self.upper, self.limits),
+        )
 
     @property
     def physical(self) -> bool:
@@ -168,7 +181,28 @@ def _factors_of(problem: Problem, source: str, key: str) -> tuple[dict[str, floa
             return factors
 
         return constants, zpk
-    raise ProblemError(f"{source}: {key}: state-space plants are not covered yet (plant.state_space)")
+    assert plant.state_space is not None  # the schema asks for exactly one plant form
+    return _state_space_factors(plant.state_space, source, key)
+
+
+def _state_space_factors(spec: StateSpaceSpec, source: str, key: str) -> tuple[dict[str, float], Callable]:
+    """One factor from the realisation's enclosed transfer function: balls where the values are
+    balls or jets, their centres where the values are floats (the plant named by a point)."""
+    A, B, C, D = state_space_matrices(spec.model_copy(update={"gain": 1.0, "time_scale": 1.0}))
+    if A.shape[0] > MAX_ORDER:
+        raise ProblemError(
+            f"{source}: {key}: a state-space plant of order above {MAX_ORDER} is not covered by the enclosures "
+            f"(reduce it, or give its transfer function) (got order {A.shape[0]})"
+        )
+    balls = enclosed_transfer_function(A, B, C, D)
+    centres = tuple(midpoints(c) for c in balls)
+
+    def realisation(values: dict) -> Factors:
+        k, gain = values["time_scale"], values["gain"]
+        num, den = centres if isinstance(k, float) and isinstance(gain, float) else balls
+        return [([gain * c for c in _with_time_scale(num, k)], _with_time_scale(den, k))]
+
+    return {"gain": spec.gain, "time_scale": spec.time_scale}, realisation
 
 
 def _with_time_scale(coefficients: list, k) -> list:

@@ -18,10 +18,11 @@ from studio.plant.discretise import zoh
 from studio.plant.transfer import TransferFunction
 from studio.robustness.branch import Cell, LoopFamily
 from studio.robustness.delay import crossover_delay
-from studio.robustness.enclosure import ball, sampled_family
+from studio.robustness.enclosure import ball, sampled_family, tail_is_bounded
 from studio.robustness.family import ParameterBox, PlantFamily
 
 TAIL_TOLERANCE = 1e-5  # the aliasing tail's bound, relative to the plant's peak: far below the gaps asked for
+TAIL_SPLITS = 6  # halvings of a box whose enclosure leaves the tail unbounded (a large scaled box)
 
 
 @dataclass(frozen=True)
@@ -37,12 +38,26 @@ DEFAULT_BUDGET = Budget()
 
 
 def loop_of(family: PlantFamily, box: ParameterBox, R, S, delay: int, sampling_time: float) -> LoopFamily:
-    balls = {n: ball(float(lo), float(hi)) for n, lo, hi in zip(box.names, box.lower, box.upper)}
-    box_factors = family.factors(family.values(balls, arb))
-    nominal = family.plant_factors(box.nominal)
-    scale = _plant_scale(nominal)
-    sampled = sampled_family(box_factors, sampling_time, family.delay, TAIL_TOLERANCE * scale)
+    """The loop over every plant of ``box``, its aliasing tail bounded over the whole box."""
+    box_factors = _box_factors(family, box)
+    cover = _tail_cover(family, box, sampling_time)
+    scale = _plant_scale(family.plant_factors(box.nominal))
+    sampled = sampled_family(box_factors, sampling_time, family.delay, TAIL_TOLERANCE * scale, cover)
     return LoopFamily(family, sampled, np.asarray(R, float), np.asarray(S, float), int(delay))
+
+
+def _box_factors(family: PlantFamily, box: ParameterBox):
+    balls = {n: ball(float(lo), float(hi)) for n, lo, hi in zip(box.names, box.lower, box.upper)}
+    return family.factors(family.values(balls, arb))
+
+
+def _tail_cover(family: PlantFamily, box: ParameterBox, sampling_time: float, depth: int = 0) -> list:
+    """The factors' enclosures over sub-boxes covering ``box``, halved (at most
+    :data:`TAIL_SPLITS` times) where an enclosure is too wide to bound the aliasing tail."""
+    factors = _box_factors(family, box)
+    if depth >= TAIL_SPLITS or tail_is_bounded(factors, sampling_time, family.delay):
+        return [factors]
+    return [piece for half in box.halves() for piece in _tail_cover(family, half, sampling_time, depth + 1)]
 
 
 def _plant_scale(factors) -> float:

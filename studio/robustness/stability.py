@@ -72,13 +72,5 @@ def plants_stable(family: PlantFamily, box: ParameterBox, depth: int = 0) -> boo
         return True
     if depth >= MAX_SPLITS:
         return None
-    dim = int(np.argmax((box.upper - box.lower) / np.maximum(np.abs(box.nominal), 1e-300)))
-    mid = (box.lower[dim] + box.upper[dim]) / 2
-    upper, lower = box.upper.copy(), box.lower.copy()
-    upper[dim], lower[dim] = mid, mid
-    halves = (
-        ParameterBox(box.names, box.nominal, box.lower, upper, box.limits),
-        ParameterBox(box.names, box.nominal, lower, box.upper, box.limits),
-    )
-    results = [plants_stable(family, half, depth + 1) for half in halves]
+    results = [plants_stable(family, half, depth + 1) for half in box.halves()]
     return True if all(r is True for r in results) else None

@@ -3,7 +3,9 @@
 * physical plants: any numeric key of ``plant.physical.parameters``; limits from the schema
   (``beta_e`` must stay positive, ``C`` non-negative, ...);
 * transfer-function plants: ``gain`` (scales num), ``time_scale`` (G(k s)), ``num[i]``, ``den[i]``;
-* zpk plants: ``gain`` and ``time_scale``.
+* zpk plants: ``gain`` and ``time_scale``;
+* state-space plants: ``gain`` and ``time_scale`` (``plant.state_space.gain``/``time_scale``,
+  nominal 1 unless the file sets them).
 
 Gains and time scales are factors (nominal 1) and must stay positive; a coefficient may not
 change sign, since its sign is part of the plant's structure.
@@ -58,7 +60,9 @@ def parameter_space(problem: Problem) -> dict[str, UncertainParameterInfo]:
                     limit, strict = float(m.ge), False  # type: ignore[arg-type]
             out[name] = UncertainParameterInfo(name, float(value), limit, strict)
         return out
-    out = {k: UncertainParameterInfo(k, 1.0, 0.0, True) for k in ("gain", "time_scale")}
+    ss = plant.state_space
+    nominal = {"gain": ss.gain, "time_scale": ss.time_scale} if ss is not None else {"gain": 1.0, "time_scale": 1.0}
+    out = {k: UncertainParameterInfo(k, float(v), 0.0, True) for k, v in nominal.items()}
     if plant.transfer_function is not None:
         for key in ("num", "den"):
             for i, c in enumerate(getattr(plant.transfer_function, key)):
@@ -136,6 +140,9 @@ def perturbed_problem(problem: Problem, values: dict[str, float]) -> Problem:
                 "plant": plant.model_copy(update={"physical": plant.physical.model_copy(update={"parameters": params})})
             }
         )
+    if plant.state_space is not None:  # the values replace the spec's gain and time scale
+        spec = plant.state_space.model_copy(update={k: float(v) for k, v in values.items()})
+        return problem.model_copy(update={"plant": plant.model_copy(update={"state_space": spec})})
     gain, k = float(values.get("gain", 1.0)), float(values.get("time_scale", 1.0))
     if plant.zpk is not None:
         z = plant.zpk

@@ -14,6 +14,19 @@ from studio.problem.schema import Problem
 from studio.uncertainty.parameters import check_uncertainty
 
 
+def with_absolute_model_file(problem: Problem, source: str = "<problem>") -> Problem:
+    """The problem with a relative ``plant.state_space.file`` made absolute (from the problem
+    file's folder, ``source``, or the working folder), so that the perturbed plants of an
+    uncertainty section, built anywhere, read the same file."""
+    spec = problem.plant.state_space
+    if spec is None or spec.file is None or Path(spec.file).is_absolute():
+        return problem
+    path = Path(source)
+    resolved = str(((path.parent if path.is_file() else Path.cwd()) / spec.file).resolve())
+    plant = problem.plant.model_copy(update={"state_space": spec.model_copy(update={"file": resolved})})
+    return problem.model_copy(update={"plant": plant})
+
+
 def prepare_plant(problem: Problem, source: str = "<problem>") -> tuple[Plant, HomAnalysis]:
     """Build and analyse the HOM, and check the problem against it (``studio check`` stops here).
 
@@ -37,11 +50,6 @@ MAX_GA_BYTES = 2 * 1024**3  # the largest array the GA's fitness may build for o
 def check_against_plant(problem: Problem, hom: HomAnalysis, order: int, source: str) -> None:
     """Raise :class:`ProblemError` where the problem asks what this plant cannot give."""
     _check_design_models(problem, source)
-    if problem.plant.state_space is not None and problem.uncertainty is not None:
-        raise ProblemError(
-            f"{source}: uncertainty: not available for a state_space plant (its parameters perturb transfer-function "
-            "coefficients or factors): describe the plant as a transfer_function, or drop the section (got an uncertainty section)"
-        )
     if not (
         np.all(np.isfinite(hom.poles))
         and np.all(np.isfinite(hom.zeros))

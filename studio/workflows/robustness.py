@@ -15,6 +15,7 @@ from studio.robustness.stage import worst_case
 from studio.robustness.views import with_views
 from studio.uncertainty.analysis import SWEEP_GRID_POINTS
 from studio.uncertainty.scenarios import scenario_plant
+from studio.workflows.check import with_absolute_model_file
 
 
 def design_worst_cases(
@@ -26,6 +27,7 @@ def design_worst_cases(
     engine: Engine = LOCAL,
 ) -> dict[str, WorstCase]:
     """Per design (name -> (R, S)), its worst case over the problem's uncertainty box."""
+    problem = with_absolute_model_file(problem, source)
     assert problem.control is not None  # a problem with designs
     family = plant_family(problem, reach, source)
     ts, d = problem.control.sampling_time, problem.control.delay

@@ -25,7 +25,7 @@ from studio.plant.discretise import zoh, zoh_coefficients_check, zoh_dc_check
 from studio.plant.record import hom_record, polynomials
 from studio.problem import Problem
 from studio.results import ResultsRecord
-from studio.workflows.check import prepare_plant
+from studio.workflows.check import prepare_plant, with_absolute_model_file
 
 # the reduction (casadi) and control (cvxpy) stages are imported when a problem asks for them
 
@@ -47,6 +47,7 @@ def solve(
     synthesis's candidates and its validation (on a Dask cluster's workers, or here).
     """
     say = events.say
+    problem = with_absolute_model_file(problem, source)
     timings: dict[str, float] = {}
     with _timed(timings, "plant"):
         say("building and analysing the high-order model")

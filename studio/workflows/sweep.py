@@ -17,7 +17,7 @@ from studio.infra.events import SILENT, Events
 from studio.infra.output import OutputFolder
 from studio.problem.schema import MAX_SAMPLES, Problem
 from studio.results import ResultsRecord
-from studio.workflows.check import prepare_plant
+from studio.workflows.check import prepare_plant, with_absolute_model_file
 from studio.workflows.solve import solve
 from studio.workflows.sweep_folder import SWEEP_DIR, SweepData
 from studio.workflows.write import with_timings, write_folder
@@ -81,6 +81,7 @@ def run_campaign(
     from studio.uncertainty.summary import summarise
 
     say = events.say
+    problem = with_absolute_model_file(problem, source)
     plant, _ = prepare_plant(problem, source)  # the uncertainty block is checked against the plant here
     folder = OutputFolder(out)
     try:

@@ -113,17 +113,6 @@ def test_good_files_relative_to_the_problem_and_sparse_mat(tmp_path, capsys, mon
     assert _run(["check", str(tmp_path / "p.yaml")], capsys)[0] == 0
 
 
-def test_uncertainty_is_refused_for_a_state_space_plant(tmp_path, capsys):
-    _npz(tmp_path / "m.npz", **GOOD)
-    extra = "uncertainty: {parameters: {gain: {relative: 0.1}}}\n"
-    code, err = _run(["check", problem(tmp_path, "    file: m.npz\n", extra)], capsys)
-    assert (
-        code == 2
-        and ": uncertainty: not available for a state_space plant" in err
-        and len(err.strip().splitlines()) == 1
-    )
-
-
 def test_control_on_a_state_space_plant_is_checked_on_its_sampled_state_space(tmp_path):
     """A control section on a state-space plant: designed on the ROM, verified on the HOM's
     sampled state space; the closed-loop poles against the eigenvalues of the loop built here."""

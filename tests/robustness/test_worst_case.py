@@ -192,6 +192,7 @@ def test_the_stability_margin_brackets_a_destabilising_gain():
     margin = result.stability_margin
     assert margin.lower <= critical_scale * (1 + 1e-3)
     assert margin.upper is not None and margin.upper >= critical_scale * (1 - 1e-3)
+    assert margin.gap <= 0.02  # the shells' branch and bound reaches the tolerance asked for
     assert closed_loop_radius(family, np.array([margin.critical.parameters["gain"]]), R, S, 0, T)[0] > 1
 
 
@@ -226,3 +227,34 @@ def test_worst_case_errors_are_one_line_problem_errors():
         studio.worst_case(proper, "c", controller=studio.Controller(*PI, np.ones(1), np.ones(1)))
     with pytest.raises(ProblemError, match="no design 'missing'"):
         studio.worst_case(FIRST_ORDER, "missing", results=studio.solve(FIRST_ORDER))
+
+
+def test_a_large_box_bounds_its_aliasing_tail_on_sub_boxes():
+    """The actuator's box scaled 3 times: one enclosure over the whole box leaves the tail
+    unbounded at the first aliases (a denominator ball reaching 0), sub-boxes bound it; the tail
+    is then checked against the aliases of sampled plants summed here in floating point."""
+    from flint import arb
+
+    from studio.robustness.enclosure import alias_tail, ball
+    from studio.robustness.family import PlantFamily
+
+    p = studio.load_problem(PROBLEMS / "antiroll_bar_uncertain.yaml")
+    family = plant_family(p)
+    box = family.box.scaled(3.0)
+    balls = {n: ball(float(lo), float(hi)) for n, lo, hi in zip(box.names, box.lower, box.upper)}
+    whole = family.factors(family.values(balls, arb))
+    assert not np.isfinite(alias_tail(whole, T, 2))
+    loop = loop_of(PlantFamily(box, family.constants, family.factors, family.delay, family.reach), box, *PI, 0, T)
+    assert np.isfinite(loop.sampled.tail)
+    rng = np.random.default_rng(0)
+    ws = 2 * np.pi / T
+    for point in box.lower + rng.random((20, 3)) * (box.upper - box.lower):
+        factors = family.plant_factors(point)
+        for w in np.linspace(0.0, np.pi / T, 7):
+            k = np.arange(loop.sampled.terms + 1, 20_000)
+            nu = np.concatenate([w + k * ws, w - k * ws])
+            g = np.ones(nu.size, complex)
+            for num, den in factors:
+                g *= np.polyval(num, 1j * nu) / np.polyval(den, 1j * nu)
+            h = np.abs(np.sinc(nu * T / (2 * np.pi)))
+            assert np.sum(np.abs(g) * h) <= loop.sampled.tail
