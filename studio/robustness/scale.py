@@ -46,14 +46,16 @@ def stability_margin(family, R, S, delay, sampling_time, stable, modulus, budget
     upper, critical = _destabilising_scale(family, R, S, delay, sampling_time, modulus.parameters, limit)
     if not stable:  # the nominal plant is in every scaled box
         return WorstBound(0.0, upper, relative_gap(0.0, upper) if upper else None, critical, "lower"), 0
-    lower, boxes = certified_scale(family, R, S, delay, sampling_time, upper or limit, budget)
+    lower, boxes = certified_scale(family, R, S, delay, sampling_time, upper or limit, budget, known=1.0)
     if upper is None:
         note = f"no unstable plant found up to {limit:.4g} times the box"
         return WorstBound(lower, None, None, None, "lower", note), boxes
     return WorstBound(lower, upper, relative_gap(lower, upper), critical, "lower"), boxes
 
 
-def certified_scale(family, R, S, delay, sampling_time, ceiling: float, budget) -> tuple[float, int]:
+def certified_scale(
+    family, R, S, delay, sampling_time, ceiling: float, budget, known: float = 0.0
+) -> tuple[float, int]:
     """A scale k <= ``ceiling`` with every plant of k·box certainly stable in the loop (the nominal
     loop being stable), and the cells examined.
 
@@ -63,13 +65,14 @@ def certified_scale(family, R, S, delay, sampling_time, ceiling: float, budget) 
     enclosed away from 0, is dropped; any other is split. Every point of scale below the least
     scale of the cells left lies in a dropped cell, so no closed-loop pole crosses the circle
     there (zero exclusion): that least scale is certified, once the continuous plants of its box
-    are proved stable (else the first scale so proved, halving it at most :data:`HURWITZ_TRIES`
-    times; 0 if none). The search stops at ``budget.tolerance`` of the ceiling, or after
+    are proved stable (else the first scale so proved, halving its excess over ``known`` at most
+    :data:`HURWITZ_TRIES` times). ``known``: a scale already certified (1 for a box proved
+    stable), where the search starts. The search stops at ``budget.tolerance`` of the ceiling, or after
     1/:data:`SCALE_SHARE` of the budget.
     """
     deadline = time.perf_counter() + budget.max_seconds / SCALE_SHARE
     ladder = _TailLadder(family, R, S, delay, sampling_time, ceiling)
-    proved, target, boxes = 0.0, min(ceiling, FIRST_SHELL), 0
+    proved, target, boxes = known, min(ceiling, FIRST_SHELL), 0
     while True:
         k, used = _prove_shell(ladder, proved, target, budget.tolerance, budget.max_boxes // SCALE_SHARE - boxes,
                                deadline)  # fmt: skip
@@ -79,10 +82,10 @@ def certified_scale(family, R, S, delay, sampling_time, ceiling: float, budget) 
         proved, target = k, min(ceiling, 2 * target)
     k = max(k, proved)
     for _ in range(HURWITZ_TRIES):
-        if plants_stable(family, family.box.scaled(k)) is True:
+        if k <= known or plants_stable(family, family.box.scaled(k)) is True:
             return k, boxes
-        k /= 2
-    return 0.0, boxes
+        k = known + (k - known) / 2
+    return known, boxes
 
 
 class _TailLadder:
