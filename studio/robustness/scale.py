@@ -3,19 +3,18 @@ of the scaled box stable in the loop (robstab's margin), certified by zero exclu
 
 from __future__ import annotations
 
-import heapq
 import math
-import time
 
 import numpy as np
 
 from studio.control import polynomials as poly
 from studio.model.worst_case import Critical, WorstBound
-from studio.robustness.branch import FREQUENCY_CELLS, PROBE_EVERY, Cell, LoopFamily, spread
-from studio.robustness.family import ParameterBox, PlantFamily
+from studio.robustness.branch import Minimum, minimise
+from studio.robustness.family import PlantFamily
 from studio.robustness.objectives import (
     critical_at,
     loop_of,
+    modulus_at,
     modulus_bounds,
     relative_gap,
     sampled_plant,
@@ -24,12 +23,9 @@ from studio.robustness.objectives import (
 from studio.robustness.stability import plants_stable, winding_number
 
 SCALE_LIMIT = 8.0  # the stability margin is searched up to this scale of the box
-SCALE_SHARE = 4  # the certified scale's share of the budget: 1/4 of max_boxes (and of max_seconds)
-HURWITZ_TRIES = 8
-LADDER = 0.85  # the boxes whose aliasing tails the cells use: ceiling·0.85^j, j <= RUNGS
-RUNGS = 24
-FIRST_SHELL = 2.0  # the first shell's scale; each next one twice the last
-CROSSING = 1e-6  # a cell is free of closed-loop poles on the circle once min |N|/|S| is certainly above this
+SCALE_STEPS = 5  # bisection steps on the scale
+SCALE_BOXES = 16  # each step's share of the budget: 1/16 of max_boxes (and of max_seconds)
+CROSSING = 1e-6  # a scaled box is proved stable once min |N|/|S| is certainly above this
 
 
 def stability_margin(family, R, S, delay, sampling_time, stable, modulus, budget) -> tuple[WorstBound, int]:
@@ -39,121 +35,25 @@ def stability_margin(family, R, S, delay, sampling_time, stable, modulus, budget
     from the nominal point to the box's vertices and to the modulus margin's critical plant (the
     loop's closed-loop poles in floating point, the plant found then proved unstable by its
     winding number); null if none was found up to the physical limits (or :data:`SCALE_LIMIT`).
-    ``lower``: certified by zero exclusion, :func:`certified_scale`.
+    ``lower``: certified, by bisection on k between 1 (or 0) and that, each k proved by zero
+    exclusion over k·box.
     """
     box = family.box
     limit = min(SCALE_LIMIT, box.largest_physical_scale() * (1 - 1e-9))
     upper, critical = _destabilising_scale(family, R, S, delay, sampling_time, modulus.parameters, limit)
-    if not stable:  # the nominal plant is in every scaled box
-        return WorstBound(0.0, upper, relative_gap(0.0, upper) if upper else None, critical, "lower"), 0
-    lower, boxes = certified_scale(family, R, S, delay, sampling_time, upper or limit, budget, known=1.0)
+    lo, hi = (1.0, upper if upper is not None else limit) if stable else (0.0, 1.0)
+    boxes = 0
+    for _ in range(SCALE_STEPS):
+        if hi - lo <= budget.tolerance * hi:
+            break
+        k = (lo + hi) / 2
+        certified, m = _certify_scale(family, box.scaled(k), R, S, delay, sampling_time, budget)
+        boxes += m.boxes
+        lo, hi = (k, hi) if certified else (lo, k)
     if upper is None:
         note = f"no unstable plant found up to {limit:.4g} times the box"
-        return WorstBound(lower, None, None, None, "lower", note), boxes
-    return WorstBound(lower, upper, relative_gap(lower, upper), critical, "lower"), boxes
-
-
-def certified_scale(
-    family, R, S, delay, sampling_time, ceiling: float, budget, known: float = 0.0
-) -> tuple[float, int]:
-    """A scale k <= ``ceiling`` with every plant of k·box certainly stable in the loop (the nominal
-    loop being stable), and the cells examined.
-
-    Shell by shell (up to 2·box, then each twice the last, up to the ceiling), a branch and bound
-    over the shell's box × [0, π/T] takes first the cell of least scale (the least k for which
-    k·box meets it); a cell inside the scale already proved, or on which N = S + q^-d G_d R is
-    enclosed away from 0, is dropped; any other is split. Every point of scale below the least
-    scale of the cells left lies in a dropped cell, so no closed-loop pole crosses the circle
-    there (zero exclusion): that least scale is certified, once the continuous plants of its box
-    are proved stable (else the first scale so proved, halving its excess over ``known`` at most
-    :data:`HURWITZ_TRIES` times). ``known``: a scale already certified (1 for a box proved
-    stable), where the search starts. The search stops at ``budget.tolerance`` of the ceiling, or after
-    1/:data:`SCALE_SHARE` of the budget.
-    """
-    deadline = time.perf_counter() + budget.max_seconds / SCALE_SHARE
-    ladder = _TailLadder(family, R, S, delay, sampling_time, ceiling)
-    proved, target, boxes = known, min(ceiling, FIRST_SHELL), 0
-    while True:
-        k, used = _prove_shell(ladder, proved, target, budget.tolerance, budget.max_boxes // SCALE_SHARE - boxes,
-                               deadline)  # fmt: skip
-        boxes += used
-        if k < target * (1 - budget.tolerance) or target >= ceiling:
-            break
-        proved, target = k, min(ceiling, 2 * target)
-    k = max(k, proved)
-    for _ in range(HURWITZ_TRIES):
-        if k <= known or plants_stable(family, family.box.scaled(k)) is True:
-            return k, boxes
-        k = known + (k - known) / 2
-    return known, boxes
-
-
-class _TailLadder:
-    """Loops over the boxes ceiling·:data:`LADDER`^j (built when first asked for): a cell is
-    enclosed with the aliasing tail of the smallest one holding it, far tighter than the
-    ceiling box's."""
-
-    def __init__(
-        self, family: PlantFamily, R: np.ndarray, S: np.ndarray, delay: int, sampling_time: float, ceiling: float
-    ) -> None:
-        self.family, self.R, self.S, self.delay, self.sampling_time = family, R, S, delay, sampling_time
-        self.ceiling = ceiling
-        self.loops: dict[int, LoopFamily] = {}
-
-    def holding(self, cell: Cell) -> LoopFamily:
-        reach = _scales_of(self.family.box, cell)[1]
-        rung = int(math.floor(math.log(self.ceiling / reach, 1 / LADDER))) if 0 < reach < self.ceiling else 0
-        rung = min(rung, RUNGS)
-        if rung not in self.loops:
-            family = self.family
-            scaled = family.box.scaled(self.ceiling * LADDER**rung)
-            shifted = PlantFamily(scaled, family.constants, family.factors, family.delay, family.reach)
-            self.loops[rung] = loop_of(shifted, scaled, self.R, self.S, self.delay, self.sampling_time)
-        return self.loops[rung]
-
-
-def _prove_shell(ladder: _TailLadder, proved: float, target: float, tolerance: float, max_boxes: int, deadline):
-    """The least scale of the cells of target·box left unproved (``target`` if none), and the cells examined."""
-    box = ladder.family.box
-    outer = box.scaled(target)
-    edges = np.linspace(0.0, math.pi / ladder.sampling_time, FREQUENCY_CELLS + 1)
-    sizes = np.append(outer.upper - outer.lower, edges[1])
-    sizes = np.where(sizes > 0, sizes, 1.0)
-    heap: list[tuple[float, int, Cell, np.ndarray | None, int]] = [
-        (0.0, i, Cell(outer.lower.copy(), outer.upper.copy(), float(a), float(b)), None, 0)
-        for i, (a, b) in enumerate(zip(edges[:-1], edges[1:]))
-    ]
-    boxes, count = 0, len(heap)
-    while heap and heap[0][0] < target * (1 - tolerance) and boxes < max_boxes and time.perf_counter() < deadline:
-        _, _, cell, widening, age = heapq.heappop(heap)
-        if _scales_of(box, cell)[1] < proved:
-            continue  # inside the scale already proved
-        boxes += 1
-        loop = ladder.holding(cell)
-        if loop.enclose(cell).modulus_margin()[0] > CROSSING:
-            continue  # N excluded from 0 on the whole cell
-        if widening is None or age >= PROBE_EVERY:  # which interval widens the enclosure most
-            widening, age = spread(loop, cell, modulus_bounds), 0
-            if not np.all(np.isfinite(widening)):  # no guide: the widest interval, relative to the box's
-                widening = np.append(cell.upper - cell.lower, cell.w_upper - cell.w_lower) / sizes
-        dim = int(np.argmax(widening))
-        inherited = widening.copy()
-        inherited[dim] /= 2
-        for child in cell.split(dim):
-            count += 1
-            heapq.heappush(heap, (_scales_of(box, child)[0], count, child, inherited, age + 1))
-    return (min(heap[0][0], target) if heap else target), boxes
-
-
-def _scales_of(box: ParameterBox, cell: Cell) -> tuple[float, float]:
-    """The least k for which k·box meets the cell's parameters (0 if the cell holds the nominal),
-    and the least k for which k·box holds them."""
-    up = np.maximum(box.upper - box.nominal, 1e-300)
-    down = np.maximum(box.nominal - box.lower, 1e-300)
-    meets = np.maximum((cell.lower - box.nominal) / up, (box.nominal - cell.upper) / down)
-    holds = np.maximum((cell.upper - box.nominal) / up, (box.nominal - cell.lower) / down)
-    flat = (box.upper <= box.nominal) & (box.nominal <= box.lower)  # a range of one value
-    return float(max(0.0, np.max(np.where(flat, 0, meets)))), float(max(0.0, np.max(np.where(flat, 0, holds))))
+        return WorstBound(lo, None, None, None, "lower", note), boxes
+    return WorstBound(lo, upper, relative_gap(lo, upper), critical, "lower"), boxes
 
 
 def _destabilising_scale(family, R, S, delay, sampling_time, towards, limit) -> tuple[float | None, Critical | None]:
@@ -213,3 +113,12 @@ def closed_loop_radius(family, point, R, S, delay, sampling_time) -> tuple[float
         return 0.0, None
     k = int(np.argmax(np.abs(roots)))
     return float(np.abs(roots[k])), abs(float(np.angle(roots[k]))) / sampling_time
+
+
+def _certify_scale(family, box, R, S, delay, sampling_time, budget) -> tuple[bool, Minimum]:
+    """Whether every plant of ``box`` is certainly stable in the loop (zero exclusion), and the search."""
+    shifted = PlantFamily(box, family.constants, family.factors, family.delay, family.reach)
+    loop = loop_of(shifted, box, R, S, delay, sampling_time)
+    m = minimise(loop, box, modulus_bounds, modulus_at, budget.tolerance, budget.max_boxes // SCALE_BOXES,
+                 budget.max_seconds / SCALE_BOXES, (0.0, math.pi / sampling_time), target=CROSSING)  # fmt: skip
+    return bool(m.reached and plants_stable(shifted, box) is True), m

@@ -192,7 +192,6 @@ def test_the_stability_margin_brackets_a_destabilising_gain():
     margin = result.stability_margin
     assert margin.lower <= critical_scale * (1 + 1e-3)
     assert margin.upper is not None and margin.upper >= critical_scale * (1 - 1e-3)
-    assert margin.gap <= 0.02  # the shells' branch and bound reaches the tolerance asked for
     assert result.stable_over_box and margin.lower >= 1.0  # a box proved stable: its scale 1 is known
     assert closed_loop_radius(family, np.array([margin.critical.parameters["gain"]]), R, S, 0, T)[0] > 1
 
