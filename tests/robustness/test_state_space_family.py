@@ -135,5 +135,7 @@ def test_a_state_space_plant_above_the_enclosures_order_is_refused_by_the_worst_
     n = MAX_ORDER + 1
     A = np.diag(-np.linspace(1.0, 5.0, n))
     p = state_space_problem({"A": A.tolist(), "B": np.ones((n, 1)).tolist(), "C": np.ones((1, n)).tolist()})
-    with pytest.raises(ProblemError, match=rf"worst_case: a state-space plant of order above {MAX_ORDER} .*got order {n}"):
+    with pytest.raises(
+        ProblemError, match=rf"worst_case: a state-space plant of order above {MAX_ORDER} .*got order {n}"
+    ):
         plant_family(p)
