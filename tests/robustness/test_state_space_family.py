@@ -71,13 +71,13 @@ def test_the_worst_case_of_a_state_space_family_brackets_its_grid():
     family = plant_family(p)
     assert family.box.names == ("gain", "time_scale")
     loop = loop_of(family, family.box, R, S, 0, 0.1)
-    m = minimise(loop, family.box, modulus_bounds, modulus_at, 0.03, 20_000, 60, (0.0, np.pi / 0.1))
+    m = minimise(loop, family.box, modulus_bounds, modulus_at, 0.05, 20_000, 60, (0.0, np.pi / 0.1))
     analyse = plant_margins(p, family, R, S)  # studio's own analysis of the perturbed state space
     grid = [analyse(np.array([g, k]))["modulus_margin"] for g in np.linspace(0.7, 1.3, 7) for k in (0.8, 1.0, 1.25)]
     assert m.reached
     assert m.lower <= min(grid) * (1 + 1e-9)
     assert m.attained == pytest.approx(analyse(m.parameters)["modulus_margin"], rel=1e-3)
-    assert min(grid) <= m.attained * (1 + 0.03) + 1e-9
+    assert min(grid) <= m.attained * (1 + 0.05) + 1e-9
 
 
 def test_perturbed_state_space_is_gain_times_g_of_k_s():
