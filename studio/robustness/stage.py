@@ -5,8 +5,9 @@ winding number), then branch and bound on the modulus margin (whose positive low
 also the zero exclusion that makes the whole box stable) and on the peak of |Sup|; then on the
 stability margin (the box scaled about its nominal point, by bisection on the scale,
 :mod:`studio.robustness.scale`) and on the delay margin (the least PM/ω over every plant's gain
-crossovers). The searches of each pair are independent: they run on the engine's workers, each
-one whole, so the answer is the same for any number of workers.
+crossovers). They run as two independent chains on the engine's workers, each one whole (the
+modulus margin then the stability margin, which starts from it; the delay margin then |Sup|),
+so the answer is the same for any number of workers.
 """
 
 from __future__ import annotations
@@ -61,7 +62,7 @@ def worst_case(
     ``analyse`` (optional) gives studio's own margins of one plant (keys ``stable``,
     ``modulus_margin``, ``delay_margin``, ``delay_margin_frequency``): attained values from the
     box's vertices and the critical plants, and a check that none is below a certified bound.
-    ``engine`` runs the independent searches (two at a time) on its workers.
+    ``engine`` runs the two chains of searches on its workers.
     """
     t0 = time.perf_counter()
     box = family.box
@@ -80,13 +81,11 @@ def worst_case(
         return _unstable_nominal(box, winding, budget, time.perf_counter() - t0, family.reach, notes)
 
     loop_args = (family, R, S, int(delay), sampling_time, budget)
-    modulus, sup = engine.starmap(search, [("modulus", *loop_args, None), ("sup", *loop_args, None)])
-    stable = plants is True and modulus.lower > 0
-    candidates = [box.nominal, modulus.parameters, sup.parameters] + vertices(box)
-    start = _least_delay(analyse, candidates) if analyse is not None else None
-    (scale, scale_boxes), delay_search = engine.starmap(
-        search, [("stability_margin", *loop_args, (stable, modulus)), ("delay", *loop_args, start)]
+    start = _least_delay(analyse, [box.nominal, *vertices(box)]) if analyse is not None else None
+    (modulus, (scale, scale_boxes)), (delay_search, sup) = engine.starmap(
+        searches, [("modulus", "stability_margin", *loop_args, plants is True), ("delay", "sup", *loop_args, start)]
     )
+    stable = plants is True and modulus.lower > 0
     if analyse is not None:
         notes += _cross_checks(box, analyse, modulus)
     return WorstCase(
@@ -102,6 +101,19 @@ def worst_case(
         normal_reach=family.reach,
         notes=tuple(notes),
     )
+
+
+def searches(first: str, then: str, family: PlantFamily, R, S, delay: int, sampling_time: float, budget: Budget,
+             given) -> tuple:  # fmt: skip
+    """Two searches one after the other on one worker: the modulus margin, then the stability
+    margin from it (``given``: the plants proved stable over the box); or the delay margin
+    (``given``: its start), then the peak of |Sup|."""
+    if first == "modulus":
+        modulus = search("modulus", family, R, S, delay, sampling_time, budget, None)
+        stable = bool(given) and modulus.lower > 0
+        return modulus, search(then, family, R, S, delay, sampling_time, budget, (stable, modulus))
+    return (search(first, family, R, S, delay, sampling_time, budget, given),
+            search(then, family, R, S, delay, sampling_time, budget, None))  # fmt: skip
 
 
 def search(kind: str, family: PlantFamily, R, S, delay: int, sampling_time: float, budget: Budget, given):
