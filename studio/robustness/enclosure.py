@@ -148,21 +148,24 @@ def sampled_family(
     if degree < 1:
         raise ValueError("a worst case needs a strictly proper plant (relative degree >= 1)")
     integrator = degree == 1 and not delay
-    pieces = cover or [box_factors]
-    remainders = [without_integrator(p) for p in pieces] if integrator else pieces
+    remainders = [_tail_part(p, integrator) for p in cover or [box_factors]]
     terms = 2
     tail = max(alias_tail(r, sampling_time, terms) for r in remainders)
-    while not tail <= tolerance and terms < MAX_TERMS:
+    while tail > tolerance and terms < MAX_TERMS:
         terms *= 2
         tail = max(alias_tail(r, sampling_time, terms) for r in remainders)
-    return SampledFamily(sampling_time, delay, terms, tail if tail == tail else math.inf, integrator)
+    return SampledFamily(sampling_time, delay, terms, tail, integrator)
 
 
 def tail_is_bounded(box_factors: Factors, sampling_time: float, delay: float) -> bool:
     """Whether the enclosures over a box bound its aliasing tail (at the most aliases summed)."""
     integrator = relative_degree(box_factors) == 1 and not delay
-    remainder = without_integrator(box_factors) if integrator else box_factors
-    return math.isfinite(alias_tail(remainder, sampling_time, MAX_TERMS))
+    return math.isfinite(alias_tail(_tail_part(box_factors, integrator), sampling_time, MAX_TERMS))
+
+
+def _tail_part(factors: Factors, integrator: bool) -> Factors:
+    """The part whose aliases the tail bounds: G, or G - c/s where c/s's are summed exactly."""
+    return without_integrator(factors) if integrator else factors
 
 
 def without_integrator(factors: Factors) -> Factors:
@@ -218,7 +221,7 @@ def alias_tail(factors: Factors, sampling_time: float, terms: int) -> float:
         a = b
     J = a / ws + 0.5  # the closed form counts the aliases from |ν| >= (J - 1/2) ω_s = a
     bound += 4 * C * arb(J - 0.5) ** (-r) / (r * arb(T) * arb(ws) ** (r + 1))
-    return above(bound)
+    return above(bound) if bound.is_finite() else math.inf  # a ball reaching a pole bounds nothing
 
 
 def point_response(sampled: SampledFamily, factors: Factors, omega: float) -> complex:

@@ -40,7 +40,7 @@ DEFAULT_BUDGET = Budget()
 def loop_of(family: PlantFamily, box: ParameterBox, R, S, delay: int, sampling_time: float) -> LoopFamily:
     """The loop over every plant of ``box``, its aliasing tail bounded over the whole box."""
     box_factors = _box_factors(family, box)
-    cover = _tail_cover(family, box, sampling_time)
+    cover = _tail_cover(family, box, sampling_time, box_factors)
     scale = _plant_scale(family.plant_factors(box.nominal))
     sampled = sampled_family(box_factors, sampling_time, family.delay, TAIL_TOLERANCE * scale, cover)
     return LoopFamily(family, sampled, np.asarray(R, float), np.asarray(S, float), int(delay))
@@ -51,13 +51,16 @@ def _box_factors(family: PlantFamily, box: ParameterBox):
     return family.factors(family.values(balls, arb))
 
 
-def _tail_cover(family: PlantFamily, box: ParameterBox, sampling_time: float, depth: int = 0) -> list:
-    """The factors' enclosures over sub-boxes covering ``box``, halved (at most
-    :data:`TAIL_SPLITS` times) where an enclosure is too wide to bound the aliasing tail."""
-    factors = _box_factors(family, box)
+def _tail_cover(family: PlantFamily, box: ParameterBox, sampling_time: float, factors, depth: int = 0) -> list:
+    """The factors' enclosures over sub-boxes covering ``box`` (``factors``: over ``box``), halved
+    (at most :data:`TAIL_SPLITS` times) where an enclosure is too wide to bound the aliasing tail."""
     if depth >= TAIL_SPLITS or tail_is_bounded(factors, sampling_time, family.delay):
         return [factors]
-    return [piece for half in box.halves() for piece in _tail_cover(family, half, sampling_time, depth + 1)]
+    return [
+        piece
+        for half in box.halves()
+        for piece in _tail_cover(family, half, sampling_time, _box_factors(family, half), depth + 1)
+    ]
 
 
 def _plant_scale(factors) -> float:

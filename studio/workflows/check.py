@@ -21,10 +21,15 @@ def with_absolute_model_file(problem: Problem, source: str = "<problem>") -> Pro
     spec = problem.plant.state_space
     if spec is None or spec.file is None or Path(spec.file).is_absolute():
         return problem
-    path = Path(source)
-    resolved = str(((path.parent if path.is_file() else Path.cwd()) / spec.file).resolve())
+    resolved = str(((_model_folder(source) or Path.cwd()) / spec.file).resolve())
     plant = problem.plant.model_copy(update={"state_space": spec.model_copy(update={"file": resolved})})
     return problem.model_copy(update={"plant": plant})
+
+
+def _model_folder(source: str) -> Path | None:
+    """The folder a relative model file is read from: the problem file's (None: the working folder)."""
+    path = Path(source)
+    return path.parent if path.is_file() else None
 
 
 def prepare_plant(problem: Problem, source: str = "<problem>") -> tuple[Plant, HomAnalysis]:
@@ -32,10 +37,8 @@ def prepare_plant(problem: Problem, source: str = "<problem>") -> tuple[Plant, H
 
     A model file (``plant.state_space.file``) is read relative to the problem file's folder
     (``source``), or to the working folder for a problem given in memory."""
-    path = Path(source)
-    base = path.parent if path.is_file() else None
     try:
-        plant = build_plant(problem.plant, base)
+        plant = build_plant(problem.plant, _model_folder(source))
     except ProblemError as exc:
         raise ProblemError(f"{source}: {exc}") from None
     hom = analyse_hom(plant.hom)
