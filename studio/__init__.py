@@ -40,6 +40,7 @@ _API = {
     "parse_problem",
     "place_rst",
     "reduce",
+    "reduce_controller",
     "render_report",
     "solve",
     "sweep",

@@ -6,6 +6,7 @@ re-exports these names.
 """
 
 from studio.api.campaigns import batch, sweep
+from studio.api.controllers import reduce_controller
 from studio.api.loops import Controller, LoopInfo, analyse_loop, place_rst
 from studio.api.problems import check, exit_status, load_problem, parse_problem
 from studio.api.reduce import reduce
@@ -34,6 +35,7 @@ __all__ = [
     "parse_problem",
     "place_rst",
     "reduce",
+    "reduce_controller",
     "render_report",
     "solve",
     "sweep",

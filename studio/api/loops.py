@@ -30,6 +30,7 @@ class Controller:
     T: np.ndarray
     P: np.ndarray
     condition_number: float | None = None
+    reduction: dict | None = None  # from studio.reduce_controller: its search (results.json's keys)
 
 
 def _discrete_plant(plant_d, where: str = "plant_d") -> tuple[np.ndarray, np.ndarray, float]:

@@ -90,3 +90,48 @@ def disturbance_step_response(R, S, plant: SampledStateSpace, delay: int, steps:
                 break
             z = M @ z + N
     return y
+
+
+def closed_loop_radii(R: np.ndarray, S: np.ndarray, plant: SampledStateSpace, delay: int = 0) -> np.ndarray:
+    """The largest |closed-loop pole| for each row of R and S (equal lengths, S[:, 0] != 0): the
+    eigenvalues of every row's :func:`closed_loop_matrix` at once (one stacked LAPACK call).
+
+    Examples
+    --------
+    >>> from studio.plant.transfer import TransferFunction
+    >>> from studio.plant.discretise import zoh
+    >>> ss = zoh(TransferFunction.from_coefficients([1.0], [1.0, 1.0]), 0.1).ss
+    >>> R, S = np.array([[0.5, -0.3], [0.0, 0.0]]), np.array([[1.0, -1.0], [1.0, 0.0]])
+    >>> one = [np.max(np.abs(closed_loop_poles(r, s, ss))) for r, s in zip(R, S)]
+    >>> bool(np.allclose(closed_loop_radii(R, S, ss), one, rtol=1e-12))
+    True
+    """
+    Ap, Bp, Cp, Dp = with_input_delay(*plant.matrices, delay)
+    R, S = np.asarray(R, float), np.asarray(S, float)
+    a, b = S / S[:, :1], R / S[:, :1]
+    N, m = S.shape[0], S.shape[1] - 1
+    n = Ap.shape[0]
+    Dk = b[:, 0]
+    Ck = b[:, 1:] - Dk[:, None] * a[:, 1:]  # the controllable canonical form's C, as controllable_canonical
+    e = 1.0 / (1.0 + Dk * Dp)
+    M = np.zeros((N, n + m, n + m))
+    M[:, :n, :n] = Ap[None] - (e * Dk)[:, None, None] * (Bp @ Cp)[None]
+    M[:, :n, n:] = -e[:, None, None] * Bp[None] * Ck[:, None, :]
+    if m:
+        M[:, n, :n] = (1 - e * Dk * Dp)[:, None] * Cp.reshape(1, -1)
+        M[:, n, n:] = -a[:, 1:] - (e * Dp)[:, None] * Ck
+        M[:, n + 1 :, n : n + m - 1] = np.eye(m - 1)[None]
+    return np.max(np.abs(np.linalg.eigvals(M)), axis=1) if n + m else np.zeros(N)
+
+
+def polynomial_radii(P: np.ndarray) -> np.ndarray:
+    """The largest |z-root| of each row of P (ascending q^-1, P[:, 0] != 0): stacked companion
+    matrices' eigenvalues (a trailing zero coefficient is a root at z = 0)."""
+    P = np.asarray(P, float)
+    n = P.shape[1] - 1
+    if n == 0:
+        return np.zeros(P.shape[0])
+    C = np.zeros((P.shape[0], n, n))
+    C[:, 0, :] = -P[:, 1:] / P[:, :1]
+    C[:, 1:, :-1] = np.eye(n - 1)[None]
+    return np.max(np.abs(np.linalg.eigvals(C)), axis=1)

@@ -61,6 +61,7 @@ def _design(d: DesignResult, targets: model.Targets, simulation) -> model.Design
         synthesis=synthesis,
         simulation=simulation or None,
         worst_case=d.worst_case,
+        reduction=_reduction(d.reduction) if d.reduction is not None else None,
     )
 
 
@@ -160,3 +161,10 @@ def _synthesis(summary: dict) -> model.Synthesis:
         certificate=summary.get("certificate"),
         worst_scenario_curves=_curves(summary["worst_analysis"]) if summary.get("worst_analysis") is not None else None,
     )
+
+
+def _reduction(summary: dict) -> model.ControllerReduction:
+    from studio.model.codec import plain
+
+    return model.ControllerReduction(**{k: plain(v) if isinstance(v, (dict, list, tuple)) else v
+                                        for k, v in summary.items()})  # fmt: skip

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -17,7 +18,14 @@ from studio.model.worst_case import WorstCase
 from studio.plant.discretise import DiscreteTransferFunction
 from studio.plant.sampled import SampledStateSpace
 from studio.plant.transfer import TransferFunction
-from studio.problem.schema import ControlSpec, GivenDesign, PolePlacementDesign, RobustDesign, SynthesisDesign
+from studio.problem.schema import (
+    ControlSpec,
+    GivenDesign,
+    PolePlacementDesign,
+    ReducedDesign,
+    RobustDesign,
+    SynthesisDesign,
+)
 
 
 @dataclass(frozen=True)
@@ -30,6 +38,7 @@ class DesignResult:
     bezout_against: dict | None = None
     synthesis: dict | None = None  # the search, the scores, the bound (:func:`_synthesis_summary`)
     worst_case: WorstCase | None = None  # over the uncertainty box, where a certification computed it
+    reduction: Any = None  # a reduced design's search (control.reduce_search.ReductionOutcome)
 
 
 @dataclass(frozen=True)
@@ -58,7 +67,8 @@ class Models:
     engine: Engine = LOCAL  # where a synthesis runs its candidates
 
 
-ORDER = ("pole_placement", "given", "robust", "synthesis")  # a robust design refines a central one made before it
+# a robust design refines a central one made before it; a reduced design reduces any other
+ORDER = ("pole_placement", "given", "robust", "synthesis", "reduced")
 
 
 @dataclass(frozen=True)
@@ -91,6 +101,7 @@ def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
     controllers: dict[str, RST] = {}
     robust_results: dict[str, RobustResult] = {}
     syntheses: dict = {}  # name -> control.search.SynthesisResult
+    reductions: dict = {}  # name -> control.reduce_search.ReductionOutcome
     for name in sorted(spec.designs, key=lambda n: ORDER.index(spec.designs[n].type)):
         design = spec.designs[name]
         if isinstance(design, RobustDesign):
@@ -99,6 +110,8 @@ def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
         elif isinstance(design, SynthesisDesign):
             syntheses[name] = _synthesised(name, design, spec, plants, models)
             controllers[name] = syntheses[name].controller
+        elif isinstance(design, ReducedDesign):
+            controllers[name], reductions[name] = _reduced(name, design, spec, plants, models, controllers)
         else:
             controllers[name] = _placed(name, design, spec, plants)
     targets = _targets(spec)
@@ -117,6 +130,7 @@ def design_controllers(spec: ControlSpec, models: Models) -> ControlResult:
             robust=robust_results.get(name),
             bezout_against=_bezout_against(design, ctl, controllers),
             synthesis=summary,
+            reduction=reductions.get(name),
         )
     return ControlResult(sampling_time=spec.sampling_time, delay=spec.delay, designs=designs, targets=targets)
 
@@ -165,7 +179,7 @@ def _placed(name: str, design, spec: ControlSpec, plants: _DesignModels) -> RST:
 def _robust(name: str, design: RobustDesign, spec: ControlSpec, plants: _DesignModels, controllers) -> RobustResult:
     """The convex refinement of a central design, on the central design's model."""
     central = spec.designs[design.central]
-    assert not isinstance(central, RobustDesign)  # the schema refuses a robust central design
+    assert isinstance(central, PolePlacementDesign)  # the schema refuses any other central design
     A, B = plants.of(name, central.model)
     return robust_design(
         controllers[design.central], design, A, B, plants.hom, spec.delay, spec.sampling_time, f"control.designs.{name}"
@@ -186,6 +200,17 @@ def _synthesised(name: str, design: SynthesisDesign, spec: ControlSpec, plants: 
     )  # fmt: skip
 
 
+def _reduced(name: str, design: ReducedDesign, spec: ControlSpec, plants: _DesignModels, models: Models, controllers):
+    """Another design's controller reduced (GA + IPOPT on the closed-loop match)."""
+    from studio.control.reduced import reduced_design
+
+    scenarios = models.scenarios if "uncertainty" in (design.robust_over or ()) else ()
+    return reduced_design(
+        name, design, controllers[design.from_design], plants.polynomials, plants.hom, scenarios, spec.delay,
+        spec.sampling_time,
+    )  # fmt: skip
+
+
 def _margins_on_every_model(design, ctl: RST, spec: ControlSpec, plants: _DesignModels, targets: dict) -> dict:
     """The loop on the ROM, the design model, a synthesis's ``robust_over`` models and the HOM
     (on its sampled state space), each on a grid ten times denser than a robust design's own."""
@@ -197,7 +222,7 @@ def _margins_on_every_model(design, ctl: RST, spec: ControlSpec, plants: _Design
     tm, td, d, ts = targets["modulus_margin"], targets["delay_margin"], spec.delay, spec.sampling_time
     extra = (
         [m for m in (design.robust_over or ()) if m in plants.polynomials]
-        if isinstance(design, SynthesisDesign)
+        if isinstance(design, SynthesisDesign | ReducedDesign)
         else []
     )
     margins = {}

@@ -147,6 +147,37 @@ class Synthesis:
 
 
 @dataclass(frozen=True)
+class ControllerReduction:
+    """A ``reduced`` design's search: what it reduced, to what order, and how well (issue 26).
+
+    ``criterion_value`` is relative (the norm of the difference between the full and reduced
+    loops' Sup or Syp on the criterion model, over the norm of the full one's); ``orders`` has one
+    entry per order tried (``order``, ``criterion_value``, ``margins`` by model, ``hom_stable``,
+    ``meets_keep``); ``margins`` the reduced loop's by model (as ``keep`` judged them, scenario plants
+    included); ``baselines`` each baseline of the full controller at the chosen order.
+    """
+
+    from_design: str = field(metadata=key("from"))
+    order: int
+    full_order: int
+    criterion: str
+    norm: str
+    model: str
+    criterion_value: float
+    meets_keep: bool
+    source: str
+    keep: Json
+    robust_over: Json
+    margins: Json
+    baselines: Json
+    orders: Json
+    full_margins: Json
+    search: Json
+    seconds: float
+    notes: Json
+
+
+@dataclass(frozen=True)
 class BezoutAgainst:
     """A given controller's P against another design's."""
 
@@ -210,6 +241,7 @@ class Design:
     synthesis: Synthesis | None = field(default=None, metadata=OPTIONAL)
     simulation: dict[str, dict[str, SimulationRun]] | None = field(default=None, metadata=OPTIONAL)
     worst_case: WorstCase | None = field(default=None, metadata=OPTIONAL)
+    reduction: ControllerReduction | None = field(default=None, metadata=OPTIONAL)
     # filled in by the Control record that holds the design (not stored in results.json)
     name: str = field(default="", metadata=CONTEXT)
     sampling_time: float = field(default=1.0, metadata=CONTEXT)

@@ -11,6 +11,7 @@ from typing import Annotated, Literal
 from pydantic import Field, field_validator, model_validator
 
 from studio.problem.poles import ClosedLoopPoles, ContinuousPair, Tracking  # noqa: F401
+from studio.problem.reduced import KeepSpec, ReducedDesign  # noqa: F401
 from studio.problem.reduction import (  # noqa: F401
     AUTO_ORDERS,
     GASettings,
@@ -247,7 +248,9 @@ class RobustDesign(Strict):
     grid_points: int = Field(400, ge=20, le=20000)
 
 
-Design = Annotated[PolePlacementDesign | GivenDesign | RobustDesign | SynthesisDesign, Field(discriminator="type")]
+Design = Annotated[
+    PolePlacementDesign | GivenDesign | RobustDesign | SynthesisDesign | ReducedDesign, Field(discriminator="type")
+]
 
 
 class ControlSpec(Strict):
@@ -262,6 +265,13 @@ class ControlSpec(Strict):
             if target is not None and not isinstance(self.designs.get(target), PolePlacementDesign):
                 key = "central" if isinstance(design, RobustDesign) else "bezout_against"
                 raise ValueError(f"designs.{name}.{key} must name a pole_placement design, got {target!r}")
+            if isinstance(design, ReducedDesign) and (
+                design.from_design not in self.designs or isinstance(self.designs[design.from_design], ReducedDesign)
+            ):
+                raise ValueError(
+                    f"designs.{name}.from must name another design of the file that is not itself reduced, "
+                    f"got {design.from_design!r}"
+                )
         return self
 
 

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from studio.report.controller_plots import controller_orders as controller_orders
+from studio.report.controller_plots import reduced_nyquist as reduced_nyquist
+from studio.report.controller_plots import reduced_sensitivities as reduced_sensitivities
 from studio.report.figures import PALETTE, color, decimate, figure, margin_circle, nyquist_frame, to_svg
 from studio.report.order_plots import error_against_order as error_against_order  # figures are looked up here by name
 from studio.report.responses import bode, impulse, step

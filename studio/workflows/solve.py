@@ -19,13 +19,13 @@ from studio.errors import ProblemError
 from studio.infra.engine import LOCAL, Engine
 from studio.infra.events import SILENT, Events
 from studio.infra.version import __version__
-from studio.model.check import Check
 from studio.model.control import Discrete, DiscreteModel
 from studio.plant.discretise import zoh, zoh_coefficients_check, zoh_dc_check
 from studio.plant.record import hom_record, polynomials
 from studio.problem import Problem
 from studio.results import ResultsRecord
 from studio.workflows.check import prepare_plant, with_absolute_model_file
+from studio.workflows.control_checks import control_checks
 
 # the reduction (casadi) and control (cvxpy) stages are imported when a problem asks for them
 
@@ -125,7 +125,7 @@ def solve(
                     raise ProblemError(f"{source}: {exc}", key=exc.key) from None
 
     if parts.get("control") is not None:
-        checks += [c.at("control") for c in _control_checks(parts["control"])]
+        checks += [c.at("control") for c in control_checks(parts["control"])]
         if problem.uncertainty is not None and problem.uncertainty.worst_case is not None:
             with _timed(timings, "worst_case"):
                 parts["control"] = _worst_cases(problem, parts["control"], source, say, engine)
@@ -150,7 +150,7 @@ def _control(
 ):
     from studio.control import Models, design_controllers
     from studio.control.results import control_record
-    from studio.problem.schema import SynthesisDesign
+    from studio.problem.schema import ReducedDesign, SynthesisDesign
     from studio.simulate.stage import simulate_designs
 
     outputs = {}
@@ -160,7 +160,14 @@ def _control(
     synthesis = {n: d for n, d in problem.control.designs.items() if isinstance(d, SynthesisDesign)}
     scenarios: tuple = ()
     scenario_seed, scenario_seconds = None, 0.0
-    wanted = max((d.scenarios for d in synthesis.values() if "uncertainty" in (d.robust_over or ())), default=0)
+    wanted = max(
+        (
+            d.scenarios
+            for d in problem.control.designs.values()
+            if isinstance(d, SynthesisDesign | ReducedDesign) and "uncertainty" in (d.robust_over or ())
+        ),
+        default=0,
+    )
     if wanted and problem.uncertainty is not None:
         from studio.uncertainty.scenarios import scenario_plants
 
@@ -197,47 +204,6 @@ def _control(
             controllers, models, problem.simulation, control.sampling_time, control.delay, rng
         )
     return control_record(control, simulations)
-
-
-def _control_checks(control) -> list[Check]:
-    """Each stable loop's disk margin against the bound its modulus margin implies
-    (|S - T|/2 = |S - 1/2| <= 1/dM + 1/2, so alpha >= 2 dM/(2 + dM)), and each synthesis's goals."""
-    out = []
-    for name, d in control.designs.items():
-        for model, m in d.margins.items():
-            if m.disk_margin is None or m.modulus_margin is None:
-                continue
-            bound = 2 * m.modulus_margin / (2 + m.modulus_margin)
-            out.append(
-                Check(
-                    "disk_margin_bound",
-                    bool(m.disk_margin >= bound * (1 - 1e-9)),
-                    f"disk margin {m.disk_margin:.6g} against 2 dM/(2 + dM) = {bound:.6g} (dM = {m.modulus_margin:.6g})",
-                    model=f"{name}.{model}",
-                    value=m.disk_margin,
-                    limit=bound,
-                )
-            )
-        if d.synthesis is not None:
-            lowest = min(
-                ((v, f"{model} {goal}") for model, sc in d.synthesis.scores.items() for goal, v in sc.items()),
-                default=(None, ""),
-            )
-            out.append(
-                Check(
-                    "synthesis_goals",
-                    d.synthesis.all_goals_met,
-                    f"the lowest goal score (achieved/required) is {lowest[1]}'s",
-                    model=name,
-                    value=lowest[0],
-                    limit=1.0,
-                )
-            )
-            certificate = d.synthesis.certificate
-            if certificate is not None:
-                out.append(Check("synthesis_certificate", bool(certificate["certified"]), certificate["statement"],
-                                 model=name))  # fmt: skip
-    return out
 
 
 def _worst_cases(problem: Problem, control, source: str, say: Callable[[str], None], engine: Engine):

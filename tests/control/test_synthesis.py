@@ -15,6 +15,7 @@ import studio
 from studio.control.certificates import scenario_bound
 from studio.errors import ProblemError
 from studio.uncertainty.scenarios import SCENARIOS, VALIDATION, draw
+from tests.control.independent import check, sampled
 
 TS = 0.1
 # a narrower search than the default (14 x 2 x 2 candidates and a refinement): the suite stays fast
@@ -98,35 +99,11 @@ CORPUS = {
 
 
 def _sampled(num, den, delay_s=0.0, control_delay=0):
-    """(A, B) ascending q^-1 from python-control's ZOH, the delay's whole samples shifted in."""
-    g = control.c2d(control.tf(num, den), TS, "zoh")
-    nz, dz = np.ravel(g.num[0][0]), np.ravel(g.den[0][0])
-    nz = np.concatenate([np.zeros(dz.size - nz.size), nz])
-    k = int(round(delay_s / TS)) + control_delay
-    assert abs(delay_s / TS - round(delay_s / TS)) < 1e-12, "the corpus keeps delays whole samples"
-    return dz / dz[0], np.concatenate([np.zeros(k), nz / dz[0]])
-
-
-def _at(p, w):
-    return np.polyval(np.asarray(p)[::-1], np.exp(-1j * w * TS))
+    return sampled(num, den, TS, delay_s, control_delay)
 
 
 def _check(A, B, R, S):
-    """Stability from the roots of P and the margins of L on a dense linear grid."""
-    n = max(np.convolve(A, S).size, np.convolve(B, R).size)
-    pad = lambda x: np.pad(x, (0, n - x.size))  # noqa: E731
-    P = pad(np.convolve(A, S)) + pad(np.convolve(B, R))
-    rho = float(np.max(np.abs(np.roots(np.trim_zeros(P, "b"))))) if np.count_nonzero(P) > 1 else 0.0
-    w = np.linspace(1e-4, np.pi / TS, 40_001)
-    G, K = _at(B, w) / _at(A, w), _at(R, w) / _at(S, w)
-    L = G * K
-    dm = float(np.min(np.abs(1 + L)))
-    mag = np.abs(L) - 1
-    cross = np.nonzero(np.signbit(mag[:-1]) != np.signbit(mag[1:]))[0]
-    delays = [((np.angle(L[i]) + np.pi) % (2 * np.pi)) / w[i] for i in cross]
-    tau = min(delays) if delays else math.inf
-    sup = float(20 * np.log10(np.max(np.abs(K / (1 + L)))))
-    return rho, dm, tau, sup
+    return check(A, B, R, S, TS)
 
 
 def _meets(A, B, d, goals, where):

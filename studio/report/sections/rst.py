@@ -8,6 +8,7 @@ import numpy as np
 
 from studio.model.rules import goal_met
 from studio.report.document import Figure, Math, Rich, Section, Table, fmt, poly_str
+from studio.report.sections.reduced import reduction_part
 
 
 def rst_section(results) -> Section:
@@ -44,7 +45,10 @@ def rst_section(results) -> Section:
         )
     )
     for name, d in c.designs.items():
-        s.subsections.append(_design(name, d, tg))
+        sub = _design(name, d, tg)
+        if d.reduction is not None:
+            reduction_part(sub, d, c.designs[d.reduction.from_design])
+        s.subsections.append(sub)
     return s
 
 

@@ -1,0 +1,202 @@
+"""One order of a controller reduction: the GA, IPOPT, and the exact choice among them and the starts."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from studio.control.reduce_baselines import baselines
+from studio.control.reduce_ipopt import refine_controller
+from studio.control.reduce_rst import Fitness, Structure, Task, Verdict, equation_error_start, verify
+from studio.reduction.ga import run_ga
+
+
+@dataclass(frozen=True)
+class Search:
+    """The reduced controller of one order, and how it was found."""
+
+    order: int
+    R: np.ndarray
+    S: np.ndarray
+    criterion_value: float
+    verdict: Verdict
+    source: str  # ga, ipopt, or the baseline it fell back to
+    generations: int
+    evaluations: int
+    ipopt_iterations: int
+    ipopt_status: str | None
+    seconds: float
+
+
+def search_order(task: Task, structure: Structure, starts: dict[str, np.ndarray], rng: np.random.Generator) -> Search:
+    """The GA from ``starts`` (name -> free coefficients, e.g. the baselines), then IPOPT; the best
+    controller that meets ``keep`` exactly among the GA's, IPOPT's and the starts (the least
+    criterion where none does)."""
+    t0 = time.perf_counter()
+    scale = _scale(starts, structure.size)
+    fitness = Fitness(task, structure, scale)
+    seeds = np.array([c / scale for c in starts.values()])
+    centre = seeds[0]
+    half = 1.5 * np.maximum(np.ptp(seeds, axis=0), 1.0)
+    ga = run_ga(fitness, (centre - half, centre + half), task.ga, rng, initial_population=seeds)
+    candidates = {"ga": ga.best * scale, **starts}
+    iterations, status = 0, None
+    if task.refine:
+        refined, iterations, status = refine_controller(task, structure, ga.best, scale)
+        candidates = {"ipopt": refined, **candidates}
+    best = _best(task, structure, candidates, ga.best * scale)
+    R, S, source, verdict = best
+    return Search(
+        order=structure.order,
+        R=R,
+        S=S,
+        criterion_value=task.criterion_value(R, S),
+        verdict=verdict,
+        source=source,
+        generations=ga.generations,
+        evaluations=ga.evaluations,
+        ipopt_iterations=iterations,
+        ipopt_status=status,
+        seconds=time.perf_counter() - t0,
+    )
+
+
+def _scale(starts: dict[str, np.ndarray], size: int) -> np.ndarray:
+    """Per coefficient, the largest magnitude among the starts (at least a tenth of their mean)."""
+    C = np.abs(np.array(list(starts.values()))).reshape(-1, size)
+    big = C.max(axis=0)
+    return np.maximum(big, 0.1 * max(float(big.mean()), 1e-300))
+
+
+def _best(task: Task, structure: Structure, candidates: dict, ga_point: np.ndarray):
+    """The candidate of least criterion that meets ``keep`` (checked exactly, in the order of the
+    criterion, so that only the winner and those before it are analysed); a refined point that
+    misses ``keep`` is pulled back towards the GA's by halving. None meets it: the least criterion."""
+    ranked = sorted(
+        ((task.criterion_value(*structure.controller(c)), name, c) for name, c in candidates.items()),
+        key=lambda item: item[0],
+    )
+    first = None
+    for _, name, c in ranked:
+        R, S = structure.controller(c)
+        verdict = verify(task, R, S)
+        if not verdict.meets and name == "ipopt":
+            for t in (0.5, 0.25, 0.125, 0.0625):
+                R, S = structure.controller(ga_point + t * (c - ga_point))
+                verdict = verify(task, R, S)
+                if verdict.meets:
+                    break
+        if verdict.meets:
+            return R, S, name, verdict
+        first = first or (R, S, name, verdict)
+    assert first is not None
+    return first
+
+
+@dataclass(frozen=True)
+class ReductionOutcome:
+    """The chosen reduced controller, every order tried, and the baselines at the chosen order."""
+
+    chosen: Search
+    orders: tuple[Search, ...]
+    baselines: dict  # name -> {"criterion_value", "meets_keep", "margins"} or {"note"}
+    full_degree: int
+    full_criterion: dict  # the full controller's own verdict (entry) on the keep models
+    notes: tuple[str, ...]
+    seconds: float
+
+
+def reduce_rst(task: Task, order: int | str, rng: np.random.Generator) -> ReductionOutcome:
+    """The reduced controller of ``order``, or for ``"auto"`` the least order that meets ``keep``.
+
+    The search descends one degree at a time from the full controller: each order starts from
+    the equation-error fit, the full controller's baselines (so that none of them, where it meets
+    ``keep``, is closer than the result) and the baselines of the order above's controller, so that
+    every step starts next to a loop that meets ``keep``. ``auto`` goes down to
+    max(1, deg H_R, deg H_S) and stops at the first order that misses ``keep`` (said in the notes);
+    a fixed order is reached whatever the orders above it met, and a miss of ``keep`` said.
+    """
+    t0 = time.perf_counter()
+    full_degree = max(task.R.size, task.S.size) - 1
+    lowest = max(1, task.H_R.size - 1, task.H_S.size - 1)
+    if order != "auto":
+        assert isinstance(order, int)
+        if order < lowest:
+            raise ValueError(f"order {order} is below the fixed parts' degree {lowest} (H_R, H_S are kept exactly)")
+    bottom = order if isinstance(order, int) else lowest
+    notes: list[str] = []
+    searches: list[Search] = []
+    R, S = task.R, task.S
+    for k in range(full_degree - 1, bottom - 1, -1):
+        structure = Structure(k, task.H_R, task.H_S)
+        starts = {"equation_error": equation_error_start(task, structure)}
+        starts.update(_available(baselines(task, structure)))  # of the full controller: never beaten by them
+        if searches:
+            above = _available(baselines(task, structure, R, S))
+            starts.update({f"{name} of order {k + 1}": c for name, c in above.items()})
+        found = search_order(task, structure, starts, rng)
+        searches.append(found)
+        if order == "auto" and not _acceptable(task, found):
+            notes.append(f"order {k} {_missed(task, found)}: the descent stops there")
+            break
+        R, S = found.R, found.S
+    met = [s for s in searches if _acceptable(task, s)]
+    if order == "auto":
+        if met:
+            chosen = met[-1]
+        else:
+            chosen = Search(full_degree, task.R, task.S, 0.0, verify(task, task.R, task.S), "full", 0, 0, 0, None, 0.0)
+            notes.append(f"no order below {full_degree} meets keep (and the budget): the full controller is kept")
+    else:
+        chosen = searches[-1]
+        if not chosen.verdict.meets:
+            notes.append(f"the controller of order {order} does not meet keep on every model")
+    table = _baseline_table(task, Structure(chosen.order, task.H_R, task.H_S)) if chosen.source != "full" else {}
+    return ReductionOutcome(
+        chosen=chosen,
+        orders=tuple(searches),
+        baselines=table,
+        full_degree=full_degree,
+        full_criterion=verify(task, task.R, task.S).entry(),
+        notes=tuple(notes),
+        seconds=time.perf_counter() - t0,
+    )
+
+
+def _available(found: dict) -> dict:
+    return {name: c for name, c in found.items() if not isinstance(c, str)}
+
+
+def _acceptable(task: Task, found: Search) -> bool:
+    """Whether an order meets ``keep`` (and is within the criterion budget, if any)."""
+    return found.verdict.meets and (task.budget is None or found.criterion_value <= task.budget)
+
+
+def _missed(task: Task, found: Search) -> str:
+    if not found.verdict.meets:
+        unstable = ", ".join(name for name, a in found.verdict.analyses.items() if not a.stable)
+        return f"misses keep ({'unstable on ' + unstable if unstable else 'a margin'})"
+    return f"is outside the criterion budget ({found.criterion_value:.4g} > {task.budget:.4g})"
+
+
+def _baseline_table(task: Task, structure: Structure) -> dict:
+    """Each baseline of the full controller at this order: its criterion and exact margins on
+    every model (or why it is not available)."""
+    table = {}
+    for name, c in baselines(task, structure).items():
+        if isinstance(c, str):
+            table[name] = {"available": False, "note": c}
+            continue
+        R, S = structure.controller(c)
+        verdict = verify(task, R, S)
+        table[name] = {
+            "available": True,
+            "R": R,
+            "S": S,
+            "criterion_value": task.criterion_value(R, S),
+            "meets_keep": verdict.meets,
+            "margins": verdict.entry(),
+        }
+    return table

@@ -1,0 +1,58 @@
+"""The ``reduced`` design: another design's R, S brought to a lower degree (issue 26)."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import ConfigDict, Field, field_validator
+
+from studio.problem.reduction import GASettings
+from studio.problem.types import Positive, Strict
+
+# a small GA by default: a controller has a handful of free coefficients, and IPOPT finishes
+CONTROLLER_GA = GASettings(population=60, generations=60, elite=3, stall_generations=15, function_tolerance=1e-6)
+
+
+class KeepSpec(Strict):
+    """Hard constraints on every model of ``robust_over``: the reduced loop is stable with these margins."""
+
+    modulus_margin: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 0.5
+    delay_margin: Positive | None = None  # s; default one sampling period
+
+
+class ReducedDesign(Strict):
+    """R and S of the design ``from`` reduced to degree ``order`` (their fixed parts kept exactly)
+    by the GA then IPOPT, on the distance between the full and the reduced closed loops."""
+
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, populate_by_name=True)
+
+    type: Literal["reduced"]
+    from_design: str = Field(alias="from")
+    order: int | Literal["auto"] = "auto"
+    # output matching by default: measured on the corpus of tests/control/test_controller_reduction.py, it
+    # keeps the loop close at every order, where input matching (Sup, the controller's own gain at high
+    # frequency) often has no nearby reduced controller that keeps the margins
+    criterion: Literal["input_matching", "output_matching"] = "output_matching"
+    norm: Literal["h2", "hinf"] = "h2"
+    model: str | None = None  # the model the criterion is measured on; default the ``from`` design's model
+    keep: KeepSpec = KeepSpec()
+    criterion_budget: Positive | None = None  # with order auto: the least order within it (relative criterion)
+    robust_over: list[str] | None = Field(None, min_length=1, max_length=20)  # default: the ROM (if any) and the HOM
+    scenarios: int = Field(20, ge=1, le=1000)  # of the problem's, where robust_over names uncertainty
+    ga: GASettings = CONTROLLER_GA
+    refine: bool = True  # IPOPT after the GA
+    grid_points: int = Field(300, ge=20, le=5000)
+
+    @field_validator("order")
+    @classmethod
+    def _positive_order(cls, order: int | str) -> int | str:
+        if isinstance(order, int) and not 1 <= order <= 60:
+            raise ValueError(f"order must be between 1 and 60 or 'auto', got {order}")
+        return order
+
+    @field_validator("robust_over")
+    @classmethod
+    def _unique(cls, models: list[str] | None) -> list[str] | None:
+        if models is not None and len(set(models)) != len(models):
+            raise ValueError(f"robust_over names a model twice: {models}")
+        return models

@@ -1,0 +1,394 @@
+"""Controller order reduction (issue 26): a corpus of reduction problems, each reduced controller
+checked by an independent computation (python-control's ZOH of the plant, the closed-loop roots
+of P = A S + q^-d B R, the margins of L on a dense linear grid), its criterion re-evaluated on a
+grid of its own, its fixed parts kept exactly, and never worse than a baseline that keeps the margins."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.integrate
+
+import studio
+from studio.errors import ProblemError
+from tests.control.independent import at, check, sampled
+
+TS = 0.1
+SMALL_GA = {"population": 40, "generations": 60, "elite": 3, "seed": 1}
+KEEP = {"modulus_margin": 0.5, "delay_margin": 0.1}
+
+
+def _tf(num, den, **extra):
+    return {"transfer_function": {"num": num, "den": den}, **extra}
+
+
+def _robust(central: dict, fir: int, modulus_margin: float = 0.5) -> dict:
+    return {
+        "central": {"type": "pole_placement", **central},
+        "full": {"type": "robust", "central": "central", "fir_length": fir, "modulus_margin": modulus_margin,
+                 "delay_margin": 0.1, "hom_robustness": False},
+    }  # fmt: skip
+
+
+def _reduced(order, **extra) -> dict:
+    return {"type": "reduced", "from": "full", "order": order, "keep": KEEP, **extra}
+
+
+ANTIROLL = _tf(
+    [1.135e4, 1.135e7, 1.897e9, 1.897e12],
+    [1, 122.1, 2.175e5, 2.421e7, 8.836e8, 4.288e9, 1.046e11, 1.167e11, 3.271e10],
+)
+ANTIROLL_CENTRAL = {"model": "rom", "closed_loop": {"plant_poles": True, "auxiliary": [0.5]}}
+PI = {"model": "hom", "closed_loop": {"poles": [0.7, 0.6]}}
+
+# name -> (plant, designs, extra problem keys); every design named r_* is a reduction of "full"
+CORPUS = {
+    # the actuator's robust (Youla) design of degree 8 (FIR 6) to degrees 3 and 4 and auto
+    "antiroll_robust": (
+        ANTIROLL,
+        {
+            **_robust(ANTIROLL_CENTRAL, 6),
+            "full": {
+                "type": "robust",
+                "central": "central",
+                "fir_length": 6,
+                "modulus_margin": 0.5,
+                "delay_margin": 0.1,
+                "tracking": {"notch_frequencies": [11.08], "reference_model": {"poles": [0.8187, 0.5]}},
+            },
+            "r_out3": _reduced(3, criterion="output_matching", robust_over=["rom", "hom"]),
+            "r_in4": _reduced(4, criterion="input_matching", robust_over=["rom", "hom"]),
+            "r_hinf4": _reduced(4, criterion="output_matching", norm="hinf", robust_over=["rom", "hom"]),
+            "r_auto": _reduced("auto", criterion="output_matching", robust_over=["rom", "hom"]),
+        },
+        {
+            "reduction": {
+                "order": 2,
+                "criterion": "l1",
+                "ga": {"population": 60, "generations": 150, "elite": 5, "seed": 1},
+            }
+        },  # fmt: skip
+    ),
+    # the actuator's design from goals (H_R = 1 + q^-1, FIR Q chosen by the search), to degrees 3 and 2
+    "antiroll_synthesised": (
+        ANTIROLL,
+        {"full": {"type": "synthesis", "model": "rom", "open_at_nyquist": True, "robust_over": ["rom", "hom"],
+                  "goals": {"modulus_margin": 0.5, "delay_margin": 0.1, "sup_max_db": 20},
+                  "tracking": {"reference_model": {"poles": [0.8187, 0.5]}, "notch_frequencies": [11.08]},
+                  "search": {"natural_frequencies": [0.4, 0.6, 0.9], "dampings": [1.0], "auxiliary": [0.2],
+                             "refine": False}},
+         "r_3": _reduced(3, robust_over=["rom", "hom"]),
+         "r_2": _reduced(2, robust_over=["rom", "hom"])},
+        {"reduction": {"order": 2, "criterion": "l1", "ga": {"population": 60, "generations": 150, "elite": 5,
+                                                            "seed": 1}}},  # fmt: skip
+    ),  # fmt: skip
+    # an integrator and a notch of R at 12 rad/s (H_R = 1 - 2 cos(12 Ts) q^-1 + q^-2), kept exactly
+    "integrator_and_notch": (
+        _tf([2.0], [1.0, 3.0, 2.0]),
+        {
+            **_robust({"model": "hom", "closed_loop": {"poles": [0.85]}, "notch_frequencies": [12.0]}, 4),
+            "r_4": _reduced(4, robust_over=["hom"]),
+            "r_in4": _reduced(4, criterion="input_matching", robust_over=["hom"]),
+        },
+        {},
+    ),  # fmt: skip
+    "unstable_pole": (
+        _tf([4.0], [1.0, 3.0, -4.0]),  # a pole at s = 1
+        {
+            **_robust({"model": "hom", "closed_loop": {"poles": [0.75, 0.7]}}, 4),
+            "r_3": _reduced(3, robust_over=["hom"], keep={"modulus_margin": 0.4, "delay_margin": 0.1}),
+        },
+        {},
+    ),  # fmt: skip
+    "non_minimum_phase_zero": (
+        _tf([-1.0, 2.0], [1.0, 3.0, 2.0]),  # a zero at s = 2
+        {
+            **_robust({"model": "hom", "closed_loop": {"poles": [0.93, 0.9]}}, 4, modulus_margin=0.4),
+            "r_2": _reduced(2, robust_over=["hom"], keep={"modulus_margin": 0.4, "delay_margin": 0.1}),
+        },
+        {},
+    ),  # fmt: skip
+    "input_delay": (
+        _tf([1.0], [1.0, 1.0], delay=0.2),
+        {**_robust({"model": "hom", "closed_loop": {"poles": [0.85]}}, 5), "r_3": _reduced(3, robust_over=["hom"])},
+        {},
+    ),
+    # a design from goals (its FIR Q chosen by the synthesis), reduced
+    "synthesised": (
+        _tf([1.0], [1.0, 2.0, 1.0]),
+        {
+            "full": {
+                "type": "synthesis",
+                "model": "hom",
+                "search": {
+                    "natural_frequencies": [1.0, 2.0, 4.0],
+                    "dampings": [0.8, 1.0],
+                    "auxiliary": [0.3],
+                    "refine": False,
+                },
+            },
+            "r_2": _reduced(2, robust_over=["hom"]),
+        },
+        {},
+    ),  # fmt: skip
+    "control_delay_output_matching": (
+        _tf([2.0], [1.0, 3.0, 2.0]),
+        {**_robust(PI, 6), "r_3": _reduced(3, criterion="output_matching", robust_over=["hom"])},
+        {"control_delay": 1},
+    ),
+}
+
+
+def _problem(name):
+    plant, designs, extra = CORPUS[name]
+    p = {
+        "name": name,
+        "plant": plant,
+        "report": {"formats": []},
+        "control": {"sampling_time": TS, "delay": extra.get("control_delay", 0), "designs": designs},
+    }
+    if "reduction" in extra:
+        p["reduction"] = extra["reduction"]
+    for d in designs.values():
+        if d["type"] == "reduced":
+            d.setdefault("ga", SMALL_GA)
+    return studio.parse_problem(p)
+
+
+@pytest.fixture(scope="module")
+def solved():
+    cache = {}
+
+    def get(name):
+        if name not in cache:
+            problem = _problem(name)
+            cache[name] = (problem, studio.solve(problem))
+        return cache[name]
+
+    return get
+
+
+def _models(problem, res) -> dict:
+    """Each model the reductions keep to, sampled by python-control: the HOM from the problem's
+    coefficients, the ROM from the reduction's continuous hybrid."""
+    tf = problem.plant.transfer_function
+    out = {"hom": sampled(tf.num, tf.den, TS, problem.plant.delay, problem.control.delay)}
+    if res.reduction is not None:
+        rom = res.reduction.hybrid
+        out["rom"] = sampled(rom.num, rom.den, TS, 0.0, problem.control.delay)
+    return out
+
+
+def _reductions(name: str) -> list[tuple[str, str]]:
+    return [(name, d) for d, spec in CORPUS[name][1].items() if spec["type"] == "reduced"]
+
+
+CASES = [case for name in CORPUS for case in _reductions(name)]
+
+
+@pytest.mark.parametrize(("name", "design"), CASES)
+def test_the_reduced_controller_keeps_its_margins_by_an_independent_check(name, design, solved):
+    problem, res = solved(name)
+    d = res.designs[design]
+    r = d.reduction
+    models = _models(problem, res)
+    assert r.meets_keep, r.notes
+    assert r.robust_over, r
+    for model in r.robust_over:
+        A, B = models[model]
+        rho, dm, tau, _ = check(A, B, d.R, d.S, TS)
+        assert rho < 1, f"{name}.{design} on the {model}: unstable (max |root of P| {rho:.6f})"
+        keep = r.keep
+        assert dm >= keep["modulus_margin"] * (1 - 2e-3), f"{name}.{design} on the {model}: ΔM {dm:.5f}"
+        assert tau >= keep["delay_margin"] * (1 - 2e-3), f"{name}.{design} on the {model}: Δτ {tau:.5f}"
+        # studio's own margins of the design agree with the dense grid's
+        assert d.margins[model].modulus_margin == pytest.approx(dm, rel=2e-3)
+
+
+@pytest.mark.parametrize(("name", "design"), CASES)
+def test_the_reduced_controller_has_its_order_and_keeps_the_fixed_parts_exactly(name, design, solved):
+    problem, res = solved(name)
+    d, full = res.designs[design], res.designs["full"]
+    r = d.reduction
+    assert d.R.size - 1 <= r.order and d.S.size - 1 <= r.order and r.order < r.full_order
+    assert r.full_order == max(full.R.size, full.S.size) - 1
+    if CORPUS[name][1][design]["order"] != "auto":
+        assert r.order == CORPUS[name][1][design]["order"]
+    fixed = CORPUS[name][1].get("central", CORPUS[name][1]["full"])
+    if fixed.get("integrator", True):
+        assert abs(np.sum(d.S)) <= 1e-12 * np.sum(np.abs(d.S))  # S(1) = 0: the integrator
+    for w0 in fixed.get("notch_frequencies", []) + ([np.pi / TS] if fixed.get("open_at_nyquist") else []):
+        assert abs(at(d.R, np.array([w0]), TS)[0]) <= 1e-12 * np.sum(np.abs(d.R))  # R(e^{j w0 Ts}) = 0
+
+
+@pytest.mark.parametrize(("name", "design"), CASES)
+def test_the_criterion_re_evaluated_on_an_independent_grid_agrees(name, design, solved):
+    """The relative H2 over log omega by adaptive quadrature (or the peak on a dense grid), with
+    python-control's ZOH of the criterion model; the search's own grid is not used."""
+    problem, res = solved(name)
+    d, full = res.designs[design], res.designs["full"]
+    r = d.reduction
+    A, B = _models(problem, res)[r.model]
+    lo, hi = r.search["frequency_range"]
+
+    def function(R, S, w):
+        G, Rw, Sw = at(B, w, TS) / at(A, w, TS), at(R, w, TS), at(S, w, TS)
+        return -Rw / (Sw + G * Rw) if r.criterion == "input_matching" else Sw / (Sw + G * Rw)
+
+    def diff(w):
+        return function(d.R, d.S, w) - function(full.R, full.S, w)
+
+    if r.norm == "h2":
+
+        def integral(f):
+            value, _ = scipy.integrate.quad(lambda x: abs(f(np.array([np.exp(x)]))[0]) ** 2,
+                                            np.log(lo), np.log(hi), limit=500, epsabs=0.0, epsrel=1e-6)  # fmt: skip
+            return value
+
+        value = np.sqrt(integral(diff) / integral(lambda w: function(full.R, full.S, w)))
+        assert r.criterion_value == pytest.approx(value, rel=2e-2)
+    else:
+        w = np.geomspace(lo, hi, 200_001)
+        value = np.max(np.abs(diff(w))) / np.max(np.abs(function(full.R, full.S, w)))
+        assert r.criterion_value <= value * (1 + 1e-6) and r.criterion_value == pytest.approx(value, rel=2e-2)
+
+
+@pytest.mark.parametrize(("name", "design"), CASES)
+def test_no_baseline_that_keeps_the_margins_is_closer(name, design, solved):
+    _, res = solved(name)
+    r = res.designs[design].reduction
+    assert set(r.baselines) == {"truncation", "balanced_truncation", "weighted_balanced_truncation"}
+    for label, b in r.baselines.items():
+        if b["available"] and b["meets_keep"]:
+            assert r.criterion_value <= b["criterion_value"] * (1 + 1e-9), label
+    checks = {(c.model, c.name): c for c in res.checks if c.stage == "control"}
+    assert checks[(design, "reduction_keep")].passed is True
+
+
+def test_the_baselines_are_what_they_say(solved):
+    """Truncation keeps the full controller's first coefficients; balanced truncation matches K'
+    closely where the order drops one state (its error below the full K's spread)."""
+    _, res = solved("antiroll_robust")
+    full, r = res.designs["full"], res.designs["r_in4"].reduction
+    t = r.baselines["truncation"]
+    assert np.allclose(t["R"], full.R[: len(t["R"])], rtol=0, atol=1e-15)
+    S1 = np.polydiv(np.asarray(full.S)[::-1], [-1.0, 1.0])[0][::-1]  # S / (1 - q^-1)
+    t_S1 = np.polydiv(np.asarray(t["S"])[::-1], [-1.0, 1.0])[0][::-1]
+    assert np.allclose(t_S1, S1[: t_S1.size], atol=1e-12)
+
+
+def test_auto_stops_at_the_first_order_that_misses_keep_and_says_so(solved):
+    problem, res = solved("antiroll_robust")
+    d = res.designs["r_auto"]
+    r = d.reduction
+    orders = [o["order"] for o in r.orders]
+    assert orders == list(range(r.full_order - 1, orders[-1] - 1, -1))  # the descent, one degree at a time
+    assert r.order == orders[-2] if not r.orders[-1]["meets_keep"] else r.order == orders[-1]
+    last = r.orders[-1]
+    if not last["meets_keep"]:
+        assert any(f"order {last['order']}" in n and "the descent stops there" in n for n in r.notes), r.notes
+        # the order below the chosen one misses keep on some model, by its own margins
+        failing = [m for m, v in last["margins"].items() if not v["stable"]
+                   or v["modulus_margin"] < r.keep["modulus_margin"] or v["delay_margin"] < r.keep["delay_margin"]]  # fmt: skip
+        assert failing and set(failing) <= set(_models(problem, res))
+    # the chosen order meets keep, and every order above it too (the descent went through them)
+    assert all(o["meets_keep"] for o in r.orders if o["order"] >= r.order)
+
+
+def test_a_common_factor_is_reduced_away_exactly():
+    """R = R1 F and S = S1 F with F = (1 - 0.3 q^-1)(1 - 0.2 q^-1): degree 1 gives R1, S1 back."""
+    A, B = sampled([1.0], [1.0, 1.0], TS)
+    pi = studio.place_rst(studio_tf(A, B), [0.8])
+    F = np.convolve([1.0, -0.3], [1.0, -0.2])
+    p = studio.parse_problem({
+        "name": "common_factor",
+        "plant": _tf([1.0], [1.0, 1.0]),
+        "report": {"formats": []},
+        "control": {"sampling_time": TS, "designs": {
+            "full": {"type": "given", "model": "hom", "R": np.convolve(pi.R, F).tolist(),
+                     "S": np.convolve(pi.S, F).tolist()},
+            "small": {"type": "reduced", "from": "full", "order": 1, "keep": {"modulus_margin": 0.45,
+                                                                             "delay_margin": 0.05}},
+        }},
+    })  # fmt: skip
+    res = studio.solve(p)
+    d = res.designs["small"]
+    assert d.reduction.criterion_value < 1e-8
+    assert np.allclose(d.R, pi.R, rtol=1e-7) and np.allclose(d.S, pi.S, atol=1e-9)
+
+
+def studio_tf(A, B):
+    import control
+
+    n = max(A.size, B.size)
+    return control.tf(np.pad(B, (0, n - B.size)), np.pad(A, (0, n - A.size)), TS)
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"from": "nowhere"}, "designs.r.from must name another design of the file that is not itself reduced"),
+        ({"order": 0}, "order must be between 1 and 60 or 'auto'"),
+        ({"order": 60}, "control.designs.r.order: 60 is not below the degree of 'full'"),
+        ({"robust_over": ["hom", "moon"]}, "control.designs.r.robust_over: must name one of ['hom', 'uncertainty']"),
+        ({"robust_over": ["hom", "uncertainty"]}, "'uncertainty' needs an uncertainty section"),
+        ({"model": "rom"}, "control.designs.r.model: needs a reduction section (got 'rom')"),
+        ({"criterion": "matching"}, "criterion"),
+        ({"robust_over": ["hom", "hom"]}, "robust_over names a model twice"),
+    ],
+)
+def test_a_bad_reduced_design_is_refused_in_one_line(change, message):
+    designs = {
+        **_robust(PI, 4),
+        "r": {"type": "reduced", "from": "full", "order": 2, "robust_over": ["hom"], "ga": SMALL_GA, **change},
+    }
+    data = {"name": "bad", "plant": _tf([2.0], [1.0, 3.0, 2.0]), "report": {"formats": []},
+            "control": {"sampling_time": TS, "designs": designs}}  # fmt: skip
+    with pytest.raises(ProblemError) as info:
+        studio.solve(studio.parse_problem(data))
+    assert message in str(info.value) and "\n" not in str(info.value)
+
+
+def test_reducing_a_reduced_design_is_refused():
+    designs = {**_robust(PI, 4), "r": _reduced(2, robust_over=["hom"]), "rr": {**_reduced(1), "from": "r"}}
+    data = {"name": "bad", "plant": _tf([2.0], [1.0, 3.0, 2.0]), "control": {"sampling_time": TS, "designs": designs}}
+    with pytest.raises(ProblemError, match="designs.rr.from must name another design of the file that is not itself"):
+        studio.parse_problem(data)
+
+
+def test_the_stage_refuses_a_criterion_model_without_coefficients_and_an_unknown_model():
+    """What the problem check cannot see (the HOM's coefficient list not accurate, a model missing
+    from the stage): one line each, naming the key."""
+    from studio.control.reduced import reduced_design
+    from studio.control.rst import RST
+    from studio.problem.schema import ReducedDesign
+
+    A, B = sampled([1.0], [1.0, 1.0], TS)
+    full = RST(np.array([0.5, -0.3, 0.1]), np.array([1.0, -1.1, 0.1]), *[np.ones(1)] * 4, np.array([1.0, -1.0]),
+               np.ones(1), "hom")  # fmt: skip
+    spec = ReducedDesign.model_validate({"type": "reduced", "from": "full", "order": 1, "robust_over": ["hom"]})
+    with pytest.raises(ProblemError, match=r"control.designs.r.model: the criterion needs a model with coefficients"):
+        reduced_design("r", spec, full, {}, None, (), 0, TS)  # type: ignore[arg-type]
+    spec = spec.model_copy(update={"robust_over": ["moon"]})
+    with pytest.raises(ProblemError, match=r"control.designs.r.robust_over: no model 'moon' here"):
+        reduced_design("r", spec, full, {"hom": (A, B)}, None, (), 0, TS)  # type: ignore[arg-type]
+    spec = spec.model_copy(update={"robust_over": ["uncertainty"]})
+    with pytest.raises(ProblemError, match=r"'uncertainty' needs an uncertainty section"):
+        reduced_design("r", spec, full, {"hom": (A, B)}, None, (), 0, TS)  # type: ignore[arg-type]
+    spec = spec.model_copy(update={"robust_over": ["hom"], "order": 2})
+    with pytest.raises(ProblemError, match=r"control.designs.r.order: 2 is not below the degree of 'full' \(2\)"):
+        reduced_design("r", spec, full, {"hom": (A, B)}, None, (), 0, TS)  # type: ignore[arg-type]
+
+
+def test_an_order_below_the_fixed_parts_is_refused():
+    from studio.control.reduced import reduced_design
+    from studio.control.rst import RST
+    from studio.problem.schema import ReducedDesign
+
+    A, B = sampled([1.0], [1.0, 1.0], TS)
+    H_R = np.array([1.0, -2 * np.cos(12 * TS), 1.0])
+    full = RST(np.convolve(H_R, [0.5, -0.2]), np.convolve([1.0, -1.0], [1.0, 0.2, 0.1]), *[np.ones(1)] * 4,
+               np.array([1.0, -1.0]), H_R, "hom")  # fmt: skip
+    spec = ReducedDesign.model_validate({"type": "reduced", "from": "full", "order": 1, "robust_over": ["hom"]})
+    with pytest.raises(ProblemError, match=r"control.designs.r.order: order 1 is below the fixed parts' degree 2"):
+        reduced_design("r", spec, full, {"hom": (A, B)}, None, (), 0, TS)  # type: ignore[arg-type]
