@@ -34,12 +34,9 @@ def refine_controller(
     Rre, Rim = _linear(M_R, c[: structure.r_free])
     Sre, Sim = _linear(M_S, c[structure.r_free :])
     Sre, Sim = Sre + ca.DM(S0.real), Sim + ca.DM(S0.imag)
-    full = task.full_function()
+    full = task.full
     reference = float(task._norm(full[None, :])[0])
-    G = (
-        ca.DM(task.target.response(task.w, task.sampling_time, task.delay).real),
-        ca.DM(task.target.response(task.w, task.sampling_time, task.delay).imag),
-    )
+    G = ca.DM(task.target_response.real), ca.DM(task.target_response.imag)
     gap = _gap_squared(task.criterion, G, Rre, Rim, Sre, Sim, full) / reference**2
     constraints = []
     c0 = start * scale

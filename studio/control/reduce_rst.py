@@ -25,6 +25,7 @@ so stability is kept along the way; the end point is checked exactly all the sam
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -169,12 +170,19 @@ class Task:
         t[:-1] += np.diff(w) / 2
         return t / t.sum()
 
-    def full_function(self) -> np.ndarray:
+    @cached_property
+    def target_response(self) -> np.ndarray:
+        """q^-d G of the criterion model on the grid."""
+        return self.target.response(self.w, self.sampling_time, self.delay)
+
+    @cached_property
+    def full(self) -> np.ndarray:
         """The full loop's Sup or Syp on the criterion model, on the grid."""
         return self.function_of(*self._values(self.R, self.S))
 
     def function_of(self, Rw: np.ndarray, Sw: np.ndarray) -> np.ndarray:
-        den = Sw + self.target.response(self.w, self.sampling_time, self.delay) * Rw
+        """Sup = -R/(S + q^-d G R) or Syp = S/(S + q^-d G R) of R(w), S(w) (rows or one)."""
+        den = Sw + self.target_response * Rw
         return -Rw / den if self.criterion == "input_matching" else Sw / den
 
     def _values(self, R, S) -> tuple[np.ndarray, np.ndarray]:
@@ -183,8 +191,7 @@ class Task:
 
     def distance(self, F: np.ndarray) -> np.ndarray:
         """The criterion of functions F (rows) against the full loop's, relative to its own norm."""
-        full = self.full_function()
-        return self._norm(F - full) / self._norm(full[None, :])
+        return self._norm(F - self.full) / self._norm(self.full[None, :])
 
     def _norm(self, X: np.ndarray) -> np.ndarray:
         X = np.atleast_2d(X)
@@ -277,8 +284,7 @@ def equation_error_start(task: Task, structure: Structure, iterations: int = 10)
     matched to the full loop's F through the linear equation error N - F den, weighted by
     1/|den| of the previous iterate (a start for the GA; the criterion itself is not linear)."""
     M_R, M_S, S0 = structure.matrices(task.w, task.sampling_time)
-    G = task.target.response(task.w, task.sampling_time, task.delay)
-    F = task.full_function()
+    G, F = task.target_response, task.full
     if task.criterion == "input_matching":  # -R - F (S + G R) = 0
         M = np.hstack([-(1 + F * G)[:, None] * M_R, -F[:, None] * M_S])
         rhs = F * S0
@@ -286,7 +292,7 @@ def equation_error_start(task: Task, structure: Structure, iterations: int = 10)
         M = np.hstack([-(F * G)[:, None] * M_R, (1 - F)[:, None] * M_S])
         rhs = -(1 - F) * S0
     root_w = np.sqrt(task.weights)
-    den = task.full_function() * 0 + 1.0
+    den = np.ones(task.w.size, complex)
     c = np.zeros(structure.size)
     for _ in range(iterations):
         scale = root_w / np.maximum(np.abs(den), 1e-300)

@@ -7,10 +7,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from studio.control.reduce_baselines import baselines
+from studio.control.reduce_baselines import baselines, free_part
 from studio.control.reduce_ipopt import refine_controller
-from studio.control.reduce_rst import Fitness, Structure, Task, Verdict, equation_error_start, verify
+from studio.control.reduce_rst import PENALTY, Fitness, Structure, Task, Verdict, equation_error_start, verify
 from studio.reduction.ga import run_ga
+
+RUNNERS_UP = 8  # the GA's best individuals (feasible on the grid) checked exactly where those before them miss keep
 
 
 @dataclass(frozen=True)
@@ -42,6 +44,9 @@ def search_order(task: Task, structure: Structure, starts: dict[str, np.ndarray]
     half = 1.5 * np.maximum(np.ptp(seeds, axis=0), 1.0)
     ga = run_ga(fitness, (centre - half, centre + half), task.ga, rng, initial_population=seeds)
     candidates = {"ga": ga.best * scale, **starts}
+    assert ga.population is not None and ga.scores is not None
+    runners_up = ga.population[1:RUNNERS_UP][ga.scores[1:RUNNERS_UP] < PENALTY]  # feasible on the grid
+    candidates.update({f"ga {i + 2}": g * scale for i, g in enumerate(runners_up)})
     iterations, status = 0, None
     if task.refine:
         refined, iterations, status = refine_controller(task, structure, ga.best, scale)
@@ -109,43 +114,32 @@ class ReductionOutcome:
 
 
 def reduce_rst(task: Task, order: int | str, rng: np.random.Generator) -> ReductionOutcome:
-    """The reduced controller of ``order``, or for ``"auto"`` the least order that meets ``keep``.
+    """The reduced controller of ``order``, or for ``"auto"`` the least order that meets ``keep``
+    (and the criterion budget).
 
-    The search descends one degree at a time from the full controller: each order starts from
-    the equation-error fit, the full controller's baselines (so that none of them, where it meets
-    ``keep``, is closer than the result) and the baselines of the order above's controller, so that
-    every step starts next to a loop that meets ``keep``. ``auto`` goes down to
-    max(1, deg H_R, deg H_S) and stops at the first order that misses ``keep`` (said in the notes);
-    a fixed order is reached whatever the orders above it met, and a miss of ``keep`` said.
+    The search descends one degree at a time from the full controller (:func:`_descend`); for
+    ``auto`` down to max(1, deg H_R, deg H_S), then each order above the least acceptable one that
+    missed is searched again from that controller, padded (:func:`_repaired`): the same loop, so
+    it meets ``keep``, and every order above the one kept is shown meeting it. A fixed order is
+    reached whatever the orders above it met, and a miss of ``keep`` said.
     """
     t0 = time.perf_counter()
     full_degree = max(task.R.size, task.S.size) - 1
     lowest = max(1, task.H_R.size - 1, task.H_S.size - 1)
-    if order != "auto":
-        assert isinstance(order, int)
-        if order < lowest:
-            raise ValueError(f"order {order} is below the fixed parts' degree {lowest} (H_R, H_S are kept exactly)")
-    bottom = order if isinstance(order, int) else lowest
+    if isinstance(order, int) and order < lowest:
+        raise ValueError(f"order {order} is below the fixed parts' degree {lowest} (H_R, H_S are kept exactly)")
     notes: list[str] = []
-    searches: list[Search] = []
-    R, S = task.R, task.S
-    for k in range(full_degree - 1, bottom - 1, -1):
-        structure = Structure(k, task.H_R, task.H_S)
-        starts = {"equation_error": equation_error_start(task, structure)}
-        starts.update(_available(baselines(task, structure)))  # of the full controller: never beaten by them
-        if searches:
-            above = _available(baselines(task, structure, R, S))
-            starts.update({f"{name} of order {k + 1}": c for name, c in above.items()})
-        found = search_order(task, structure, starts, rng)
-        searches.append(found)
-        if order == "auto" and not _acceptable(task, found):
-            notes.append(f"order {k} {_missed(task, found)}: the descent stops there")
-            break
-        R, S = found.R, found.S
-    met = [s for s in searches if _acceptable(task, s)]
+    searches = _descend(task, order if isinstance(order, int) else lowest, rng)
     if order == "auto":
+        met = [s for s in searches if _acceptable(task, s)]
         if met:
             chosen = met[-1]
+            searches = _repaired(task, searches, chosen, rng, notes)
+            below = [s for s in searches if s.order < chosen.order]
+            if below:
+                notes.append(
+                    f"order {below[0].order} {_missed(task, below[0])}: {chosen.order} is the least order kept"
+                )
         else:
             chosen = Search(full_degree, task.R, task.S, 0.0, verify(task, task.R, task.S), "full", 0, 0, 0, None, 0.0)
             notes.append(f"no order below {full_degree} meets keep (and the budget): the full controller is kept")
@@ -163,6 +157,43 @@ def reduce_rst(task: Task, order: int | str, rng: np.random.Generator) -> Reduct
         notes=tuple(notes),
         seconds=time.perf_counter() - t0,
     )
+
+
+def _descend(task: Task, bottom: int, rng: np.random.Generator) -> list[Search]:
+    """Every order from the full degree - 1 down to ``bottom``, each started from the equation-error
+    fit, the full controller's baselines (so that none of them, where it meets ``keep``, is closer
+    than the result) and the baselines of the last controller that met ``keep``."""
+    full_degree = max(task.R.size, task.S.size) - 1
+    searches: list[Search] = []
+    R, S, source = task.R, task.S, full_degree
+    for k in range(full_degree - 1, bottom - 1, -1):
+        structure = Structure(k, task.H_R, task.H_S)
+        starts = {"equation_error": equation_error_start(task, structure)}
+        starts.update(_available(baselines(task, structure)))
+        if source != full_degree:
+            above = _available(baselines(task, structure, R, S))
+            starts.update({f"{name} of order {source}": c for name, c in above.items()})
+        found = search_order(task, structure, starts, rng)
+        searches.append(found)
+        if found.verdict.meets:
+            R, S, source = found.R, found.S, k
+    return searches
+
+
+def _repaired(task: Task, searches: list[Search], kept: Search, rng, notes: list[str]) -> list[Search]:
+    """The orders above ``kept`` that missed ``keep``, searched again from ``kept`` padded."""
+    out = []
+    for found in searches:
+        if found.order > kept.order and not found.verdict.meets:
+            structure = Structure(found.order, task.H_R, task.H_S)
+            start = structure.coefficients(free_part(kept.R, task.H_R), free_part(kept.S, task.H_S))
+            again = search_order(task, structure, {f"order {kept.order}": start}, rng)
+            notes.append(
+                f"order {found.order} missed keep in the descent; searched again from order {kept.order}'s controller"
+            )
+            found = again
+        out.append(found)
+    return out
 
 
 def _available(found: dict) -> dict:

@@ -57,7 +57,7 @@ def reduced_design(
         delay_margin=tau,
         delay=delay,
         sampling_time=sampling_time,
-        w=_grid(full, polynomials[model], delay, sampling_time, design.grid_points),
+        w=_grid(full, polynomials[model], delay, sampling_time, design.grid_points, _modes(models)),
         ga=design.ga,
         refine=design.refine,
         budget=design.criterion_budget,
@@ -115,6 +115,8 @@ def _order_entry(s) -> dict:
     margins = s.verdict.entry()
     return {
         "order": s.order,
+        "R": s.R,
+        "S": s.S,
         "criterion_value": float(s.criterion_value),
         "margins": margins,
         "hom_stable": margins["hom"]["stable"] if "hom" in margins else None,
@@ -128,7 +130,7 @@ def _order_entry(s) -> dict:
 def _keep_models(where, design: ReducedDesign, polynomials, hom, scenarios) -> tuple[LoopModel, ...]:
     models = []
     for m in design.robust_over or (["rom", "hom"] if "rom" in polynomials else ["hom"]):
-        if m == "hom":
+        if m == "hom" and hom is not None:
             models.append(LoopModel("hom", sampled=hom))
         elif m == "uncertainty":
             if not scenarios:
@@ -159,10 +161,18 @@ def _fixed_parts(full: RST) -> tuple[np.ndarray, np.ndarray]:
     return parts[0], parts[1]
 
 
-def _grid(full: RST, plant: tuple[np.ndarray, np.ndarray], delay: int, ts: float, points: int) -> np.ndarray:
-    """The analysis grid of the full loop on the criterion model (densified at its modes)."""
+def _modes(models: tuple[LoopModel, ...]) -> np.ndarray:
+    """The z-plane poles of every model ``keep`` holds on (a lightly damped mode of the HOM the
+    criterion model lacks must be on the grid, or the search would not see |1 + L| dip there)."""
+    poles = [m.sampled.poles if m.sampled is not None else poly.roots_z(m.polynomials[0]) for m in models]  # type: ignore[index]
+    return np.concatenate([np.asarray(p, complex) for p in poles]) if poles else np.empty(0, complex)
+
+
+def _grid(full: RST, plant, delay: int, ts: float, points: int, modes: np.ndarray) -> np.ndarray:
+    """The analysis grid of the full loop on the criterion model, densified at its modes and at
+    those of every model ``keep`` holds on."""
     A, B = plant
     P = poly.add(poly.mul(A, full.S), poly.shift(poly.mul(B, full.R), delay))
-    roots = np.concatenate([poly.roots_z(A), poly.roots_z(full.S), poly.roots_z(P)])
+    roots = np.concatenate([poly.roots_z(A), poly.roots_z(full.S), poly.roots_z(P), modes])
     lowest = lowest_frequency(np.concatenate([roots, poly.roots_z(B), poly.roots_z(full.R)]), ts)
     return frequency_grid(ts, roots, points, lowest)

@@ -47,6 +47,8 @@ class GAResult:
     generations: int
     evaluations: int
     stop_reason: str
+    population: np.ndarray | None = None  # the last generation, best first
+    scores: np.ndarray | None = None
 
 
 def run_ga(
@@ -128,6 +130,8 @@ def run_ga(
         generations=len(best_hist) - 1,
         evaluations=evaluations,
         stop_reason=reason,
+        population=pop,
+        scores=scores,
     )
 
 

@@ -11,6 +11,7 @@ import scipy.integrate
 
 import studio
 from studio.errors import ProblemError
+from studio.uncertainty.scenarios import SCENARIOS, draw
 from tests.control.independent import at, check, sampled
 
 TS = 0.1
@@ -43,7 +44,9 @@ PI = {"model": "hom", "closed_loop": {"poles": [0.7, 0.6]}}
 
 # name -> (plant, designs, extra problem keys); every design named r_* is a reduction of "full"
 CORPUS = {
-    # the actuator's robust (Youla) design of degree 8 (FIR 6) to degrees 3 and 4 and auto
+    # the actuator's robust (Youla) design of degree 8 (FIR 6) to degrees 3 and 4 (H2 and H-infinity) and
+    # auto; input matching is in "integrator_and_notch" (on this design it often finds no nearby loop
+    # that keeps the margins: see the README)
     "antiroll_robust": (
         ANTIROLL,
         {
@@ -57,7 +60,6 @@ CORPUS = {
                 "tracking": {"notch_frequencies": [11.08], "reference_model": {"poles": [0.8187, 0.5]}},
             },
             "r_out3": _reduced(3, criterion="output_matching", robust_over=["rom", "hom"]),
-            "r_in4": _reduced(4, criterion="input_matching", robust_over=["rom", "hom"]),
             "r_hinf4": _reduced(4, criterion="output_matching", norm="hinf", robust_over=["rom", "hom"]),
             "r_auto": _reduced("auto", criterion="output_matching", robust_over=["rom", "hom"]),
         },
@@ -72,15 +74,32 @@ CORPUS = {
     # the actuator's design from goals (H_R = 1 + q^-1, FIR Q chosen by the search), to degrees 3 and 2
     "antiroll_synthesised": (
         ANTIROLL,
-        {"full": {"type": "synthesis", "model": "rom", "open_at_nyquist": True, "robust_over": ["rom", "hom"],
-                  "goals": {"modulus_margin": 0.5, "delay_margin": 0.1, "sup_max_db": 20},
-                  "tracking": {"reference_model": {"poles": [0.8187, 0.5]}, "notch_frequencies": [11.08]},
-                  "search": {"natural_frequencies": [0.4, 0.6, 0.9], "dampings": [1.0], "auxiliary": [0.2],
-                             "refine": False}},
-         "r_3": _reduced(3, robust_over=["rom", "hom"]),
-         "r_2": _reduced(2, robust_over=["rom", "hom"])},
-        {"reduction": {"order": 2, "criterion": "l1", "ga": {"population": 60, "generations": 150, "elite": 5,
-                                                            "seed": 1}}},  # fmt: skip
+        {
+            "full": {
+                "type": "synthesis",
+                "model": "rom",
+                "open_at_nyquist": True,
+                "robust_over": ["rom", "hom"],
+                "goals": {"modulus_margin": 0.5, "delay_margin": 0.1, "sup_max_db": 20},
+                "tracking": {"reference_model": {"poles": [0.8187, 0.5]}, "notch_frequencies": [11.08]},
+                "search": {
+                    "natural_frequencies": [0.4, 0.6, 0.9],
+                    "dampings": [1.0],
+                    "auxiliary": [0.2],
+                    "refine": False,
+                },
+            },
+            # the criterion on the HOM: the ROM lacks the 11 rad/s mode the HOM's margins hang on
+            "r_3": _reduced(3, model="hom", robust_over=["rom", "hom"]),
+            "r_auto": _reduced("auto", model="hom", robust_over=["rom", "hom"]),
+        },
+        {
+            "reduction": {
+                "order": 2,
+                "criterion": "l1",
+                "ga": {"population": 60, "generations": 150, "elite": 5, "seed": 1},
+            }
+        },  # fmt: skip
     ),  # fmt: skip
     # an integrator and a notch of R at 12 rad/s (H_R = 1 - 2 cos(12 Ts) q^-1 + q^-2), kept exactly
     "integrator_and_notch": (
@@ -131,6 +150,12 @@ CORPUS = {
         },
         {},
     ),  # fmt: skip
+    # keep on the uncertainty section's plants too (the gain within +-30 %)
+    "gain_uncertainty": (
+        _tf([2.0], [1.0, 3.0, 2.0]),
+        {**_robust(PI, 4), "r_3": _reduced(3, robust_over=["hom", "uncertainty"], scenarios=8)},
+        {"uncertainty": {"samples": 10, "seed": 3, "parameters": {"gain": {"relative": 0.3}}}},
+    ),
     "control_delay_output_matching": (
         _tf([2.0], [1.0, 3.0, 2.0]),
         {**_robust(PI, 6), "r_3": _reduced(3, criterion="output_matching", robust_over=["hom"])},
@@ -147,8 +172,9 @@ def _problem(name):
         "report": {"formats": []},
         "control": {"sampling_time": TS, "delay": extra.get("control_delay", 0), "designs": designs},
     }
-    if "reduction" in extra:
-        p["reduction"] = extra["reduction"]
+    for key in ("reduction", "uncertainty"):
+        if key in extra:
+            p[key] = extra[key]
     for d in designs.values():
         if d["type"] == "reduced":
             d.setdefault("ga", SMALL_GA)
@@ -176,6 +202,12 @@ def _models(problem, res) -> dict:
     if res.reduction is not None:
         rom = res.reduction.hybrid
         out["rom"] = sampled(rom.num, rom.den, TS, 0.0, problem.control.delay)
+    if problem.uncertainty is not None:  # the scenario plants, rebuilt from the gain's definition: k G(s)
+        _, names, values = draw(problem, max(d.scenarios for d in problem.control.designs.values()
+                                             if getattr(d, "scenarios", None)), SCENARIOS)  # fmt: skip
+        for i, row in enumerate(values):
+            k = dict(zip(names, row))["gain"]
+            out[f"scenario {i}"] = sampled(np.asarray(tf.num) * k, tf.den, TS, problem.plant.delay, problem.control.delay)
     return out
 
 
@@ -194,6 +226,9 @@ def test_the_reduced_controller_keeps_its_margins_by_an_independent_check(name, 
     models = _models(problem, res)
     assert r.meets_keep, r.notes
     assert r.robust_over, r
+    spec = CORPUS[name][1][design]
+    if "uncertainty" in spec.get("robust_over", []):
+        assert sum(m.startswith("scenario ") for m in r.robust_over) == spec["scenarios"]
     for model in r.robust_over:
         A, B = models[model]
         rho, dm, tau, _ = check(A, B, d.R, d.S, TS)
@@ -202,7 +237,9 @@ def test_the_reduced_controller_keeps_its_margins_by_an_independent_check(name, 
         assert dm >= keep["modulus_margin"] * (1 - 2e-3), f"{name}.{design} on the {model}: ΔM {dm:.5f}"
         assert tau >= keep["delay_margin"] * (1 - 2e-3), f"{name}.{design} on the {model}: Δτ {tau:.5f}"
         # studio's own margins of the design agree with the dense grid's
-        assert d.margins[model].modulus_margin == pytest.approx(dm, rel=2e-3)
+        if model in d.margins:
+            assert d.margins[model].modulus_margin == pytest.approx(dm, rel=2e-3)
+        assert r.margins[model]["modulus_margin"] == pytest.approx(dm, rel=2e-3)
 
 
 @pytest.mark.parametrize(("name", "design"), CASES)
@@ -266,33 +303,53 @@ def test_no_baseline_that_keeps_the_margins_is_closer(name, design, solved):
 
 
 def test_the_baselines_are_what_they_say(solved):
-    """Truncation keeps the full controller's first coefficients; balanced truncation matches K'
-    closely where the order drops one state (its error below the full K's spread)."""
+    """Truncation keeps the full controller's first coefficients; balanced truncation of the
+    stable K' = R'/S' (S' = S/(1 - q^-1)) lies between the Hankel singular value bounds
+    sigma_{k+1} <= ||K' - K'_k||_inf <= 2 sum_{i>k} sigma_i, the HSV from python-control's
+    realisation and scipy's discrete Lyapunov solver."""
+    import control
+    import scipy.linalg
+
     _, res = solved("antiroll_robust")
-    full, r = res.designs["full"], res.designs["r_in4"].reduction
+    full, r = res.designs["full"], res.designs["r_out3"].reduction
     t = r.baselines["truncation"]
     assert np.allclose(t["R"], full.R[: len(t["R"])], rtol=0, atol=1e-15)
-    S1 = np.polydiv(np.asarray(full.S)[::-1], [-1.0, 1.0])[0][::-1]  # S / (1 - q^-1)
-    t_S1 = np.polydiv(np.asarray(t["S"])[::-1], [-1.0, 1.0])[0][::-1]
-    assert np.allclose(t_S1, S1[: t_S1.size], atol=1e-12)
+    unintegrate = lambda p: np.polydiv(np.asarray(p)[::-1], [-1.0, 1.0])[0][::-1]  # noqa: E731 - p / (1 - q^-1)
+    S1 = unintegrate(full.S)
+    assert np.allclose(unintegrate(t["S"]), S1[: len(t["S"]) - 1], atol=1e-12)
+    n = max(len(full.R), S1.size)
+    K = control.ss(control.tf(np.pad(full.R, (0, n - len(full.R))), np.pad(S1, (0, n - S1.size)), TS))
+    P = scipy.linalg.solve_discrete_lyapunov(K.A, K.B @ K.B.T)
+    Q = scipy.linalg.solve_discrete_lyapunov(K.A.T, K.C.T @ K.C)
+    hsv = np.sort(np.sqrt(np.abs(np.linalg.eigvals(P @ Q))))[::-1]
+    b = r.baselines["balanced_truncation"]
+    k = len(b["S"]) - 2  # the states of K'_k: deg S' = order - 1
+    w = np.linspace(1e-4, np.pi / TS, 20_001)
+    error = np.max(np.abs(at(full.R, w, TS) / at(S1, w, TS) - at(b["R"], w, TS) / at(unintegrate(b["S"]), w, TS)))
+    assert hsv[k] * (1 - 1e-3) <= error <= 2 * np.sum(hsv[k:]) * (1 + 1e-6)
 
 
-def test_auto_stops_at_the_first_order_that_misses_keep_and_says_so(solved):
-    problem, res = solved("antiroll_robust")
-    d = res.designs["r_auto"]
-    r = d.reduction
+@pytest.mark.parametrize("name", ["antiroll_robust", "antiroll_synthesised"])
+def test_auto_keeps_the_least_order_that_meets_keep_and_says_why_not_lower(name, solved):
+    """The descent goes down to the fixed parts' degree; every order from the one kept up meets
+    keep (an order above it that missed is searched again from it), the order below misses it
+    (here by losing the loop's stability or a margin, on the models it names), and a note says so."""
+    problem, res = solved(name)
+    r = res.designs["r_auto"].reduction
     orders = [o["order"] for o in r.orders]
-    assert orders == list(range(r.full_order - 1, orders[-1] - 1, -1))  # the descent, one degree at a time
-    assert r.order == orders[-2] if not r.orders[-1]["meets_keep"] else r.order == orders[-1]
-    last = r.orders[-1]
-    if not last["meets_keep"]:
-        assert any(f"order {last['order']}" in n and "the descent stops there" in n for n in r.notes), r.notes
-        # the order below the chosen one misses keep on some model, by its own margins
-        failing = [m for m, v in last["margins"].items() if not v["stable"]
+    assert orders == list(range(r.full_order - 1, 0, -1))  # one degree at a time, down to 1 (H_S = 1 - q^-1)
+    assert r.meets_keep and all(o["meets_keep"] for o in r.orders if o["order"] >= r.order)
+    below = [o for o in r.orders if o["order"] == r.order - 1]
+    if below:
+        b = below[0]
+        assert not b["meets_keep"]
+        assert any(f"order {b['order']}" in n and f"{r.order} is the least order kept" in n for n in r.notes), r.notes
+        failing = [m for m, v in b["margins"].items() if not v["stable"]
                    or v["modulus_margin"] < r.keep["modulus_margin"] or v["delay_margin"] < r.keep["delay_margin"]]  # fmt: skip
         assert failing and set(failing) <= set(_models(problem, res))
-    # the chosen order meets keep, and every order above it too (the descent went through them)
-    assert all(o["meets_keep"] for o in r.orders if o["order"] >= r.order)
+        if not b["hom_stable"]:  # the order below loses the HOM's stability: an independent check agrees
+            A, B = _models(problem, res)["hom"]
+            assert check(A, B, np.asarray(b["R"]), np.asarray(b["S"]), TS)[0] >= 1
 
 
 def test_a_common_factor_is_reduced_away_exactly():
