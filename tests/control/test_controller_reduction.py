@@ -207,7 +207,9 @@ def _models(problem, res) -> dict:
                                              if getattr(d, "scenarios", None)), SCENARIOS)  # fmt: skip
         for i, row in enumerate(values):
             k = dict(zip(names, row))["gain"]
-            out[f"scenario {i}"] = sampled(np.asarray(tf.num) * k, tf.den, TS, problem.plant.delay, problem.control.delay)
+            out[f"scenario {i}"] = sampled(
+                np.asarray(tf.num) * k, tf.den, TS, problem.plant.delay, problem.control.delay
+            )
     return out
 
 
