@@ -51,8 +51,7 @@ def search_order(task: Task, structure: Structure, starts: dict[str, np.ndarray]
     if task.refine:
         refined, iterations, status = refine_controller(task, structure, ga.best, scale)
         candidates = {"ipopt": refined, **candidates}
-    best = _best(task, structure, candidates, ga.best * scale)
-    R, S, source, verdict = best
+    R, S, source, verdict = _best(task, structure, candidates, ga.best * scale)
     return Search(
         order=structure.order,
         R=R,
@@ -81,7 +80,7 @@ def _best(task: Task, structure: Structure, candidates: dict, ga_point: np.ndarr
     misses ``keep`` is pulled back towards the GA's by halving. None meets it: the least criterion."""
     ranked = sorted(
         ((task.criterion_value(*structure.controller(c)), name, c) for name, c in candidates.items()),
-        key=lambda item: item[0],
+        key=lambda item: (not np.isfinite(item[0]), item[0]),
     )
     first = None
     for _, name, c in ranked:

@@ -258,6 +258,16 @@ def test_the_reduced_controller_has_its_order_and_keeps_the_fixed_parts_exactly(
         assert abs(np.sum(d.S)) <= 1e-12 * np.sum(np.abs(d.S))  # S(1) = 0: the integrator
     for w0 in fixed.get("notch_frequencies", []) + ([np.pi / TS] if fixed.get("open_at_nyquist") else []):
         assert abs(at(d.R, np.array([w0]), TS)[0]) <= 1e-12 * np.sum(np.abs(d.R))  # R(e^{j w0 Ts}) = 0
+    # T = P/B(1) on the criterion model: the tracking y/y* = q^-d B T/P = q^-d B/B(1) keeps the reference model
+    A, B = _models(problem, res)[r.model]
+    n = max(A.size + d.S.size, B.size + d.R.size) - 1
+    P = np.pad(np.convolve(A, d.S), (0, n - A.size - d.S.size + 1)) + np.pad(
+        np.convolve(B, d.R), (0, n - B.size - d.R.size + 1)
+    )
+    assert np.allclose(
+        np.trim_zeros(d.T, "b"), np.trim_zeros(P / np.sum(B), "b"), rtol=1e-6, atol=1e-9 * np.max(np.abs(P))
+    )
+    assert np.allclose(d.Am, full.Am) and np.allclose(d.Bm, full.Bm)
 
 
 @pytest.mark.parametrize(("name", "design"), CASES)
