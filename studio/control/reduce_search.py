@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -168,6 +168,10 @@ def _descend(task: Task, bottom: int, rng: np.random.Generator) -> list[Search]:
     for k in range(full_degree - 1, bottom - 1, -1):
         structure = Structure(k, task.H_R, task.H_S)
         starts = {"equation_error": equation_error_start(task, structure)}
+        if task.criterion == "input_matching":  # the output's fit keeps the loop closer to stable
+            starts["equation_error of Syp"] = equation_error_start(
+                replace(task, criterion="output_matching"), structure
+            )
         starts.update(_available(baselines(task, structure)))
         if source != full_degree:
             above = _available(baselines(task, structure, R, S))

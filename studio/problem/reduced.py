@@ -29,9 +29,8 @@ class ReducedDesign(Strict):
     type: Literal["reduced"]
     from_design: str = Field(alias="from")
     order: int | Literal["auto"] = "auto"
-    # output matching by default: measured on the corpus of tests/control/test_controller_reduction.py, it
-    # keeps the loop close at every order, where input matching (Sup, the controller's own gain at high
-    # frequency) often has no nearby reduced controller that keeps the margins
+    # output matching by default: Syp is the disturbance response an RST design is made for; input
+    # matching keeps Sup (the control effort, robustness to additive uncertainty) instead
     criterion: Literal["input_matching", "output_matching"] = "output_matching"
     norm: Literal["h2", "hinf"] = "h2"
     model: str | None = None  # the model the criterion is measured on; default the ``from`` design's model

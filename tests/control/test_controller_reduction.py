@@ -44,9 +44,8 @@ PI = {"model": "hom", "closed_loop": {"poles": [0.7, 0.6]}}
 
 # name -> (plant, designs, extra problem keys); every design named r_* is a reduction of "full"
 CORPUS = {
-    # the actuator's robust (Youla) design of degree 8 (FIR 6) to degrees 3 and 4 (H2 and H-infinity) and
-    # auto; input matching is in "integrator_and_notch" (on this design it often finds no nearby loop
-    # that keeps the margins: see the README)
+    # the actuator's robust (Youla) design of degree 8 (FIR 6) to degree 3 (output and input matching),
+    # 4 (H-infinity) and auto
     "antiroll_robust": (
         ANTIROLL,
         {
@@ -60,6 +59,7 @@ CORPUS = {
                 "tracking": {"notch_frequencies": [11.08], "reference_model": {"poles": [0.8187, 0.5]}},
             },
             "r_out3": _reduced(3, criterion="output_matching", robust_over=["rom", "hom"]),
+            "r_in3": _reduced(3, criterion="input_matching", robust_over=["rom", "hom"]),
             "r_hinf4": _reduced(4, criterion="output_matching", norm="hinf", robust_over=["rom", "hom"]),
             "r_auto": _reduced("auto", criterion="output_matching", robust_over=["rom", "hom"]),
         },
