@@ -30,7 +30,7 @@ from functools import cached_property
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.closed_loop import closed_loop_poles, closed_loop_radii, polynomial_radii
+from studio.control.closed_loop import closed_loop_radii, polynomial_radii
 from studio.control.margins import LoopAnalysis, analyse_loop, analyse_sampled_loop
 from studio.model.rules import meets
 from studio.plant.sampled import SampledStateSpace
@@ -69,14 +69,6 @@ class LoopModel:
             return polynomial_radii(P)
         assert self.sampled is not None
         return closed_loop_radii(R, S, self.sampled, delay)
-
-    def poles(self, R, S, delay: int) -> np.ndarray:
-        """The closed loop's poles: roots of A S + q^-d B R, or eigenvalues of the state matrix."""
-        if self.polynomials is not None:
-            A, B = self.polynomials
-            return poly.roots_z(poly.add(poly.mul(A, S), poly.shift(poly.mul(B, R), delay)))
-        assert self.sampled is not None
-        return closed_loop_poles(R, S, self.sampled, delay)
 
     def analyse(self, R, S, delay: int, sampling_time: float, modulus: float, delay_margin: float) -> LoopAnalysis:
         """studio's exact loop analysis (as results.json's margins)."""

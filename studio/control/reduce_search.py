@@ -107,7 +107,7 @@ class ReductionOutcome:
     orders: tuple[Search, ...]
     baselines: dict  # name -> {"criterion_value", "meets_keep", "margins"} or {"note"}
     full_degree: int
-    full_criterion: dict  # the full controller's own verdict (entry) on the keep models
+    full_margins: dict  # the full controller's own margins (Verdict.entry) on the keep models
     notes: tuple[str, ...]
     seconds: float
 
@@ -128,6 +128,7 @@ def reduce_rst(task: Task, order: int | str, rng: np.random.Generator) -> Reduct
     if isinstance(order, int) and order < lowest:
         raise ValueError(f"order {order} is below the fixed parts' degree {lowest} (H_R, H_S are kept exactly)")
     notes: list[str] = []
+    full = verify(task, task.R, task.S)
     searches = _descend(task, order if isinstance(order, int) else lowest, rng)
     if order == "auto":
         met = [s for s in searches if _acceptable(task, s)]
@@ -140,7 +141,7 @@ def reduce_rst(task: Task, order: int | str, rng: np.random.Generator) -> Reduct
                     f"order {below[0].order} {_missed(task, below[0])}: {chosen.order} is the least order kept"
                 )
         else:
-            chosen = Search(full_degree, task.R, task.S, 0.0, verify(task, task.R, task.S), "full", 0, 0, 0, None, 0.0)
+            chosen = Search(full_degree, task.R, task.S, 0.0, full, "full", 0, 0, 0, None, 0.0)
             notes.append(f"no order below {full_degree} meets keep (and the budget): the full controller is kept")
     else:
         chosen = searches[-1]
@@ -152,7 +153,7 @@ def reduce_rst(task: Task, order: int | str, rng: np.random.Generator) -> Reduct
         orders=tuple(searches),
         baselines=table,
         full_degree=full_degree,
-        full_criterion=verify(task, task.R, task.S).entry(),
+        full_margins=full.entry(),
         notes=tuple(notes),
         seconds=time.perf_counter() - t0,
     )

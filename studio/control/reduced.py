@@ -96,7 +96,7 @@ def _summary(design: ReducedDesign, outcome: ReductionOutcome, model: str, task:
         "margins": chosen.verdict.entry(),
         "baselines": outcome.baselines,
         "orders": [_order_entry(s) for s in outcome.orders],
-        "full_margins": outcome.full_criterion,
+        "full_margins": outcome.full_margins,
         "search": {
             "requested_order": design.order,
             "criterion_budget": design.criterion_budget,

@@ -7,7 +7,7 @@ from typing import Annotated, Literal
 from pydantic import ConfigDict, Field, field_validator
 
 from studio.problem.reduction import GASettings
-from studio.problem.types import Positive, Strict
+from studio.problem.types import ModelNames, Positive, Strict
 
 # a small GA by default: a controller has a handful of free coefficients, and IPOPT finishes
 CONTROLLER_GA = GASettings(population=60, generations=60, elite=3, stall_generations=15, function_tolerance=1e-6)
@@ -36,7 +36,7 @@ class ReducedDesign(Strict):
     model: str | None = None  # the model the criterion is measured on; default the ``from`` design's model
     keep: KeepSpec = KeepSpec()
     criterion_budget: Positive | None = None  # with order auto: the least order within it (relative criterion)
-    robust_over: list[str] | None = Field(None, min_length=1, max_length=20)  # default: the ROM (if any) and the HOM
+    robust_over: ModelNames | None = Field(None, min_length=1, max_length=20)  # default: the ROM (if any) and the HOM
     scenarios: int = Field(20, ge=1, le=1000)  # of the problem's, where robust_over names uncertainty
     ga: GASettings = CONTROLLER_GA
     refine: bool = True  # IPOPT after the GA
@@ -48,10 +48,3 @@ class ReducedDesign(Strict):
         if isinstance(order, int) and not 1 <= order <= 60:
             raise ValueError(f"order must be between 1 and 60 or 'auto', got {order}")
         return order
-
-    @field_validator("robust_over")
-    @classmethod
-    def _unique(cls, models: list[str] | None) -> list[str] | None:
-        if models is not None and len(set(models)) != len(models):
-            raise ValueError(f"robust_over names a model twice: {models}")
-        return models

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import Field, field_validator
+from pydantic import Field
 
 from studio.problem.poles import Tracking
-from studio.problem.types import Finite, Positive, Strict
+from studio.problem.types import Finite, ModelNames, Positive, Strict
 from studio.problem.uncertainty import MAX_SAMPLES
 
 
@@ -46,17 +46,10 @@ class SynthesisDesign(Strict):
     open_at_nyquist: bool = False  # H_R = 1 + q^-1: no controller gain at Ts/2 (no chattering u)
     goals: SynthesisGoals = SynthesisGoals()
     objective: Literal["disturbance_rejection", "sup_peak", "modulus_margin", "bandwidth"] = "disturbance_rejection"
-    robust_over: list[str] | None = Field(None, max_length=20)  # default: the ROM (if any) and the HOM
+    robust_over: ModelNames | None = Field(None, max_length=20)  # default: the ROM (if any) and the HOM
     scenarios: int = Field(200, ge=1, le=5000)
     certify_rounds: int = Field(3, ge=0, le=10)  # with uncertainty.worst_case: re-searches with the critical plants
     validation_samples: int = Field(2000, ge=0, le=MAX_SAMPLES)
     confidence: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 1e-6  # beta of the scenario bound
     tracking: Tracking = Tracking()
     search: SynthesisSearch = SynthesisSearch()
-
-    @field_validator("robust_over")
-    @classmethod
-    def _unique(cls, models: list[str] | None) -> list[str] | None:
-        if models is not None and len(set(models)) != len(models):
-            raise ValueError(f"robust_over names a model twice: {models}")
-        return models

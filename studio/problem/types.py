@@ -31,3 +31,12 @@ class Strict(BaseModel):
     """Base: unknown keys are errors, numbers are not parsed from strings, models are frozen."""
 
     model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+
+
+def _unique_models(models: list[str]) -> list[str]:
+    if len(set(models)) != len(models):
+        raise ValueError(f"robust_over names a model twice: {models}")
+    return models
+
+
+ModelNames = Annotated[list[str], AfterValidator(_unique_models)]  # a robust_over list: each model once

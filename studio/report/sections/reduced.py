@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from studio.model.rules import meets
 from studio.report.document import Figure, Section, Table, fmt
 
 LABELS = {
@@ -60,14 +61,11 @@ def reduction_part(sub: Section, d, full) -> None:
         )  # fmt: skip
     )
     shown = [m for m in (r.model, "hom") if m in d.curves]
+    loops = ({m: full.curves[m] for m in shown if m in full.curves}, {m: d.curves[m] for m in shown})
     sub.figures.append(
         Figure(
             "reduced_sensitivities",
-            (
-                {m: full.curves[m] for m in shown if m in full.curves},
-                {m: d.curves[m] for m in shown},
-                keep["modulus_margin"],
-            ),  # fmt: skip
+            (*loops, keep["modulus_margin"]),
             f"The full ('{r.from_design}', dashed) and the reduced (solid) loops' |Syp| and |Sup|",
         )
     )
@@ -81,11 +79,7 @@ def reduction_part(sub: Section, d, full) -> None:
     sub.figures.append(
         Figure(
             "reduced_nyquist",
-            (
-                {m: full.curves[m] for m in shown if m in full.curves},
-                {m: d.curves[m] for m in shown},
-                keep["modulus_margin"],
-            ),  # fmt: skip
+            (*loops, keep["modulus_margin"]),
             f"Nyquist curves of the full ('{r.from_design}', dashed) and the reduced (solid) loops, the ΔM circle",
         )
     )
@@ -94,8 +88,8 @@ def reduction_part(sub: Section, d, full) -> None:
 def _meets(m: dict, keep: dict) -> bool:
     return (
         bool(m["stable"])
-        and (m["modulus_margin"] or 0) >= keep["modulus_margin"] * (1 - 1e-9)
-        and (m["delay_margin"] or 0) >= keep["delay_margin"] * (1 - 1e-9)
+        and meets(m["modulus_margin"], keep["modulus_margin"])
+        and meets(m["delay_margin"], keep["delay_margin"])
     )
 
 
