@@ -43,12 +43,14 @@ def reduce(
     tolerance: float | Mapping | None = None,
     orders: list[int] | None = None,
 ) -> Reduction:
-    """Reduce a continuous SISO plant by the GA, then IPOPT (the hybrid), as ``reduction`` does.
+    """Reduce a SISO plant by the GA, then IPOPT (the hybrid), as ``reduction`` does.
 
     Parameters
     ----------
     plant : control.TransferFunction, control.StateSpace or (num, den)
-        Continuous, SISO; coefficients in descending powers of s.
+        SISO; continuous (coefficients in descending powers of s), or discrete with a numeric
+        ``dt`` (reduced in discrete time: the criteria on the impulse-response sequence and the
+        unit circle, the ROM discrete at the same ``dt``).
     order : int or "auto"
         ROM order (counting any unstable poles, which are kept exactly), or ``"auto"``: the
         smallest order whose error meets ``tolerance``.
@@ -79,7 +81,7 @@ def reduce(
     Raises
     ------
     ProblemError
-        For a MIMO, discrete or non-finite plant, or a bad setting.
+        For a MIMO or non-finite plant, a discrete one without a numeric ``dt``, or a bad setting.
 
     Examples
     --------
@@ -95,7 +97,7 @@ def reduce(
     from studio.reduction.results import reduction_record
     from studio.workflows.check import prepare_plant
 
-    num, den = as_coefficients(plant)
+    plant_spec = _plant_section(plant)
     spec: dict[str, Any] = {
         "order": order,
         "criterion": criterion,
@@ -110,9 +112,9 @@ def reduce(
         spec["orders"] = list(orders)
     spec["refine"] = dict(refine) if isinstance(refine, Mapping) else {"enabled": bool(refine)}
     # the same validation as a problem file's plant.transfer_function and reduction
-    problem = validate_mapping(
-        {"name": "api", "plant": {"transfer_function": {"num": num, "den": den}}, "reduction": spec}, "reduce"
-    )
+    problem = validate_mapping({"name": "api", "plant": plant_spec, "reduction": spec}, "reduce")
+    if problem.plant.sampling_time is not None:
+        return _reduce_discrete(problem)
     built, hom = prepare_plant(problem, source="reduce")
     reduction = problem.reduction
     assert reduction is not None  # given just above
@@ -120,3 +122,40 @@ def reduce(
         ordered = reduce_at_orders(built.hom, hom.hankel_singular_values, reduction, hom.unstable_order)
         return reduction_record(ordered.run, (), ordered)
     return reduction_record(reduce_model(built.hom, hom.hankel_singular_values, reduction))
+
+
+def _plant_section(plant) -> dict:
+    """The problem file's ``plant`` section of a python-control plant or (num, den)."""
+    import control
+
+    if isinstance(plant, (control.TransferFunction, control.StateSpace)) and plant.dt not in (0, None):
+        if plant.ninputs != 1 or plant.noutputs != 1:
+            raise ProblemError(f"plant: must be SISO (got {plant.noutputs} outputs x {plant.ninputs} inputs)")
+        if plant.dt is True or not float(plant.dt) > 0:
+            raise ProblemError(f"plant: a discrete system needs a numeric sampling time dt (got dt = {plant.dt})")
+        ts = float(plant.dt)
+        if isinstance(plant, control.StateSpace):
+            A, B, C, D = (np.asarray(m, float) for m in (plant.A, plant.B, plant.C, plant.D))
+            matrices = {"A": A.tolist(), "B": B.tolist(), "C": C.tolist(), "D": float(D.ravel()[0])}
+            return {"state_space": {**matrices, "sampling_time": ts}}
+        b, a = (np.ravel(x[0][0]).astype(float) for x in (plant.num, plant.den))
+        padded = np.pad(b, (a.size - b.size, 0)) if b.size < a.size else b
+        return {"discrete": {"sampling_time": ts, "B": padded.tolist(), "A": a.tolist()}}
+    num, den = as_coefficients(plant)
+    return {"transfer_function": {"num": num, "den": den}}
+
+
+def _reduce_discrete(problem) -> Reduction:
+    from studio.reduction.discrete_stage import discrete_absolute_tolerance, reduce_discrete
+    from studio.reduction.orders import reduce_at_orders
+    from studio.reduction.results import reduction_record
+    from studio.workflows.check import prepare_discrete_plant
+
+    plant, hom = prepare_discrete_plant(problem, source="reduce")
+    spec = problem.reduction
+    hsv = hom.hankel_singular_values
+    if spec.order == "auto" or spec.orders is not None:
+        budget = discrete_absolute_tolerance(spec, plant)
+        ordered = reduce_at_orders(plant, hsv, spec, hom.unstable_order, None, reduce_discrete, budget)
+        return reduction_record(ordered.run, (), ordered)
+    return reduction_record(reduce_discrete(plant, hsv, spec))

@@ -40,6 +40,7 @@ class Discrete:
     sampling_time: float
     hom: DiscreteModel
     rom: DiscreteModel | None = field(default=None, metadata=OPTIONAL)
+    given: bool | None = field(default=None, metadata=OPTIONAL)  # true: the plant was given in discrete time (no ZOH)
 
 
 @dataclass(frozen=True)

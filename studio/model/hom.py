@@ -77,12 +77,18 @@ class Hom:
     minimality: Minimality
     gain: float | None = field(default=None, metadata=OPTIONAL)
     form: str | None = field(default=None, metadata=OPTIONAL)  # how the plant was given
+    sampling_time: float | None = field(default=None, metadata=OPTIONAL)  # a discrete plant's, s
+    delay_samples: int | None = field(default=None, metadata=OPTIONAL)  # a discrete plant's whole-sample delay
 
     @property
     def tf(self):
-        """The continuous HOM as a control.TransferFunction (from its roots where the coefficients are null)."""
+        """The HOM as a control.TransferFunction (from its roots where the coefficients are null),
+        discrete with its ``sampling_time`` for a discrete plant."""
         if self.num is None or self.den is None:
             import control
 
-            return control.zpk(self.zeros, self.poles, self.gain)
-        return transfer_function(self.num, self.den)
+            if self.sampling_time is None:
+                return control.zpk(self.zeros, self.poles, self.gain)
+            poles = np.concatenate([np.asarray(self.poles, complex), np.zeros(self.delay_samples or 0)])
+            return control.zpk(self.zeros, poles, self.gain, self.sampling_time)
+        return transfer_function(self.num, self.den, self.sampling_time)

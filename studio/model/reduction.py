@@ -25,11 +25,12 @@ class ReducedModel:
     den: Real
     error: float | None
     seconds: float | None = field(default=None, metadata=OPTIONAL)
+    sampling_time: float | None = field(default=None, metadata=OPTIONAL)  # a discrete ROM's (num/den in z)
 
     @property
     def rom(self):
-        """The ROM as a continuous control.TransferFunction."""
-        return transfer_function(self.num, self.den)
+        """The ROM as a control.TransferFunction (discrete at ``sampling_time`` for a discrete plant)."""
+        return transfer_function(self.num, self.den, self.sampling_time)
 
 
 @dataclass(frozen=True)

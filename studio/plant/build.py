@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from studio.plant.antiroll_bar import ActuatorChain, antiroll_bar_actuator
+from studio.plant.discrete import DiscretePlant, discrete_from_polynomials, discrete_from_state_space
 from studio.plant.realisation import state_space_plant
 from studio.plant.state_space import state_space_matrices
 from studio.plant.transfer import TransferFunction
@@ -39,3 +40,22 @@ def build_plant(spec: PlantSpec, base: Path | None = None) -> Plant:
     assert spec.physical is not None  # the schema asks for exactly one plant form
     chain = antiroll_bar_actuator(spec.physical.parameters)
     return Plant(hom=chain.output, chain=chain, delay=spec.delay)
+
+
+def build_discrete_plant(spec: PlantSpec, base: Path | None = None) -> DiscretePlant:
+    """Build a discrete plant: ``discrete`` (B, A in ascending powers of q^-1, delay) or a
+    ``state_space`` with ``sampling_time``.
+
+    Examples
+    --------
+    >>> spec = PlantSpec(discrete={"sampling_time": 0.1, "B": [0.0, 0.5], "A": [1.0, -0.5], "delay": 2})
+    >>> g = build_discrete_plant(spec)
+    >>> g.order, g.delay, g.sampling_time
+    (1, 2, 0.1)
+    """
+    if spec.discrete is not None:
+        d = spec.discrete
+        return discrete_from_polynomials(d.B, d.A, d.delay, d.sampling_time)
+    assert spec.state_space is not None and spec.state_space.sampling_time is not None  # a discrete plant
+    A, B, C, D = state_space_matrices(spec.state_space, base)
+    return discrete_from_state_space(A, B, C, D, spec.state_space.sampling_time)

@@ -4,6 +4,7 @@ chooses (``reduction.order: auto`` with ``tolerance``, or ``reduction.orders``).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -42,18 +43,30 @@ def absolute_tolerance(spec: ReductionSpec, hom: TransferFunction) -> float | No
 
 
 def reduce_at_orders(
-    hom: TransferFunction, hsv: np.ndarray | None, spec: ReductionSpec, unstable_order: int, on_generation=None
+    hom,
+    hsv: np.ndarray | None,
+    spec: ReductionSpec,
+    unstable_order: int,
+    on_generation=None,
+    reducer: Callable[..., ReductionRun] = reduce_model,
+    budget: float | None = None,
 ) -> OrderedRun:
     """Reduce at each candidate order (each its own GA + IPOPT, the spec's settings); ``auto``
-    stops at the first order whose error meets the budget and keeps it (else the last tried)."""
-    budget = absolute_tolerance(spec, hom)
+    stops at the first order whose error meets the budget and keeps it (else the last tried).
+
+    ``reducer`` reduces ``hom`` at one order (:func:`~studio.reduction.stage.reduce_model` for a
+    continuous plant, :func:`~studio.reduction.discrete_stage.reduce_discrete` for a discrete one);
+    ``budget`` is the absolute tolerance where the caller computed it (default
+    :func:`absolute_tolerance`, continuous)."""
+    if budget is None:
+        budget = absolute_tolerance(spec, hom)
     runs: dict[int, ReductionRun] = {}
     trials = []
     previous = None
     for order in spec.candidate_orders(hom.order, unstable_order):
         t0 = time.perf_counter()
         one = spec.model_copy(update={"order": order, "orders": None, "tolerance": None})
-        run = reduce_model(hom, hsv, one, on_generation, previous)
+        run = reducer(hom, hsv, one, on_generation, previous)
         previous = run.stable_rom
         runs[order] = run
         trials.append(_trial(run, hsv, order - unstable_order, time.perf_counter() - t0))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from studio.model import reduction as model
+from studio.plant.discrete import DiscretePlant
 from studio.reduction.orders import OrderedRun
 from studio.reduction.stage import ReductionRun
 
@@ -15,9 +16,12 @@ def reduction_record(
     """The record results.json's ``reduction`` holds; ``notes`` are appended to the stage's own;
     ``ordered`` (a reduction at several orders) adds the error-against-order table."""
     run = r.ga_run
+    ts = r.ga.tf.sampling_time if isinstance(r.ga.tf, DiscretePlant) else None
+    num, den = _coefficients(r.ga.tf)
     ga = model.GaModel(
-        num=r.ga.tf.num,
-        den=r.ga.tf.den,
+        sampling_time=ts,
+        num=num,
+        den=den,
         error=r.ga.error,
         seconds=r.ga.seconds,
         evaluations=run.evaluations,
@@ -37,14 +41,17 @@ def reduction_record(
             }
             if info["error"] is not None and info["criterion"] == r.criterion and m.error is not None:
                 extra["relative_difference"] = (m.error - info["error"]) / abs(info["error"])
-        baselines[name] = model.Baseline(num=m.tf.num, den=m.tf.den, error=m.error, **extra)
+        num, den = _coefficients(m.tf)
+        baselines[name] = model.Baseline(num=num, den=den, error=m.error, sampling_time=ts, **extra)
     hybrid = None
     if r.hybrid is not None:
         ref = r.refinement
         assert ref is not None  # a hybrid is a refinement's outcome
+        num, den = _coefficients(r.hybrid.tf)
         hybrid = model.HybridModel(
-            num=r.hybrid.tf.num,
-            den=r.hybrid.tf.den,
+            sampling_time=ts,
+            num=num,
+            den=den,
             error=r.hybrid.error,
             seconds=r.hybrid.seconds,
             ipopt=model.Ipopt(
@@ -73,3 +80,11 @@ def reduction_record(
         orders=ordered.trials if ordered is not None else None,
         tolerance=ordered.tolerance if ordered is not None else None,
     )
+
+
+def _coefficients(tf) -> tuple[np.ndarray, np.ndarray]:
+    """A ROM's num/den (a discrete ROM's in descending powers of z; a ROM is never above the order
+    whose coefficients are formed)."""
+    num, den = tf.num, tf.den
+    assert num is not None and den is not None  # ROMs are of low order
+    return num, den

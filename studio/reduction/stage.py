@@ -14,6 +14,7 @@ import numpy as np
 
 from studio.model.check import Check
 from studio.plant.blocks import BlockModal
+from studio.plant.discrete import DiscretePlant
 from studio.plant.realisation import block_realisation
 from studio.plant.transfer import TransferFunction
 from studio.problem.schema import ReductionSpec
@@ -35,7 +36,7 @@ BOUNDED_BY_HSV = ("l1", "hinf")
 class RunModel:
     """A model of the run, as a transfer function (the record holds its coefficients)."""
 
-    tf: TransferFunction
+    tf: TransferFunction | DiscretePlant
     error: float | None
     seconds: float | None = None
 
@@ -64,11 +65,14 @@ class ReductionRun:
     unstable_order: int = 0
     time_scale: float = 1.0
     gain_scale: float = 1.0
-    stable_rom: TransferFunction | None = None  # the ROM's stable part in normalised units (a next order's start)
+    stable_rom: TransferFunction | BlockModal | None = (
+        None  # the ROM's stable part in normalised units (a next order's start)
+    )
 
     @property
-    def rom(self) -> TransferFunction:
-        """The ROM later stages use: the hybrid, or the GA's if refinement is off or failed."""
+    def rom(self) -> TransferFunction | DiscretePlant:
+        """The ROM later stages use: the hybrid, or the GA's if refinement is off or failed (a
+        :class:`~studio.plant.discrete.DiscretePlant` for a discrete plant)."""
         return self.hybrid.tf if self.rom_name == "hybrid" and self.hybrid is not None else self.ga.tf
 
 

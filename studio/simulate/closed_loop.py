@@ -22,6 +22,7 @@ import scipy.linalg
 
 from studio.control.rst import RST
 from studio.control.settling import SETTLING_BAND, last_exit
+from studio.plant.discrete import DiscretePlant
 from studio.plant.realisation import modal_realisation
 from studio.plant.transfer import TransferFunction
 
@@ -105,9 +106,27 @@ class _ZohPropagator:
         return u_old if self.taus[j] <= self.theta else u_new
 
 
+class _SampledPropagator:
+    """x_{k+1} = A x_k + B u_k of a plant given in discrete time (its delay is the caller's): one
+    step per sample, nothing between samples to show."""
+
+    def __init__(self, plant: DiscretePlant):
+        A, B, C, D = plant.rational.state_space()
+        self.A, self.B, self.C, self.D, self.n = A, B[:, 0], C, float(D), A.shape[0]
+        self.theta = 0.0
+        self.phis = [A]
+        self.taus = [plant.sampling_time]
+
+    def states(self, x, u_old, u_new):
+        return [self.A @ x + self.B * u_new]
+
+    def applied(self, j, u_old, u_new):
+        return u_new
+
+
 def simulate(
     controller: RST,
-    plant: TransferFunction,
+    plant: TransferFunction | DiscretePlant,
     sampling_time: float,
     duration: float,
     reference: float,
@@ -130,8 +149,15 @@ def simulate(
     if theta <= 1e-12 * sampling_time:
         theta = 0.0
     delay = delay + d_plant
-    prop = _ZohPropagator.of(plant, sampling_time, substeps, theta)
-    extras = {name: _ZohPropagator.of(tf, sampling_time, substeps, theta) for name, tf in (outputs or {}).items()}
+    if isinstance(plant, DiscretePlant):  # given in discrete time: its own recursion, the samples only
+        prop: _ZohPropagator | _SampledPropagator = _SampledPropagator(plant)
+    else:
+        prop = _ZohPropagator.of(plant, sampling_time, substeps, theta)
+    extras = {
+        name: _ZohPropagator.of(tf, sampling_time, substeps, theta)
+        for name, tf in (outputs or {}).items()
+        if not isinstance(plant, DiscretePlant)
+    }
     x = np.zeros(prop.n)
     x_extra = {name: np.zeros(p.n) for name, p in extras.items()}
     R, S, T = (np.asarray(p, float) for p in (controller.R, controller.S, controller.T))

@@ -9,7 +9,9 @@ import numpy as np
 
 from studio.errors import ProblemError
 from studio.plant.analysis import HomAnalysis, analyse_hom
-from studio.plant.build import Plant, build_plant
+from studio.plant.build import Plant, build_discrete_plant, build_plant
+from studio.plant.discrete import DiscretePlant
+from studio.plant.discrete_analysis import analyse_discrete
 from studio.problem.schema import Problem
 from studio.uncertainty.parameters import check_uncertainty
 
@@ -43,6 +45,23 @@ def prepare_plant(problem: Problem, source: str = "<problem>") -> tuple[Plant, H
         raise ProblemError(f"{source}: {exc}") from None
     hom = analyse_hom(plant.hom)
     check_against_plant(problem, hom, plant.hom.order, source)
+    return plant, hom
+
+
+def prepare_discrete_plant(problem: Problem, source: str = "<problem>") -> tuple[DiscretePlant, HomAnalysis]:
+    """Build and analyse a discrete plant (``plant.discrete``, or ``plant.state_space`` with a
+    ``sampling_time``), and check the problem against it."""
+    try:
+        plant = build_discrete_plant(problem.plant, _model_folder(source))
+    except ProblemError as exc:
+        raise ProblemError(f"{source}: {exc}") from None
+    hom = analyse_discrete(plant)
+    check_against_plant(problem, hom, plant.order, source)
+    if problem.control is not None and plant.delay + problem.control.delay > 100:
+        raise ProblemError(
+            f"{source}: plant.discrete.delay: {plant.delay} samples with control.delay {problem.control.delay}, "
+            "above the 100 supported"
+        )
     return plant, hom
 
 

@@ -20,12 +20,19 @@ from studio.infra.engine import LOCAL, Engine
 from studio.infra.events import SILENT, Events
 from studio.infra.version import __version__
 from studio.model.control import Discrete, DiscreteModel
+from studio.plant.analysis import HomAnalysis
+from studio.plant.build import Plant
+from studio.plant.discrete import DiscretePlant
+from studio.plant.discrete_analysis import discrete_hom_record
 from studio.plant.discretise import zoh, zoh_coefficients_check, zoh_dc_check
 from studio.plant.record import hom_record, polynomials
+from studio.plant.transfer import TransferFunction
 from studio.problem import Problem
+from studio.problem.schema import PLANT_FORMS
 from studio.results import ResultsRecord
-from studio.workflows.check import prepare_plant, with_absolute_model_file
+from studio.workflows.check import prepare_discrete_plant, prepare_plant, with_absolute_model_file
 from studio.workflows.control_checks import control_checks
+from studio.workflows.discrete import GIVEN_NOTE, as_sampled_model, discrete_reduction
 
 # the reduction (casadi) and control (cvxpy) stages are imported when a problem asks for them
 
@@ -51,21 +58,11 @@ def solve(
     timings: dict[str, float] = {}
     with _timed(timings, "plant"):
         say("building and analysing the high-order model")
-        plant, hom = prepare_plant(problem, source)
-    form = next(
-        k for k in ("transfer_function", "zpk", "state_space", "physical") if getattr(problem.plant, k) is not None
-    )
-    parts: dict = {"analysis": hom_record(plant.hom, hom, plant.delay, form)}
+        plant, hom, parts = _plant_stage(problem, source)
     checks = [c.at("plant") for c in hom.checks]
-    if plant.chain is not None:
-        parts["physical"] = {
-            s: polynomials(getattr(plant.chain, s)) for s in ("spool_displacement", "actuator_extension", "output")
-        }
 
     reduction, rom = None, None
     if problem.reduction is not None:
-        from studio.reduction import reduce_model
-        from studio.reduction.orders import reduce_at_orders
         from studio.reduction.results import reduction_record
 
         spec = problem.reduction
@@ -74,16 +71,10 @@ def solve(
             + (", then IPOPT" if spec.refine.enabled else "")
         )
         with _timed(timings, "reduction"):
-            ordered = None
-            if spec.order == "auto" or spec.orders is not None:
-                ordered = reduce_at_orders(plant.hom, hom.hankel_singular_values, spec, hom.unstable_order,
-                                           events.generation)  # fmt: skip
-                reduction = ordered.run
-            else:
-                reduction = reduce_model(plant.hom, hom.hankel_singular_values, spec, events.generation)
+            reduction, ordered = _reduction_stage(plant, hom, spec, events)
         rom = reduction.rom
         notes: tuple[str, ...] = ()
-        if plant.delay:
+        if isinstance(plant, Plant) and plant.delay:
             notes = (
                 f"the plant's input delay of {plant.delay:.6g} s is kept exactly by every ROM: a common delay shifts the "
                 "impulse-response error in time, so every norm is that of the rational parts",
@@ -94,26 +85,17 @@ def solve(
     if problem.control is not None:
         if events.partial is not None:
             events.partial(ResultsRecord(problem=problem, **parts, provenance=_provenance(timings)))
-        ts, tau = problem.control.sampling_time, plant.delay
+        ts = problem.control.sampling_time
         with _timed(timings, "discretise"):
-            say(f"ZOH discretisation at Ts = {ts:g} s")
-            hom_d = zoh(plant.hom, ts, tau)
-            rom_d = zoh(rom, ts, tau, keep_coefficients=True) if rom is not None else None
-            published_d = (
-                {k: zoh(reduction.baselines[k].tf, ts, tau, keep_coefficients=True) for k in reduction.published}
-                if reduction
-                else {}
-            )
+            if isinstance(plant, DiscretePlant):
+                say(GIVEN_NOTE)
+                hom_d, rom_d, published_d = _given_models(plant, rom, reduction)
+            else:
+                say(f"ZOH discretisation at Ts = {ts:g} s")
+                assert rom is None or isinstance(rom, TransferFunction)  # a continuous plant's ROM
+                hom_d, rom_d, published_d = _zoh_models(plant.hom, rom, reduction, ts, plant.delay)
+                checks += _zoh_checks(plant.hom, hom_d, rom, rom_d)
         parts["discrete"] = _discrete(problem, hom_d, rom_d, published_d, reduction.rom_name if reduction else None)
-        checks += [
-            zoh_dc_check(plant.hom, hom_d).at("discretise", "hom"),
-            zoh_coefficients_check(hom_d).at("discretise", "hom"),
-        ]
-        if rom is not None and rom_d is not None:
-            checks += [
-                zoh_dc_check(rom, rom_d).at("discretise", "rom"),
-                zoh_coefficients_check(rom_d).at("discretise", "rom"),
-            ]
         if problem.control.designs:
             say(f"RST designs: {', '.join(problem.control.designs)}")
             with _timed(timings, "control"):
@@ -145,6 +127,66 @@ def solve(
     return replace(record, paper_comparison=tuple(comparison) if comparison else None, provenance=provenance)
 
 
+def _plant_stage(problem: Problem, source: str) -> tuple[Plant | DiscretePlant, HomAnalysis, dict]:
+    """The HOM built and analysed, and its records (``analysis``, and ``physical`` for a physical model)."""
+    form = next(k for k in PLANT_FORMS if getattr(problem.plant, k) is not None)
+    if problem.plant.sampling_time is not None:
+        discrete, hom = prepare_discrete_plant(problem, source)
+        return discrete, hom, {"analysis": discrete_hom_record(discrete, hom, form)}
+    plant, hom = prepare_plant(problem, source)
+    parts: dict = {"analysis": hom_record(plant.hom, hom, plant.delay, form)}
+    if plant.chain is not None:
+        parts["physical"] = {
+            s: polynomials(getattr(plant.chain, s)) for s in ("spool_displacement", "actuator_extension", "output")
+        }
+    return plant, hom, parts
+
+
+def _reduction_stage(plant: Plant | DiscretePlant, hom: HomAnalysis, spec, events: Events):
+    """The reduction at the spec's order, or at each of its orders: (the run kept, the orders' run or None)."""
+    from studio.reduction import reduce_model
+    from studio.reduction.orders import reduce_at_orders
+
+    hsv = hom.hankel_singular_values
+    if isinstance(plant, DiscretePlant):
+        return discrete_reduction(plant, hsv, spec, hom.unstable_order, events)
+    if spec.order == "auto" or spec.orders is not None:
+        ordered = reduce_at_orders(plant.hom, hsv, spec, hom.unstable_order, events.generation)
+        return ordered.run, ordered
+    return reduce_model(plant.hom, hsv, spec, events.generation), None
+
+
+def _given_models(plant, rom, reduction) -> tuple:
+    """A discrete plant's models as given: the HOM, the ROM and the published ROMs."""
+    published = {k: as_sampled_model(reduction.baselines[k].tf) for k in reduction.published} if reduction else {}
+    return as_sampled_model(plant), as_sampled_model(rom) if rom is not None else None, published
+
+
+def _zoh_models(hom, rom, reduction, ts: float, tau: float) -> tuple:
+    """The ZOH of the HOM, the ROM and the published ROMs (the plant's delay included)."""
+    hom_d = zoh(hom, ts, tau)
+    rom_d = zoh(rom, ts, tau, keep_coefficients=True) if rom is not None else None
+    published = (
+        {k: zoh(reduction.baselines[k].tf, ts, tau, keep_coefficients=True) for k in reduction.published}
+        if reduction
+        else {}
+    )
+    return hom_d, rom_d, published
+
+
+def _zoh_checks(hom, hom_d, rom, rom_d) -> list:
+    checks = [
+        zoh_dc_check(hom, hom_d).at("discretise", "hom"),
+        zoh_coefficients_check(hom_d).at("discretise", "hom"),
+    ]
+    if rom is not None and rom_d is not None:
+        checks += [
+            zoh_dc_check(rom, rom_d).at("discretise", "rom"),
+            zoh_coefficients_check(rom_d).at("discretise", "rom"),
+        ]
+    return checks
+
+
 def _control(
     problem: Problem, plant, hom_d, rom, rom_d, published_d, engine: Engine, say: Callable[[str], None], source: str
 ):
@@ -154,7 +196,7 @@ def _control(
     from studio.simulate.stage import simulate_designs
 
     outputs = {}
-    if plant.chain is not None:
+    if getattr(plant, "chain", None) is not None:
         outputs = {"actuator_extension": plant.chain.actuator_extension, "roll_moment": plant.chain.roll_moment}
     assert problem.control is not None  # the control stage runs for a control section only
     synthesis = {n: d for n, d in problem.control.designs.items() if isinstance(d, SynthesisDesign)}
@@ -176,13 +218,13 @@ def _control(
         scenario_seed, scenarios = scenario_plants(problem, wanted)
         scenario_seconds = time.perf_counter() - t0
     models = Models(
-        hom=plant.hom,
+        hom=plant.hom if isinstance(plant, Plant) else plant,
         hom_d=hom_d,
         rom=rom,
         rom_d=rom_d,
         outputs=outputs,
         published=published_d,
-        plant_delay=plant.delay,
+        plant_delay=plant.delay if isinstance(plant, Plant) else plant.delay * hom_d.sampling_time,
         scenarios=scenarios,
         scenario_seed=scenario_seed,
         scenario_seconds=scenario_seconds,
@@ -298,7 +340,8 @@ def _discrete(problem: Problem, hom_d, rom_d, published_d: dict, rom_name: str |
         rom = DiscreteModel(
             model=rom_name, num=rom_d.num, den=rom_d.den, poles=rom_d.poles(), zeros=rom_d.zeros(), paper=printed
         )
-    return Discrete(sampling_time=hom_d.sampling_time, hom=hom, rom=rom)
+    given = True if problem.plant.sampling_time is not None else None
+    return Discrete(sampling_time=hom_d.sampling_time, hom=hom, rom=rom, given=given)
 
 
 def _printed_against(printed, model) -> dict:

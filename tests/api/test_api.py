@@ -95,7 +95,7 @@ def test_reduce_accepts_state_space_and_pairs():
     "plant, pattern",
     [
         (control.tf([[[1.0], [1.0]]], [[[1.0, 1.0], [1.0, 2.0]]]), r"must be SISO"),
-        (control.tf([1.0], [1.0, -0.5], 0.1), r"must be continuous"),
+        (control.tf([1.0], [1.0, -0.5], True), r"numeric sampling time"),
         (([float("nan")], [1.0, 1.0]), r"plant\.transfer_function\.num\[0\]"),
         ("1/(s+1)", r"expected a control\.TransferFunction"),
     ],

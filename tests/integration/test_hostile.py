@@ -60,7 +60,7 @@ def _run(argv, capsys):
         ("name: z\nplant:\n  zpk: {poles: [-1], gain: 0.0}\n", r"plant\.zpk: .*gain must be non-zero"),
         (
             "name: z\nplant:\n  zpk: {poles: [-1], gain: 1.0}\n  transfer_function: {num: [1.0], den: [1.0, 1.0]}\n",
-            r"give exactly one of transfer_function, zpk, state_space or physical",
+            r"give exactly one of transfer_function, zpk, state_space, physical or discrete",
         ),
     ],
 )

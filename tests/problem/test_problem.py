@@ -57,7 +57,7 @@ BAD = {
     "missing plant": ("name: x\n", r"plant: required key is missing"),
     "two plants": (
         _with("plant:\n", "plant:\n  physical: {model: antiroll_bar_actuator}\n"),
-        r"plant: give exactly one of transfer_function, zpk, state_space or physical",
+        r"plant: give exactly one of transfer_function, zpk, state_space, physical or discrete",
     ),
     "unknown physical model": (
         "name: x\nplant:\n  physical: {model: bicycle}\n",

@@ -11,14 +11,17 @@ def discrete_section(results) -> Section:
     if d is None:
         s.text.append("No control section: no discretisation.")
         return s
-    s.text.append(
-        f"ZOH at Ts = {d.sampling_time:g} s; coefficients in descending powers of z (= ascending powers of q⁻¹)."
+    how = (
+        f"The plant was given in discrete time at Ts = {d.sampling_time:g} s: used as it is (no ZOH)"
+        if d.given
+        else f"ZOH at Ts = {d.sampling_time:g} s"
     )
+    s.text.append(f"{how}; coefficients in descending powers of z (= ascending powers of q⁻¹).")
     for key, label in (("hom", "HOM"), ("rom", "ROM")):
         m = getattr(d, key)
         if m is None:
             continue
-        caption = f"ZOH {label}" + (f" ({m.model})" if m.model is not None else "")
+        caption = ("" if d.given else "ZOH ") + label + (f" ({m.model})" if m.model is not None else "")
         if m.num is None:
             s.text.append(
                 f"{caption}: {len(m.poles)} poles, {len(m.zeros) if m.zeros is not None else 0} zeros, gain "

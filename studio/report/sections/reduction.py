@@ -7,9 +7,16 @@ import dataclasses
 import numpy as np
 
 from studio.report import plots
-from studio.report.document import Figure, Math, Rich, Section, Table, fmt, poly_s, sigma
+from studio.report.document import Figure, Math, Rich, Section, Table, fmt, poly_s, poly_str, sigma
 from studio.report.responses import tf_of
 from studio.report.sections.hom import bode_grid
+
+
+def _coefficients(m) -> list:
+    """A model's numerator and denominator: in s, or in q⁻¹ for a discrete model."""
+    if m.sampling_time is not None:
+        return [poly_str(m.num), poly_str(m.den)]
+    return [poly_s(m.num), poly_s(m.den)]
 
 
 def reduction_section(results) -> Section:
@@ -47,8 +54,13 @@ def reduction_section(results) -> Section:
     s.tables.append(
         Table(
             ["model", "numerator", "denominator"],
-            [[plots.label(k, labels), poly_s(m.num), poly_s(m.den)] for k, m in models.items()],
-            caption="Reduced models",
+            [[plots.label(k, labels), *_coefficients(m)] for k, m in models.items()],
+            caption="Reduced models"
+            + (
+                f" (discrete at Ts = {red.ga.sampling_time:g} s, ascending powers of q⁻¹)"
+                if red.ga.sampling_time is not None
+                else ""
+            ),
         )
     )
     if red.lower_bound is not None:

@@ -1,0 +1,145 @@
+"""Discrete plants end to end: the shipped identified model solved, the order an error budget
+chooses, the controller checked on the plant as given, and every bad input refused in one line."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+import studio
+from studio import cli
+from studio.problem.schema import ReductionSpec
+from tests.conftest import PROBLEMS
+
+SHIPPED = PROBLEMS / "antiroll_bar_discrete.yaml"
+
+
+def _solve_shipped(tmp_path):
+    data = yaml.safe_load(SHIPPED.read_text())
+    data["report"] = {"formats": []}
+    path = tmp_path / "p.yaml"
+    path.write_text(yaml.safe_dump(data))
+    assert cli.main(["solve", str(path), "--out", str(tmp_path / "out")]) == 0
+    return data, json.loads((tmp_path / "out" / "results.json").read_text())
+
+
+def test_the_shipped_identified_plant_is_reduced_and_controlled(tmp_path):
+    data, results = _solve_shipped(tmp_path)
+    B, A = data["plant"]["discrete"]["B"], data["plant"]["discrete"]["A"]
+    hom = results["hom"]
+    assert hom["sampling_time"] == 0.1 and hom["form"] == "discrete" and hom["stable"]
+    assert hom["dc_gain"] == pytest.approx(sum(B) / sum(A), rel=1e-9)
+    red = results["reduction"]
+    budget = red["tolerance"]
+    table = red["orders"]
+    met = [t["order"] for t in table if t["hybrid"] <= budget]
+    assert red["order"] == met[0]  # the smallest order whose error meets the budget
+    assert all(t["hybrid"] > budget for t in table if t["order"] < red["order"])
+    assert all(t["lower_bound"] <= t["hybrid"] * (1 + 1e-9) for t in table)
+    assert red["hybrid"]["sampling_time"] == 0.1
+    assert results["discrete"]["given"] is True
+    # the closed loop on the plant as given, from the file's own coefficients: A S + B R stable
+    design = results["control"]["designs"]["studio"]
+    R, S = np.asarray(design["R"]), np.asarray(design["S"])
+    AS, BR = np.convolve(A, S), np.convolve(B, R)  # ascending powers of q^-1 = descending powers of z
+    m = max(AS.size, BR.size)
+    characteristic = np.pad(AS, (0, m - AS.size)) + np.pad(BR, (0, m - BR.size))
+    assert np.max(np.abs(np.roots(characteristic))) < 1
+    assert design["margins"]["hom"]["modulus_margin"] > 0.5
+    assert not [c for c in results["checks"] if c["passed"] is False]
+
+
+def test_the_order_chosen_is_the_smallest_meeting_the_budget_by_separate_reductions():
+    # well-separated modes: sigma falls by decades, so the budget sits in a wide gap
+    A = np.diag([0.9, 0.5, -0.2, 0.05])
+    sys = __import__("control").ss(A, [[1.0], [1.0], [1.0], [1.0]], [[1.0, 0.1, 0.01, 0.001]], [[0.0]], 0.1)
+    ga = {"population": 40, "generations": 30, "elite": 2, "seed": 1}
+    auto = studio.reduce(sys, order="auto", tolerance={"relative": 0.01}, ga=ga)
+    budget = auto.tolerance
+    errors = {k: studio.reduce(sys, order=k, ga=ga).error for k in (1, 2, 3)}
+    smallest = min(k for k, e in errors.items() if e <= budget)
+    assert auto.order == smallest
+
+
+BAD = {
+    "A0 zero": ({"discrete": {"sampling_time": 0.1, "B": [0, 1], "A": [0, 1]}}, None, r"A\[0\] must be non-zero"),
+    "B zero": ({"discrete": {"sampling_time": 0.1, "B": [0, 0], "A": [1, -0.5]}}, None, r"B is identically zero"),
+    "negative ts": ({"discrete": {"sampling_time": -0.1, "B": [0, 1], "A": [1, -0.5]}}, None, r"sampling_time"),
+    "delay 101": ({"discrete": {"sampling_time": 0.1, "B": [0, 1], "A": [1, -0.5], "delay": 101}}, None, r"delay"),
+    "seconds delay": (
+        {"discrete": {"sampling_time": 0.1, "B": [0, 1], "A": [1, -0.5]}, "delay": 0.3},
+        None,
+        r"delay: a discrete plant's delay is given in whole samples",
+    ),
+    "time_scale": (
+        {"state_space": {"A": [[0.5]], "B": [[1]], "C": [[1]], "sampling_time": 0.1, "time_scale": 2}},
+        None,
+        r"time_scale applies to a continuous plant only",
+    ),
+    "other Ts": (
+        {"discrete": {"sampling_time": 0.1, "B": [0, 1], "A": [1, -0.5]}},
+        {"control": {"sampling_time": 0.05, "designs": {}}},
+        r"control.sampling_time must equal the discrete plant's sampling time 0.1 s \(got 0.05\)",
+    ),
+    "uncertainty": (
+        {"discrete": {"sampling_time": 0.1, "B": [0, 1], "A": [1, -0.5]}},
+        {"uncertainty": {"samples": 10, "parameters": {"gain": {"relative": 0.1}}}},
+        r"uncertainty: not supported for a discrete plant",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_discrete_input_is_one_line_and_exit_2(case, tmp_path, capsys):
+    plant, extra, pattern = BAD[case]
+    data = {"name": "bad", "plant": plant, "reduction": {"order": 1}, **(extra or {})}
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data))
+    code = cli.main(["solve", str(path), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip()
+    assert code == 2
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    assert str(path) in err or "bad.yaml" in err
+    import re
+
+    assert re.search(pattern, err), err
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_discrete_state_space_from_a_model_file(tmp_path):
+    A = np.array([[0.8, 0.1], [0.0, 0.4]])
+    np.savez(tmp_path / "m.npz", A=A, B=np.array([[1.0], [0.5]]), C=np.array([[1.0, 1.0]]))
+    data = {
+        "name": "ssd",
+        "plant": {"state_space": {"file": "m.npz", "sampling_time": 0.2}},
+        "reduction": {"order": 1, "ga": {"population": 20, "generations": 10, "elite": 2}},
+        "report": {"formats": []},
+    }
+    path = tmp_path / "ssd.yaml"
+    path.write_text(yaml.safe_dump(data))
+    assert cli.main(["solve", str(path), "--out", str(tmp_path / "out")]) == 0
+    results = json.loads((tmp_path / "out" / "results.json").read_text())
+    assert results["hom"]["sampling_time"] == 0.2
+    poles = sorted(complex(*p).real for p in results["hom"]["poles"])
+    assert poles == pytest.approx([0.4, 0.8], abs=1e-12)
+
+
+def test_match_dc_gain_holds_g_of_one():
+    import control
+
+    g = control.tf([0.0, 0.2, 0.1], [1.0, -1.2, 0.35, -0.03], 0.1)
+    red = studio.reduce(g, order=1, match_dc_gain=True, ga={"population": 30, "generations": 20, "elite": 2})
+    assert control.dcgain(red.rom) == pytest.approx(control.dcgain(g), rel=1e-9)
+
+
+def test_a_spec_order_below_the_unstable_part_is_refused():
+    from studio.errors import NumericalError
+    from studio.plant.discrete import discrete_from_polynomials
+    from studio.reduction.discrete_stage import reduce_discrete
+
+    g = discrete_from_polynomials([0.0, 1.0, 0.5], [1.0, -2.2, 1.2], 0, 0.1)  # poles 1 and 1.2
+    with pytest.raises(NumericalError, match="leaves no state for the stable part"):
+        reduce_discrete(g, None, ReductionSpec(order=2, ga={"population": 10, "generations": 2, "elite": 1}))
