@@ -26,7 +26,7 @@ from studio.reduction.discrete_rom import GENE_BOUND, DiscreteFitness, DiscreteP
 from studio.reduction.refine import RefineResult
 
 MAX_REFINE_SAMPLES = 6000  # the NLP's horizon (the accurate criterion judges the whole sequence)
-HINF_ROUNDS = 3
+HINF_ROUNDS = 4
 ACTIVE_LEVEL = 0.5
 _IPOPT: dict[str, Any] = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "expand": True}
 
@@ -42,11 +42,12 @@ def refine_discrete(
     history = [best_error]
     x = ca.MX.sym("x", rom.genes)
     status, iterations, rounds = "Not_Run", 0, 0
-    angles = fitness.angles
+    rows = np.empty(0)  # H-infinity: the epigraph's rows, grown each round by the last candidate's active rows
     for _ in range(HINF_ROUNDS if fitness.criterion == "hinf" else 1):
         rounds += 1
         if fitness.criterion == "hinf":
-            problem, w0, lbw, ubw, lbg, ubg = _hinf_problem(fitness, rom, x, best, angles)
+            rows = np.union1d(rows, _active(fitness, rom, best, fitness.angles))
+            problem, w0, lbw, ubw, lbg, ubg = _hinf_problem(fitness, rom, x, best, rows)
             solver = ca.nlpsol("refine", "ipopt", problem, {**_IPOPT, "ipopt.max_iter": max_iterations})
             sol = solver(x0=w0, lbx=lbw, ubx=ubw, lbg=lbg, ubg=ubg)
         else:
@@ -63,8 +64,10 @@ def refine_discrete(
             history.append(value)
         if fitness.criterion != "hinf":
             break
-        peak = _peak_angle(fitness, rom, best)
-        angles = np.unique(np.concatenate([angles, peak + np.linspace(-1e-3, 1e-3, 5)]).clip(0, np.pi))
+        # where the candidate (kept or not) peaks: its active rows and its own peak join the next round's
+        peak = _peak_angle(fitness, rom, genes)
+        rows = np.union1d(rows, _active(fitness, rom, genes, fitness.angles))
+        rows = np.union1d(rows, (peak + np.linspace(-1e-3, 1e-3, 5)).clip(0, np.pi))
     return RefineResult(
         genes=best,
         success=status in ("Solve_Succeeded", "Solved_To_Acceptable_Level"),
@@ -87,7 +90,6 @@ def _gene_bounds(rom: DiscreteParametrisation) -> tuple[np.ndarray, np.ndarray]:
 def _hinf_problem(fitness: DiscreteFitness, rom: DiscreteParametrisation, x, start, angles):
     lbx, ubx = _gene_bounds(rom)
     gamma = ca.MX.sym("gamma")
-    angles = _active(fitness, rom, start, angles)
     e2 = _unit_circle_error2(fitness, rom, x, angles)
     z0 = fitness(np.atleast_2d(start))[0]
     problem = {"x": ca.vertcat(x, gamma), "f": gamma, "g": e2 - gamma}
