@@ -2,7 +2,8 @@
 
     python benchmarks/discrete.py [--runs 5] [--quick]
 
-Floors (2 cores, in process after a warm-up run, medians):
+Floors (2 cores, in process, the first call: numba's cached kernel loaded, CasADi's NLP built;
+the median of the next runs beside it):
 * the antiroll HOM discretised at 0.1 s given as ``plant.discrete`` (problems/antiroll_bar_discrete.yaml):
   the order-2 l1 hybrid (GA 150 x 60, then IPOPT) in <= 1 s;
 * ``order: auto`` over orders 1-6 (a budget no order meets, so every order is reduced) in <= 5 s;
@@ -39,14 +40,18 @@ from studio.reduction.orders import reduce_at_orders  # noqa: E402
 GA = {"population": 150, "generations": 60, "elite": 10, "seed": 1}
 
 
-def timed(fn, runs: int) -> tuple[float, object]:
-    fn()  # warm-up: imports, numba's cache, CasADi's plugin
-    times, out = [], None
+def timed(fn, runs: int) -> tuple[float, float, object]:
+    """(the first call's seconds: numba's cache, CasADi's plugin and NLP built; the median of the
+    next ``runs``; the result)."""
+    t0 = time.perf_counter()
+    out = fn()
+    first = time.perf_counter() - t0
+    times = []
     for _ in range(runs):
         t0 = time.perf_counter()
         out = fn()
         times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
+    return first, statistics.median(times), out
 
 
 def large_model(n: int, seed: int = 0):
@@ -74,26 +79,24 @@ def main(argv=None) -> None:
     plant = build_discrete_plant(problem.plant)
     analysis = analyse_discrete(plant)
     hsv = analysis.hankel_singular_values
-    print("| figure | median (s) | result | floor |")
-    print("| --- | --- | --- | --- |")
+    print("| figure | first call (s) | median after (s) | result | floor |")
+    print("| --- | --- | --- | --- | --- |")
     for criterion, floor in (("l1", 1.0), ("h2", None), ("hinf", None)):
         spec = ReductionSpec(order=2, criterion=criterion, ga=ga)
-        seconds, run = timed(lambda spec=spec: reduce_discrete(plant, hsv, spec), runs)
+        first, seconds, run = timed(lambda spec=spec: reduce_discrete(plant, hsv, spec), runs)
         bt = run.baselines["balanced_truncation"].error
         said = f"hybrid {run.hybrid.error:.6g} (BT {bt:.6g}, σ3 {hsv[2]:.6g})"
-        verdict = "–" if floor is None else (f"≤ {floor} s ✓" if seconds <= floor else f"≤ {floor} s ✗")
-        print(
-            f"| order-2 {criterion} hybrid, GA {ga['population']} x {ga['generations']} + IPOPT | {seconds:.3f} | {said} | {verdict} |"
-        )
+        verdict = "–" if floor is None else (f"≤ {floor} s {'✓' if first <= floor else '✗'}")
+        name = f"order-2 {criterion} hybrid, GA {ga['population']} x {ga['generations']} + IPOPT"
+        print(f"| {name} | {first:.3f} | {seconds:.3f} | {said} | {verdict} |")
     auto = ReductionSpec(order="auto", tolerance={"relative": 1e-12}, orders=[1, 2, 3, 4, 5, 6], ga=ga)
     budget = discrete_absolute_tolerance(auto, plant)
-    seconds, ordered = timed(
+    first, seconds, ordered = timed(
         lambda: reduce_at_orders(plant, hsv, auto, analysis.unstable_order, None, reduce_discrete, budget), runs
     )
     errors = ", ".join(f"{t.order}: {t.hybrid:.3g}" for t in ordered.trials)
-    print(
-        f"| order: auto over orders 1-6 (every order reduced) | {seconds:.3f} | {errors} | ≤ 5 s {'✓' if seconds <= 5 else '✗'} |"
-    )
+    verdict = f"≤ 5 s {'✓' if first <= 5 else '✗'}"
+    print(f"| order: auto over orders 1-6 (every order reduced) | {first:.3f} | {seconds:.3f} | {errors} | {verdict} |")
     big = large_model(200)
 
     def hsv_and_bt():
@@ -101,10 +104,10 @@ def main(argv=None) -> None:
         target = discrete_target(big)
         return a, balanced_truncation_discrete(target.stable, 10)
 
-    seconds, (a, _) = timed(hsv_and_bt, runs)
+    first, seconds, (a, _) = timed(hsv_and_bt, runs)
     check = a.checks[0]
-    print(f"| 200-state HSV (two methods) and BT to 10 | {seconds:.3f} | σ1 {a.hankel_singular_values[0]:.6g}, check "
-          f"{'passed' if check.passed else 'FAILED'} ({check.value:.2g}) | ≤ 2 s {'✓' if seconds <= 2 else '✗'} |")  # fmt: skip
+    print(f"| 200-state HSV (two methods) and BT to 10 | {first:.3f} | {seconds:.3f} | σ1 {a.hankel_singular_values[0]:.6g}, "
+          f"check {'passed' if check.passed else 'FAILED'} ({check.value:.2g}) | ≤ 2 s {'✓' if first <= 2 else '✗'} |")  # fmt: skip
 
 
 if __name__ == "__main__":

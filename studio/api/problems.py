@@ -96,10 +96,13 @@ def check(problem: Problem | str | Path) -> Problem:
     >>> studio.check("problems/antiroll_bar.yaml").name
     'antiroll_bar'
     """
-    from studio.workflows.check import prepare_plant
+    from studio.workflows.check import prepare_discrete_plant, prepare_plant
 
     problem, source, _ = as_problem(problem, "check")
-    prepare_plant(problem, source)
+    if problem.plant.sampling_time is not None:
+        prepare_discrete_plant(problem, source)
+    else:
+        prepare_plant(problem, source)
     return problem
 
 

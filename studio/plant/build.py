@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from studio.errors import ProblemError
 from studio.plant.antiroll_bar import ActuatorChain, antiroll_bar_actuator
 from studio.plant.discrete import DiscretePlant, discrete_from_polynomials, discrete_from_state_space
 from studio.plant.realisation import state_space_plant
@@ -35,6 +36,8 @@ def build_plant(spec: PlantSpec, base: Path | None = None) -> Plant:
     if spec.zpk is not None:
         z, p = expand_roots(spec.zpk.zeros), expand_roots(spec.zpk.poles)
         return Plant(hom=TransferFunction.from_zpk(z, p, spec.zpk.gain), delay=spec.delay)
+    if spec.sampling_time is not None:
+        raise ProblemError("plant: a discrete plant is built by build_discrete_plant (no continuous HOM)")
     if spec.state_space is not None:
         return Plant(hom=state_space_plant(*state_space_matrices(spec.state_space, base)), delay=spec.delay)
     assert spec.physical is not None  # the schema asks for exactly one plant form

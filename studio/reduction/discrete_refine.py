@@ -40,16 +40,19 @@ def refine_discrete(
     start = np.clip(np.asarray(start, float), -GENE_BOUND, GENE_BOUND)
     best, best_error = start, float(accurate_error(start))
     history = [best_error]
-    x = ca.MX.sym("x", rom.genes)
-    status, iterations, rounds = "Not_Run", 0, 0
+    status, iterations, rounds, misses = "Not_Run", 0, 0, 0
     rows = np.empty(0)  # H-infinity: the epigraph's rows, grown each round by the last candidate's active rows
     for _ in range(HINF_ROUNDS if fitness.criterion == "hinf" else 1):
         rounds += 1
         if fitness.criterion == "hinf":
             rows = np.union1d(rows, _active(fitness, rom, best, fitness.angles))
-            problem, w0, lbw, ubw, lbg, ubg = _hinf_problem(fitness, rom, x, best, rows)
-            solver = ca.nlpsol("refine", "ipopt", problem, {**_IPOPT, "ipopt.max_iter": max_iterations})
-            sol = solver(x0=w0, lbx=lbw, ubx=ubw, lbg=lbg, ubg=ubg)
+            solver = _hinf_solver(rom, rows.size, max_iterations)
+            lbx, ubx = _gene_bounds(rom)
+            peak = fitness(np.atleast_2d(best))[0]
+            sol = solver(
+                x0=np.r_[best, peak**2], p=_row_data(fitness, rows), lbx=np.r_[lbx, 0.0], ubx=np.r_[ubx, np.inf],
+                lbg=-np.inf, ubg=0.0,
+            )  # fmt: skip
         else:
             h = fitness.sequence[:MAX_REFINE_SAMPLES]
             solver, sequence = _sequence_solver(rom, fitness.criterion, h.size, max_iterations)
@@ -62,7 +65,10 @@ def refine_discrete(
         if np.isfinite(value) and value < best_error:
             best, best_error = genes, value
             history.append(value)
-        if fitness.criterion != "hinf":
+            misses = 0
+        else:
+            misses += 1
+        if fitness.criterion != "hinf" or misses == 2:  # two rounds in a row without a better ROM: done
             break
         # where the candidate (kept or not) peaks: its active rows and its own peak join the next round's
         peak = _peak_angle(fitness, rom, genes)
@@ -87,13 +93,25 @@ def _gene_bounds(rom: DiscreteParametrisation) -> tuple[np.ndarray, np.ndarray]:
     return lbx, ubx
 
 
-def _hinf_problem(fitness: DiscreteFitness, rom: DiscreteParametrisation, x, start, angles):
-    lbx, ubx = _gene_bounds(rom)
-    gamma = ca.MX.sym("gamma")
-    e2 = _unit_circle_error2(fitness, rom, x, angles)
-    z0 = fitness(np.atleast_2d(start))[0]
-    problem = {"x": ca.vertcat(x, gamma), "f": gamma, "g": e2 - gamma}
-    return problem, np.r_[start, z0**2], np.r_[lbx, 0.0], np.r_[ubx, np.inf], -np.inf, 0.0
+@functools.lru_cache(maxsize=64)
+def _hinf_solver(rom: DiscreteParametrisation, rows: int, max_iterations: int):
+    """min γ subject to |E(e^{jθ_i})|² <= γ on ``rows`` angles, one row's expression mapped over
+    them (the rows' data, cos θ, sin θ, cos 2θ, sin 2θ and G(e^{jθ}), is the parameter p)."""
+    x, gamma, w = ca.MX.sym("x", rom.genes), ca.MX.sym("gamma"), ca.MX.sym("w", 6)
+    row = ca.Function("row", [x, w], [_row_error2(rom, x, w)])
+    data = ca.MX.sym("p", 6, rows)
+    e2 = row.map(rows)(ca.repmat(x, 1, rows), data)
+    problem = {"x": ca.vertcat(x, gamma), "p": ca.vec(data), "f": gamma, "g": e2.T - gamma}
+    # quasi-Newton: the exact Hessian of hundreds of rows' constraints costs more to build than it saves
+    options = {**_IPOPT, "ipopt.max_iter": max_iterations, "ipopt.hessian_approximation": "limited-memory"}
+    return ca.nlpsol("refine", "ipopt", problem, options)
+
+
+def _row_data(fitness: DiscreteFitness, angles: np.ndarray) -> np.ndarray:
+    """The H-infinity rows' parameter: per angle cos θ, sin θ, cos 2θ, sin 2θ, Re G, Im G (column-major)."""
+    g = fitness.hom(np.exp(1j * angles))
+    data = np.vstack([np.cos(angles), np.sin(angles), np.cos(2 * angles), np.sin(2 * angles), g.real, g.imag])
+    return data.ravel(order="F")
 
 
 @functools.lru_cache(maxsize=32)
@@ -168,13 +186,11 @@ def _sequence(rom: DiscreteParametrisation, x, samples: int):
     return out.T
 
 
-def _unit_circle_error2(fitness: DiscreteFitness, rom: DiscreteParametrisation, x, angles):
-    """|G(e^{jθ}) - G_r(e^{jθ})|^2 at ``angles``, in real arithmetic."""
+def _row_error2(rom: DiscreteParametrisation, x, w):
+    """|G(e^{jθ}) - G_r(e^{jθ})|² at one angle, in real arithmetic (``w``: that row's data)."""
     a1, a0, b1, b0 = _factors(rom, x)
-    c, s = ca.DM(np.cos(angles)), ca.DM(np.sin(angles))
-    c2, s2 = ca.DM(np.cos(2 * angles)), ca.DM(np.sin(2 * angles))
-    g = fitness.hom(np.exp(1j * angles))
-    re, im = ca.DM(g.real), ca.DM(g.imag)
+    c, s, c2, s2 = w[0], w[1], w[2], w[3]
+    re, im = w[4], w[5]
     for i in range(len(a1)):
         nr, ni = b1[i] * c + b0[i], b1[i] * s
         dr, di = c2 + a1[i] * c + a0[i], s2 + a1[i] * s

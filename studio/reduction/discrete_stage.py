@@ -29,7 +29,7 @@ from studio.reduction.stage import BOUNDED_BY_HSV, ReductionRun, RunModel
 
 START_SPREAD = 2.0  # IPOPT starts from each start whose accurate error is within this factor of the best
 MAX_GA_SAMPLES = 20_000
-HINF_ITERATIONS = 150  # per round: the H-infinity epigraph's iterations beyond it rarely pay  # the GA's horizon in samples (the accurate norms go to their own)
+HINF_ITERATIONS = 100  # per round: the H-infinity epigraph's iterations beyond it rarely pay  # the GA's horizon in samples (the accurate norms go to their own)
 
 
 @dataclass(frozen=True)

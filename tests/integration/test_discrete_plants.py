@@ -143,3 +143,16 @@ def test_a_spec_order_below_the_unstable_part_is_refused():
     g = discrete_from_polynomials([0.0, 1.0, 0.5], [1.0, -2.2, 1.2], 0, 0.1)  # poles 1 and 1.2
     with pytest.raises(NumericalError, match="leaves no state for the stable part"):
         reduce_discrete(g, None, ReductionSpec(order=2, ga={"population": 10, "generations": 2, "elite": 1}))
+
+
+def test_studio_check_builds_and_analyses_a_discrete_plant(capsys):
+    assert cli.main(["check", str(SHIPPED)]) == 0
+    assert studio.check(SHIPPED).plant.discrete.sampling_time == 0.1
+
+
+def test_a_mimo_discrete_system_is_refused_by_the_api():
+    import control
+
+    sys = control.ss(np.diag([0.5, 0.2]), np.eye(2), np.eye(2), np.zeros((2, 2)), 0.1)
+    with pytest.raises(studio.ProblemError, match="must be SISO"):
+        studio.reduce(sys, order=1)

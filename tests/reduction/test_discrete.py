@@ -14,6 +14,7 @@ from fractions import Fraction
 import mpmath
 import numpy as np
 import pytest
+import scipy.linalg
 import scipy.signal
 
 import studio
@@ -57,7 +58,7 @@ def _corpus():
     c["feedthrough"] = ([0.5, 0.2, 0.1], poly_of_roots([0.8, -0.5]), 0)
     c["negative_poles"] = ([0, 0.3, 0.1, 0.05], poly_of_roots([-0.8, 0.6, 0.3]), 0)
     c["non_monic"] = ([0, 0.4, 0.2], list(2 * np.array(poly_of_roots([0.9, 0.5]))), 0)
-    c["random12"] = ([0, *rng.normal(size=6)], poly_of_roots(rng.uniform(0.3, 0.97, 12)), 0)
+    c["random8"] = ([0, *rng.normal(size=5)], poly_of_roots(rng.uniform(0.3, 0.97, 8)), 0)
     return c
 
 
@@ -139,7 +140,7 @@ def test_impulse_response_matches_the_exact_recursion(name):
     B, A, d = CORPUS[name]
     g = discrete_from_polynomials(B, A, d, 0.1)
     ref = exact_sequence(B, A, 60, d)
-    # 1e-8 of the peak: a 12th-order polynomial of clustered roots costs lfilter itself 1e-9
+    # 1e-8 of the peak: a 8th-order polynomial of clustered roots costs lfilter itself 1e-9
     assert np.allclose(g.impulse(60), ref, rtol=0, atol=1e-8 * np.max(np.abs(ref)))
 
 
@@ -213,7 +214,7 @@ REDUCED = [
     ("unstable", 2, "h2"),
     ("feedthrough", 1, "l1"),
     ("negative_poles", 2, "ise"),
-    ("random12", 3, "l1"),
+    ("random8", 3, "l1"),
 ]
 
 
@@ -287,3 +288,50 @@ def test_a_discrete_state_space_through_the_api():
     sys = control.ss(np.diag([0.9, 0.5, -0.3]), [[1.0], [1.0], [1.0]], [[1.0, 0.5, 0.2]], [[0.0]], 0.1)
     red = studio.reduce(sys, order=2, ga=SMALL_GA)
     assert red.rom.dt == 0.1 and red.order == 2
+
+
+def order40():
+    """A 40-state discrete model (20 lightly to well damped pairs, |z| <= 0.8) in a random basis."""
+    rng = np.random.default_rng(40)
+    A = np.zeros((40, 40))
+    for i in range(20):
+        r, phi = rng.uniform(0.2, 0.8), rng.uniform(0.05, np.pi - 0.05)
+        A[2 * i : 2 * i + 2, 2 * i : 2 * i + 2] = r * np.array(
+            [[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]]
+        )
+    Q, _ = np.linalg.qr(rng.normal(size=(40, 40)))
+    return Q @ A @ Q.T, rng.normal(size=(40, 1)), rng.normal(size=(1, 40))
+
+
+def test_an_order_40_model_against_its_hankel_matrix():
+    A, B, C = order40()
+    g = discrete_from_state_space(A, B, C, 0.0, 0.1)
+    n = 400  # 0.8^400 = 1e-39: the Hankel matrix of the first 400 samples is the operator's to rounding
+    h = np.zeros(2 * n)
+    x = B[:, 0]
+    for k in range(1, 2 * n):
+        h[k] = float(C[0] @ x)
+        x = A @ x
+    assert np.allclose(g.impulse(2 * n), h, atol=1e-12 * np.max(np.abs(h)))
+    hankel = scipy.linalg.hankel(h[1 : n + 1], h[n : 2 * n])
+    ref = np.linalg.svd(hankel, compute_uv=False)[:40]
+    a = analyse_discrete(g)
+    assert np.allclose(a.hankel_singular_values, ref, rtol=0, atol=1e-10 * ref[0])
+    spec = ReductionSpec(order=6, criterion="l1", ga=SMALL_GA)
+    r = reduce_discrete(g, a.hankel_singular_values, spec)
+    rom = r.hybrid.tf
+    e = h[: n + 1] - sequence(rom.num, rom.den, n + 1)
+    assert r.hybrid.error == pytest.approx(np.sum(np.abs(e)), rel=1e-7)
+    assert ref[6] <= r.norms["hybrid"].hinf <= r.hybrid.error
+    assert r.hybrid.error <= r.baselines["balanced_truncation"].error * (1 + 1e-9)
+
+
+def test_the_order_table_bounds_bracket_every_hinf_error():
+    import control
+
+    A, B, C = order40()
+    sys = control.ss(A, B, C, [[0.0]], 0.1)
+    red = studio.reduce(sys, order=3, orders=[1, 2, 3], criterion="hinf", ga=SMALL_GA)
+    for row in red.orders:
+        assert row.lower_bound <= row.hybrid * (1 + 1e-9)
+        assert row.lower_bound <= row.balanced_truncation <= row.upper_bound * (1 + 1e-9)

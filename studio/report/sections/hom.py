@@ -6,7 +6,7 @@ import numpy as np
 
 from studio.plant.frequency import resonance_grid
 from studio.report.document import Figure, Section, Table, cz, fmt
-from studio.report.responses import tf_of
+from studio.report.responses import SampledModel, tf_of
 
 
 def bode_grid(tfs) -> np.ndarray:
@@ -16,7 +16,8 @@ def bode_grid(tfs) -> np.ndarray:
     poles = np.concatenate([np.asarray(t.poles(), complex) for t in tfs])
     poles = poles[np.isfinite(poles)]
     w = resonance_grid(poles, 500, below=30.0, spread=4.0, per_mode=41, modes=100)
-    return w[w > 0]
+    nyquist = min((np.pi / t.plant.sampling_time for t in tfs if isinstance(t, SampledModel)), default=np.inf)
+    return w[(w > 0) & (w <= nyquist)]  # a discrete model's response repeats beyond the Nyquist frequency
 
 
 def hom_section(results) -> Section:
