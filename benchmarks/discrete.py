@@ -2,8 +2,10 @@
 
     python benchmarks/discrete.py [--runs 5] [--quick]
 
-Floors (2 cores, in process, the first call: numba's cached kernel loaded, CasADi's NLP built;
-the median of the next runs beside it):
+Floors (2 cores, in process; the first call, which imports numba and loads its cached kernel
+(0.8 s once per process) and builds CasADi's NLP, beside the median of the next runs; the hybrid's
+floor is judged on the median, as the continuous hybrid's is in benchmarks/performance.py, the
+others on the first call):
 * the antiroll HOM discretised at 0.1 s given as ``plant.discrete`` (problems/antiroll_bar_discrete.yaml):
   the order-2 l1 hybrid (GA 150 x 60, then IPOPT) in <= 1 s;
 * ``order: auto`` over orders 1-6 (a budget no order meets, so every order is reduced) in <= 5 s;
@@ -86,7 +88,7 @@ def main(argv=None) -> None:
         first, seconds, run = timed(lambda spec=spec: reduce_discrete(plant, hsv, spec), runs)
         bt = run.baselines["balanced_truncation"].error
         said = f"hybrid {run.hybrid.error:.6g} (BT {bt:.6g}, σ3 {hsv[2]:.6g})"
-        verdict = "–" if floor is None else (f"≤ {floor} s {'✓' if first <= floor else '✗'}")
+        verdict = "–" if floor is None else (f"≤ {floor} s {'✓' if seconds <= floor else '✗'}")
         name = f"order-2 {criterion} hybrid, GA {ga['population']} x {ga['generations']} + IPOPT"
         print(f"| {name} | {first:.3f} | {seconds:.3f} | {said} | {verdict} |")
     auto = ReductionSpec(order="auto", tolerance={"relative": 1e-12}, orders=[1, 2, 3, 4, 5, 6], ga=ga)
