@@ -123,7 +123,7 @@ def _minimality(tf, poles, zeros, realisation, hsv, stable: bool, hsv_error: flo
     # state space exactly as the user gave it
     naive = companion_realisation(tf) if tf.ss is None else StateSpace(*tf.ss, "as given")  # type: ignore[call-arg]
     naive_name = "companion realisation" if tf.ss is None else "given state space"
-    ctrb = _krylov(naive.A, naive.B, tf.order)
+    ctrb = krylov_matrix(naive.A, naive.B, tf.order)
     ctrb_sv = np.linalg.svd(ctrb, compute_uv=False) if tf.order else np.ones(1)
     naive_rank = int(np.sum(ctrb_sv > ctrb_sv[0] * max(ctrb.shape) * np.finfo(float).eps)) if tf.order else 0
     naive_cond = float(ctrb_sv[0] / ctrb_sv[-1]) if ctrb_sv[-1] > 0 else float("inf")
@@ -177,7 +177,7 @@ def _minimality(tf, poles, zeros, realisation, hsv, stable: bool, hsv_error: flo
     )
 
 
-def _krylov(A, B, n) -> np.ndarray:
+def krylov_matrix(A, B, n) -> np.ndarray:
     """MATLAB's ctrb(A, B) = [B, AB, ..., A^(n-1) B]; where that overflows (high orders), each
     column scaled to unit norm instead (the rank is unchanged)."""
     if n == 0:

@@ -9,13 +9,14 @@ import math
 import numpy as np
 
 from studio.model.check import Check
-from studio.model.hom import Hom, Minimality, Mode
-from studio.plant.analysis import NEAR_CANCELLATION, NEGLIGIBLE_HSV, HomAnalysis
+from studio.model.hom import Hom
+from studio.plant.analysis import NEAR_CANCELLATION, NEGLIGIBLE_HSV, HomAnalysis, krylov_matrix
 from studio.plant.analysis import Minimality as MinimalityAnalysis
 from studio.plant.analysis import Mode as ModeAnalysis
 from studio.plant.discrete import DiscretePlant, discrete_split
 from studio.plant.gramians import gramian_factors, hankel_singular_values, hsv_check, hsv_second_method
 from studio.plant.realisation import StateSpace, transmission_zeros
+from studio.plant.record import analysis_record
 
 
 def analyse_discrete(plant: DiscretePlant) -> HomAnalysis:
@@ -61,36 +62,10 @@ def analyse_discrete(plant: DiscretePlant) -> HomAnalysis:
 def discrete_hom_record(plant: DiscretePlant, hom: HomAnalysis, form: str) -> Hom:
     """The results.json ``hom`` record of a discrete plant: num/den in descending powers of z (the
     same lists as ascending powers of q^-1), poles and zeros in the z-plane, ``sampling_time``."""
-    coefficients = plant.coefficients
-    m = hom.minimality
-    return Hom(
-        num=coefficients[0] if coefficients is not None else None,
-        den=coefficients[1] if coefficients is not None else None,
-        order=plant.order,
-        poles=hom.poles,
-        zeros=hom.zeros,
-        dc_gain=hom.dc_gain,
-        stable=hom.stable,
-        modes=tuple(Mode(complex(x.pole), x.natural_frequency, x.damping) for x in hom.modes),
-        hankel_singular_values=hom.hankel_singular_values,
-        realisation=hom.realisation.form,
-        realisation_condition=hom.realisation_condition,
-        delay=plant.delay * plant.sampling_time,
-        unstable_order=hom.unstable_order,
-        minimality=Minimality(
-            minimal=m.minimal,
-            verdict=m.verdict,
-            pole_zero_distance=m.pole_zero_distance,
-            hsv_ratio=m.hsv_ratio,
-            gramian_condition=m.gramian_condition,
-            naive_ctrb_rank=m.naive_ctrb_rank,
-            naive_ctrb_condition=m.naive_ctrb_condition,
-        ),
-        gain=_gain(plant, hom.zeros),
-        form=form,
-        sampling_time=plant.sampling_time,
-        delay_samples=plant.delay,
-    )
+    delay = plant.delay * plant.sampling_time
+    gain = _gain(plant, hom.zeros)
+    discrete = {"sampling_time": plant.sampling_time, "delay_samples": plant.delay}
+    return analysis_record(hom, plant.coefficients, plant.order, delay, gain, form, **discrete)
 
 
 def _dc_gain(plant: DiscretePlant) -> float:
@@ -137,7 +112,7 @@ def _minimality(plant, poles, zeros, realisation, hsv, checks: list[Check]) -> M
         distance = np.full(poles.size, np.inf)
     A, B, _, _ = plant.given
     n = plant.order
-    ctrb = _krylov(A, B, n)
+    ctrb = krylov_matrix(A, B, n)
     sv = np.linalg.svd(ctrb, compute_uv=False) if n else np.ones(1)
     rank = int(np.sum(sv > sv[0] * max(ctrb.shape) * np.finfo(float).eps)) if n else 0
     cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
@@ -174,18 +149,6 @@ def _minimality(plant, poles, zeros, realisation, hsv, checks: list[Check]) -> M
 def _discrete_gramians(ss: StateSpace) -> tuple[np.ndarray, np.ndarray]:
     up, uq = gramian_factors(ss, "D")
     return up @ up.T, uq.T @ uq
-
-
-def _krylov(A, B, n) -> np.ndarray:
-    """[B, AB, ..., A^(n-1) B], each column scaled to unit norm (the rank is unchanged)."""
-    if n == 0:
-        return np.zeros((0, 0))
-    cols, v = [], np.asarray(B, float)[:, 0]
-    for _ in range(n):
-        cols.append(v)
-        v = A @ v
-        v = v / max(np.linalg.norm(v), 1e-300)
-    return np.column_stack(cols)
 
 
 def _sorted(values: np.ndarray) -> np.ndarray:

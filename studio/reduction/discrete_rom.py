@@ -25,6 +25,7 @@ import scipy.linalg
 from studio.plant.blocks import BlockModal, block_modal
 from studio.plant.discrete import impulse_sequence
 from studio.reduction.recurrences import COMPILE_BREAK_EVEN, weighted_l1_of_recurrences_numpy
+from studio.reduction.rom import FactorLayout
 
 UNIT_MARGIN = 1e-9  # a start's pole closer than this to the unit circle is pulled inside
 HINF_POINTS = 600
@@ -32,21 +33,8 @@ GENE_BOUND = 12.0  # |u| of a reflection coefficient: tanh(12) = 1 - 7.5e-11
 
 
 @dataclass(frozen=True)
-class DiscreteParametrisation:
-    order: int
-    dc_gain: float | None = None
-
-    @property
-    def quadratics(self) -> int:
-        return self.order // 2
-
-    @property
-    def linear(self) -> bool:
-        return bool(self.order % 2)
-
-    @property
-    def genes(self) -> int:
-        return 2 * self.order - (self.dc_gain is not None)
+class DiscreteParametrisation(FactorLayout):
+    """Discrete ROMs (see the module docstring); ``dc_gain`` is G_r(1)."""
 
     def factors(self, genes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(a1, a0) of every factor (N, factors) (a linear factor z - p: a1 = -p, a0 = 0) and the

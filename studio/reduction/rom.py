@@ -23,7 +23,10 @@ from studio.plant.transfer import TransferFunction
 
 
 @dataclass(frozen=True)
-class RomParametrisation:
+class FactorLayout:
+    """An order-r ROM as r // 2 quadratic factors and, for odd r, one linear factor, each with its
+    numerator: 2 r genes, one fewer where the DC gain is matched (continuous and discrete alike)."""
+
     order: int
     dc_gain: float | None = None  # the DC gain to match, or None
 
@@ -38,6 +41,11 @@ class RomParametrisation:
     @property
     def genes(self) -> int:
         return 2 * self.order - (self.dc_gain is not None)
+
+
+@dataclass(frozen=True)
+class RomParametrisation(FactorLayout):
+    """Continuous ROMs (see the module docstring)."""
 
     def split(self, genes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Factor coefficients c (N, r) and numerator betas (N, r), DC constraint applied."""
