@@ -33,15 +33,20 @@ SECOND_METHOD_ORDER = 400  # the error system's Gramian and AB13DD up to this or
 HINF_SLACK = 1e-9
 
 
-def horizon_samples(system: BlockModal, tolerance: float = TAIL_TOLERANCE) -> int:
-    """Samples after which every mode has decayed by ``tolerance`` (at least 64)."""
+def decay_samples(system: BlockModal, tolerance: float = TAIL_TOLERANCE) -> float:
+    """Samples after which every mode has decayed by ``tolerance`` (inf for a pole on the circle)."""
     lam = np.abs(system.eigenvalues)
     lam = lam[lam > 0]
     if not lam.size:
-        return 64
+        return 0.0
     rho = float(np.max(lam))
-    n = int(np.ceil(np.log(tolerance) / np.log(rho))) if rho < 1 else MAX_SAMPLES
-    return int(min(max(n, 64), MAX_SAMPLES))
+    return float(np.log(tolerance) / np.log(rho)) if rho < 1 else float("inf")
+
+
+def horizon_samples(system: BlockModal, tolerance: float = TAIL_TOLERANCE) -> int:
+    """:func:`decay_samples`, at least 64 and at most :data:`MAX_SAMPLES`."""
+    n = decay_samples(system, tolerance)
+    return int(min(max(np.ceil(n) if np.isfinite(n) else MAX_SAMPLES, 64), MAX_SAMPLES))
 
 
 def sequence_tail_bound(system: BlockModal, samples: int) -> float:

@@ -57,12 +57,33 @@ def prepare_discrete_plant(problem: Problem, source: str = "<problem>") -> tuple
         raise ProblemError(f"{source}: {exc}") from None
     hom = analyse_discrete(plant)
     check_against_plant(problem, hom, plant.order, source)
+    _check_sequence_length(problem, plant, source)
     if problem.control is not None and plant.delay + problem.control.delay > 100:
         raise ProblemError(
             f"{source}: plant.discrete.delay: {plant.delay} samples with control.delay {problem.control.delay}, "
             "above the 100 supported"
         )
     return plant, hom
+
+
+def _check_sequence_length(problem: Problem, plant: DiscretePlant, source: str) -> None:
+    """A sequence criterion (l1, h2, ise) sums the impulse response until its slowest mode has died
+    out: refuse one that would need more samples than the norms sum."""
+    from studio.reduction.discrete_norms import MAX_SAMPLES, TAIL_TOLERANCE, decay_samples
+    from studio.reduction.discrete_stage import discrete_target
+
+    if problem.reduction is None or problem.reduction.criterion == "hinf":
+        return
+    stable = discrete_target(plant).stable
+    needed = decay_samples(stable, TAIL_TOLERANCE)
+    if needed > MAX_SAMPLES:
+        rho = float(np.max(np.abs(stable.eigenvalues)))
+        raise ProblemError(
+            f"{source}: reduction.criterion: {problem.reduction.criterion} sums the impulse-response sequence until "
+            f"its slowest pole (|z| = {rho:.10g}) has decayed by {TAIL_TOLERANCE:g}: {needed:.3g} samples, above the "
+            f"{MAX_SAMPLES} supported; use hinf, or a model at a longer sampling period "
+            f"(got {problem.reduction.criterion})"
+        )
 
 
 MAX_SIMULATION_SAMPLES = 200_000

@@ -84,6 +84,11 @@ BAD = {
         {"control": {"sampling_time": 0.05, "designs": {}}},
         r"control.sampling_time must equal the discrete plant's sampling time 0.1 s \(got 0.05\)",
     ),
+    "too slow a pole for l1": (
+        {"discrete": {"sampling_time": 0.1, "B": [0, 1e-6, 5e-7], "A": [1, -1.4999999, 0.49999995]}},
+        None,
+        r"reduction.criterion: l1 sums the impulse-response sequence until its slowest pole \(\|z\| = 0.9999999\)",
+    ),
     "uncertainty": (
         {"discrete": {"sampling_time": 0.1, "B": [0, 1], "A": [1, -0.5]}},
         {"uncertainty": {"samples": 10, "parameters": {"gain": {"relative": 0.1}}}},
@@ -101,7 +106,8 @@ def test_bad_discrete_input_is_one_line_and_exit_2(case, tmp_path, capsys):
     code = cli.main(["solve", str(path), "--out", str(tmp_path / "out")])
     err = capsys.readouterr().err.strip()
     assert code == 2
-    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    errors = [line for line in err.splitlines() if line.startswith("error:")]  # after any progress line
+    assert len(errors) == 1 and "Traceback" not in err
     assert str(path) in err or "bad.yaml" in err
     import re
 
