@@ -28,8 +28,8 @@ from studio.reduction.ga import run_ga
 from studio.reduction.stage import BOUNDED_BY_HSV, ReductionRun, RunModel
 
 START_SPREAD = 2.0  # IPOPT starts from each start whose accurate error is within this factor of the best
-MAX_GA_SAMPLES = 20_000
-HINF_ITERATIONS = 100  # per round: the H-infinity epigraph's iterations beyond it rarely pay  # the GA's horizon in samples (the accurate norms go to their own)
+MAX_GA_SAMPLES = 20_000  # the GA's horizon in samples (the accurate norms go to their own)
+HINF_ITERATIONS = 100  # per round: the H-infinity epigraph's iterations beyond it rarely pay
 
 
 @dataclass(frozen=True)
@@ -126,7 +126,6 @@ def reduce_discrete(
         fitness, initial_range(fitness), spec.ga, np.random.default_rng(spec.ga.seed), on_generation=on_generation
     )
     ga_seconds = time.perf_counter() - t0
-    ts = plant.sampling_time
 
     def accurate(genes) -> float:  # normalised units, as the optimisers see the problem
         try:
@@ -139,46 +138,13 @@ def reduce_discrete(
         return target.stable_sequence(n) / target.gain_scale
 
     bt = balanced_truncation_discrete(target.stable, order)
-    starts = {"ga": ga_run.best}
-    for name, system in (("balanced_truncation", bt), ("previous_order", _padded(previous, order))):
-        if system is not None:
-            try:
-                starts[name] = param.from_system(system)
-            except ValueError:
-                pass
-    hybrid_genes, refinement, start = None, None, None
+    starts = _starts(param, ga_run.best, bt, _padded(previous, order))
     t1 = time.perf_counter()
-    if spec.refine.enabled:  # from every start within START_SPREAD of the most accurate one
-        errors = {name: accurate(g) for name, g in starts.items()}
-        iterations = (
-            min(spec.refine.max_iterations, HINF_ITERATIONS) if spec.criterion == "hinf" else spec.refine.max_iterations
-        )
-        least = min(errors.values())
-        runs = {
-            name: refine_discrete(fitness, g, accurate, iterations)
-            for name, g in starts.items()
-            if errors[name] <= START_SPREAD * least or not np.isfinite(least)
-        }
-        start = _winner(runs)
-        refinement = runs[start]
-        hybrid_genes = refinement.genes
+    refinement, start = _refined(fitness, starts, accurate, spec) if spec.refine.enabled else (None, None)
+    hybrid_genes = refinement.genes if refinement is not None else None
     refine_seconds = time.perf_counter() - t1
-    models = {"ga": target.to_user(param.system(ga_run.best))}
-    if hybrid_genes is not None:
-        models["hybrid"] = target.to_user(param.system(hybrid_genes))
-    models["balanced_truncation"] = target.to_user(bt)
-    published = {}
-    for name, p in spec.published.items():
-        models[name] = discrete_from_polynomials(p.num, p.den, 0, ts)  # descending z, num padded: q^-1 ascending
-        published[name] = {"source": p.source, "error": p.error, "criterion": p.criterion or spec.criterion}
-    norms = {}
-    hom_stable = _user_stable(target)
-    for name, m in models.items():
-        part = target.stable_user(m)
-        if part is None:
-            notes.append(f"the published model {name!r} does not keep the HOM's delay and unstable part: not compared")
-            continue
-        norms[name] = discrete_error_norms(hom_stable, part, ts, hom_sequence=target.stable_sequence)
+    models, published = _user_models(target, param, ga_run.best, hybrid_genes, bt, spec)
+    norms = _norms_of(target, models, notes)
     value = lambda name: norms[name].value(spec.criterion) if name in norms else None  # noqa: E731
     ga_model = RunModel(models["ga"], value("ga"), ga_seconds)
     hybrid = RunModel(models["hybrid"], value("hybrid"), ga_seconds + refine_seconds) if "hybrid" in models else None
@@ -189,18 +155,7 @@ def reduce_discrete(
     if hybrid is not None and best is not None:
         # balanced truncation does not match the DC gain: with match_dc_gain only the GA is a rival
         rivals = (ga_model,) if spec.match_dc_gain else (ga_model, baselines["balanced_truncation"])
-        others = [m.error for m in rivals if m.error is not None]
-        worst = min(others) if others else np.inf
-        checks.append(
-            check(
-                "hybrid_not_worse",
-                bool(best <= worst * (1 + 1e-9)),
-                f"hybrid {best:.6g} against the best of GA and balanced truncation {worst:.6g}",
-                "hybrid",
-                best,
-                worst,
-            )
-        )
+        checks.append(_hybrid_not_worse(best, [m.error for m in rivals if m.error is not None]))
     return ReductionRun(
         criterion=spec.criterion,
         order=spec.order,
@@ -221,6 +176,75 @@ def reduce_discrete(
         time_scale=1.0,
         gain_scale=target.gain_scale,
         stable_rom=param.system(hybrid_genes if hybrid_genes is not None else ga_run.best),
+    )
+
+
+def _starts(param: DiscreteParametrisation, ga_best, bt: BlockModal, padded: BlockModal | None) -> dict:
+    """IPOPT's starts: the GA's best, balanced truncation and the order below's ROM, where representable."""
+    starts = {"ga": ga_best}
+    for name, system in (("balanced_truncation", bt), ("previous_order", padded)):
+        if system is not None:
+            try:
+                starts[name] = param.from_system(system)
+            except ValueError:  # clustered poles: not a sum of distinct factors
+                pass
+    return starts
+
+
+def _refined(fitness: DiscreteFitness, starts: dict, accurate, spec: ReductionSpec):
+    """IPOPT from every start within START_SPREAD of the most accurate one: (the winner's refinement, its start)."""
+    errors = {name: accurate(g) for name, g in starts.items()}
+    iterations = spec.refine.max_iterations
+    if spec.criterion == "hinf":
+        iterations = min(iterations, HINF_ITERATIONS)
+    least = min(errors.values())
+    runs = {
+        name: refine_discrete(fitness, g, accurate, iterations)
+        for name, g in starts.items()
+        if errors[name] <= START_SPREAD * least or not np.isfinite(least)
+    }
+    start = _winner(runs)
+    return runs[start], start
+
+
+def _user_models(target: DiscreteTarget, param, ga_best, hybrid_genes, bt: BlockModal, spec: ReductionSpec):
+    """Every model of the run in the user's units, and the published models' sources."""
+    models = {"ga": target.to_user(param.system(ga_best))}
+    if hybrid_genes is not None:
+        models["hybrid"] = target.to_user(param.system(hybrid_genes))
+    models["balanced_truncation"] = target.to_user(bt)
+    published = {}
+    ts = target.plant.sampling_time
+    for name, p in spec.published.items():
+        models[name] = discrete_from_polynomials(p.num, p.den, 0, ts)  # descending z, num padded: q^-1 ascending
+        published[name] = {"source": p.source, "error": p.error, "criterion": p.criterion or spec.criterion}
+    return models, published
+
+
+def _norms_of(target: DiscreteTarget, models: dict, notes: list[str]) -> dict:
+    """Every norm of every model that keeps the HOM's delay and unstable part (a note for the others)."""
+    norms = {}
+    hom_stable = _user_stable(target)
+    for name, m in models.items():
+        part = target.stable_user(m)
+        if part is None:
+            notes.append(f"the published model {name!r} does not keep the HOM's delay and unstable part: not compared")
+            continue
+        norms[name] = discrete_error_norms(
+            hom_stable, part, target.plant.sampling_time, hom_sequence=target.stable_sequence
+        )
+    return norms
+
+
+def _hybrid_not_worse(best: float, others: list[float]):
+    worst = min(others) if others else np.inf
+    return check(
+        "hybrid_not_worse",
+        bool(best <= worst * (1 + 1e-9)),
+        f"hybrid {best:.6g} against the best of GA and balanced truncation {worst:.6g}",
+        "hybrid",
+        best,
+        worst,
     )
 
 
