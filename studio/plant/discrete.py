@@ -76,6 +76,13 @@ class DiscretePlant:
     def den(self) -> np.ndarray | None:
         return None if self.coefficients is None else self.coefficients[1]
 
+    @cached_property
+    def split(self) -> DiscreteSplit:
+        """The rational part split about |z| = 1 (:func:`discrete_split`), once per plant: its error
+        bounds take an O(n^3) eigen-decomposition, and the analysis, the checks and every order's
+        reduction ask for it."""
+        return discrete_split(self.rational)
+
     @property
     def poles(self) -> np.ndarray:
         """Poles of the rational part (the delay's poles at z = 0 not included)."""

@@ -13,7 +13,7 @@ from studio.model.hom import Hom
 from studio.plant.analysis import NEAR_CANCELLATION, NEGLIGIBLE_HSV, HomAnalysis, krylov_matrix
 from studio.plant.analysis import Minimality as MinimalityAnalysis
 from studio.plant.analysis import Mode as ModeAnalysis
-from studio.plant.discrete import DiscretePlant, discrete_split
+from studio.plant.discrete import DiscretePlant
 from studio.plant.gramians import gramian_factors, hankel_singular_values, hsv_check, hsv_second_method
 from studio.plant.realisation import StateSpace, transmission_zeros
 from studio.plant.record import analysis_record
@@ -33,7 +33,7 @@ def analyse_discrete(plant: DiscretePlant) -> HomAnalysis:
     A, B, C, D = plant.given
     poles = _sorted(plant.poles)
     zeros = _sorted(transmission_zeros(A, B, C, D)) if plant.order else np.empty(0, complex)
-    split = discrete_split(plant.rational)
+    split = plant.split
     stable = split.unstable_order == 0
     dc_gain = _dc_gain(plant) if stable else float("inf")
     hsv, checks = None, []

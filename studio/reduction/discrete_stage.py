@@ -58,11 +58,15 @@ class DiscreteTarget:
 
     def stable_sequence(self, samples: int) -> np.ndarray:
         """h_1 ... h_samples of the HOM's stable part in the user's units: the plant's own recursion
-        on its coefficients or matrices (:meth:`DiscretePlant.rational_impulse`), less the modes kept."""
-        h = self.plant.rational_impulse(samples + 1)[1:]
-        if self.unstable_order:
-            h = h - impulse_sequence(self.unstable, samples + 1)[1:]
-        return h
+        on its coefficients or matrices (:meth:`DiscretePlant.rational_impulse`), less the modes kept.
+        The longest sequence asked for is kept: every accurate evaluation of the optimisers asks again."""
+        kept = self.__dict__.get("_sequence")
+        if kept is None or kept.size < samples:
+            kept = self.plant.rational_impulse(samples + 1)[1:]
+            if self.unstable_order:
+                kept = kept - impulse_sequence(self.unstable, samples + 1)[1:]
+            object.__setattr__(self, "_sequence", kept)
+        return kept[:samples]
 
     def stable_user(self, rom: DiscretePlant) -> BlockModal | None:
         """The stable part of a user-unit ROM without D, or None if it does not keep G_u and the delay."""
@@ -81,7 +85,7 @@ def _scaled(blk: Block, k: float) -> Block:
 
 
 def discrete_target(plant: DiscretePlant) -> DiscreteTarget:
-    split = discrete_split(plant.rational)
+    split = plant.split
     stable = BlockModal(split.stable.poles, split.stable.residues, split.stable.blocks, 0.0)
     if stable.order == 0:
         return DiscreteTarget(plant, stable, split.unstable, 1.0)
