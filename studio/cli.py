@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import gc
+import os
 import sys
 import time
 import traceback
@@ -53,7 +54,13 @@ def main(argv: list[str] | None = None) -> int:
 def run() -> int:
     """The ``studio`` executable (and ``python -m studio``): :func:`main`, then no garbage
     collection while the interpreter shuts down: every output is written and closed by then, and
-    collecting the objects of numpy, scipy and matplotlib only to exit is a noticeable wait."""
+    collecting the objects of numpy, scipy and matplotlib only to exit is a noticeable wait.
+
+    BLAS runs on one thread unless ``OPENBLAS_NUM_THREADS`` says otherwise (set before numpy
+    loads): studio's matrices are small (a Schur form of order 1000 takes the same time on one
+    thread as on two), and OpenBLAS's idle threads spin on the cores that the report process,
+    the figure workers and the Dask workers need."""
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     code = main()
     gc.freeze()
     return code

@@ -235,3 +235,27 @@ def test_every_shipped_problem_solves(tmp_path, capsys, path):
         red = results["reduction"]
         assert red["hybrid"]["error"] <= red["ga"]["error"]
         assert red["hybrid"]["error"] <= red["baselines"]["balanced_truncation"]["error"] * (1 + 1e-9)
+
+
+@pytest.mark.parametrize(("given", "expected"), [(None, "1"), ("3", "3")])
+def test_the_executable_runs_blas_on_one_thread_unless_told(monkeypatch, given, expected):
+    """studio.cli.run sets OPENBLAS_NUM_THREADS before any stage loads numpy; a user's value stays."""
+    if given is None:
+        monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    else:
+        monkeypatch.setenv("OPENBLAS_NUM_THREADS", given)
+    seen = {}
+
+    def main():
+        seen["threads"] = cli.os.environ.get("OPENBLAS_NUM_THREADS")
+        return 0
+
+    monkeypatch.setattr(cli, "main", main)
+    monkeypatch.setattr(cli.gc, "freeze", lambda: None)  # run's exit step, not for a test process
+    assert cli.run() == 0 and seen["threads"] == expected
+
+
+def test_no_numpy_is_loaded_before_the_executable_sets_the_blas_threads():
+    out = subprocess.run([sys.executable, "-c", "import sys, studio.cli; print('numpy' in sys.modules)"],
+                         capture_output=True, text=True, check=True)  # fmt: skip
+    assert out.stdout.strip() == "False"
