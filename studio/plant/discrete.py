@@ -18,7 +18,6 @@ from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
-import scipy.signal
 
 from studio.plant.blocks import Block, BlockModal, block_modal
 from studio.plant.realisation import controllable_canonical, eigenvalue_error_bound
@@ -102,6 +101,8 @@ class DiscretePlant:
         if self.polynomials is not None and samples:  # the filter recursion on the coefficients as given
             x = np.zeros(samples)
             x[0] = 1.0
+            import scipy.signal  # here: importing scipy.signal costs 0.6 s of every solve's start-up
+
             return scipy.signal.lfilter(*self.polynomials, x)
         if self.order > RECURSION_ORDER:
             return impulse_sequence(self.rational, samples)

@@ -28,6 +28,9 @@ def hinf_norm(system: BlockModal, tolerance: float = HINF_TOLERANCE) -> tuple[fl
     return float(gpeak), float(fpeak)
 
 
+REFINE_POINTS = 65  # frequencies per round of the peak's refinement
+
+
 def _first_line(exc) -> str:
     text = str(exc).strip().splitlines()
     return text[0] if text else ""
@@ -45,11 +48,20 @@ def hinf_sweep(system: BlockModal, points: int = 2000) -> tuple[float, float]:
     k = int(np.argmax(gains))
     best, where = float(gains[k]), float(w[k])
     if 0 < k < w.size - 1:
-        import scipy.optimize  # 0.2 s to import: only where a peak is refined
+        best, where = _refined_peak(system, w[k - 1], w[k + 1], best, where)
+    return best, where
 
-        gain = lambda x: -float(np.abs(system(np.array([1j * x])))[0])  # noqa: E731
-        found = scipy.optimize.minimize_scalar(gain, bounds=(w[k - 1], w[k + 1]), method="bounded",
-                                               options={"xatol": 1e-12 * w[k + 1]})  # fmt: skip
-        if -found.fun > best:
-            best, where = float(-found.fun), float(found.x)
+
+def _refined_peak(system: BlockModal, low: float, high: float, best: float, where: float) -> tuple[float, float]:
+    """The peak between two grid neighbours, by nested grids: each round evaluates
+    :data:`REFINE_POINTS` frequencies across the bracket and keeps the best's neighbours, so the
+    bracket shrinks by (REFINE_POINTS - 1) / 2 a round down to a relative width of 1e-12 (no
+    unimodality is assumed, as a bracketing scalar search would)."""
+    while high - low > 1e-12 * high:
+        w = np.linspace(low, high, REFINE_POINTS)
+        gains = np.abs(system(1j * w))
+        k = int(np.argmax(gains))
+        if gains[k] > best:
+            best, where = float(gains[k]), float(w[k])
+        low, high = w[max(k - 1, 0)], w[min(k + 1, w.size - 1)]
     return best, where

@@ -31,19 +31,31 @@ def weighted_l1_of_recurrences(
     """
     n_fac, n_ind = a1.shape
     total = np.zeros(n_ind)
+    if n_fac == 0:  # no factor: the error is the HOM's response itself
+        total += np.sum(weights * np.abs(g_hom))
+        return total
     prev = h0.copy()
     cur = h1.copy()
     g = np.empty(n_ind)
     _add_sample(total, weights[0], g_hom[0], prev, g)
     if g_hom.size > 1:
         _add_sample(total, weights[1], g_hom[1], cur, g)
+    last = n_fac - 1
     for k in range(2, g_hom.size):
-        for f in range(n_fac):
+        # one pass per factor, the sum of the factors carried in g and the last factor's pass
+        # adding the weighted error: the same sums in the same order as the numpy twin
+        for f in range(last):
             for i in range(n_ind):
                 nxt = a1[f, i] * cur[f, i] + a2[f, i] * prev[f, i]
                 prev[f, i] = cur[f, i]
                 cur[f, i] = nxt
-        _add_sample(total, weights[k], g_hom[k], cur, g)
+                g[i] = nxt if f == 0 else g[i] + nxt
+        w, target = weights[k], g_hom[k]
+        for i in range(n_ind):
+            nxt = a1[last, i] * cur[last, i] + a2[last, i] * prev[last, i]
+            prev[last, i] = cur[last, i]
+            cur[last, i] = nxt
+            total[i] += w * abs(target - (nxt if last == 0 else g[i] + nxt))
     return total
 
 

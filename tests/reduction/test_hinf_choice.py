@@ -32,6 +32,15 @@ def test_the_refined_sweep_peak_is_the_closed_form_resonance():
     assert value == pytest.approx(PEAK, rel=1e-9) and w == pytest.approx(WHERE, rel=1e-6)
 
 
+@pytest.mark.parametrize("zeta", [0.3, 1e-3, 1e-6])
+def test_the_nested_grids_find_a_peak_of_any_sharpness(zeta):
+    """A resonance 1e6 times narrower than the grid's spacing is still found to 1e-9."""
+    g = block_realisation(TransferFunction.from_coefficients([W0**2], [1.0, 2 * zeta * W0, W0**2]))
+    value, w = hinf.hinf_sweep(g, points=50)
+    assert value == pytest.approx(1 / (2 * zeta * math.sqrt(1 - zeta**2)), rel=1e-9)
+    assert w == pytest.approx(W0 * math.sqrt(1 - 2 * zeta**2), rel=1e-6)
+
+
 def test_ab13dd_agrees_and_is_kept():
     n = norms.error_norms_between(resonance(), zero())
     assert n.hinf == pytest.approx(PEAK, rel=1e-9) and n.hinf_ab13dd is None
