@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from studio.api.loops import Controller, _discrete_plant, _state_space_of
+from studio.api.loops import Controller, discrete_polynomials_of, state_space_of
 from studio.api.problems import as_problem, parse_problem
 from studio.errors import ProblemError
 from studio.problem.reduced import CONTROLLER_GA
@@ -101,14 +101,14 @@ def _from_plant(plant, controller, order, keep, criterion, norm, delay, robust_o
     models, sampled, ts = {}, None, None
     for i, p in enumerate((plant, *robust_over)):
         where = "plant_or_problem" if i == 0 else f"robust_over[{i - 1}]"
-        A, B, dt = _discrete_plant(p, where)
+        A, B, dt = discrete_polynomials_of(p, where)
         if ts is not None and abs(dt - ts) > 1e-12 * ts:
             raise ProblemError(f"{where}: sampling time {dt} differs from the plant's {ts}")
         ts = dt
         models["plant" if i == 0 else f"plant_{i}"] = (A, B)
 
     if isinstance(plant, control.StateSpace):  # keep on its state space too: exact closed-loop eigenvalues
-        sampled = sampled_state_space(*_state_space_of(plant)[1], ts)
+        sampled = sampled_state_space(*state_space_of(plant)[1], ts)
     R, S = np.asarray(controller.R, float), np.asarray(controller.S, float)
     H_S = np.asarray(fixed_S, float) if fixed_S is not None else _integrator_of(S)
     names = ["plant", *(k for k in models if k != "plant")] + (["hom"] if sampled is not None else [])

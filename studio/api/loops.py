@@ -33,14 +33,14 @@ class Controller:
     reduction: dict | None = None  # from studio.reduce_controller: its search (results.json's keys)
 
 
-def _discrete_plant(plant_d, where: str = "plant_d") -> tuple[np.ndarray, np.ndarray, float]:
+def discrete_polynomials_of(plant_d, where: str = "plant_d") -> tuple[np.ndarray, np.ndarray, float]:
     """(A, B, Ts) of a discrete SISO control.TransferFunction or StateSpace."""
     import control
 
     from studio.control.polynomials import from_z_coefficients
 
     if isinstance(plant_d, control.StateSpace):
-        _state_space_of(plant_d, where)  # checked: SISO, discrete, finite matrices
+        state_space_of(plant_d, where)  # checked: SISO, discrete, finite matrices
         tf = control.ss2tf(plant_d)
     else:
         _check_discrete(plant_d, (control.TransferFunction,), where)
@@ -66,7 +66,7 @@ def _check_discrete(plant_d, kinds: tuple, where: str) -> None:
         raise ProblemError(f"{where}: must be discrete with a sampling time (got dt = {plant_d.dt})")
 
 
-def _state_space_of(plant_d, where: str = "plant_d"):
+def state_space_of(plant_d, where: str = "plant_d"):
     """(Ts, (A, B, C, D)) of a discrete SISO control.StateSpace, checked."""
     import control
 
@@ -129,7 +129,7 @@ def place_rst(plant_d, poles, integrator: bool = True, auxiliary=None, delay: in
     from studio.control import polynomials as poly
     from studio.control.rst import place
 
-    A, B, _ = _discrete_plant(plant_d)
+    A, B, _ = discrete_polynomials_of(plant_d)
     H_S = np.array([1.0, -1.0]) if integrator else np.ones(1)
     degree = (poly.trim(poly.mul(A, H_S)).size - 1) + (poly.trim(poly.shift(B, delay)).size - 1) - 1
     P = poly.from_roots(_pole_list(poles, auxiliary))
@@ -192,11 +192,11 @@ def analyse_loop(
 
     R, S = np.asarray(ctrl.R, float), np.asarray(ctrl.S, float)
     if isinstance(plant_d, control.StateSpace):
-        ts, matrices = _state_space_of(plant_d)
+        ts, matrices = state_space_of(plant_d)
         tau = delay_target(ts, delay_margin)
         a = analyse_sampled_loop(R, S, sampled_state_space(*matrices, ts), delay, modulus_margin, tau)  # type: ignore[call-arg]
     else:
-        A, B, ts = _discrete_plant(plant_d)
+        A, B, ts = discrete_polynomials_of(plant_d)
         tau = delay_target(ts, delay_margin)
         a = analyse(R, S, A, B, delay, ts, modulus_margin, tau)
     return margins_record(a, modulus_margin, tau)

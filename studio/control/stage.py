@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import time
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -258,9 +259,6 @@ def _synthesis_summary(
     name: str, design: SynthesisDesign, result, margins: dict, models: Models, d: int, ts: float
 ) -> dict:
     """The search, the chosen poles and Q, and the goals' scores on every model (exact analyses)."""
-    import time
-    from dataclasses import replace
-
     from studio.control import search
 
     t0 = time.perf_counter()

@@ -33,6 +33,7 @@ that cannot be met and the scenario bound in :mod:`studio.control.certificates`.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -189,8 +190,6 @@ def evaluate(data: SynthesisData, candidates: list[Candidate]) -> list[Outcome]:
     padded with zeros, so an infeasible cap proves every length infeasible; only a feasible cap
     sends the search through the lengths between.
     """
-    import time
-
     out = []
     for c in candidates:
         t0 = time.perf_counter()

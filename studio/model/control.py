@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -289,8 +289,6 @@ class Control:
 
     def with_plants(self, discrete: Discrete | None) -> Control:
         """The designs given their names, sampling time, delay and the discrete (A, B) of the HOM and ROM."""
-        from dataclasses import replace
-
         plants = {}
         if discrete is not None:
             if discrete.hom.polynomials is not None:

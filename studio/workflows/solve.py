@@ -10,6 +10,7 @@ import functools
 import platform
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from importlib import metadata
 
 import numpy as np
@@ -122,8 +123,6 @@ def solve(
     provenance = _provenance(timings)
     if problem_file is not None:
         provenance["problem_file"] = problem_file
-    from dataclasses import replace
-
     return replace(record, paper_comparison=tuple(comparison) if comparison else None, provenance=provenance)
 
 
@@ -250,8 +249,6 @@ def _control(
 
 def _worst_cases(problem: Problem, control, source: str, say: Callable[[str], None], engine: Engine):
     """Every design's certified worst case over the uncertainty box, into its record."""
-    from dataclasses import replace
-
     from studio.robustness.objectives import Budget
     from studio.workflows.robustness import design_worst_cases
 
@@ -285,8 +282,6 @@ def _certified(
 
 def _validated(problem: Problem, control, synthesis: dict, engine: Engine, say: Callable[[str], None]):
     """Each synthesised design checked on its held-out plants (the sweep engine), into its summary."""
-    from dataclasses import replace
-
     if not synthesis or problem.uncertainty is None:
         return control
     from studio.uncertainty.scenarios import validate

@@ -7,6 +7,7 @@ Layout of ``reports/<name>/``: results.json and the report of the nominal proble
 from __future__ import annotations
 
 import json
+import time
 from dataclasses import asdict
 from pathlib import Path
 
@@ -70,8 +71,6 @@ def run_campaign(
     ``events.samples(done, total, failed)`` reports the sweep's progress. The sweep runs on an
     embedded cluster of ``workers`` (None: one per core), the one at ``scheduler``, or ``client``.
     """
-    import time
-
     from studio.control import polynomials as poly
     from studio.plant.discretise import zoh
     from studio.uncertainty.analysis import build_context, loop_curves
