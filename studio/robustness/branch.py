@@ -180,7 +180,7 @@ def minimise(
         low, best = _examine(loop, cell, bounds, attain, best)
         boxes += 1
         if low < math.inf:
-            heapq.heappush(heap, (low, boxes, cell, _spread(loop, cell, bounds), 0))
+            heapq.heappush(heap, (low, boxes, cell, enclosure_spread(loop, cell, bounds), 0))
     if refine:
         best = _polish(loop, objective, best, box, frequency_range)
     polished = boxes
@@ -199,7 +199,7 @@ def minimise(
         if refine and boxes - polished >= POLISH_EVERY:
             best, polished = _polish(loop, objective, best, box, frequency_range), boxes
         if age >= PROBE_EVERY:
-            spread, age = _spread(loop, cell, bounds), 0
+            spread, age = enclosure_spread(loop, cell, bounds), 0
         dim = int(np.argmax(spread))
         inherited = spread.copy()
         inherited[dim] /= 2  # an enclosure's width is about proportional to its intervals'
@@ -267,7 +267,7 @@ def _examine(loop: LoopFamily, cell: Cell, bounds: Bounds, attain: Attain, best)
     return low, best
 
 
-def _spread(loop: LoopFamily, cell: Cell, bounds: Bounds) -> np.ndarray:
+def enclosure_spread(loop: LoopFamily, cell: Cell, bounds: Bounds) -> np.ndarray:
     """Per dimension (the parameters, then the frequency), how much that dimension's interval
     alone widens the objective's enclosure; where that is unbounded in some dimension (|S| -> 0
     at ω = 0), how much it widens N's."""

@@ -3,18 +3,20 @@ of the scaled box stable in the loop (robstab's margin), certified by zero exclu
 
 from __future__ import annotations
 
+import heapq
 import math
+import time
 
 import numpy as np
 
 from studio.control import polynomials as poly
 from studio.model.worst_case import Critical, WorstBound
-from studio.robustness.branch import Minimum, minimise
+from studio.robustness.branch import FREQUENCY_CELLS, PROBE_EVERY, Cell, enclosure_spread
 from studio.robustness.family import PlantFamily
 from studio.robustness.objectives import (
+    Budget,
     critical_at,
     loop_of,
-    modulus_at,
     modulus_bounds,
     relative_gap,
     sampled_plant,
@@ -23,9 +25,9 @@ from studio.robustness.objectives import (
 from studio.robustness.stability import plants_stable, winding_number
 
 SCALE_LIMIT = 8.0  # the stability margin is searched up to this scale of the box
-SCALE_STEPS = 5  # bisection steps on the scale
-SCALE_BOXES = 16  # each step's share of the budget: 1/16 of max_boxes (and of max_seconds)
-CROSSING = 1e-6  # a scaled box is proved stable once min |N|/|S| is certainly above this
+SCALE_SHARE = 5 / 16  # the stability margin's share of max_boxes (and of max_seconds)
+CROSSING = 1e-6  # a cell is proved free of closed-loop poles on the circle once min |N|/|S| is certainly above this
+KHARITONOV_STEPS = 40  # bisection steps on the scale where the open-loop plants' stability binds
 
 
 def stability_margin(family, R, S, delay, sampling_time, stable, modulus, budget) -> tuple[WorstBound, int]:
@@ -35,25 +37,91 @@ def stability_margin(family, R, S, delay, sampling_time, stable, modulus, budget
     from the nominal point to the box's vertices and to the modulus margin's critical plant (the
     loop's closed-loop poles in floating point, the plant found then proved unstable by its
     winding number); null if none was found up to the physical limits (or :data:`SCALE_LIMIT`).
-    ``lower``: certified, by bisection on k between 1 (or 0) and that, each k proved by zero
-    exclusion over k·box.
+    ``lower``: certified, by branch and bound on that scaled box (:func:`certified_scale`), with
+    every continuous plant of the certified box proved stable (Kharitonov, in balls).
     """
     box = family.box
     limit = min(SCALE_LIMIT, box.largest_physical_scale() * (1 - 1e-9))
     upper, critical = _destabilising_scale(family, R, S, delay, sampling_time, modulus.parameters, limit)
-    lo, hi = (1.0, upper if upper is not None else limit) if stable else (0.0, 1.0)
-    boxes = 0
-    for _ in range(SCALE_STEPS):
-        if hi - lo <= budget.tolerance * hi:
-            break
-        k = (lo + hi) / 2
-        certified, m = _certify_scale(family, box.scaled(k), R, S, delay, sampling_time, budget)
-        boxes += m.boxes
-        lo, hi = (k, hi) if certified else (lo, k)
+    if not stable:  # the box itself is not proved stable: no scale of it is
+        lo, boxes = 0.0, 0
+    else:
+        reach = upper if upper is not None else limit
+        share = Budget(budget.tolerance, int(budget.max_boxes * SCALE_SHARE), budget.max_seconds * SCALE_SHARE)
+        lo, boxes = certified_scale(family, R, S, delay, sampling_time, reach, share)
+        lo = max(1.0, _open_loop_stable_scale(family, lo))  # the box itself is proved (the modulus search)
     if upper is None:
         note = f"no unstable plant found up to {limit:.4g} times the box"
         return WorstBound(lo, None, None, None, "lower", note), boxes
     return WorstBound(lo, upper, relative_gap(lo, upper), critical, "lower"), boxes
+
+
+def certified_scale(family, R, S, delay, sampling_time, reach: float, budget) -> tuple[float, int]:
+    """The largest k <= ``reach`` for which no plant of k·box has a closed-loop pole on the unit
+    circle (zero exclusion of N = S + q^-d G R), and the cells examined.
+
+    One branch and bound over (reach·box × frequency): a cell whose enclosure keeps |N|/|S|
+    above :data:`CROSSING` is proved and dropped; the cell left whose parameters come nearest
+    the nominal point (the least k for which k·box meets it, :func:`scale_reached`) is split
+    next. Every cell of k·box is proved for any k below the least such scale left, so that scale
+    is the certified one; proved cells are never examined again. It stops once that scale is
+    within ``budget.tolerance`` of ``reach``, or the budget ends.
+    """
+    t0 = time.perf_counter()
+    box = family.box
+    wide = box.scaled(reach)
+    loop = loop_of(PlantFamily(wide, family.constants, family.factors, family.delay, family.reach), wide, R, S,
+                   delay, sampling_time)  # fmt: skip
+    heap: list[tuple[float, int, Cell, np.ndarray, int]] = []
+    boxes = 0
+
+    def examine(cell: Cell, spread: np.ndarray | None, age: int) -> None:
+        nonlocal boxes
+        low, _ = modulus_bounds(loop.enclose(cell))
+        boxes += 1
+        if not low > CROSSING:
+            spread = enclosure_spread(loop, cell, modulus_bounds) if spread is None else spread
+            heapq.heappush(heap, (scale_reached(cell, box), boxes, cell, spread, age))
+
+    edges = np.linspace(0.0, math.pi / sampling_time, FREQUENCY_CELLS + 1)
+    for a, b in zip(edges[:-1], edges[1:]):
+        examine(Cell(wide.lower.copy(), wide.upper.copy(), float(a), float(b)), None, 0)
+    while heap and heap[0][0] < reach * (1 - budget.tolerance):
+        if boxes >= budget.max_boxes or time.perf_counter() - t0 > budget.max_seconds:
+            break
+        _, _, cell, spread, age = heapq.heappop(heap)
+        if age >= PROBE_EVERY:
+            spread, age = enclosure_spread(loop, cell, modulus_bounds), 0
+        dim = int(np.argmax(spread))
+        inherited = spread.copy()
+        inherited[dim] /= 2  # an enclosure's width is about proportional to its intervals'
+        for child in cell.split(dim):
+            examine(child, inherited, age + 1)
+    least = min(heap[0][0], reach) if heap else reach
+    return least * (1 - 1e-9), boxes  # below the scale at which a cell left is met: k·box is closed
+
+
+def scale_reached(cell: Cell, box) -> float:
+    """The least k for which k·box (about its nominal point) meets the cell's parameters."""
+    up, down = box.upper - box.nominal, box.nominal - box.lower
+    reach = np.zeros(cell.lower.size)
+    above, below = cell.lower > box.nominal, cell.upper < box.nominal
+    reach[above] = (cell.lower[above] - box.nominal[above]) / up[above]
+    reach[below] = (box.nominal[below] - cell.upper[below]) / down[below]
+    return float(reach.max()) if reach.size else 0.0
+
+
+def _open_loop_stable_scale(family, k: float) -> float:
+    """``k``, or the largest scale below it (bisection) at which every continuous plant of the
+    scaled box is proved stable: zero exclusion on the circle proves the loop stable only where
+    the open-loop plants' unstable poles stay the nominal's (none)."""
+    if plants_stable(family, family.box.scaled(k)) is True:
+        return k
+    lo, hi = 0.0, k
+    for _ in range(KHARITONOV_STEPS):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if plants_stable(family, family.box.scaled(mid)) is True else (lo, mid)
+    return lo
 
 
 def _destabilising_scale(family, R, S, delay, sampling_time, towards, limit) -> tuple[float | None, Critical | None]:
@@ -113,12 +181,3 @@ def closed_loop_radius(family, point, R, S, delay, sampling_time) -> tuple[float
         return 0.0, None
     k = int(np.argmax(np.abs(roots)))
     return float(np.abs(roots[k])), abs(float(np.angle(roots[k]))) / sampling_time
-
-
-def _certify_scale(family, box, R, S, delay, sampling_time, budget) -> tuple[bool, Minimum]:
-    """Whether every plant of ``box`` is certainly stable in the loop (zero exclusion), and the search."""
-    shifted = PlantFamily(box, family.constants, family.factors, family.delay, family.reach)
-    loop = loop_of(shifted, box, R, S, delay, sampling_time)
-    m = minimise(loop, box, modulus_bounds, modulus_at, budget.tolerance, budget.max_boxes // SCALE_BOXES,
-                 budget.max_seconds / SCALE_BOXES, (0.0, math.pi / sampling_time), target=CROSSING)  # fmt: skip
-    return bool(m.reached and plants_stable(shifted, box) is True), m

@@ -3,8 +3,8 @@
 In order: every continuous plant of the box stable (Kharitonov), the nominal loop stable (its
 winding number), then branch and bound on the modulus margin (whose positive lower bound is
 also the zero exclusion that makes the whole box stable) and on the peak of |Sup|; then on the
-stability margin (the box scaled about its nominal point, by bisection on the scale,
-:mod:`studio.robustness.scale`) and on the delay margin (the least PM/ω over every plant's gain
+stability margin (the box scaled about its nominal point, by branch and bound on the
+widest scaled box, :mod:`studio.robustness.scale`) and on the delay margin (the least PM/ω over every plant's gain
 crossovers). They run as two independent chains on the engine's workers, each one whole (the
 modulus margin then the stability margin, which starts from it; the delay margin then |Sup|),
 so the answer is the same for any number of workers.

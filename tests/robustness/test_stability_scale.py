@@ -1,0 +1,61 @@
+"""The stability margin's certified side (studio.robustness.scale.certified_scale): one branch and
+bound over the widest scaled box, whose least unproved cell sets the certified scale.
+
+Reference (closed form): g/(s + 1) sampled by a ZOH at T is g(1 - a)/(z - a), a = e^-T; with
+S = 1 - q^-1 and R = 12 - 10.8 q^-1 the closed loop's polynomial is z^2 + p z + q,
+p = 12c - 1 - a, q = a - 10.8c, c = g(1 - a), which is Schur stable iff |q| < 1 and |p| < 1 + q:
+for c > 0 the loop goes unstable at c* = (2 + 2a)/22.8 (a root at z = -1).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from studio.robustness.branch import Cell
+from studio.robustness.family import ParameterBox, plant_family
+from studio.robustness.objectives import Budget
+from studio.robustness.scale import certified_scale, closed_loop_radius, scale_reached
+from tests.robustness.test_worst_case import T, problem
+
+R, S = np.array([12.0, -10.8]), np.array([1.0, -1.0])
+A = math.exp(-T)
+CRITICAL_GAIN = (2 + 2 * A) / 22.8 / (1 - A)
+CRITICAL_SCALE = (CRITICAL_GAIN - 1.0) / 0.5  # gain = 1 + 0.5 k on the box's upper side
+
+
+def gain_family():
+    return plant_family(problem({"transfer_function": {"num": [1.0], "den": [1.0, 1.0]}}, {"gain": {"relative": 0.5}}))
+
+
+def test_the_closed_form_critical_gain_is_where_a_root_leaves_the_circle():
+    family = gain_family()
+    below, above = (closed_loop_radius(family, np.array([g]), R, S, 0, T)[0] for g in CRITICAL_GAIN * (1 + np.array([-1e-6, 1e-6])))  # fmt: skip
+    assert below < 1 < above
+
+
+@pytest.mark.parametrize("tolerance", [0.05, 0.01, 0.002])
+def test_the_certified_scale_is_below_the_critical_scale_and_within_the_tolerance(tolerance):
+    family = gain_family()
+    lower, boxes = certified_scale(family, R, S, 0, T, CRITICAL_SCALE, Budget(tolerance, 20_000, 600))
+    assert CRITICAL_SCALE * (1 - tolerance) <= lower <= CRITICAL_SCALE
+    assert boxes < 20_000  # the tolerance, not the budget, ended the search
+
+
+def test_beyond_the_critical_scale_the_search_stops_at_its_budget_below_it():
+    """Asked to certify a box reaching past the critical gain, the search cannot prove the cells
+    holding the unstable plants: it spends its budget and certifies no more than the critical scale."""
+    family = gain_family()
+    lower, boxes = certified_scale(family, R, S, 0, T, 1.2 * CRITICAL_SCALE, Budget(0.001, 600, 600))
+    assert boxes >= 600 and 0 < lower <= CRITICAL_SCALE
+
+
+def test_the_scale_at_which_a_box_meets_a_cell():
+    box = ParameterBox(
+        ("x", "y"), np.array([1.0, 0.0]), np.array([0.5, -2.0]), np.array([2.0, 1.0]), ((None, None),) * 2
+    )
+    cell = lambda lo, hi: Cell(np.array(lo), np.array(hi), 0.0, 1.0)  # noqa: E731
+    assert scale_reached(cell([0.0, -1.0], [3.0, 0.5]), box) == 0.0  # holds the nominal point
+    assert scale_reached(cell([3.0, -1.0], [4.0, 0.5]), box) == pytest.approx(2.0)  # x: (3 - 1)/(2 - 1)
+    assert scale_reached(cell([0.9, -7.0], [1.1, -5.0]), box) == pytest.approx(2.5)  # y: (0 + 5)/2
+    assert scale_reached(cell([0.0, 2.0], [0.25, 3.0]), box) == pytest.approx(2.0)  # max(1.5, 2)
