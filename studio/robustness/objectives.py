@@ -37,12 +37,15 @@ class Budget:
 DEFAULT_BUDGET = Budget()
 
 
-def loop_of(family: PlantFamily, box: ParameterBox, R, S, delay: int, sampling_time: float) -> LoopFamily:
-    """The loop over every plant of ``box``, its aliasing tail bounded over the whole box."""
+def loop_of(
+    family: PlantFamily, box: ParameterBox, R, S, delay: int, sampling_time: float, tail: float = TAIL_TOLERANCE
+) -> LoopFamily:
+    """The loop over every plant of ``box``, its aliasing tail bounded over the whole box (below
+    ``tail`` times the nominal plant's peak, where the aliases summed allow it)."""
     box_factors = _box_factors(family, box)
     cover = _tail_cover(family, box, sampling_time, box_factors)
     scale = _plant_scale(family.plant_factors(box.nominal))
-    sampled = sampled_family(box_factors, sampling_time, family.delay, TAIL_TOLERANCE * scale, cover)
+    sampled = sampled_family(box_factors, sampling_time, family.delay, tail * scale, cover)
     return LoopFamily(family, sampled, np.asarray(R, float), np.asarray(S, float), int(delay))
 
 

@@ -12,7 +12,7 @@ import numpy as np
 from studio.control import polynomials as poly
 from studio.model.worst_case import Critical, WorstBound
 from studio.robustness.branch import FREQUENCY_CELLS, PROBE_EVERY, Cell, enclosure_spread
-from studio.robustness.family import PlantFamily
+from studio.robustness.family import ParameterBox, PlantFamily
 from studio.robustness.objectives import (
     Budget,
     critical_at,
@@ -27,6 +27,7 @@ from studio.robustness.stability import plants_stable, winding_number
 SCALE_LIMIT = 8.0  # the stability margin is searched up to this scale of the box
 SCALE_SHARE = 5 / 16  # the stability margin's share of max_boxes (and of max_seconds)
 CROSSING = 1e-6  # a cell is proved free of closed-loop poles on the circle once min |N|/|S| is certainly above this
+POINT_TAIL = 1e-11  # the aliasing tail at a destabilising plant: N is near 0 on the circle just past the crossing
 KHARITONOV_STEPS = 40  # bisection steps on the scale where the open-loop plants' stability binds
 
 
@@ -139,10 +140,11 @@ def _destabilising_scale(family, R, S, delay, sampling_time, towards, limit) -> 
         return None, None
     k, _, w, direction = best
     # at the crossing itself N touches 0 and its winding is undecidable: prove a plant just beyond
-    for step in (1e-6, 1e-4, 1e-2):
+    for step in (1e-6, 1e-5, 1e-4, 1e-3, 1e-2):
         scale = min(k * (1 + step), limit)
         point = box.nominal + scale * direction
-        loop = loop_of(family, box.scaled(scale), R, S, delay, sampling_time)
+        at_point = ParameterBox(box.names, point, point, point, box.limits)  # its aliasing tail bounded there alone
+        loop = loop_of(family, at_point, R, S, delay, sampling_time, POINT_TAIL)
         if winding_number(loop, point, math.pi / sampling_time) not in (0, None):
             return scale, critical_at(box, point, w)
     return None, None  # not proved: say nothing

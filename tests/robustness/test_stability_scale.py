@@ -16,6 +16,7 @@ from studio.robustness.branch import Cell
 from studio.robustness.family import ParameterBox, plant_family
 from studio.robustness.objectives import Budget
 from studio.robustness.scale import certified_scale, closed_loop_radius, scale_reached
+from studio.robustness.stage import worst_case
 from tests.robustness.test_worst_case import T, problem
 
 R, S = np.array([12.0, -10.8]), np.array([1.0, -1.0])
@@ -59,3 +60,15 @@ def test_the_scale_at_which_a_box_meets_a_cell():
     assert scale_reached(cell([3.0, -1.0], [4.0, 0.5]), box) == pytest.approx(2.0)  # x: (3 - 1)/(2 - 1)
     assert scale_reached(cell([0.9, -7.0], [1.1, -5.0]), box) == pytest.approx(2.5)  # y: (0 + 5)/2
     assert scale_reached(cell([0.0, 2.0], [0.25, 3.0]), box) == pytest.approx(2.0)  # max(1.5, 2)
+
+
+def test_the_destabilising_plant_is_proved_just_past_the_critical_scale():
+    """The upper side: a plant proved unstable (its winding number, the aliasing tail bounded at
+    that plant alone) within 1e-4 of the closed-form critical scale, and the certified side below it."""
+    family = gain_family()
+    result = worst_case(family, R, S, 0, T, Budget(tolerance=0.01, max_boxes=2000, max_seconds=600))
+    margin = result.stability_margin
+    assert CRITICAL_SCALE <= margin.upper <= CRITICAL_SCALE * (1 + 1e-4)
+    assert 1.0 <= margin.lower <= CRITICAL_SCALE and margin.gap <= 0.01 + 1e-9
+    gain = margin.critical.parameters["gain"]
+    assert gain > CRITICAL_GAIN and closed_loop_radius(family, np.array([gain]), R, S, 0, T)[0] > 1
