@@ -329,21 +329,23 @@ def _split_leading_group(T, b, c):
     while True:
         if len(group) == n:
             return T, b, c, n, 0.0
-        select = np.zeros(n, dtype=np.int32)
-        select[list(group)] = 1
-        Tr, Q, _, _, m, _, _, info = lapack.dtrsen(select, T, np.eye(n), job="N")
+        m = len(group)
+        if group == set(range(m)):  # already the leading block: no reordering (dtrsen would return Q = I)
+            Tr, Q, info = T, None, 0
+        else:
+            select = np.zeros(n, dtype=np.int32)
+            select[list(group)] = 1
+            Tr, Q, _, _, m, _, _, info = lapack.dtrsen(select, T, np.eye(n), job="N")
         if info == 0:
             T11, T12, T22 = Tr[:m, :m], Tr[:m, m:], Tr[m:, m:]
             X, scale, info = lapack.dtrsyl(T11, T22, -T12, isgn=-1)
             x_norm = float(np.linalg.norm(X) / scale) if scale > 0 else np.inf
             if info == 0 and np.isfinite(x_norm) and x_norm <= SEPARATION:
                 X = X / scale
-                bq, cq = Q.T @ b, c @ Q
+                bq, cq = (b, c) if Q is None else (Q.T @ b, c @ Q)
                 b_new = np.concatenate([bq[:m] - X @ bq[m:], bq[m:]])
                 c_new = np.concatenate([cq[:m], cq[:m] @ X + cq[m:]])
-                T_new = Tr.copy()
-                T_new[:m, m:] = 0.0
-                return T_new, b_new, c_new, m, x_norm
+                return Tr, b_new, c_new, m, x_norm  # the caller keeps Tr[:m, :m] and Tr[m:, m:] only
         # ill-separated: the nearest eigenvalue outside the group joins it (with its conjugate)
         outside = [i for i in range(n) if i not in group]
         dist = [min(abs(lam[i] - lam[j]) for j in group) for i in outside]
