@@ -10,6 +10,7 @@ from studio.plant.blocks import BlockModal
 
 HINF_TOLERANCE = 1e-10
 HINF_AGREEMENT = 1e-6  # a refined sweep peak above AB13DD by more than this (relative) replaces it
+REFINE_POINTS = 65  # frequencies per round of the peak's refinement
 
 
 def hinf_norm(system: BlockModal, tolerance: float = HINF_TOLERANCE) -> tuple[float, float]:
@@ -26,9 +27,6 @@ def hinf_norm(system: BlockModal, tolerance: float = HINF_TOLERANCE) -> tuple[fl
     except (ValueError, ArithmeticError) as exc:
         raise NumericalError(f"H-infinity norm (AB13DD) failed: {exc.__class__.__name__}: {_first_line(exc)}") from None
     return float(gpeak), float(fpeak)
-
-
-REFINE_POINTS = 65  # frequencies per round of the peak's refinement
 
 
 def _first_line(exc) -> str:

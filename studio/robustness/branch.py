@@ -198,16 +198,12 @@ def minimise(
         heapq.heappop(heap)
         if refine and boxes - polished >= POLISH_EVERY:
             best, polished = _polish(loop, objective, best, box, frequency_range), boxes
-        if age >= PROBE_EVERY:
-            spread, age = enclosure_spread(loop, cell, bounds), 0
-        dim = int(np.argmax(spread))
-        inherited = spread.copy()
-        inherited[dim] /= 2  # an enclosure's width is about proportional to its intervals'
-        for child in cell.split(dim):
+        children, inherited, age = bisect_cell(loop, cell, bounds, spread, age)
+        for child in children:
             child_low, best = _examine(loop, child, bounds, attain, best)
             boxes += 1
             if child_low < best[0]:
-                heapq.heappush(heap, (child_low, boxes, child, inherited, age + 1))
+                heapq.heappush(heap, (child_low, boxes, child, inherited, age))
     if refine and (target is None or not reached):
         best = _polish(loop, objective, best, box, frequency_range)
     if refine:
@@ -265,6 +261,20 @@ def _examine(loop: LoopFamily, cell: Cell, bounds: Bounds, attain: Attain, best)
     if value < best[0]:
         best = (value, cell.centre[0], w)
     return low, best
+
+
+def bisect_cell(
+    loop: LoopFamily, cell: Cell, bounds: Bounds, spread: np.ndarray, age: int
+) -> tuple[tuple[Cell, Cell], np.ndarray, int]:
+    """The cell's halves across the dimension whose interval widens its enclosure most (the
+    spread measured again every :data:`PROBE_EVERY` levels, inherited halved between), the
+    children's spread and their age."""
+    if age >= PROBE_EVERY:
+        spread, age = enclosure_spread(loop, cell, bounds), 0
+    dim = int(np.argmax(spread))
+    inherited = spread.copy()
+    inherited[dim] /= 2  # an enclosure's width is about proportional to its intervals'
+    return cell.split(dim), inherited, age + 1
 
 
 def enclosure_spread(loop: LoopFamily, cell: Cell, bounds: Bounds) -> np.ndarray:

@@ -11,7 +11,7 @@ import numpy as np
 
 from studio.control import polynomials as poly
 from studio.model.worst_case import Critical, WorstBound
-from studio.robustness.branch import FREQUENCY_CELLS, PROBE_EVERY, Cell, enclosure_spread
+from studio.robustness.branch import FREQUENCY_CELLS, Cell, bisect_cell, enclosure_spread
 from studio.robustness.family import ParameterBox, PlantFamily
 from studio.robustness.objectives import (
     Budget,
@@ -91,13 +91,9 @@ def certified_scale(family, R, S, delay, sampling_time, reach: float, budget) ->
         if boxes >= budget.max_boxes or time.perf_counter() - t0 > budget.max_seconds:
             break
         _, _, cell, spread, age = heapq.heappop(heap)
-        if age >= PROBE_EVERY:
-            spread, age = enclosure_spread(loop, cell, modulus_bounds), 0
-        dim = int(np.argmax(spread))
-        inherited = spread.copy()
-        inherited[dim] /= 2  # an enclosure's width is about proportional to its intervals'
-        for child in cell.split(dim):
-            examine(child, inherited, age + 1)
+        children, inherited, age = bisect_cell(loop, cell, modulus_bounds, spread, age)
+        for child in children:
+            examine(child, inherited, age)
     least = min(heap[0][0], reach) if heap else reach
     return least * (1 - 1e-9), boxes  # below the scale at which a cell left is met: k·box is closed
 
