@@ -55,9 +55,12 @@ class Cell:
         if dim == self.lower.size:
             mid = (self.w_lower + self.w_upper) / 2
             return Cell(self.lower, self.upper, self.w_lower, mid), Cell(self.lower, self.upper, mid, self.w_upper)
-        mid = (self.lower[dim] + self.upper[dim]) / 2
+        return self.cut(dim, (self.lower[dim] + self.upper[dim]) / 2)
+
+    def cut(self, dim: int, at: float) -> tuple[Cell, Cell]:
+        """The two parts of the cell on either side of parameter ``dim`` = ``at``."""
         upper, lower = self.upper.copy(), self.lower.copy()
-        upper[dim], lower[dim] = mid, mid
+        upper[dim], lower[dim] = at, at
         return Cell(self.lower, upper, self.w_lower, self.w_upper), Cell(lower, self.upper, self.w_lower, self.w_upper)
 
     def only(self, dim: int) -> Cell:

@@ -28,6 +28,7 @@ SCALE_LIMIT = 8.0  # the stability margin is searched up to this scale of the bo
 SCALE_SHARE = 5 / 16  # the stability margin's share of max_boxes (and of max_seconds)
 CROSSING = 1e-6  # a cell is proved free of closed-loop poles on the circle once min |N|/|S| is certainly above this
 POINT_TAIL = 1e-11  # the aliasing tail at a destabilising plant: N is near 0 on the circle just past the crossing
+RADIAL = 1.6  # a cell reaching beyond this times its own scale is first cut there (radial_split)
 KHARITONOV_STEPS = 40  # bisection steps on the scale where the open-loop plants' stability binds
 
 
@@ -90,12 +91,37 @@ def certified_scale(family, R, S, delay, sampling_time, reach: float, budget) ->
     while heap and heap[0][0] < reach * (1 - budget.tolerance):
         if boxes >= budget.max_boxes or time.perf_counter() - t0 > budget.max_seconds:
             break
-        _, _, cell, spread, age = heapq.heappop(heap)
+        reached, _, cell, spread, age = heapq.heappop(heap)
+        radial = radial_split(cell, box, reached)
+        if radial is not None:  # the part beyond RADIAL times the cell's scale waits its turn
+            for child in radial:
+                examine(child, None, 0)
+            continue
         children, inherited, age = bisect_cell(loop, cell, modulus_bounds, spread, age)
         for child in children:
             examine(child, inherited, age)
     least = min(heap[0][0], reach) if heap else reach
     return least * (1 - 1e-9), boxes  # below the scale at which a cell left is met: k·box is closed
+
+
+def radial_split(cell: Cell, box, reached: float) -> tuple[Cell, Cell] | None:
+    """The cell cut across the parameter that reaches farthest from the nominal point, at
+    :data:`RADIAL` times the cell's own scale (at least the box's), if it reaches beyond that:
+    the inner part is proved before the outer one is looked at, so that a cell never has to
+    be proved far beyond the scale the search has reached."""
+    edge = RADIAL * max(reached, 1.0)
+    up, down = box.upper - box.nominal, box.nominal - box.lower
+    with np.errstate(divide="ignore", invalid="ignore"):
+        outer = np.maximum(
+            np.where(up > 0, (cell.upper - box.nominal) / up, 0.0),
+            np.where(down > 0, (box.nominal - cell.lower) / down, 0.0),
+        )
+    dim = int(np.argmax(outer))
+    if outer[dim] <= edge * (1 + 1e-9):
+        return None
+    above_side = (cell.upper[dim] - box.nominal[dim]) * down[dim] >= (box.nominal[dim] - cell.lower[dim]) * up[dim]
+    cut = box.nominal[dim] + edge * up[dim] if above_side else box.nominal[dim] - edge * down[dim]
+    return cell.cut(dim, cut)
 
 
 def scale_reached(cell: Cell, box) -> float:

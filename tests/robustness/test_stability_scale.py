@@ -15,7 +15,7 @@ import pytest
 from studio.robustness.branch import Cell
 from studio.robustness.family import ParameterBox, plant_family
 from studio.robustness.objectives import Budget
-from studio.robustness.scale import certified_scale, closed_loop_radius, scale_reached
+from studio.robustness.scale import RADIAL, certified_scale, closed_loop_radius, radial_split, scale_reached
 from studio.robustness.stage import worst_case
 from tests.robustness.test_worst_case import T, problem
 
@@ -25,8 +25,10 @@ CRITICAL_GAIN = (2 + 2 * A) / 22.8 / (1 - A)
 CRITICAL_SCALE = (CRITICAL_GAIN - 1.0) / 0.5  # gain = 1 + 0.5 k on the box's upper side
 
 
-def gain_family():
-    return plant_family(problem({"transfer_function": {"num": [1.0], "den": [1.0, 1.0]}}, {"gain": {"relative": 0.5}}))
+def gain_family(relative: float = 0.5):
+    return plant_family(
+        problem({"transfer_function": {"num": [1.0], "den": [1.0, 1.0]}}, {"gain": {"relative": relative}})
+    )
 
 
 def test_the_closed_form_critical_gain_is_where_a_root_leaves_the_circle():
@@ -41,6 +43,35 @@ def test_the_certified_scale_is_below_the_critical_scale_and_within_the_toleranc
     lower, boxes = certified_scale(family, R, S, 0, T, CRITICAL_SCALE, Budget(tolerance, 20_000, 600))
     assert CRITICAL_SCALE * (1 - tolerance) <= lower <= CRITICAL_SCALE
     assert boxes < 20_000  # the tolerance, not the budget, ended the search
+
+
+def test_a_critical_scale_many_shells_out_is_certified_within_the_tolerance():
+    """Gain 1 ± 0.1: the critical scale (1.76 - 1)/0.1 = 7.6 lies four radial cuts out (1.6, 2.56,
+    4.1, 6.55), each shell proved before the next is looked at."""
+    family = gain_family(0.1)
+    critical = (CRITICAL_GAIN - 1.0) / 0.1
+    assert critical > RADIAL**4
+    lower, boxes = certified_scale(family, R, S, 0, T, critical, Budget(0.01, 20_000, 600))
+    assert critical * 0.99 <= lower <= critical
+    assert boxes < 20_000
+
+
+def test_a_cell_reaching_far_beyond_its_own_scale_is_cut_at_the_radial_edge():
+    box = ParameterBox(
+        ("x", "y"), np.array([1.0, 0.0]), np.array([0.5, -2.0]), np.array([2.0, 1.0]), ((None, None),) * 2
+    )
+    cell = lambda lo, hi: Cell(np.array(lo), np.array(hi), 0.0, 1.0)  # noqa: E731
+    # holds the nominal point (scale 0): x reaches (5 - 1)/(2 - 1) = 4 above, cut at RADIAL x 1
+    inner, outer = radial_split(cell([0.8, -1.0], [5.0, 0.5]), box, 0.0)
+    assert inner.upper[0] == pytest.approx(1.0 + RADIAL) and outer.lower[0] == inner.upper[0]
+    assert inner.lower[0] == 0.8 and outer.upper[0] == 5.0 and np.all(inner.lower[1:] == outer.lower[1:])
+    assert scale_reached(outer, box) == pytest.approx(RADIAL)
+    # y reaches (0 + 8)/2 = 4 below at scale 2: cut at y = -2 RADIAL x 2, the inner part above
+    lo_part, hi_part = radial_split(cell([1.0, -8.0], [1.5, -4.0]), box, 2.0)
+    assert hi_part.lower[1] == pytest.approx(-4 * RADIAL) and lo_part.upper[1] == hi_part.lower[1]
+    assert scale_reached(hi_part, box) == pytest.approx(2.0)
+    assert scale_reached(lo_part, box) == pytest.approx(2 * RADIAL)
+    assert radial_split(cell([1.0, -1.0], [1.5, 0.5]), box, 0.0) is None  # within RADIAL x the box
 
 
 def test_beyond_the_critical_scale_the_search_stops_at_its_budget_below_it():
