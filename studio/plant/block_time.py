@@ -6,6 +6,46 @@ import numpy as np
 import scipy.linalg
 
 
+def real_modes(poles: np.ndarray, residues: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The modes a real response sums, and their weights: a complex pair (pole and residue
+    exactly conjugate) once, weighted 2, its lower member left out; every other mode once."""
+    keep, weight = [], []
+    for i, (p, r) in enumerate(zip(poles, residues)):
+        partner = p.imag != 0 and bool(np.any((poles == np.conj(p)) & (residues == np.conj(r))))
+        if partner and p.imag < 0:
+            continue
+        keep.append(i)
+        weight.append(2.0 if partner else 1.0)
+    return np.array(keep, dtype=int), np.array(weight)
+
+
+def modes_response(poles, w, index, weight, t: np.ndarray) -> np.ndarray:
+    """Σ m Re(w e^{p t}) over the modes ``index`` (weights ``weight``, from :func:`real_modes`):
+    a loop over modes, vectorised in t, one (modes x times) temporary at most; a real pole's
+    exponential in real arithmetic."""
+    out = np.zeros(t.shape)
+    for i, m in zip(index, weight):
+        if poles[i].imag == 0:
+            out += m * w[i].real * np.exp(poles[i].real * t)
+        else:
+            out += m * np.real(w[i] * np.exp(poles[i] * t))
+    return out
+
+
+def modes_impulse_and_derivative(poles, residues, index, weight, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """g(t) and g'(t) of the modes ``index`` (weights ``weight``, from :func:`real_modes`)."""
+    if index.size and index.size * t.size <= 1_000_000:
+        p = poles[index]
+        z = (weight * residues[index])[:, None] * np.exp(p[:, None] * t[None, :])
+        return np.real(z).sum(axis=0), np.real(z * p[:, None]).sum(axis=0)
+    g, dg = np.zeros(t.shape), np.zeros(t.shape)
+    for i, m in zip(index, weight):
+        z = m * residues[i] * np.exp(poles[i] * t)
+        g += np.real(z)
+        dg += np.real(z * poles[i])
+    return g, dg
+
+
 def block_response(blk, t: np.ndarray, kind: str) -> np.ndarray:
     """c exp(A t) b (impulse), c A exp(A t) b (derivative) or c ∫0^t exp(A τ) b dτ (integral).
 

@@ -21,7 +21,13 @@ import numpy as np
 import scipy.linalg
 import scipy.linalg.lapack as lapack
 
-from studio.plant.block_time import block_response, expm_response
+from studio.plant.block_time import (
+    block_response,
+    expm_response,
+    modes_impulse_and_derivative,
+    modes_response,
+    real_modes,
+)
 from studio.plant.rounding import LARGE_BLOCK, solve_response_error
 
 SEPARATION = 100.0  # largest ‖X‖ of an accepted decoupling: the split costs at most ~4 digits
@@ -173,21 +179,16 @@ class BlockModal:
     def impulse_and_derivative(self, t) -> tuple[np.ndarray, np.ndarray]:
         """g(t) and g'(t) from one set of matrix exponentials (Newton steps need both)."""
         t = np.asarray(t, dtype=float).ravel()
-        if self.poles.size and self.poles.size * t.size <= 1_000_000:
-            # all modes at once: numpy sums axis 0 row by row, so this equals the loop bit for bit
-            z = self.residues[:, None] * np.exp(self.poles[:, None] * t[None, :])
-            g, dg = np.real(z).sum(axis=0), np.real(z * self.poles[:, None]).sum(axis=0)
-        else:
-            g, dg = np.zeros(t.shape), np.zeros(t.shape)
-            for wi, pi in zip(self.residues, self.poles):
-                z = wi * np.exp(pi * t)
-                g += np.real(z)
-                dg += np.real(z * pi)
+        g, dg = modes_impulse_and_derivative(self.poles, self.residues, *self._modes, t)
         for blk in self.blocks:
             X = expm_response(blk.A, blk.b, t)
             g += X @ blk.c
             dg += X @ (blk.A.T @ blk.c)
         return g, dg
+
+    @cached_property
+    def _modes(self) -> tuple[np.ndarray, np.ndarray]:
+        return real_modes(self.poles, self.residues)
 
     def _time(self, t, kind: str) -> np.ndarray:
         t = np.asarray(t, dtype=float)
@@ -203,9 +204,7 @@ class BlockModal:
                 origin = p == 0
                 w = np.where(origin, 0.0, r / np.where(origin, 1.0, p))
                 out += np.real(np.sum(r[origin])) * flat  # integrators: the integral of r is r t
-            # a loop over modes, vectorised in t: one (modes x times) temporary at most
-            for wi, pi in zip(w, p):
-                out += np.real(wi * np.exp(pi * flat))
+            out += modes_response(p, w, *self._modes, flat)
             if kind == "integral":
                 out -= np.real(np.sum(w))
         for blk in self.blocks:

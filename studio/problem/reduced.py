@@ -24,7 +24,7 @@ class ReducedDesign(Strict):
     """R and S of the design ``from`` reduced to degree ``order`` (their fixed parts kept exactly)
     by the GA then IPOPT, on the distance between the full and the reduced closed loops."""
 
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, populate_by_name=True)
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, populate_by_name=True, defer_build=True)
 
     type: Literal["reduced"]
     from_design: str = Field(alias="from")
