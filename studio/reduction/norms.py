@@ -42,6 +42,7 @@ MAX_GRID = 2_000_000  # points of the L1 grid: beyond it the error signal is too
 MAX_BLOCK_WORK = 2e10  # grid points x dense-block size^2: beyond it a time-domain norm would take minutes
 GAUSS_NODES = 8
 ISE_AGREEMENT = 1e-6
+NEWTON_SETTLED = 1e-10  # a crossing whose Newton step is below this (relative) is final: the next moves it ~ step^2
 BLOCK_AMPLITUDE = 1e8  # bound on a dense block's modal amplitudes relative to ‖b‖‖c‖ (grid placement only)
 
 
@@ -189,9 +190,11 @@ def zero_crossings(e: ErrorSignal, t: np.ndarray, iterations: int = 30) -> np.nd
         lo[active], hi[active], flo[active] = la, ha, np.where(same, fx, fa)
         with np.errstate(divide="ignore", invalid="ignore"):
             newton = xa - fx / dfx
-        x_new = np.where((newton > la) & (newton < ha), newton, (la + ha) / 2)
+        # the bracket's ends included: a root found by an earlier step can become an end, and
+        # Newton from the other side lands on it (rejecting it would leave bisection alone)
+        x_new = np.where((newton >= la) & (newton <= ha), newton, (la + ha) / 2)
         x[active] = x_new
-        active = active[np.abs(x_new - xa) > 4 * np.finfo(float).eps * np.maximum(1.0, np.abs(xa))]
+        active = active[np.abs(x_new - xa) > NEWTON_SETTLED * np.maximum(1.0, np.abs(xa))]
     return np.sort(x)
 
 

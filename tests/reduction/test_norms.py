@@ -8,7 +8,8 @@ import scipy.optimize
 import scipy.signal
 
 from studio.plant import TransferFunction, analyse_hom
-from studio.reduction.norms import ErrorSignal, automatic_horizon, ise_gramian, l1_norm
+from studio.plant.blocks import BlockModal
+from studio.reduction.norms import ErrorSignal, automatic_horizon, ise_gramian, l1_norm, zero_crossings
 from studio.reduction.target import error_norms
 from tests.conftest import EQ5_DEN, EQ5_NUM
 
@@ -112,3 +113,17 @@ def test_unstable_rom_gets_no_time_domain_norms(eq5):
     err = control.tf(EQ5_NUM, EQ5_DEN) - control.tf([1.0], [1.0, -1.0])
     w = np.logspace(-3, 4, 20001)
     assert n.hinf >= np.max(np.abs(err(1j * w))) * (1 - 1e-9)
+
+
+@pytest.mark.parametrize("decay", [0.01, 0.3])
+def test_every_crossing_of_a_damped_oscillation_is_found_to_rounding_in_a_few_newton_steps(decay):
+    """e(t) = e^{-a t} sin(t), poles -a ± j, residues ∓j/2: its zeros are kπ exactly. Newton kept
+    inside each bracket converges quadratically, so 8 steps reach rounding at every crossing
+    (a root that became a bracket's end once left the rest to bisection: 1e-3 after 8 steps)."""
+    p = -decay + 1j
+    e = ErrorSignal.of(BlockModal(np.array([p, np.conj(p)]), np.array([-0.5j, 0.5j])))
+    t = np.linspace(0.1, 60.0, 4001)
+    roots = zero_crossings(e, t, iterations=8)
+    expected = np.pi * np.arange(1, 20)
+    assert roots.size == expected.size
+    np.testing.assert_allclose(roots, expected, rtol=1e-12)
