@@ -17,6 +17,7 @@ reference is printed beside every figure.
 from __future__ import annotations
 
 import argparse
+import compileall
 import json
 import statistics
 import subprocess
@@ -89,6 +90,9 @@ def main(argv=None) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         problems = variants(folder)
+        # an installed studio has its bytecode compiled; a development tree under
+        # PYTHONDONTWRITEBYTECODE would compile every changed module at each start instead
+        compileall.compile_dir(ROOT / "studio", quiet=1)
         solve_seconds(problems["1-generation GA, no report"], folder / "warm")  # caches written
         print(f"| solve (new process, median of {args.runs}, fastest-slowest) | seconds | reference loop (s) |")
         print("| --- | --- | --- |")
