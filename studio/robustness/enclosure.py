@@ -281,6 +281,7 @@ class LoopEnclosure:
     return_difference: tuple = ()  # enclosures of 1 + L = N/S itself (its own mean-value form)
     input_sensitivity: tuple = ()  # enclosures of Sup = R/N itself
     frequency: tuple[float, float] = (0.0, math.inf)  # the cell's interval of ω (rad/s)
+    shares: tuple[float, ...] = ()  # per dimension |∂N|·r: its share of the width of N's mean-value form
 
     def modulus_margin(self) -> tuple[float, float]:
         """(lower, upper) floats bounding |N|/|S| = |1 + L| over the cell."""
@@ -378,7 +379,8 @@ def centred_enclosure(centre: tuple, jets: tuple, radii: list[float]) -> LoopEnc
         correction = 1 / (1 + far / n_cell)
         if correction.is_finite():
             sup = tuple(e * correction for e in _forms(Rc / Nc, R / N, radii))
-    return LoopEnclosure(n_forms, out_s, out_r, ratio, sup)
+    shares = tuple(float(abs(g).upper()) * r for g, r in zip(N.gradient, radii)) if isinstance(N, Jet) else ()
+    return LoopEnclosure(n_forms, out_s, out_r, ratio, sup, shares=shares)
 
 
 def _nonzero(x) -> bool:

@@ -11,7 +11,7 @@ import numpy as np
 
 from studio.control import polynomials as poly
 from studio.model.worst_case import Critical, WorstBound
-from studio.robustness.branch import FREQUENCY_CELLS, Cell, bisect_cell, enclosure_spread
+from studio.robustness.branch import FREQUENCY_CELLS, Cell, enclosure_spread
 from studio.robustness.family import ParameterBox, PlantFamily
 from studio.robustness.objectives import (
     Budget,
@@ -74,34 +74,38 @@ def certified_scale(family, R, S, delay, sampling_time, reach: float, budget) ->
     wide = box.scaled(reach)
     loop = loop_of(PlantFamily(wide, family.constants, family.factors, family.delay, family.reach), wide, R, S,
                    delay, sampling_time)  # fmt: skip
-    heap: list[tuple[float, int, Cell, np.ndarray, int]] = []
+    heap: list[tuple[float, int, Cell, int]] = []
     boxes = 0
 
-    def examine(cell: Cell, spread: np.ndarray | None, age: int) -> None:
+    def examine(cell: Cell) -> None:
         nonlocal boxes
-        low, _ = modulus_bounds(loop.enclose(cell))
+        enclosure = loop.enclose(cell)
+        low, _ = modulus_bounds(enclosure)
         boxes += 1
         if not low > CROSSING:
-            spread = enclosure_spread(loop, cell, modulus_bounds) if spread is None else spread
-            heapq.heappush(heap, (scale_reached(cell, box), boxes, cell, spread, age))
+            heapq.heappush(heap, (scale_reached(cell, box), boxes, cell, _split_dimension(loop, cell, enclosure)))
 
     edges = np.linspace(0.0, math.pi / sampling_time, FREQUENCY_CELLS + 1)
     for a, b in zip(edges[:-1], edges[1:]):
-        examine(Cell(wide.lower.copy(), wide.upper.copy(), float(a), float(b)), None, 0)
+        examine(Cell(wide.lower.copy(), wide.upper.copy(), float(a), float(b)))
     while heap and heap[0][0] < reach * (1 - budget.tolerance):
         if boxes >= budget.max_boxes or time.perf_counter() - t0 > budget.max_seconds:
             break
-        reached, _, cell, spread, age = heapq.heappop(heap)
-        radial = radial_split(cell, box, reached)
-        if radial is not None:  # the part beyond RADIAL times the cell's scale waits its turn
-            for child in radial:
-                examine(child, None, 0)
-            continue
-        children, inherited, age = bisect_cell(loop, cell, modulus_bounds, spread, age)
-        for child in children:
-            examine(child, inherited, age)
+        reached, _, cell, dim = heapq.heappop(heap)
+        # the part beyond RADIAL times the cell's scale waits its turn
+        for child in radial_split(cell, box, reached) or cell.split(dim):
+            examine(child)
     least = min(heap[0][0], reach) if heap else reach
     return least * (1 - 1e-9), boxes  # below the scale at which a cell left is met: k·box is closed
+
+
+def _split_dimension(loop, cell: Cell, enclosure) -> int:
+    """The dimension whose interval widens N's mean-value form most (|∂N|·r, the parameters
+    then the frequency), or where the jets do not say, the naive probes' widest."""
+    shares = np.asarray(enclosure.shares)
+    if shares.size and np.all(np.isfinite(shares)) and shares.max() > 0:
+        return int(np.argmax(shares))
+    return int(np.argmax(enclosure_spread(loop, cell, modulus_bounds)))
 
 
 def radial_split(cell: Cell, box, reached: float) -> tuple[Cell, Cell] | None:
