@@ -14,7 +14,7 @@ import pytest
 
 from studio.robustness.branch import Cell
 from studio.robustness.family import ParameterBox, plant_family
-from studio.robustness.objectives import Budget
+from studio.robustness.objectives import Budget, loop_of
 from studio.robustness.scale import RADIAL, certified_scale, closed_loop_radius, radial_split, scale_reached
 from studio.robustness.stage import worst_case
 from tests.robustness.test_worst_case import T, problem
@@ -103,3 +103,19 @@ def test_the_destabilising_plant_is_proved_just_past_the_critical_scale():
     assert 1.0 <= margin.lower <= CRITICAL_SCALE and margin.gap <= 0.01 + 1e-9
     gain = margin.critical.parameters["gain"]
     assert gain > CRITICAL_GAIN and closed_loop_radius(family, np.array([gain]), R, S, 0, T)[0] > 1
+
+
+def test_an_enclosures_shares_bound_each_dimensions_first_order_change_of_n():
+    """LoopEnclosure.shares (|∂N|·r over the cell, which picks the dimension to split) follow the
+    derivative at the centre (central differences of N at one plant, in floating point): the
+    shares differentiate the near aliases only (the far ones are a plain ball), hence the 5 %."""
+    family = gain_family()
+    box = family.box
+    loop = loop_of(family, box, R, S, 0, T)
+    theta, w, r_theta, r_w = np.array([1.1]), 5.0, 1e-3, 1e-3
+    shares = loop.enclose(Cell(theta - r_theta, theta + r_theta, w - r_w, w + r_w)).shares
+    h = 1e-6
+    d_theta = abs(loop.at(theta + h, w)[0] - loop.at(theta - h, w)[0]) / (2 * h)
+    d_w = abs(loop.at(theta, w + h)[0] - loop.at(theta, w - h)[0]) / (2 * h)
+    for share, slope, radius in zip(shares, (d_theta, d_w), (r_theta, r_w)):
+        assert 0.95 * slope * radius <= share <= 1.5 * slope * radius
