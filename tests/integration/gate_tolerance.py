@@ -11,7 +11,8 @@ what its computation amplifies rounding to. The rules, by what a number is:
   relative 1e-3 (a real change of a design moves its numbers by far more);
 * an element of a list (a curve, a signal, a coefficient list) also within 1e-6 of the list's
   largest magnitude (a value near a zero crossing has no relative accuracy); dB within 1e-3 dB;
-* a number below 1e-10 (the shipped problems' scales are near 1) is rounding: zero;
+* a number below 1e-10 (the shipped problems' scales are near 1) is rounding: zero; a percentage
+  (an overshoot: 100 times a relative excess) below 1e-8;
 * a rounding-level number (a residual, a coefficient error, a condition number beyond 1/eps, a
   check's value measured against its limit): its order of magnitude, or the check's limit;
 * a number inside a sentence: to the three digits printed;
@@ -41,6 +42,7 @@ OPTIMISED = re.compile(
 )
 MODEL_RTOL, OPTIMISED_RTOL, LIST_ATOL, DB_ATOL = 1e-6, 1e-3, 1e-6, 1e-3
 ABS_TOL = 1e-10  # the shipped problems' scales are near 1: below this a number is rounding (an overshoot of 1e-12)
+PERCENT = {"overshoot"}  # 100 x a relative quantity: its rounding floor is 100 ABS_TOL (1.6e-10 % under SandyBridge)
 TEXT_RTOL = 5e-3  # numbers printed to three or more significant digits
 CLUSTER = 1e-3  # roots closer than this to each other are compared as a cluster
 NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
@@ -121,6 +123,8 @@ def _same_number(e: float, a: float, path: str, scale: float | None) -> bool:
     atol = max(LIST_ATOL * scale if scale is not None else 0.0, ABS_TOL)
     if key in RELATIVE_TO_SIGMA_1:
         atol = LIST_ATOL
+    if key in PERCENT:
+        atol = max(atol, 100 * ABS_TOL)
     if key.endswith("_db"):
         atol = max(atol, DB_ATOL)
     return abs(a - e) <= rtol * abs(e) + atol

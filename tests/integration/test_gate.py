@@ -49,6 +49,9 @@ def test_each_number_gets_the_tolerance_of_its_kind():
     assert not differences({"hom": {"y": [1.0, 1e-12]}}, {"hom": {"y": [1.0, 1e-7]}})
     assert differences({"hom": {"y": [1.0, 1e-12]}}, {"hom": {"y": [1.0, 1e-5]}})
     assert not differences({"hom": {"peak_db": 0.0}}, {"hom": {"peak_db": 5e-4}})
+    # an overshoot in %: 1.6e-10 % is a monotone response's rounding (SandyBridge against Haswell)
+    assert not differences({"metrics": {"overshoot": 1.57e-11}}, {"metrics": {"overshoot": 1.61e-10}})
+    assert differences({"metrics": {"overshoot": 1.57e-11}}, {"metrics": {"overshoot": 1e-6}})
     # rounding-level numbers to their order of magnitude, a check's value to 1 % of its limit
     assert not differences({"hom": {"bezout_residual": 1e-15}}, {"hom": {"bezout_residual": 4e-15}})
     assert differences({"hom": {"bezout_residual": 1e-15}}, {"hom": {"bezout_residual": 1e-3}})
