@@ -247,12 +247,18 @@ def loop_at_point(sampled: SampledFamily, factors: Factors, R, S, delay: int, om
 
 
 def polynomial_on_circle(coefficients, angle):
-    """Σ c_i e^{-j i x} (ascending powers of q^-1) for x = ωT in ``angle`` (a ball or a jet)."""
-    out = acb(0)
+    """Σ c_i e^{-j i x} (ascending powers of q^-1) for x = ωT in ``angle`` (a ball or a jet);
+    a jet's derivative Σ -j i c_i e^{-j i x} summed in balls once, then times each gradient."""
+    x = angle.value.real if isinstance(angle, Jet) else angle
+    out, slope = acb(0), acb(0)
     for i, c in enumerate(coefficients):
         if c:
-            out = out + expi(angle * i) * arb(float(c))
-    return out
+            term = expi(x * i) * arb(float(c))
+            out = out + term
+            slope = slope + term * acb(0, -i)
+    if not isinstance(angle, Jet):
+        return out
+    return Jet(out, tuple(slope * g for g in angle.gradient))
 
 
 def _plain_value(x):
