@@ -11,9 +11,10 @@ from flint import acb, arb
 from studio.plant.build import build_plant
 from studio.plant.discretise import zoh
 from studio.problem import load_problem
-from studio.robustness.enclosure import SampledFamily, ball, sampled_family
+from studio.robustness.enclosure import SampledFamily, ball, polynomial_on_circle, sampled_family
 from studio.robustness.family import plant_family
 from studio.robustness.hurwitz import interval_hurwitz, routh_hurwitz
+from studio.robustness.jet import Jet
 from tests.conftest import PROBLEMS
 
 T = 0.1
@@ -148,3 +149,24 @@ def test_routh_decides_against_numpy_roots(rng):
             continue
         verdict = routh_hurwitz([arb(float(c)) for c in coefficients])
         assert verdict is bool(margin < 0)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_a_polynomial_on_the_circle_over_an_angle_jet_encloses_its_value_and_derivative(seed):
+    """Σ c_i e^{-j i x} and its derivative Σ -j i c_i e^{-j i x} (closed form, in complex floats)
+    at points of the interval lie in the jet's value and in its gradient (x the only variable,
+    scaled by 0.7: the gradient is 0.7 times the derivative), to the floats' own rounding."""
+    rng = np.random.default_rng(seed)
+    c = rng.normal(size=12)
+    lo, hi = sorted(rng.uniform(0, np.pi, 2))
+    jet = polynomial_on_circle(c, Jet.variable(ball(lo, hi), 0, 1) * arb(0.7))
+    i = np.arange(c.size)
+    for x in np.linspace(lo, hi, 7):
+        value = np.sum(c * np.exp(-1j * i * 0.7 * x))
+        slope = np.sum(-1j * i * c * np.exp(-1j * i * 0.7 * x)) * 0.7
+        assert jet.value.overlaps(_near(value)) and jet.gradient[0].overlaps(_near(slope))
+
+
+def _near(z: complex) -> acb:
+    """The float z as a ball of radius 1e-13 (its own rounding)."""
+    return acb(arb(z.real, 1e-13), arb(z.imag, 1e-13))
