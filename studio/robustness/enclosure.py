@@ -35,7 +35,7 @@ import numpy as np
 from flint import acb, arb
 
 from studio.robustness.family import Factors
-from studio.robustness.jet import Jet, expi, hurwitz_zeta2, sinc
+from studio.robustness.jet import Jet, expi, hurwitz_zeta2, polynomial_on_circle, sinc
 
 TAIL_BAND = 1.1  # ratio of the frequency bands whose aliases are bounded together
 MAX_TERMS = 64  # aliases summed explicitly on each side, at most
@@ -244,21 +244,6 @@ def loop_at_point(sampled: SampledFamily, factors: Factors, R, S, delay: int, om
     s_value, r_value = complex(np.dot(S, x[: len(S)])), complex(np.dot(R, x[: len(R)]))
     shift = np.exp(-1j * omega * sampled.sampling_time * delay)
     return s_value + shift * point_response(sampled, factors, omega) * r_value, s_value, r_value
-
-
-def polynomial_on_circle(coefficients, angle):
-    """Σ c_i e^{-j i x} (ascending powers of q^-1) for x = ωT in ``angle`` (a ball or a jet);
-    a jet's derivative Σ -j i c_i e^{-j i x} summed in balls once, then times each gradient."""
-    x = angle.value.real if isinstance(angle, Jet) else angle
-    out, slope = acb(0), acb(0)
-    for i, c in enumerate(coefficients):
-        if c:
-            term = expi(x * i) * arb(float(c))
-            out = out + term
-            slope = slope + term * acb(0, -i)
-    if not isinstance(angle, Jet):
-        return out
-    return Jet(out, tuple(slope * g for g in angle.gradient))
 
 
 def _plain_value(x):

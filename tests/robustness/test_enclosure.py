@@ -11,10 +11,10 @@ from flint import acb, arb
 from studio.plant.build import build_plant
 from studio.plant.discretise import zoh
 from studio.problem import load_problem
-from studio.robustness.enclosure import SampledFamily, ball, polynomial_on_circle, sampled_family
+from studio.robustness.enclosure import SampledFamily, ball, sampled_family
 from studio.robustness.family import plant_family
 from studio.robustness.hurwitz import interval_hurwitz, routh_hurwitz
-from studio.robustness.jet import Jet
+from studio.robustness.jet import Jet, polynomial_on_circle
 from tests.conftest import PROBLEMS
 
 T = 0.1
