@@ -9,9 +9,11 @@ import scipy.linalg
 def real_modes(poles: np.ndarray, residues: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The modes a real response sums, and their weights: a complex pair (pole and residue
     exactly conjugate) once, weighted 2, its lower member left out; every other mode once."""
+    modes = list(zip(poles.tolist(), residues.tolist()))
+    present = set(modes)  # exact equality, as ==, in O(1) per lookup: large plants keep thousands of modes
     keep, weight = [], []
-    for i, (p, r) in enumerate(zip(poles, residues)):
-        partner = p.imag != 0 and bool(np.any((poles == np.conj(p)) & (residues == np.conj(r))))
+    for i, (p, r) in enumerate(modes):
+        partner = p.imag != 0 and (p.conjugate(), r.conjugate()) in present
         if partner and p.imag < 0:
             continue
         keep.append(i)

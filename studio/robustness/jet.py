@@ -119,13 +119,13 @@ def hurwitz_zeta2(a):
 def polynomial_on_circle(coefficients, angle):
     """Σ c_i e^{-j i x} (ascending powers of q^-1) for x = ωT in ``angle`` (a ball or a jet);
     a jet's derivative Σ -j i c_i e^{-j i x} summed in balls once, then times each gradient."""
-    x = angle.value.real if isinstance(angle, Jet) else angle
+    jet = isinstance(angle, Jet)
+    x = angle.value.real if jet else angle
     out, slope = acb(0), acb(0)
     for i, c in enumerate(coefficients):
         if c:
             term = expi(x * i) * arb(float(c))
             out = out + term
-            slope = slope + term * acb(0, -i)
-    if not isinstance(angle, Jet):
-        return out
-    return Jet(out, tuple(slope * g for g in angle.gradient))
+            if jet:
+                slope = slope + term * acb(0, -i)
+    return Jet(out, tuple(slope * g for g in angle.gradient)) if jet else out

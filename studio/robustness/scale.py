@@ -66,9 +66,10 @@ def certified_scale(family, R, S, delay, sampling_time, reach: float, budget) ->
     above :data:`CROSSING` is proved and dropped; the cell left whose parameters come nearest
     the nominal point (the least k for which k·box meets it, :func:`scale_reached`) is split
     next: cut at :data:`RADIAL` times that scale if it reaches beyond (:func:`radial_split`), else
-    halved across the dimension that widens N's mean-value form most. Every cell of k·box is proved for any k below the least such scale left, so that scale
-    is the certified one; proved cells are never examined again. It stops once that scale is
-    within ``budget.tolerance`` of ``reach``, or the budget ends.
+    halved across the dimension that widens N's mean-value form most. Every cell of k·box is
+    proved for any k below the least such scale left, so that scale is the certified one; proved
+    cells are never examined again. It stops once that scale is within ``budget.tolerance`` of
+    ``reach``, or the budget ends.
     """
     t0 = time.perf_counter()
     box = family.box
