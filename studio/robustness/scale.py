@@ -11,7 +11,7 @@ import numpy as np
 
 from studio.control import polynomials as poly
 from studio.model.worst_case import Critical, WorstBound
-from studio.robustness.branch import FREQUENCY_CELLS, Cell, enclosure_spread
+from studio.robustness.branch import FREQUENCY_CELLS, Cell
 from studio.robustness.family import ParameterBox, PlantFamily
 from studio.robustness.objectives import (
     Budget,
@@ -85,7 +85,7 @@ def certified_scale(family, R, S, delay, sampling_time, reach: float, budget) ->
         low, _ = modulus_bounds(enclosure)
         boxes += 1
         if not low > CROSSING:
-            heapq.heappush(heap, (scale_reached(cell, box), boxes, cell, _split_dimension(loop, cell, enclosure)))
+            heapq.heappush(heap, (scale_reached(cell, box), boxes, cell, split_dimension(loop, cell, enclosure)))
 
     edges = np.linspace(0.0, math.pi / sampling_time, FREQUENCY_CELLS + 1)
     for a, b in zip(edges[:-1], edges[1:]):
@@ -95,27 +95,37 @@ def certified_scale(family, R, S, delay, sampling_time, reach: float, budget) ->
             break
         reached, _, cell, dim = heapq.heappop(heap)
         # the part beyond RADIAL times the cell's scale waits its turn
-        for child in radial_split(cell, box, reached) or cell.split(dim):
+        for child in radial_split(cell, box, reached, reach) or cell.split(dim):
             examine(child)
     least = min(heap[0][0], reach) if heap else reach
     return least * (1 - 1e-9), boxes  # below the scale at which a cell left is met: k·box is closed
 
 
-def _split_dimension(loop, cell: Cell, enclosure) -> int:
+def split_dimension(loop, cell: Cell, enclosure) -> int:
     """The dimension whose interval widens N's mean-value form most (|∂N|·r, the parameters
-    then the frequency), or where the jets do not say, the naive probes' widest."""
+    then the frequency), or where the jets do not say, the widest relative to the box's range
+    and to a first frequency cell."""
     shares = np.asarray(enclosure.shares)
     if shares.size and np.all(np.isfinite(shares)) and shares.max() > 0:
         return int(np.argmax(shares))
-    return int(np.argmax(enclosure_spread(loop, cell, modulus_bounds)))
+    box = loop.family.box
+    first = math.pi / loop.sampled.sampling_time / FREQUENCY_CELLS
+    with np.errstate(divide="ignore", invalid="ignore"):
+        spans = np.where(box.upper > box.lower, (cell.upper - cell.lower) / (box.upper - box.lower), 0.0)
+    return int(np.argmax(np.append(spans, (cell.w_upper - cell.w_lower) / first)))
 
 
-def radial_split(cell: Cell, box, reached: float) -> tuple[Cell, Cell] | None:
+def radial_split(cell: Cell, box, reached: float, reach: float = math.inf) -> tuple[Cell, Cell] | None:
     """The cell cut across the parameter that reaches farthest from the nominal point, at
     :data:`RADIAL` times the cell's own scale (at least the box's), if it reaches beyond that:
     the inner part is proved before the outer one is looked at, so that a cell never has to
-    be proved far beyond the scale the search has reached."""
+    be proved far beyond the scale the search has reached. Where that edge lies at or beyond
+    ``reach`` (the searched box's scale, where a destabilising plant may sit on the cell's outer
+    face), the cut is halfway there instead: a cell holding that plant can never be proved, and
+    its inner part can."""
     edge = RADIAL * max(reached, 1.0)
+    if edge >= reach:
+        edge = (reached + reach) / 2
     up, down = box.upper - box.nominal, box.nominal - box.lower
     with np.errstate(divide="ignore", invalid="ignore"):
         outer = np.maximum(

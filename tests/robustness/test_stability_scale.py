@@ -15,7 +15,14 @@ import pytest
 from studio.robustness.branch import Cell
 from studio.robustness.family import ParameterBox, plant_family
 from studio.robustness.objectives import Budget, loop_of
-from studio.robustness.scale import RADIAL, certified_scale, closed_loop_radius, radial_split, scale_reached
+from studio.robustness.scale import (
+    RADIAL,
+    certified_scale,
+    closed_loop_radius,
+    radial_split,
+    scale_reached,
+    split_dimension,
+)
 from studio.robustness.stage import worst_case
 from tests.robustness.test_worst_case import T, problem
 
@@ -119,3 +126,28 @@ def test_an_enclosures_shares_bound_each_dimensions_first_order_change_of_n():
     d_w = abs(loop.at(theta, w + h)[0] - loop.at(theta, w - h)[0]) / (2 * h)
     for share, slope, radius in zip(shares, (d_theta, d_w), (r_theta, r_w)):
         assert 0.95 * slope * radius <= share <= 1.5 * slope * radius
+
+
+def test_a_cell_reaching_the_searched_scale_is_cut_halfway_to_it():
+    """Where RADIAL x the cell's scale lies beyond the searched box (whose outer face may hold a
+    destabilising plant), the cut falls halfway between the cell's scale and that box's."""
+    box = ParameterBox(("x",), np.array([1.0]), np.array([0.5]), np.array([2.0]), ((None, None),))
+    cell = Cell(np.array([4.0]), np.array([5.0]), 0.0, 1.0)  # scales 3 to 4 above the nominal point
+    inner, outer = radial_split(cell, box, 3.0, 4.0)
+    assert inner.upper[0] == pytest.approx(4.5) and outer.lower[0] == pytest.approx(4.5)
+    assert scale_reached(outer, box) == pytest.approx(3.5)
+    assert radial_split(cell, box, 3.0) is None  # no searched scale given: RADIAL x 3 is beyond the cell
+
+
+def test_a_cell_without_derivatives_is_split_across_its_widest_parameter():
+    """Where the jets give no share (an enclosure unbounded on the cell), the split takes the
+    parameter widest relative to the box's range, not the frequency that probes may favour."""
+    family = gain_family()
+    box = family.box
+    loop = loop_of(family, box, R, S, 0, T)
+    cell = Cell(box.lower.copy(), box.upper.copy(), 1.0, 1.05)
+    enclosure = loop.enclose(cell)
+    unbounded = type(enclosure)(enclosure.N, enclosure.S, enclosure.R, shares=(math.nan, math.nan))
+    assert split_dimension(loop, cell, unbounded) == 0
+    narrow = Cell(box.nominal.copy(), box.nominal.copy(), 0.0, math.pi / T)
+    assert split_dimension(loop, narrow, unbounded) == 1  # a point in the parameters: the frequency
