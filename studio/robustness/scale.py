@@ -11,6 +11,7 @@ import numpy as np
 
 from studio.control import polynomials as poly
 from studio.model.worst_case import Critical, WorstBound
+from studio.robustness import batch
 from studio.robustness.branch import FREQUENCY_CELLS, Cell
 from studio.robustness.family import ParameterBox, PlantFamily
 from studio.robustness.objectives import (
@@ -26,8 +27,10 @@ from studio.robustness.stability import plants_stable, winding_number
 
 SCALE_LIMIT = 8.0  # the stability margin is searched up to this scale of the box
 SCALE_SHARE = 5 / 16  # the stability margin's share of max_boxes (and of max_seconds)
+BATCHED_SHARE = 2.0  # its share of max_boxes where its cells are batched, each about 1/8 of a ball cell's cost
 CROSSING = 1e-6  # a cell is proved free of closed-loop poles on the circle once min |N|/|S| is certainly above this
 POINT_TAIL = 1e-11  # the aliasing tail at a destabilising plant: N is near 0 on the circle just past the crossing
+BATCH = 1024  # cells split together, their children enclosed in one array pass (studio.robustness.batch)
 RADIAL = 1.6  # a cell reaching beyond this times its own scale is first cut there (radial_split)
 KHARITONOV_STEPS = 40  # bisection steps on the scale where the open-loop plants' stability binds
 
@@ -49,7 +52,8 @@ def stability_margin(family, R, S, delay, sampling_time, stable, modulus, budget
         lo, boxes = 0.0, 0
     else:
         reach = upper if upper is not None else limit
-        share = Budget(budget.tolerance, int(budget.max_boxes * SCALE_SHARE), budget.max_seconds * SCALE_SHARE)
+        boxes_share = BATCHED_SHARE if batch.batchable_family(family) else SCALE_SHARE
+        share = Budget(budget.tolerance, int(budget.max_boxes * boxes_share), budget.max_seconds * SCALE_SHARE)
         lo, boxes = certified_scale(family, R, S, delay, sampling_time, reach, share)
         lo = max(1.0, _open_loop_stable_scale(family, lo))  # the box itself is proved (the modulus search)
     if upper is None:
@@ -79,33 +83,47 @@ def certified_scale(family, R, S, delay, sampling_time, reach: float, budget) ->
     heap: list[tuple[float, int, Cell, int]] = []
     boxes = 0
 
-    def examine(cell: Cell) -> None:
+    def examine(cells: list[Cell]) -> None:
         nonlocal boxes
-        enclosure = loop.enclose(cell)
-        low, _ = modulus_bounds(enclosure)
-        boxes += 1
-        if not low > CROSSING:
-            heapq.heappush(heap, (scale_reached(cell, box), boxes, cell, split_dimension(loop, cell, enclosure)))
+        for cell, proved, shares in exclusions(loop, cells):
+            boxes += 1
+            if not proved:
+                heapq.heappush(heap, (scale_reached(cell, box), boxes, cell, split_dimension(loop, cell, shares)))
 
     edges = np.linspace(0.0, math.pi / sampling_time, FREQUENCY_CELLS + 1)
-    for a, b in zip(edges[:-1], edges[1:]):
-        examine(Cell(wide.lower.copy(), wide.upper.copy(), float(a), float(b)))
-    while heap and heap[0][0] < reach * (1 - budget.tolerance):
+    examine([Cell(wide.lower.copy(), wide.upper.copy(), float(a), float(b)) for a, b in zip(edges[:-1], edges[1:])])
+    target = reach * (1 - 0.999999 * budget.tolerance)  # a hair inside: the closure below keeps the gap within
+    while heap and heap[0][0] < target:
         if boxes >= budget.max_boxes or time.perf_counter() - t0 > budget.max_seconds:
             break
-        reached, _, cell, dim = heapq.heappop(heap)
-        # the part beyond RADIAL times the cell's scale waits its turn
-        for child in radial_split(cell, box, reached, reach) or cell.split(dim):
-            examine(child)
+        popped: list[tuple[float, int, Cell, int]] = []
+        while heap and heap[0][0] < target and len(popped) < min(BATCH, max(1, (budget.max_boxes - boxes) // 2)):
+            popped.append(heapq.heappop(heap))
+        # the part beyond RADIAL times a cell's scale waits its turn
+        examine([child for reached, _, cell, dim in popped for child in radial_split(cell, box, reached, reach, target) or cell.split(dim)])  # fmt: skip
     least = min(heap[0][0], reach) if heap else reach
     return least * (1 - 1e-9), boxes  # below the scale at which a cell left is met: k·box is closed
 
 
-def split_dimension(loop, cell: Cell, enclosure) -> int:
+def exclusions(loop, cells: list[Cell]):
+    """(cell, proved, shares) for each cell: whether |N|/|S| is certainly above :data:`CROSSING`
+    on it, and |∂N|·r per dimension; in one array pass where :func:`batch.batchable`, else by
+    python-flint cell by cell."""
+    if batch.batchable(loop) and cells:
+        lower, upper = np.array([c.lower for c in cells]), np.array([c.upper for c in cells])
+        w_lower, w_upper = np.array([c.w_lower for c in cells]), np.array([c.w_upper for c in cells])
+        e = batch.exclude_zero(loop, lower, upper, w_lower, w_upper, CROSSING)
+        yield from zip(cells, e.proved.tolist(), e.shares)
+        return
+    for cell in cells:
+        enclosure = loop.enclose(cell)
+        yield cell, modulus_bounds(enclosure)[0] > CROSSING, np.asarray(enclosure.shares)
+
+
+def split_dimension(loop, cell: Cell, shares: np.ndarray) -> int:
     """The dimension whose interval widens N's mean-value form most (|∂N|·r, the parameters
     then the frequency), or where the jets do not say, the widest relative to the box's range
     and to a first frequency cell."""
-    shares = np.asarray(enclosure.shares)
     if shares.size and np.all(np.isfinite(shares)) and shares.max() > 0:
         return int(np.argmax(shares))
     box = loop.family.box
@@ -115,17 +133,19 @@ def split_dimension(loop, cell: Cell, enclosure) -> int:
     return int(np.argmax(np.append(spans, (cell.w_upper - cell.w_lower) / first)))
 
 
-def radial_split(cell: Cell, box, reached: float, reach: float = math.inf) -> tuple[Cell, Cell] | None:
+def radial_split(
+    cell: Cell, box, reached: float, reach: float = math.inf, stop: float = math.inf
+) -> tuple[Cell, Cell] | None:
     """The cell cut across the parameter that reaches farthest from the nominal point, at
     :data:`RADIAL` times the cell's own scale (at least the box's), if it reaches beyond that:
     the inner part is proved before the outer one is looked at, so that a cell never has to
     be proved far beyond the scale the search has reached. Where that edge lies at or beyond
     ``reach`` (the searched box's scale, where a destabilising plant may sit on the cell's outer
     face), the cut is halfway there instead: a cell holding that plant can never be proved, and
-    its inner part can."""
+    its inner part can. Nor is it ever beyond ``stop``, the scale at which the search ends."""
     edge = RADIAL * max(reached, 1.0)
-    if edge >= reach:
-        edge = (reached + reach) / 2
+    if edge >= min(stop, reach):
+        edge = stop if stop < reach else (reached + reach) / 2
     up, down = box.upper - box.nominal, box.nominal - box.lower
     with np.errstate(divide="ignore", invalid="ignore"):
         outer = np.maximum(
@@ -137,6 +157,14 @@ def radial_split(cell: Cell, box, reached: float, reach: float = math.inf) -> tu
         return None
     above_side = (cell.upper[dim] - box.nominal[dim]) * down[dim] >= (box.nominal[dim] - cell.lower[dim]) * up[dim]
     cut = box.nominal[dim] + edge * up[dim] if above_side else box.nominal[dim] - edge * down[dim]
+    outward = math.inf if above_side else -math.inf
+    # rounding may put the outer part's scale an ulp below the edge, and the search (which ends
+    # once every cell left is at ``stop``) on a face it can never prove
+    for _ in range(8):
+        reached_at = (cut - box.nominal[dim]) / up[dim] if above_side else (box.nominal[dim] - cut) / down[dim]
+        if reached_at >= edge:
+            break
+        cut = float(np.nextafter(cut, outward))
     return cell.cut(dim, cut)
 
 

@@ -146,8 +146,7 @@ def test_a_cell_without_derivatives_is_split_across_its_widest_parameter():
     box = family.box
     loop = loop_of(family, box, R, S, 0, T)
     cell = Cell(box.lower.copy(), box.upper.copy(), 1.0, 1.05)
-    enclosure = loop.enclose(cell)
-    unbounded = type(enclosure)(enclosure.N, enclosure.S, enclosure.R, shares=(math.nan, math.nan))
+    unbounded = np.array([math.nan, math.nan])
     assert split_dimension(loop, cell, unbounded) == 0
     narrow = Cell(box.nominal.copy(), box.nominal.copy(), 0.0, math.pi / T)
     assert split_dimension(loop, narrow, unbounded) == 1  # a point in the parameters: the frequency

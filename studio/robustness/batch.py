@@ -1,0 +1,203 @@
+"""Zero exclusion of N on many cells at once, in outward-rounded interval arithmetic on arrays.
+
+The same enclosure as :meth:`studio.robustness.branch.LoopFamily.enclose` restricted to what
+zero exclusion needs (N and S), for loops without a continuous input delay and whose aliases'
+tail is bounded without the integrator's closed form. Since e^{-jν_k T} = e^{-jωT} = q for
+every alias, the ZOH's weight H(jν_k) = (1 - q)/(jν_k T) is rational in ν_k once q is known:
+the only transcendental values are q at each cell's centre frequency and the base band's
+weight H(jω) = e^{-jωT/2} sinc(ωT/2) (whose rational form loses its cancellation near ω = 0),
+enclosed by python-flint; q over the cell is q_c·e^{-jδT} with e^{-jδT} in
+[1 - (rT)^2/2, 1] + j[-rT, rT] for |δ| <= r. Everything else is +, -, ×, ÷ on
+:class:`~studio.robustness.intervals.Interval`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from flint import arb
+
+from studio.robustness import jet as flint_jet
+from studio.robustness.enclosure import JET_TERMS, above, ball, below, relative_degree
+from studio.robustness.intervals import Interval, Jet, down, up, value_of
+
+J = Interval(0.0, 0.0, 1.0, 1.0)
+
+
+@dataclass(frozen=True)
+class Exclusion:
+    """Per cell: a lower bound of |N| and an upper bound of |S| over the cell, whether N is
+    proved away from 0 (|N| > ``crossing``·|S|), and |∂N|·r per dimension."""
+
+    n_low: np.ndarray
+    s_high: np.ndarray
+    proved: np.ndarray
+    shares: np.ndarray  # (cells, dimensions): the parameters, then the frequency
+
+
+def batchable(loop) -> bool:
+    """Whether :func:`exclude_zero` covers this loop (no input delay, no integrator tail)."""
+    return not loop.sampled.delay and not loop.sampled.integrator_tail
+
+
+def batchable_family(family) -> bool:
+    """Whether the loops over ``family`` are :func:`batchable`: no input delay, and a relative
+    degree of 2 or more (no integrator tail)."""
+    return not family.delay and relative_degree(family.plant_factors(family.box.nominal)) >= 2
+
+
+def exclude_zero(loop, lower: np.ndarray, upper: np.ndarray, w_lower: np.ndarray, w_upper: np.ndarray,
+                 crossing: float) -> Exclusion:  # fmt: skip
+    """Zero exclusion of N on the cells (``lower``/``upper``: (cells, parameters); the frequencies
+    (cells,), every w_lower > 0) by the mean-value form about each centre and the naive form."""
+    count = lower.shape[1] + 1
+    with np.errstate(all="ignore"):
+        theta, w = (lower + upper) / 2, (w_lower + w_upper) / 2
+        radii = np.vstack([up(np.maximum(upper - theta, theta - lower)).T, up(np.maximum(w_upper - w, w - w_lower))])
+        q_centre = _centre_q(w, loop.sampled.sampling_time)
+        jets = [Jet.variable(lower[:, i], upper[:, i], i, count) for i in range(count - 1)]
+        omega = Jet.variable(w_lower, w_upper, count - 1, count)
+        cell_q = _cell_q(q_centre, radii[-1], loop.sampled.sampling_time, count)
+        base_cell, base_centre = _base_weight(w_lower, w_upper, w, loop.sampled.sampling_time, count)
+        T = loop.sampled.sampling_time
+        circle = [_on_circle(c, q_centre, radii[-1], T, count) for c in (loop.S, loop.R)]
+        n_near, s_cell, far = _loop(loop, jets, omega, cell_q, base_cell, circle)
+        points = [Interval(theta[:, i], theta[:, i]) for i in range(count - 1)]
+        centre_circle = [_on_circle(c, q_centre) for c in (loop.S, loop.R)]
+        n_centre, s_centre, _ = _loop(loop, points, Interval(w, w), q_centre, base_centre, centre_circle, far=False)
+        naive = n_near.value + far
+        centred = n_centre
+        for i in range(count):
+            centred = centred + _row(n_near.gradient, i).times_radius(radii[i])
+        centred = centred + far
+        n_low = np.maximum(naive.abs_lower(), centred.abs_lower())
+        s_form = s_centre + _row(s_cell.gradient, count - 1).times_radius(radii[-1])
+        s_high = np.minimum(s_cell.value.abs_upper(), s_form.abs_upper())
+        proved = n_low > up(crossing * s_high)
+        shares = np.stack([up(_row(n_near.gradient, i).abs_upper() * radii[i]) for i in range(count)], axis=1)
+    return Exclusion(n_low, s_high, np.asarray(proved, bool), shares)
+
+
+def _row(gradient: Interval, i: int) -> Interval:
+    pick = lambda a: a[i] if np.ndim(a) else a  # noqa: E731 - a scalar bound is every row's
+    return Interval(pick(gradient.rl), pick(gradient.rh), pick(gradient.il), pick(gradient.ih))
+
+
+def _centre_q(w: np.ndarray, sampling_time: float) -> Interval:
+    """e^{-jωT} at each centre, enclosed by python-flint."""
+    T = arb(sampling_time)
+    out = np.empty((4, w.size))
+    for n, x in enumerate(w):
+        angle = arb(float(x)) * T
+        c, s = angle.cos(), angle.sin()
+        out[:, n] = below(c), above(c), below(-s), above(-s)
+    return Interval(*out)
+
+
+def _base_weight(w_lower, w_upper, w, sampling_time: float, count: int) -> tuple[Jet, Interval]:
+    """H(jω) = e^{-jωT/2} sinc(ωT/2) over each cell (a jet in ω) and at its centre, by python-flint."""
+    half_T = arb(sampling_time) / 2
+    value, slope, centre = (np.empty((4, w.size)) for _ in range(3))
+    for n in range(w.size):
+        x = flint_jet.Jet.variable(ball(float(w_lower[n]), float(w_upper[n])), 0, 1) * half_T
+        h = flint_jet.expi(x) * flint_jet.sinc(x)
+        c = arb(float(w[n])) * half_T
+        point = flint_jet.expi(c) * flint_jet.sinc(c)
+        for out, z in ((value, h.value), (slope, h.gradient[0]), (centre, point)):
+            out[:, n] = below(z.real), above(z.real), below(z.imag), above(z.imag)
+    rows = [np.zeros((count, w.size)) for _ in range(4)]
+    for row, bound in zip(rows, slope):
+        row[-1] = bound
+    return Jet(Interval(*value), Interval(*rows)), Interval(*centre)
+
+
+def _cell_q(q_centre: Interval, radius: np.ndarray, sampling_time: float, count: int) -> Jet:
+    """q = e^{-jωT} over each cell as a jet in ω: q_c·e^{-jδT}, |δ| <= radius, dq/dω = -jT q."""
+    x = up(radius * sampling_time)
+    wobble = Interval(down(1.0 - up(x * x / 2)), 1.0, -x, x)
+    value = q_centre * wobble
+    gradient_row = value * Interval(0.0, 0.0, -sampling_time, -sampling_time)
+    zeros = np.zeros((count, radius.size))
+    rows = [np.array(zeros) for _ in range(4)]
+    for a, b in zip(rows, (gradient_row.rl, gradient_row.rh, gradient_row.il, gradient_row.ih)):
+        a[-1] = b
+    return Jet(value, Interval(*rows))
+
+
+def _loop(loop, parameters: list, omega, q, base, circle: list, far: bool = True):
+    """(N_near, S, far share) over the cells: N_near = S(q) + q^d (near aliases) R(q), and the
+    far aliases plus the tail times q^d R(q), a plain interval; jets where the inputs are."""
+    family, sampled = loop.family, loop.sampled
+    values = family.values(dict(zip(family.box.names, parameters)), Interval.of)
+    factors = family.factors(values)
+    T = sampled.sampling_time
+    ws = 2 * arb.pi() / arb(T)
+    step = Interval(below(ws), above(ws))
+    weight = (1 - q) / T  # H(jν_k)·jν_k, for every alias but the base band's
+    near, rest = Interval(0.0, 0.0), Interval(-sampled.tail, sampled.tail, -sampled.tail, sampled.tail)
+    plain = [([value_of(c) for c in num], [value_of(c) for c in den]) for num, den in factors] if far else None
+    plain_omega, plain_weight = value_of(omega), value_of(weight)
+    for k in range(-sampled.terms, sampled.terms + 1):
+        if k == 0:
+            near = near + _plant(factors, omega * J) * base
+        elif abs(k) <= JET_TERMS:
+            near = near + _alias(factors, omega + step * float(k)) * weight
+        elif far:
+            rest = rest + _alias(plain, plain_omega + step * float(k)) * plain_weight
+    s_value, r_value = circle
+    shift = q ** int(loop.delay) if loop.delay else Interval(1.0, 1.0)
+    n_near = s_value + shift * near * r_value
+    share = rest * value_of(shift) * value_of(r_value) if far else None
+    return n_near, s_value, share
+
+
+def _alias(factors, nu):
+    """G(jν)/(jν): the alias's share before the ZOH weight (1 - q)/T."""
+    s = nu * J
+    return _plant(factors, s) / s
+
+
+def _plant(factors, s):
+    out = 1.0
+    for num, den in factors:
+        out = out * _horner(num, s) / _horner(den, s)
+    return out
+
+
+def _horner(coefficients, x):
+    """Σ c_i x^(n-i), descending coefficients, at ``x``; for a jet x and plain coefficients,
+    p(x) and p'(x) x' by two plain evaluations (tighter than jet arithmetic)."""
+    n = len(coefficients) - 1
+    if n and isinstance(x, Jet) and not any(isinstance(c, Jet) for c in coefficients):
+        slope = _horner([c * (n - i) for i, c in enumerate(coefficients[:-1])], x.value)
+        return Jet(Interval.of(_horner(coefficients, x.value)), x.gradient * slope)
+    out = coefficients[0]
+    for c in coefficients[1:]:
+        out = out * x + c
+    return out
+
+
+def _on_circle(coefficients, q_centre: Interval, radius=None, sampling_time: float = 0.0, count: int = 0):
+    """Σ c_i q^i (ascending powers of q^-1 = e^{-jωT}) at the centres, or over the cells (a jet
+    in ω) where ``radius`` is given: each power enclosed apart as q_c^i e^{-jiδT}, |δ| <= radius,
+    not by powers of q's rectangle (which widen with i); its derivative is Σ -jiT c_i q^i."""
+    value, slope, power = Interval(0.0, 0.0), Interval(0.0, 0.0), Interval(1.0, 1.0)
+    for i, c in enumerate(float(x) for x in coefficients):
+        if i:
+            power = power * q_centre
+        if not c:
+            continue
+        if radius is None:
+            value = value + power * c
+            continue
+        x = up(radius * (i * sampling_time))
+        term = power * Interval(down(1.0 - up(x * x / 2)), 1.0, -x, x) * c
+        value = value + term
+        slope = slope + term * Interval(0.0, 0.0, -i * sampling_time, -i * sampling_time)
+    if radius is None:
+        return value
+    rows = [np.zeros((count, np.size(radius))) for _ in range(4)]
+    for row, bound in zip(rows, (slope.rl, slope.rh, slope.il, slope.ih)):
+        row[-1] = bound
+    return Jet(value, Interval(*rows))

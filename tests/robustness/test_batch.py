@@ -1,0 +1,93 @@
+"""Zero exclusion on many cells at once (studio.robustness.batch) against floating-point values of
+N and S at points of each cell (studio's loop at one plant, a second evaluation), and against
+the python-flint enclosure of the same cells.
+
+Plants: the anti-roll-bar actuator from its physics (3 parameters, 8th order, a lightly damped
+hydraulic mode), a lightly damped second-order transfer function with uncertain gain and time
+scale, and a zpk plant with uncertain gain and time scale.
+"""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import studio
+from studio.robustness.batch import batchable, batchable_family, exclude_zero
+from studio.robustness.branch import Cell
+from studio.robustness.family import plant_family
+from studio.robustness.objectives import loop_of, modulus_bounds
+from tests.robustness.test_worst_case import T, problem
+
+ROOT = Path(__file__).resolve().parents[2]
+# a robust design of the actuator (R, S from studio's Youla refinement; any fixed controller serves)
+R_ACT = [1.4, -2.1, 0.9]
+S_ACT = [1.0, -1.2, 0.2]
+
+
+def families():
+    actuator = plant_family(studio.load_problem(ROOT / "problems" / "antiroll_bar_uncertain.yaml"))
+    resonant = plant_family(
+        problem(
+            {"transfer_function": {"num": [4.0], "den": [1.0, 0.2, 4.0]}},
+            {"gain": {"relative": 0.3}, "time_scale": {"relative": 0.2}},
+        )
+    )
+    pole = plant_family(
+        problem(
+            {"zpk": {"zeros": [], "poles": [-1.0, -3.0], "gain": 3.0}},
+            {"time_scale": {"relative": 0.4}, "gain": {"relative": 0.2}},
+        )
+    )
+    return {"actuator": (actuator, R_ACT, S_ACT), "resonant": (resonant, [0.6, -0.3], [1.0, -1.0]),
+            "pole": (pole, [1.2, -0.8], [1.0, -1.0])}  # fmt: skip
+
+
+def random_cells(box, rng, count, nyquist):
+    half = box.upper - box.nominal
+    centre = box.nominal + rng.uniform(-2, 2, (count, box.nominal.size)) * half
+    radius = rng.choice([0.003, 0.03, 0.3], (count, 1)) * half
+    w_lower = np.where(rng.uniform(size=count) < 0.3, rng.uniform(0, 0.05, count) * nyquist, rng.uniform(0, 0.95, count) * nyquist)  # fmt: skip
+    w_lower[:5] = 0.0
+    w_upper = np.minimum(w_lower + rng.choice([0.001, 0.01, 0.05], count) * nyquist, nyquist)
+    return centre - radius, centre + radius, w_lower, w_upper
+
+
+@pytest.mark.parametrize("name", ["actuator", "resonant", "pole"])
+def test_the_bounds_hold_at_points_of_every_cell(name):
+    family, R, S = families()[name]
+    box = family.box.scaled(2.0)
+    loop = loop_of(family, box, R, S, 0, T if name != "actuator" else 0.1)
+    assert batchable(loop) and batchable_family(family)
+    nyquist = math.pi / loop.sampled.sampling_time
+    rng = np.random.default_rng(5)
+    lower, upper, w_lower, w_upper = random_cells(box, rng, 300, nyquist)
+    e = exclude_zero(loop, lower, upper, w_lower, w_upper, 1e-6)
+    assert e.proved.mean() > 0.5  # not vacuous
+    for i in range(300):
+        for _ in range(6):
+            theta, w = rng.uniform(lower[i], upper[i]), rng.uniform(w_lower[i], w_upper[i])
+            N, s_value, _ = loop.at(theta, w)
+            assert abs(N) >= e.n_low[i] * (1 - 1e-9) - 1e-12, (i, abs(N), e.n_low[i])
+            assert abs(s_value) <= e.s_high[i] * (1 + 1e-9) + 1e-12
+        assert np.all(e.shares[i] >= 0) or np.isnan(e.shares[i]).any()
+
+
+def test_it_proves_what_the_ball_enclosure_proves_on_the_actuator():
+    family, R, S = families()["actuator"]
+    box = family.box.scaled(3.0)
+    loop = loop_of(family, box, R, S, 0, 0.1)
+    lower, upper, w_lower, w_upper = random_cells(box, np.random.default_rng(9), 150, math.pi / 0.1)
+    e = exclude_zero(loop, lower, upper, w_lower, w_upper, 1e-6)
+    ball = np.array([modulus_bounds(loop.enclose(Cell(lower[i], upper[i], w_lower[i], w_upper[i])))[0] > 1e-6 for i in range(150)])  # fmt: skip
+    assert np.sum(ball & ~e.proved) <= 0.02 * ball.sum()  # both sound; the arrays' forms as tight or tighter
+    assert e.proved.sum() >= ball.sum() * 0.98
+
+
+def test_a_delayed_plant_is_left_to_the_ball_enclosure():
+    family = plant_family(
+        problem({"transfer_function": {"num": [1.0], "den": [1.0, 1.0]}, "delay": 0.05}, {"gain": {"relative": 0.2}})
+    )
+    loop = loop_of(family, family.box, [1.0], [1.0, -1.0], 0, T)
+    assert not batchable(loop) and not batchable_family(family)
