@@ -18,7 +18,7 @@ from flint import acb, arb
 
 INF = np.inf
 EPSILON = 2.0**-52  # |x|·EPSILON >= ulp(x) for a normal x (and is exact: a power of two)
-TINY = 5e-324  # the least subnormal, the ulp below the normal range
+TINY = 2.0**-1022  # the least normal: above the error of any op even where subnormals flush to 0
 
 
 def down(x):

@@ -7,6 +7,8 @@ hydraulic mode), a lightly damped second-order transfer function with uncertain 
 scale, and a zpk plant with uncertain gain and time scale.
 """
 
+import gzip
+import json
 import math
 from pathlib import Path
 
@@ -91,3 +93,72 @@ def test_a_delayed_plant_is_left_to_the_ball_enclosure():
     )
     loop = loop_of(family, family.box, [1.0], [1.0, -1.0], 0, T)
     assert not batchable(loop) and not batchable_family(family)
+
+
+def second_order_gain_family():
+    return plant_family(
+        problem({"transfer_function": {"num": [1.0], "den": [0.5, 1.5, 1.0]}}, {"gain": {"relative": 0.1}})
+    )
+
+
+R2, S2 = np.array([6.0, -4.8]), np.array([1.0, -1.0])
+
+
+def critical_scale_by_roots(family) -> float:
+    """The scale of the gain's box at which a closed-loop root of the ZOH model leaves the unit
+    circle, by bisection on the roots (floating point: a second method)."""
+    from studio.robustness.scale import closed_loop_radius
+
+    box = family.box
+    radius = lambda k: closed_loop_radius(family, box.nominal + k * (box.upper - box.nominal), R2, S2, 0, T)[0]  # noqa: E731
+    lo, hi = 0.0, 1.0
+    while radius(hi) < 1:
+        lo, hi = hi, 2 * hi
+    for _ in range(60):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if radius(mid) < 1 else (lo, mid)
+    return lo
+
+
+def test_a_batched_search_certifies_a_second_order_family_within_the_tolerance_below_its_critical_scale():
+    """g/((s + 1)(0.5 s + 1)), g = 1 ± 0.1, under R = 6 - 4.8 q^-1, S = 1 - q^-1 (relative degree 2:
+    the batched path): searched up to the roots' critical scale k* (inside the physical limit
+    g > 0, 10 times the box), the certified scale lands in [0.99 k*, k*]; searched beyond it,
+    never above k*."""
+    from studio.robustness.objectives import Budget
+    from studio.robustness.scale import certified_scale
+
+    family = second_order_gain_family()
+    assert batchable_family(family)
+    critical = critical_scale_by_roots(family)
+    assert 1.0 < critical < 10.0
+    lower, boxes = certified_scale(family, R2, S2, 0, T, critical, Budget(0.01, 50_000, 600))
+    assert critical * 0.99 * (1 - 1e-6) <= lower <= critical and boxes < 50_000
+    beyond, boxes = certified_scale(family, R2, S2, 0, T, critical * 1.2, Budget(0.01, 3_000, 600))
+    assert 0 < beyond <= critical and boxes >= 3_000
+
+
+def test_the_actuators_certified_scale_holds_on_the_faces_of_its_box():
+    """The robust design of antiroll_bar_uncertain (R, S from the stored gate run), searched up to
+    twice the box (its destabilising plant lies 4.57 times out): the search reaches the tolerance,
+    and every plant sampled on the faces of the certified box is stable by its closed-loop roots
+    (floating point, a second method)."""
+    from studio.robustness.objectives import Budget
+    from studio.robustness.scale import certified_scale, closed_loop_radius
+
+    p = studio.load_problem(ROOT / "problems" / "antiroll_bar_uncertain.yaml")
+    gate = json.loads(
+        gzip.decompress((ROOT / "tests" / "data" / "gate" / "antiroll_bar_uncertain.json.gz").read_bytes())
+    )
+    design = gate["control"]["designs"]["robust"]
+    R, S = np.asarray(design["R"]), np.asarray(design["S"])
+    family = plant_family(p)
+    lower, boxes = certified_scale(family, R, S, 0, 0.1, 2.0, Budget(0.01, 20_000, 600))
+    assert 2.0 * 0.99 * (1 - 1e-6) <= lower <= 2.0 and boxes < 20_000
+    rng = np.random.default_rng(3)
+    certified = family.box.scaled(lower)
+    for _ in range(300):
+        point = certified.lower + rng.random(3) * (certified.upper - certified.lower)
+        face = rng.integers(3)
+        point[face] = certified.lower[face] if rng.random() < 0.5 else certified.upper[face]
+        assert closed_loop_radius(family, point, R, S, 0, 0.1)[0] < 1

@@ -84,7 +84,10 @@ def test_moduli_bound_the_exact_modulus_and_a_rectangle_holding_zero_has_lower_b
 def test_outward_rounding_moves_past_the_neighbouring_float():
     x = np.array([0.0, 5e-324, -5e-324, 1.0, -1.0, 2.0**-1022, 3.0, 1e300, -1e300, 0.1])
     assert np.all(down(x) <= np.nextafter(x, -np.inf)) and np.all(up(x) >= np.nextafter(x, np.inf))
-    assert np.all(down(x) >= np.nextafter(np.nextafter(np.nextafter(x, -np.inf), -np.inf), -np.inf))  # by <= 2 ulp
+    normal = np.abs(x) > 1e-290
+    three_below = np.nextafter(np.nextafter(np.nextafter(x, -np.inf), -np.inf), -np.inf)
+    assert np.all(down(x)[normal] >= three_below[normal])  # by at most 2 ulp
+    assert np.all(x[~normal] - down(x[~normal]) <= 2.0**-1021)  # near 0: by the least normal number
 
 
 def test_a_reciprocal_of_a_rectangle_holding_zero_is_unbounded():
