@@ -56,11 +56,12 @@ def random_cells(box, rng, count, nyquist):
     return centre - radius, centre + radius, w_lower, w_upper
 
 
-@pytest.mark.parametrize("name", ["actuator", "resonant", "pole"])
-def test_the_bounds_hold_at_points_of_every_cell(name):
+@pytest.mark.parametrize(("name", "delay"), [("actuator", 0), ("resonant", 0), ("resonant", 2), ("pole", 1)])
+def test_the_bounds_hold_at_points_of_every_cell(name, delay):
+    """``delay``: samples of delay in the loop (q^-d G R)."""
     family, R, S = families()[name]
     box = family.box.scaled(2.0)
-    loop = loop_of(family, box, R, S, 0, T if name != "actuator" else 0.1)
+    loop = loop_of(family, box, R, S, delay, T if name != "actuator" else 0.1)
     assert batchable(loop) and batchable_family(family)
     nyquist = math.pi / loop.sampled.sampling_time
     rng = np.random.default_rng(5)
