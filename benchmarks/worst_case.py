@@ -121,6 +121,18 @@ def certification(name: str, budget: Budget, workers: int) -> None:
                   f"{r['delay_margin']:.4g} | {r['sup_peak_db']:.4g} | {missed} | {r['seconds']:.1f} |")  # fmt: skip
         if c:
             print(f"\n{design}: {c['statement']}")
+        w = record.worst_case
+        if w is not None and w.stable_over_box:
+            bounds = ", ".join(
+                f"{key} [{b.lower:.4g}, {b.upper:.4g}] (gap {100 * b.gap:.3g} %)"
+                for key, b in (
+                    ("ΔM", w.modulus_margin),
+                    ("stability margin", w.stability_margin),
+                    ("Δτ", w.delay_margin),
+                )
+                if b.upper is not None and b.gap is not None
+            )
+            print(f"{design}: final worst case {bounds}; {w.seconds:.1f} s, {w.boxes} boxes")
 
 
 if __name__ == "__main__":

@@ -13,12 +13,14 @@ enclosed by python-flint; q over the cell is q_c·e^{-jδT} with e^{-jδT} in
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from flint import arb
 
 from studio.robustness import jet as flint_jet
+from studio.robustness.branch import FREQUENCY_CELLS, Cell
 from studio.robustness.enclosure import JET_TERMS, above, ball, below, relative_degree
 from studio.robustness.intervals import Interval, Jet, down, up, value_of
 
@@ -34,6 +36,8 @@ class Exclusion:
     s_high: np.ndarray
     proved: np.ndarray
     shares: np.ndarray  # (cells, dimensions): the parameters, then the frequency
+    modulus_low: np.ndarray  # a lower bound of |N/S| = |1 + L|: also from N/S's own forms
+    modulus_shares: np.ndarray  # (cells, dimensions): |∂(N/S)|·r
 
 
 def batchable(loop) -> bool:
@@ -76,7 +80,22 @@ def exclude_zero(loop, lower: np.ndarray, upper: np.ndarray, w_lower: np.ndarray
         s_high = np.minimum(s_cell.value.abs_upper(), s_form.abs_upper())
         proved = n_low > up(crossing * s_high)
         shares = np.stack([up(_row(n_near.gradient, i).abs_upper() * radii[i]) for i in range(count)], axis=1)
-    return Exclusion(n_low, s_high, np.asarray(proved, bool), shares)
+        modulus_low, ratio = _ratio_low(n_near, s_cell, n_centre, s_centre, far, radii, down(n_low / s_high))
+        ratio_shares = np.stack([up(_row(ratio.gradient, i).abs_upper() * radii[i]) for i in range(count)], axis=1)
+    return Exclusion(n_low, s_high, np.asarray(proved, bool), shares, modulus_low, ratio_shares)
+
+
+def _ratio_low(n_near: Jet, s_cell: Jet, n_centre: Interval, s_centre: Interval, far: Interval, radii, apart):
+    """(A lower bound of |N/S| over each cell, the jet of N_near/S): the best of |N|'s over |S|'s (``apart``) and of
+    N/S's own naive and mean-value forms, N/S = N_near/S + N_far/S, which keep the correlation
+    of N and S (an unbounded form gives way to the others; none at all gives 0)."""
+    ratio = n_near / s_cell
+    far_share = far / s_cell.value
+    centred = n_centre / s_centre
+    for i in range(radii.shape[0]):
+        centred = centred + _row(ratio.gradient, i).times_radius(radii[i])
+    forms = (apart, (ratio.value + far_share).abs_lower(), (centred + far_share).abs_lower())
+    return np.nan_to_num(np.fmax(np.fmax(forms[0], forms[1]), forms[2]), nan=0.0), ratio
 
 
 def _row(gradient: Interval, i: int) -> Interval:
@@ -201,3 +220,16 @@ def _on_circle(coefficients, q_centre: Interval, radius=None, sampling_time: flo
     for row, bound in zip(rows, (slope.rl, slope.rh, slope.il, slope.ih)):
         row[-1] = bound
     return Jet(value, Interval(*rows))
+
+
+def split_dimension(loop, cell: Cell, shares: np.ndarray) -> int:
+    """The dimension whose interval widens N's mean-value form most (|∂N|·r, the parameters
+    then the frequency), or where the jets do not say, the widest relative to the box's range
+    and to a first frequency cell."""
+    if shares.size and np.all(np.isfinite(shares)) and shares.max() > 0:
+        return int(np.argmax(shares))
+    box = loop.family.box
+    first = math.pi / loop.sampled.sampling_time / FREQUENCY_CELLS
+    with np.errstate(divide="ignore", invalid="ignore"):
+        spans = np.where(box.upper > box.lower, (cell.upper - cell.lower) / (box.upper - box.lower), 0.0)
+    return int(np.argmax(np.append(spans, (cell.w_upper - cell.w_lower) / first)))

@@ -185,7 +185,7 @@ def minimise(
         if low < math.inf:
             heapq.heappush(heap, (low, boxes, cell, enclosure_spread(loop, cell, bounds), 0))
     if refine:
-        best = _polish(loop, objective, best, box, frequency_range)
+        best = polish(loop, objective, best, box, frequency_range)
     polished = boxes
     reached = False
     while heap:
@@ -200,7 +200,7 @@ def minimise(
             break
         heapq.heappop(heap)
         if refine and boxes - polished >= POLISH_EVERY:
-            best, polished = _polish(loop, objective, best, box, frequency_range), boxes
+            best, polished = polish(loop, objective, best, box, frequency_range), boxes
         children, inherited, age = bisect_cell(loop, cell, bounds, spread, age)
         for child in children:
             child_low, best = _examine(loop, child, bounds, attain, best)
@@ -208,16 +208,16 @@ def minimise(
             if child_low < best[0]:
                 heapq.heappush(heap, (child_low, boxes, child, inherited, age))
     if refine and (target is None or not reached):
-        best = _polish(loop, objective, best, box, frequency_range)
+        best = polish(loop, objective, best, box, frequency_range)
     if refine:
-        best = _enclosed(loop, bounds, best)
+        best = enclosed_value(loop, bounds, best)
     lower = min(heap[0][0] if heap else best[0], best[0])
     if not heap:  # every cell proved above the best point (or free of the objective)
         reached = lower > target if target is not None else True
     return Minimum(lower, best[0], best[1], best[2], boxes, reached, time.perf_counter() - t0)
 
 
-def _polish(loop: LoopFamily, objective: Objective | None, best, box: ParameterBox, frequency_range):
+def polish(loop: LoopFamily, objective: Objective | None, best, box: ParameterBox, frequency_range):
     """The best attained point improved by a bounded local search (Powell) on the objective."""
     value, theta, w = best
     if objective is None or not math.isfinite(value):
@@ -240,7 +240,7 @@ def _polish(loop: LoopFamily, objective: Objective | None, best, box: ParameterB
     return best
 
 
-def _enclosed(loop: LoopFamily, bounds: Bounds, best):
+def enclosed_value(loop: LoopFamily, bounds: Bounds, best):
     """The best point's value replaced by the upper end of its enclosure: still attained there
     (at or above the exact value at that point), and free of the floating sum's truncation."""
     value, theta, w = best

@@ -88,7 +88,7 @@ def certified_scale(family, R, S, delay, sampling_time, reach: float, budget) ->
         for cell, proved, shares in exclusions(loop, cells):
             boxes += 1
             if not proved:
-                heapq.heappush(heap, (scale_reached(cell, box), boxes, cell, split_dimension(loop, cell, shares)))
+                heapq.heappush(heap, (scale_reached(cell, box), boxes, cell, batch.split_dimension(loop, cell, shares)))
 
     edges = np.linspace(0.0, math.pi / sampling_time, FREQUENCY_CELLS + 1)
     examine([Cell(wide.lower.copy(), wide.upper.copy(), float(a), float(b)) for a, b in zip(edges[:-1], edges[1:])])
@@ -118,19 +118,6 @@ def exclusions(loop, cells: list[Cell]):
     for cell in cells:
         enclosure = loop.enclose(cell)
         yield cell, modulus_bounds(enclosure)[0] > CROSSING, np.asarray(enclosure.shares)
-
-
-def split_dimension(loop, cell: Cell, shares: np.ndarray) -> int:
-    """The dimension whose interval widens N's mean-value form most (|∂N|·r, the parameters
-    then the frequency), or where the jets do not say, the widest relative to the box's range
-    and to a first frequency cell."""
-    if shares.size and np.all(np.isfinite(shares)) and shares.max() > 0:
-        return int(np.argmax(shares))
-    box = loop.family.box
-    first = math.pi / loop.sampled.sampling_time / FREQUENCY_CELLS
-    with np.errstate(divide="ignore", invalid="ignore"):
-        spans = np.where(box.upper > box.lower, (cell.upper - cell.lower) / (box.upper - box.lower), 0.0)
-    return int(np.argmax(np.append(spans, (cell.w_upper - cell.w_lower) / first)))
 
 
 def radial_split(

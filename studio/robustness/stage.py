@@ -6,8 +6,8 @@ also the zero exclusion that makes the whole box stable) and on the peak of |Sup
 stability margin (the box scaled about its nominal point, by branch and bound on the
 widest scaled box, :mod:`studio.robustness.scale`) and on the delay margin (the least PM/ω over every plant's gain
 crossovers). They run as two independent chains on the engine's workers, each one whole (the
-modulus margin then the stability margin, which starts from it; the delay margin then |Sup|),
-so the answer is the same for any number of workers.
+modulus margin, the stability margin, which starts from it, and |Sup|; the delay margin alone,
+the longest), so the answer is the same for any number of workers.
 """
 
 from __future__ import annotations
@@ -22,9 +22,11 @@ import numpy as np
 from studio.control import polynomials as poly
 from studio.infra.engine import LOCAL, Engine
 from studio.model.worst_case import Critical, WorstBound, WorstCase
+from studio.robustness.batch import batchable
 from studio.robustness.branch import LoopFamily, Minimum, minimise
 from studio.robustness.delay import delay_bounds
 from studio.robustness.family import ParameterBox, PlantFamily
+from studio.robustness.modulus import minimise_modulus
 from studio.robustness.objectives import (
     DEFAULT_BUDGET,
     Budget,
@@ -62,7 +64,8 @@ def worst_case(
     ``analyse`` (optional) gives studio's own margins of one plant (keys ``stable``,
     ``modulus_margin``, ``delay_margin``, ``delay_margin_frequency``): attained values from the
     box's vertices and the critical plants, and a check that none is below a certified bound.
-    ``engine`` runs the two chains of searches on its workers.
+    ``engine`` runs the two chains of searches on its workers (ΔM, the stability margin and
+    |Sup|; Δτ).
     """
     t0 = time.perf_counter()
     box = family.box
@@ -82,8 +85,8 @@ def worst_case(
 
     loop_args = (family, R, S, int(delay), sampling_time, budget)
     start = _least_delay(analyse, [box.nominal, *vertices(box)]) if analyse is not None else None
-    (modulus, (scale, scale_boxes)), (delay_search, sup) = engine.starmap(
-        searches, [("modulus", "stability_margin", *loop_args, plants is True), ("delay", "sup", *loop_args, start)]
+    (modulus, (scale, scale_boxes), sup), (delay_search,) = engine.starmap(
+        searches, [("modulus", "stability_margin", *loop_args, plants is True), ("delay", None, *loop_args, start)]
     )
     stable = plants is True and modulus.lower > 0
     if analyse is not None:
@@ -103,17 +106,18 @@ def worst_case(
     )
 
 
-def searches(first: str, then: str, family: PlantFamily, R, S, delay: int, sampling_time: float, budget: Budget,
-             given) -> tuple:  # fmt: skip
-    """Two searches one after the other on one worker: the modulus margin, then the stability
-    margin from it (``given``: the plants proved stable over the box); or the delay margin
-    (``given``: its start), then the peak of |Sup|."""
+def searches(first: str, then: str | None, family: PlantFamily, R, S, delay: int, sampling_time: float,
+             budget: Budget, given) -> tuple:  # fmt: skip
+    """One chain of searches on one worker: the modulus margin, then the stability margin from it
+    (``given``: the plants proved stable over the box), then the peak of |Sup|; or the delay
+    margin alone (``given``: its start), the longest of the searches where the ΔM and stability
+    searches are batched."""
     if first == "modulus":
         modulus = search("modulus", family, R, S, delay, sampling_time, budget, None)
         stable = bool(given) and modulus.lower > 0
-        return modulus, search(then, family, R, S, delay, sampling_time, budget, (stable, modulus))
-    return (search(first, family, R, S, delay, sampling_time, budget, given),
-            search(then, family, R, S, delay, sampling_time, budget, None))  # fmt: skip
+        scale = search("stability_margin", family, R, S, delay, sampling_time, budget, (stable, modulus))
+        return modulus, scale, search("sup", family, R, S, delay, sampling_time, budget, None)
+    return (search(first, family, R, S, delay, sampling_time, budget, given),)
 
 
 def search(kind: str, family: PlantFamily, R, S, delay: int, sampling_time: float, budget: Budget, given):
@@ -126,6 +130,10 @@ def search(kind: str, family: PlantFamily, R, S, delay: int, sampling_time: floa
     if kind == "delay":
         return delay_search(loop, family.box, budget, given)
     bounds, objective = {"modulus": (modulus_bounds, modulus_at), "sup": (negative_sup_bounds, negative_sup_at)}[kind]
+    if kind == "modulus" and batchable(loop):
+        m = minimise_modulus(loop, family.box, budget.tolerance, budget.max_boxes, budget.max_seconds,
+                             (0.0, math.pi / sampling_time))  # fmt: skip
+        return _exactly(family, m, objective, R, S, delay, sampling_time)
     m = minimise(loop, family.box, bounds, objective, budget.tolerance, budget.max_boxes, budget.max_seconds,
                  (0.0, math.pi / sampling_time))  # fmt: skip
     return _exactly(family, m, objective, R, S, delay, sampling_time)

@@ -163,3 +163,70 @@ def test_the_actuators_certified_scale_holds_on_the_faces_of_its_box():
         face = rng.integers(3)
         point[face] = certified.lower[face] if rng.random() < 0.5 else certified.upper[face]
         assert closed_loop_radius(family, point, R, S, 0, 0.1)[0] < 1
+
+
+@pytest.mark.parametrize("name", ["actuator", "resonant"])
+def test_the_batched_modulus_search_brackets_the_same_minimum_as_the_ball_search(name):
+    """min |1 + L| over the box: the batched search (studio.robustness.modulus) and the ball one
+    (studio.robustness.branch.minimise, stopped at 1,000 boxes: its bounds hold all the same)
+    each certify a lower bound below the other's attained value; the batched one reaches the
+    tolerance."""
+    from studio.robustness.branch import minimise
+    from studio.robustness.modulus import minimise_modulus
+    from studio.robustness.objectives import modulus_at
+
+    family, R, S = families()[name]
+    ts = 0.1 if name == "actuator" else T
+    loop = loop_of(family, family.box, R, S, 0, ts)
+    band = (0.0, math.pi / ts)
+    batched = minimise_modulus(loop, family.box, 0.01, 40_000, 600, band)
+    ball = minimise(loop, family.box, modulus_bounds, modulus_at, 0.05, 1_000, 600, band)  # its bounds hold unfinished
+    assert batched.reached
+    assert batched.lower <= ball.attained and ball.lower <= batched.attained
+    # within the tolerance, the attained value then raised to its enclosure's upper end at its point
+    assert batched.attained - batched.lower <= 0.011 * batched.attained
+    theta, w = batched.parameters, batched.frequency
+    N, s_value, _ = loop.at(theta, w)
+    # attained at its plant: the upper end of its enclosure there (the aliasing tail's radius included)
+    assert abs(N) / abs(s_value) == pytest.approx(batched.attained, rel=1e-3)
+
+
+# the tuned synthesis design of antiroll_bar_synthesis.yaml (a studio solve, stop 37): an input here
+TUNED_R = [1.304176301954254, -2.6816723527181026, 2.0970473622264514, -0.14882704199226082, -1.6849396416385978,
+           1.7468400308924852, -1.1964625091149985, 0.8852736180284311, -0.4356828499487318, 0.1650581790357615,
+           -0.07928806221136278, 0.03817816802069975]  # fmt: skip
+TUNED_S = [1.0, -0.5714509384179793, -0.14874312778760285, 0.049113349586601684, -0.08405002868523317,
+           -0.2115120096909139, 0.05303660331050748, -0.09117527529356281, 0.0419020603802059,
+           -0.028801329259872024, 0.00043579020062417697, -0.008755094342775199]  # fmt: skip
+
+
+@pytest.mark.parametrize("design", ["robust", "tuned"])
+def test_the_batched_modulus_search_on_the_shipped_actuator_reaches_its_tolerance_below_every_sample(design):
+    """antiroll_bar_uncertain's robust design (R, S from the stored gate run) and the synthesis's
+    tuned design: S holds the integrator, so S's enclosure holds 0 near ω = 0 and N/S's form is
+    unbounded there (the split must then follow N's). The search reaches 1 % and no sampled
+    actuator (studio's own loop analysis) goes below it."""
+    from studio.robustness.modulus import minimise_modulus
+    from studio.uncertainty.parameters import parameter_space
+    from studio.uncertainty.sampling import draw_samples
+    from studio.workflows.robustness import plant_margins
+
+    p = studio.load_problem(ROOT / "problems" / "antiroll_bar_uncertain.yaml")
+    if design == "robust":
+        gate = json.loads(
+            gzip.decompress((ROOT / "tests" / "data" / "gate" / "antiroll_bar_uncertain.json.gz").read_bytes())
+        )
+        R, S = (
+            np.asarray(gate["control"]["designs"]["robust"]["R"]),
+            np.asarray(gate["control"]["designs"]["robust"]["S"]),
+        )
+    else:
+        R, S = np.asarray(TUNED_R), np.asarray(TUNED_S)
+    assert abs(sum(S)) < 1e-9  # the integrator: S(1) = 0
+    family = plant_family(p)
+    loop = loop_of(family, family.box, R, S, 0, 0.1)
+    m = minimise_modulus(loop, family.box, 0.01, 40_000, 600, (0.0, math.pi / 0.1))
+    assert m.reached and 0 < m.lower <= m.attained <= m.lower * 1.011
+    analyse = plant_margins(p, family, R, S)
+    _, values = draw_samples(p.uncertainty.model_copy(update={"samples": 30}), parameter_space(p))
+    assert all(analyse(v)["modulus_margin"] >= m.lower for v in values)

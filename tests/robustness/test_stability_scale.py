@@ -12,6 +12,7 @@ import math
 import numpy as np
 import pytest
 
+from studio.robustness.batch import split_dimension
 from studio.robustness.branch import Cell
 from studio.robustness.family import ParameterBox, plant_family
 from studio.robustness.objectives import Budget, loop_of
@@ -21,7 +22,6 @@ from studio.robustness.scale import (
     closed_loop_radius,
     radial_split,
     scale_reached,
-    split_dimension,
 )
 from studio.robustness.stage import worst_case
 from tests.robustness.test_worst_case import T, problem
