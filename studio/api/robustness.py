@@ -48,7 +48,7 @@ def worst_case(
         The relative gap between the certified and the attained bounds to reach.
     max_seconds, max_boxes : float, int
         The branch and bound's limits per bound (the stability margin's takes 5/16 of
-        them, or twice ``max_boxes`` where its cells are batched: no input delay and a
+        them, or 8 times ``max_boxes`` where its cells are batched: no input delay and a
         relative degree of 2 or more); ``reached`` says whether the tolerance was met. ``max_boxes`` binds
         first by default, so that the same problem gives the same bounds on any machine.
     reach : float

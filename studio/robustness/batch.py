@@ -1,7 +1,8 @@
-"""Zero exclusion of N on many cells at once, in outward-rounded interval arithmetic on arrays.
+"""Zero exclusion of N, and lower bounds of |1 + L| = |N/S|, on many cells at once, in
+outward-rounded interval arithmetic on arrays.
 
-The same enclosure as :meth:`studio.robustness.branch.LoopFamily.enclose` restricted to what
-zero exclusion needs (N and S), for loops without a continuous input delay and whose aliases'
+The same enclosure as :meth:`studio.robustness.branch.LoopFamily.enclose` restricted to N and S
+(and N/S's own forms), for loops without a continuous input delay and whose aliases'
 tail is bounded without the integrator's closed form. Since e^{-jν_k T} = e^{-jωT} = q for
 every alias, the ZOH's weight H(jν_k) = (1 - q)/(jν_k T) is rational in ν_k once q is known:
 the only transcendental values are q at each cell's centre frequency and the base band's
@@ -30,7 +31,8 @@ J = Interval(0.0, 0.0, 1.0, 1.0)
 @dataclass(frozen=True)
 class Exclusion:
     """Per cell: a lower bound of |N| and an upper bound of |S| over the cell, whether N is
-    proved away from 0 (|N| > ``crossing``·|S|), and |∂N|·r per dimension."""
+    proved away from 0 (|N| > ``crossing``·|S|), |∂N|·r per dimension, a lower bound of |N/S|
+    and |∂(N/S)|·r (NaN where S's enclosure holds 0)."""
 
     n_low: np.ndarray
     s_high: np.ndarray
@@ -54,7 +56,7 @@ def batchable_family(family) -> bool:
 def exclude_zero(loop, lower: np.ndarray, upper: np.ndarray, w_lower: np.ndarray, w_upper: np.ndarray,
                  crossing: float) -> Exclusion:  # fmt: skip
     """Zero exclusion of N on the cells (``lower``/``upper``: (cells, parameters); the frequencies
-    (cells,), every w_lower > 0) by the mean-value form about each centre and the naive form."""
+    (cells,), within [0, π/T]) by the mean-value form about each centre and the naive form."""
     count = lower.shape[1] + 1
     with np.errstate(all="ignore"):
         theta, w = (lower + upper) / 2, (w_lower + w_upper) / 2

@@ -27,7 +27,7 @@ from studio.robustness.stability import plants_stable, winding_number
 
 SCALE_LIMIT = 8.0  # the stability margin is searched up to this scale of the box
 SCALE_SHARE = 5 / 16  # the stability margin's share of max_boxes (and of max_seconds)
-BATCHED_SHARE = 2.0  # its share of max_boxes where its cells are batched, each about 1/8 of a ball cell's cost
+BATCHED_SHARE = 8.0  # its share of max_boxes where its cells are batched (each about 1/8 of a ball cell's cost)
 CROSSING = 1e-6  # a cell is proved free of closed-loop poles on the circle once min |N|/|S| is certainly above this
 POINT_TAIL = 1e-11  # the aliasing tail at a destabilising plant: N is near 0 on the circle just past the crossing
 BATCH = 1024  # cells split together, their children enclosed in one array pass (studio.robustness.batch)
