@@ -72,30 +72,43 @@ def exclude_zero(loop, lower: np.ndarray, upper: np.ndarray, w_lower: np.ndarray
         points = [Interval(theta[:, i], theta[:, i]) for i in range(count - 1)]
         centre_circle = [_on_circle(c, q_centre) for c in (loop.S, loop.R)]
         n_centre, s_centre, _ = _loop(loop, points, Interval(w, w), q_centre, base_centre, centre_circle, far=False)
-        naive = n_near.value + far
-        centred = n_centre
-        for i in range(count):
-            centred = centred + _row(n_near.gradient, i).times_radius(radii[i])
-        centred = centred + far
+        naive, centred = n_near.value + far, _centred(n_centre, n_near.gradient, radii) + far
         n_low = np.maximum(naive.abs_lower(), centred.abs_lower())
         s_form = s_centre + _row(s_cell.gradient, count - 1).times_radius(radii[-1])
         s_high = np.minimum(s_cell.value.abs_upper(), s_form.abs_upper())
         proved = n_low > up(crossing * s_high)
-        shares = np.stack([up(_row(n_near.gradient, i).abs_upper() * radii[i]) for i in range(count)], axis=1)
         modulus_low, ratio = _ratio_low(n_near, s_cell, n_centre, s_centre, far, radii, down(n_low / s_high))
-        ratio_shares = np.stack([up(_row(ratio.gradient, i).abs_upper() * radii[i]) for i in range(count)], axis=1)
+        shares, ratio_shares = _shares(n_near.gradient, radii), _shares(ratio.gradient, radii)
     return Exclusion(n_low, s_high, np.asarray(proved, bool), shares, modulus_low, ratio_shares)
 
 
+def exclude_cells(loop, cells: list[Cell], crossing: float) -> Exclusion:
+    """:func:`exclude_zero` on a list of cells."""
+    lower, upper = np.array([c.lower for c in cells]), np.array([c.upper for c in cells])
+    return exclude_zero(loop, lower, upper, np.array([c.w_lower for c in cells]),
+                        np.array([c.w_upper for c in cells]), crossing)  # fmt: skip
+
+
+def _centred(centre: Interval, gradient: Interval, radii: np.ndarray) -> Interval:
+    """The mean-value form centre + Σ_i ∂_i·[-r_i, r_i]."""
+    out = centre
+    for i in range(radii.shape[0]):
+        out = out + _row(gradient, i).times_radius(radii[i])
+    return out
+
+
+def _shares(gradient: Interval, radii: np.ndarray) -> np.ndarray:
+    """|∂_i|·r_i per cell and dimension, (cells, dimensions)."""
+    return np.stack([up(_row(gradient, i).abs_upper() * radii[i]) for i in range(radii.shape[0])], axis=1)
+
+
 def _ratio_low(n_near: Jet, s_cell: Jet, n_centre: Interval, s_centre: Interval, far: Interval, radii, apart):
-    """(A lower bound of |N/S| over each cell, the jet of N_near/S): the best of |N|'s over |S|'s (``apart``) and of
-    N/S's own naive and mean-value forms, N/S = N_near/S + N_far/S, which keep the correlation
+    """(A lower bound of |N/S| over each cell, the jet of N_near/S): the best of |N|'s over
+    |S|'s (``apart``) and of N/S's own naive and mean-value forms, N/S = N_near/S + N_far/S, which keep the correlation
     of N and S (an unbounded form gives way to the others; none at all gives 0)."""
     ratio = n_near / s_cell
     far_share = far / s_cell.value
-    centred = n_centre / s_centre
-    for i in range(radii.shape[0]):
-        centred = centred + _row(ratio.gradient, i).times_radius(radii[i])
+    centred = _centred(n_centre / s_centre, ratio.gradient, radii)
     forms = (apart, (ratio.value + far_share).abs_lower(), (centred + far_share).abs_lower())
     return np.nan_to_num(np.fmax(np.fmax(forms[0], forms[1]), forms[2]), nan=0.0), ratio
 
@@ -110,10 +123,26 @@ def _centre_q(w: np.ndarray, sampling_time: float) -> Interval:
     T = arb(sampling_time)
     out = np.empty((4, w.size))
     for n, x in enumerate(w):
-        angle = arb(float(x)) * T
-        c, s = angle.cos(), angle.sin()
-        out[:, n] = below(c), above(c), below(-s), above(-s)
+        out[:, n] = _bounds(flint_jet.expi(arb(float(x)) * T))
     return Interval(*out)
+
+
+def _bounds(z) -> tuple[float, float, float, float]:
+    """An acb ball's rectangle, outward: (re_lo, re_hi, im_lo, im_hi)."""
+    return below(z.real), above(z.real), below(z.imag), above(z.imag)
+
+
+def _frequency_gradient(row: Interval, count: int, size: int) -> Interval:
+    """A gradient over ``count`` variables that is ``row`` in the frequency (the last) and 0 elsewhere."""
+    rows = [np.zeros((count, size)) for _ in range(4)]
+    for out, bound in zip(rows, (row.rl, row.rh, row.il, row.ih)):
+        out[-1] = bound
+    return Interval(*rows)
+
+
+def _wobble(x) -> Interval:
+    """e^{-jδ} for every |δ| <= x (x >= 0): [1 - x^2/2, 1] + j[-x, x]."""
+    return Interval(down(1.0 - up(x * x / 2)), 1.0, -x, x)
 
 
 def _base_weight(w_lower, w_upper, w, sampling_time: float, count: int) -> tuple[Jet, Interval]:
@@ -126,24 +155,15 @@ def _base_weight(w_lower, w_upper, w, sampling_time: float, count: int) -> tuple
         c = arb(float(w[n])) * half_T
         point = flint_jet.expi(c) * flint_jet.sinc(c)
         for out, z in ((value, h.value), (slope, h.gradient[0]), (centre, point)):
-            out[:, n] = below(z.real), above(z.real), below(z.imag), above(z.imag)
-    rows = [np.zeros((count, w.size)) for _ in range(4)]
-    for row, bound in zip(rows, slope):
-        row[-1] = bound
-    return Jet(Interval(*value), Interval(*rows)), Interval(*centre)
+            out[:, n] = _bounds(z)
+    return Jet(Interval(*value), _frequency_gradient(Interval(*slope), count, w.size)), Interval(*centre)
 
 
 def _cell_q(q_centre: Interval, radius: np.ndarray, sampling_time: float, count: int) -> Jet:
     """q = e^{-jωT} over each cell as a jet in ω: q_c·e^{-jδT}, |δ| <= radius, dq/dω = -jT q."""
-    x = up(radius * sampling_time)
-    wobble = Interval(down(1.0 - up(x * x / 2)), 1.0, -x, x)
-    value = q_centre * wobble
-    gradient_row = value * Interval(0.0, 0.0, -sampling_time, -sampling_time)
-    zeros = np.zeros((count, radius.size))
-    rows = [np.array(zeros) for _ in range(4)]
-    for a, b in zip(rows, (gradient_row.rl, gradient_row.rh, gradient_row.il, gradient_row.ih)):
-        a[-1] = b
-    return Jet(value, Interval(*rows))
+    value = q_centre * _wobble(up(radius * sampling_time))
+    slope = value * Interval(0.0, 0.0, -sampling_time, -sampling_time)
+    return Jet(value, _frequency_gradient(slope, count, radius.size))
 
 
 def _loop(loop, parameters: list, omega, q, base, circle: list, far: bool = True):
@@ -212,16 +232,12 @@ def _on_circle(coefficients, q_centre: Interval, radius=None, sampling_time: flo
         if radius is None:
             value = value + power * c
             continue
-        x = up(radius * (i * sampling_time))
-        term = power * Interval(down(1.0 - up(x * x / 2)), 1.0, -x, x) * c
+        term = power * _wobble(up(radius * (i * sampling_time))) * c
         value = value + term
         slope = slope + term * Interval(0.0, 0.0, -i * sampling_time, -i * sampling_time)
     if radius is None:
         return value
-    rows = [np.zeros((count, np.size(radius))) for _ in range(4)]
-    for row, bound in zip(rows, (slope.rl, slope.rh, slope.il, slope.ih)):
-        row[-1] = bound
-    return Jet(value, Interval(*rows))
+    return Jet(value, _frequency_gradient(slope, count, np.size(radius)))
 
 
 def split_dimension(loop, cell: Cell, shares: np.ndarray) -> int:

@@ -2,9 +2,8 @@
 
 The same search as :func:`studio.robustness.branch.minimise` for min |N/S| = min |1 + L| over
 the box and the frequency range: the cells whose lower bound is not yet within the tolerance of
-the best attained value are split
-(across the dimension that widens N/S's mean-value form most),
-and their children enclosed together in one array pass; each child's centre gives an attained
+the best attained value are split (across the dimension that widens N/S's mean-value form
+most) and their children enclosed together in one array pass; each child's centre gives an attained
 value (studio's floating-point loop), polished by a bounded local search every
 :data:`~studio.robustness.branch.POLISH_EVERY` boxes. The least lower bound of the cells left
 is the certified value.
@@ -18,7 +17,7 @@ import time
 
 import numpy as np
 
-from studio.robustness.batch import exclude_zero, split_dimension
+from studio.robustness.batch import exclude_cells, split_dimension
 from studio.robustness.branch import FREQUENCY_CELLS, POLISH_EVERY, Cell, LoopFamily, Minimum, enclosed_value, polish
 from studio.robustness.family import ParameterBox
 from studio.robustness.objectives import modulus_at, modulus_bounds
@@ -38,8 +37,7 @@ def minimise_modulus(loop: LoopFamily, box: ParameterBox, tolerance: float, max_
 
     def examine(cells: list[Cell]) -> None:
         nonlocal best, boxes
-        e = exclude_zero(loop, np.array([c.lower for c in cells]), np.array([c.upper for c in cells]),
-                         np.array([c.w_lower for c in cells]), np.array([c.w_upper for c in cells]), 0.0)  # fmt: skip
+        e = exclude_cells(loop, cells, 0.0)
         # N/S's shares where its form is bounded, else N's (near ω = 0, where S holds 0 on the cell)
         ratio_bounded = np.all(np.isfinite(e.modulus_shares), axis=1, keepdims=True)
         for cell, low, shares in zip(

@@ -110,9 +110,7 @@ def exclusions(loop, cells: list[Cell]):
     on it, and |∂N|·r per dimension; in one array pass where :func:`batch.batchable`, else by
     python-flint cell by cell."""
     if batch.batchable(loop) and cells:
-        lower, upper = np.array([c.lower for c in cells]), np.array([c.upper for c in cells])
-        w_lower, w_upper = np.array([c.w_lower for c in cells]), np.array([c.w_upper for c in cells])
-        e = batch.exclude_zero(loop, lower, upper, w_lower, w_upper, CROSSING)
+        e = batch.exclude_cells(loop, cells, CROSSING)
         yield from zip(cells, e.proved.tolist(), e.shares)
         return
     for cell in cells:
@@ -127,9 +125,10 @@ def radial_split(
     :data:`RADIAL` times the cell's own scale (at least the box's), if it reaches beyond that:
     the inner part is proved before the outer one is looked at, so that a cell never has to
     be proved far beyond the scale the search has reached. Where that edge lies at or beyond
-    ``reach`` (the searched box's scale, where a destabilising plant may sit on the cell's outer
-    face), the cut is halfway there instead: a cell holding that plant can never be proved, and
-    its inner part can. Nor is it ever beyond ``stop``, the scale at which the search ends."""
+    ``stop`` (the scale at which the search ends) or ``reach`` (the searched box's scale, where a
+    destabilising plant may sit on the cell's outer face), the cut is at ``stop`` if it lies
+    inside ``reach``, else halfway to ``reach``: a cell holding that plant can never be proved,
+    and its inner part can."""
     edge = RADIAL * max(reached, 1.0)
     if edge >= min(stop, reach):
         edge = stop if stop < reach else (reached + reach) / 2

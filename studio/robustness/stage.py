@@ -86,7 +86,7 @@ def worst_case(
     loop_args = (family, R, S, int(delay), sampling_time, budget)
     start = _least_delay(analyse, [box.nominal, *vertices(box)]) if analyse is not None else None
     (modulus, (scale, scale_boxes), sup), (delay_search,) = engine.starmap(
-        searches, [("modulus", "stability_margin", *loop_args, plants is True), ("delay", None, *loop_args, start)]
+        searches, [("modulus", *loop_args, plants is True), ("delay", *loop_args, start)]
     )
     stable = plants is True and modulus.lower > 0
     if analyse is not None:
@@ -106,8 +106,8 @@ def worst_case(
     )
 
 
-def searches(first: str, then: str | None, family: PlantFamily, R, S, delay: int, sampling_time: float,
-             budget: Budget, given) -> tuple:  # fmt: skip
+def searches(first: str, family: PlantFamily, R, S, delay: int, sampling_time: float, budget: Budget,
+             given) -> tuple:  # fmt: skip
     """One chain of searches on one worker: the modulus margin, then the stability margin from it
     (``given``: the plants proved stable over the box), then the peak of |Sup|; or the delay
     margin alone (``given``: its start), the longest of the searches where the ΔM and stability
