@@ -228,7 +228,10 @@ BENCHMARK_ONLY = {"beam", "fom"}
 def test_every_shipped_problem_solves(tmp_path, capsys, path):
     if path.stem in BENCHMARK_ONLY:
         pytest.skip("run by benchmarks/state_space.py (minutes at its budget); checked here by studio check")
-    code, err = _run(["solve", str(fast_copy(tmp_path, path.stem)), "--out", str(tmp_path / "out")], capsys)
+    # in this process (--workers 1): the embedded Dask cluster, 4-5 s to start, is tested by
+    # test_solve_worst_case.py and test_synthesis.py; this test shows that each shipped file solves
+    argv = ["solve", str(fast_copy(tmp_path, path.stem)), "--out", str(tmp_path / "out"), "--workers", "1"]
+    code, err = _run(argv, capsys)
     assert code == 0, err
     results = json.loads((tmp_path / "out" / "results.json").read_text())
     if "reduction" in results:
