@@ -32,7 +32,8 @@ J = Interval(0.0, 0.0, 1.0, 1.0)
 class Exclusion:
     """Per cell: a lower bound of |N| and an upper bound of |S| over the cell, whether N is
     proved away from 0 (|N| > ``crossing``·|S|), |∂N|·r per dimension, a lower bound of |N/S|
-    and |∂(N/S)|·r (NaN where S's enclosure holds 0)."""
+    and |∂(N/S)|·r (NaN where S's enclosure holds 0); N/S's and N - S's rectangles and a lower
+    bound of |S|, from which the delay margin's bounds follow."""
 
     n_low: np.ndarray
     s_high: np.ndarray
@@ -40,6 +41,9 @@ class Exclusion:
     shares: np.ndarray  # (cells, dimensions): the parameters, then the frequency
     modulus_low: np.ndarray  # a lower bound of |N/S| = |1 + L|: also from N/S's own forms
     modulus_shares: np.ndarray  # (cells, dimensions): |∂(N/S)|·r
+    ratio_forms: tuple[Interval, ...]  # N/S = 1 + L over each cell: its naive and mean-value forms
+    difference: Interval  # N - S = S·L over each cell (naive), for where S's enclosure holds 0
+    s_low: np.ndarray  # a lower bound of |S|
 
 
 def batchable(loop) -> bool:
@@ -77,9 +81,11 @@ def exclude_zero(loop, lower: np.ndarray, upper: np.ndarray, w_lower: np.ndarray
         s_form = s_centre + _row(s_cell.gradient, count - 1).times_radius(radii[-1])
         s_high = np.minimum(s_cell.value.abs_upper(), s_form.abs_upper())
         proved = n_low > up(crossing * s_high)
-        modulus_low, ratio = _ratio_low(n_near, s_cell, n_centre, s_centre, far, radii, down(n_low / s_high))
+        modulus_low, ratio, forms = _ratio_low(n_near, s_cell, n_centre, s_centre, far, radii, down(n_low / s_high))
         shares, ratio_shares = _shares(n_near.gradient, radii), _shares(ratio.gradient, radii)
-    return Exclusion(n_low, s_high, np.asarray(proved, bool), shares, modulus_low, ratio_shares)
+        s_low = np.maximum(s_cell.value.abs_lower(), s_form.abs_lower())
+    return Exclusion(n_low, s_high, np.asarray(proved, bool), shares, modulus_low, ratio_shares, forms,
+                     naive - s_cell.value, s_low)  # fmt: skip
 
 
 def exclude_cells(loop, cells: list[Cell], crossing: float) -> Exclusion:
@@ -103,14 +109,16 @@ def _shares(gradient: Interval, radii: np.ndarray) -> np.ndarray:
 
 
 def _ratio_low(n_near: Jet, s_cell: Jet, n_centre: Interval, s_centre: Interval, far: Interval, radii, apart):
-    """(A lower bound of |N/S| over each cell, the jet of N_near/S): the best of |N|'s over
-    |S|'s (``apart``) and of N/S's own naive and mean-value forms, N/S = N_near/S + N_far/S, which keep the correlation
-    of N and S (an unbounded form gives way to the others; none at all gives 0)."""
+    """(A lower bound of |N/S| over each cell, the jet of N_near/S, N/S's two forms): the best of
+    |N|'s over |S|'s (``apart``) and of N/S's own naive and mean-value forms, N/S = N_near/S +
+    N_far/S, which keep the correlation of N and S (an unbounded form gives way to the others;
+    none at all gives 0)."""
     ratio = n_near / s_cell
     far_share = far / s_cell.value
     centred = _centred(n_centre / s_centre, ratio.gradient, radii)
-    forms = (apart, (ratio.value + far_share).abs_lower(), (centred + far_share).abs_lower())
-    return np.nan_to_num(np.fmax(np.fmax(forms[0], forms[1]), forms[2]), nan=0.0), ratio
+    forms = (ratio.value + far_share, centred + far_share)
+    low = np.fmax(np.fmax(apart, forms[0].abs_lower()), forms[1].abs_lower())
+    return np.nan_to_num(low, nan=0.0), ratio, forms
 
 
 def _row(gradient: Interval, i: int) -> Interval:

@@ -23,7 +23,9 @@ import numpy as np
 import scipy.optimize
 from flint import arb
 
+from studio.robustness.batch import Exclusion
 from studio.robustness.enclosure import LoopEnclosure, above, below
+from studio.robustness.intervals import down, up
 
 TWO_PI = 2 * math.pi
 
@@ -46,6 +48,38 @@ def delay_bounds(enclosure: LoopEnclosure) -> tuple[float, float]:
     lower = max(below(pm_low / arb(w_upper)), 0.0)
     upper = above(pm_high / arb(w_lower)) if w_lower > 0 else math.inf
     return lower, upper
+
+
+def batched_delay_lower(e: Exclusion, w_lower: np.ndarray, w_upper: np.ndarray) -> np.ndarray:
+    """The lower bound of :func:`delay_bounds` on every cell of a batched enclosure
+    (:func:`studio.robustness.batch.exclude_zero`): +∞ where |L| is enclosed away from 1."""
+    forms = [f - 1.0 for f in e.ratio_forms]  # L = N/S - 1
+    with np.errstate(all="ignore"):
+        low = np.nan_to_num(down(e.difference.abs_lower() / e.s_high), nan=0.0)
+        high = np.where(e.s_low > 0, up(e.difference.abs_upper() / e.s_low), np.inf)
+        for f in forms:
+            low = np.fmax(low, np.nan_to_num(f.abs_lower(), nan=0.0))
+            high = np.fmin(high, np.nan_to_num(f.abs_upper(), nan=np.inf))
+        crossing = (low <= 1) & (high >= 1)
+        pm_low = np.zeros(low.size)
+        for n in np.flatnonzero(crossing):
+            for f in forms:
+                pm_low[n] = max(pm_low[n], _phase_margin_lower(f.rl[n], f.rh[n], f.il[n], f.ih[n]))
+        at_zero = np.where(pm_low > 0, np.inf, 0.0)  # a cell at ω = 0 alone: no delay moves it
+        lower = np.where(w_upper > 0, np.maximum(down(pm_low / w_upper), 0.0), at_zero)
+    return np.where(crossing, lower, np.inf)
+
+
+def _phase_margin_lower(rl: float, rh: float, il: float, ih: float) -> float:
+    """A lower bound of PM = π + arg z over the rectangle (arg in (-π, π]): 0 where the rectangle
+    holds 0 or meets the negative real axis from below (arg jumps there), else the least of the
+    corners' arguments, each enclosed by python-flint (arg's extremes over a convex set that
+    keeps away from 0 and from the cut lie at its corners)."""
+    if not all(math.isfinite(x) for x in (rl, rh, il, ih)):
+        return 0.0
+    if (rl <= 0 <= rh and il <= 0 <= ih) or (rl < 0 and il < 0 <= ih):
+        return 0.0
+    return max(min(below(arb.atan2(arb(y), arb(x)) + arb.pi()) for x in (rl, rh) for y in (il, ih)), 0.0)
 
 
 def _loop_gain(enclosure: LoopEnclosure) -> tuple[arb, arb, list]:

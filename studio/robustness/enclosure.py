@@ -48,13 +48,14 @@ def ball(lower: float, upper: float) -> arb:
 
 
 def below(x: arb) -> float:
-    """A float at or below every point of ``x``."""
-    return float(np.nextafter(float(x.lower()), -np.inf))
+    """A float at or below every point of ``x`` (``math.nextafter``: a twentieth of numpy's
+    scalar call, and the batched searches take millions)."""
+    return math.nextafter(float(x.lower()), -math.inf)
 
 
 def above(x: arb) -> float:
     """A float at or above every point of ``x``."""
-    return float(np.nextafter(float(x.upper()), np.inf))
+    return math.nextafter(float(x.upper()), math.inf)
 
 
 def horner(coefficients, x):

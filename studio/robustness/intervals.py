@@ -34,7 +34,11 @@ def up(x):
 
 
 def _mul(al, ah, bl, bh):
-    """[al, ah]·[bl, bh], outward rounded."""
+    """[al, ah]·[bl, bh], outward rounded (two products where a factor is one float)."""
+    if isinstance(bl, float) and bl == bh:  # a point (NaN is never equal to itself)
+        return (down(al * bl), up(ah * bl)) if bl >= 0 else (down(ah * bl), up(al * bl))
+    if isinstance(al, float) and al == ah:
+        return _mul(bl, bh, al, ah)
     p, q, r, s = al * bl, al * bh, ah * bl, ah * bh
     return down(np.minimum(np.minimum(p, q), np.minimum(r, s))), up(np.maximum(np.maximum(p, q), np.maximum(r, s)))
 

@@ -6,8 +6,8 @@ also the zero exclusion that makes the whole box stable) and on the peak of |Sup
 stability margin (the box scaled about its nominal point, by branch and bound on the
 widest scaled box, :mod:`studio.robustness.scale`) and on the delay margin (the least PM/ω over every plant's gain
 crossovers). They run as two independent chains on the engine's workers, each one whole (the
-modulus margin, the stability margin, which starts from it, and |Sup|; the delay margin alone,
-the longest), so the answer is the same for any number of workers.
+modulus margin, then the stability margin, which starts from it; the delay margin, then |Sup|),
+so the answer is the same for any number of workers.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ from studio.robustness.batch import batchable
 from studio.robustness.branch import LoopFamily, Minimum, minimise
 from studio.robustness.delay import delay_bounds
 from studio.robustness.family import ParameterBox, PlantFamily
-from studio.robustness.modulus import minimise_modulus
+from studio.robustness.modulus import minimise_delay, minimise_modulus
 from studio.robustness.objectives import (
     DEFAULT_BUDGET,
     Budget,
@@ -64,8 +64,8 @@ def worst_case(
     ``analyse`` (optional) gives studio's own margins of one plant (keys ``stable``,
     ``modulus_margin``, ``delay_margin``, ``delay_margin_frequency``): attained values from the
     box's vertices and the critical plants, and a check that none is below a certified bound.
-    ``engine`` runs the two chains of searches on its workers (ΔM, the stability margin and
-    |Sup|; Δτ).
+    ``engine`` runs the two chains of searches on its workers (ΔM, then the stability margin;
+    Δτ, then |Sup|).
     """
     t0 = time.perf_counter()
     box = family.box
@@ -85,7 +85,7 @@ def worst_case(
 
     loop_args = (family, R, S, int(delay), sampling_time, budget)
     start = _least_delay(analyse, [box.nominal, *vertices(box)]) if analyse is not None else None
-    (modulus, (scale, scale_boxes), sup), (delay_search,) = engine.starmap(
+    (modulus, (scale, scale_boxes)), (delay_search, sup) = engine.starmap(
         searches, [("modulus", *loop_args, plants is True), ("delay", *loop_args, start)]
     )
     stable = plants is True and modulus.lower > 0
@@ -109,15 +109,16 @@ def worst_case(
 def searches(first: str, family: PlantFamily, R, S, delay: int, sampling_time: float, budget: Budget,
              given) -> tuple:  # fmt: skip
     """One chain of searches on one worker: the modulus margin, then the stability margin from it
-    (``given``: the plants proved stable over the box), then the peak of |Sup|; or the delay
-    margin alone (``given``: its start), the longest of the searches where the ΔM and stability
-    searches are batched."""
+    (``given``: the plants proved stable over the box); or the delay margin (``given``: its
+    start), then the peak of |Sup|. With every search but |Sup|'s batched, the stability margin
+    is the longest (the certified synthesis design's: 53 s of 83), so it shares its worker with
+    the shortest."""
     if first == "modulus":
         modulus = search("modulus", family, R, S, delay, sampling_time, budget, None)
         stable = bool(given) and modulus.lower > 0
-        scale = search("stability_margin", family, R, S, delay, sampling_time, budget, (stable, modulus))
-        return modulus, scale, search("sup", family, R, S, delay, sampling_time, budget, None)
-    return (search(first, family, R, S, delay, sampling_time, budget, given),)
+        return modulus, search("stability_margin", family, R, S, delay, sampling_time, budget, (stable, modulus))
+    return (search(first, family, R, S, delay, sampling_time, budget, given),
+            search("sup", family, R, S, delay, sampling_time, budget, None))  # fmt: skip
 
 
 def search(kind: str, family: PlantFamily, R, S, delay: int, sampling_time: float, budget: Budget, given):
@@ -128,6 +129,9 @@ def search(kind: str, family: PlantFamily, R, S, delay: int, sampling_time: floa
         return stability_margin(family, R, S, delay, sampling_time, stable, modulus, budget)
     loop = loop_of(family, family.box, R, S, delay, sampling_time)
     if kind == "delay":
+        if batchable(loop):
+            return minimise_delay(loop, family.box, budget.tolerance, budget.max_boxes, budget.max_seconds,
+                                  (0.0, math.pi / sampling_time), given)  # fmt: skip
         return delay_search(loop, family.box, budget, given)
     bounds, objective = {"modulus": (modulus_bounds, modulus_at), "sup": (negative_sup_bounds, negative_sup_at)}[kind]
     if kind == "modulus" and batchable(loop):

@@ -77,6 +77,62 @@ def test_the_bounds_hold_at_points_of_every_cell(name, delay):
         assert np.all(e.shares[i] >= 0) or np.isnan(e.shares[i]).any()
 
 
+@pytest.mark.parametrize(("name", "delay"), [("actuator", 0), ("resonant", 0), ("resonant", 2), ("pole", 1)])
+def test_the_delay_bound_holds_at_every_crossover_inside_its_cell(name, delay):
+    """The batched delay bound against crossovers found in floating point: on 150 random cells,
+    |L| - 1 along 30 frequencies at each of 3 plants of the cell, its sign changes refined by
+    root finding; each crossover's PM/ω is at or above the cell's bound, and a cell whose bound
+    is +∞ (|L| enclosed away from 1) has none."""
+    from scipy.optimize import brentq
+
+    from studio.robustness.delay import batched_delay_lower
+
+    family, R, S = families()[name]
+    box = family.box.scaled(2.0)
+    loop = loop_of(family, box, R, S, delay, T if name != "actuator" else 0.1)
+    rng = np.random.default_rng(11)
+    lower, upper, w_lower, w_upper = random_cells(box, rng, 150, math.pi / loop.sampled.sampling_time)
+    bounds = batched_delay_lower(exclude_zero(loop, lower, upper, w_lower, w_upper, 0.0), w_lower, w_upper)
+    crossings = 0
+    for i in range(150):
+        for theta in rng.uniform(lower[i], upper[i], (3, lower.shape[1])):
+
+            def gain(w, theta=theta):
+                N, s_value, _ = loop.at(theta, w)
+                return abs((N - s_value) / s_value) - 1
+
+            w = np.linspace(max(w_lower[i], 1e-9), w_upper[i], 30)
+            g = np.array([gain(x) for x in w])
+            for k in np.flatnonzero(np.sign(g[:-1]) != np.sign(g[1:])):
+                wc = brentq(gain, w[k], w[k + 1], xtol=1e-15)
+                N, s_value, _ = loop.at(theta, wc)
+                pm = np.angle((N - s_value) / s_value) + np.pi
+                assert pm / wc >= bounds[i] * (1 - 1e-9) - 1e-12, (i, pm / wc, bounds[i])
+                crossings += 1
+    assert crossings >= 10 and np.isinf(bounds).mean() > 0.5  # crossovers met, and most cells have none
+    # small cells about crossovers: a bound that is positive, below the crossover's PM/ω and within 10 % of it
+    tight = 0
+    for theta in rng.uniform(box.lower, box.upper, (6, box.lower.size)):
+        w = np.linspace(1e-3, math.pi / loop.sampled.sampling_time, 200)
+
+        def gain(x, theta=theta):
+            N, s_value, _ = loop.at(theta, x)
+            return abs((N - s_value) / s_value) - 1
+
+        g = np.array([gain(x) for x in w])
+        for k in np.flatnonzero(np.sign(g[:-1]) != np.sign(g[1:])):
+            wc = brentq(gain, w[k], w[k + 1], xtol=1e-15)
+            N, s_value, _ = loop.at(theta, wc)
+            value = (np.angle((N - s_value) / s_value) + np.pi) / wc
+            r = 1e-5 * (box.upper - box.lower)
+            e = exclude_zero(loop, (theta - r)[None], (theta + r)[None], np.array([wc * (1 - 1e-5)]),
+                             np.array([wc * (1 + 1e-5)]), 0.0)  # fmt: skip
+            bound = batched_delay_lower(e, np.array([wc * (1 - 1e-5)]), np.array([wc * (1 + 1e-5)]))[0]
+            assert bound <= value * (1 + 1e-9)
+            tight += bool(0.9 * value <= bound)
+    assert tight >= 4, tight
+
+
 def test_it_proves_what_the_ball_enclosure_proves_on_the_actuator():
     family, R, S = families()["actuator"]
     box = family.box.scaled(3.0)
@@ -201,12 +257,12 @@ TUNED_S = [1.0, -0.5714509384179793, -0.14874312778760285, 0.049113349586601684,
 
 
 @pytest.mark.parametrize("design", ["robust", "tuned"])
-def test_the_batched_modulus_search_on_the_shipped_actuator_reaches_its_tolerance_below_every_sample(design):
+def test_the_batched_searches_on_the_shipped_actuator_reach_their_tolerance_below_every_sample(design):
     """antiroll_bar_uncertain's robust design (R, S from the stored gate run) and the synthesis's
     tuned design: S holds the integrator, so S's enclosure holds 0 near ω = 0 and N/S's form is
-    unbounded there (the split must then follow N's). The search reaches 1 % and no sampled
-    actuator (studio's own loop analysis) goes below it."""
-    from studio.robustness.modulus import minimise_modulus
+    unbounded there (the split must then follow N's). The ΔM and Δτ searches reach 1 % and no
+    sampled actuator (studio's own loop analysis) goes below either."""
+    from studio.robustness.modulus import minimise_delay, minimise_modulus
     from studio.uncertainty.parameters import parameter_space
     from studio.uncertainty.sampling import draw_samples
     from studio.workflows.robustness import plant_margins
@@ -227,6 +283,67 @@ def test_the_batched_modulus_search_on_the_shipped_actuator_reaches_its_toleranc
     loop = loop_of(family, family.box, R, S, 0, 0.1)
     m = minimise_modulus(loop, family.box, 0.01, 40_000, 600, (0.0, math.pi / 0.1))
     assert m.reached and 0 < m.lower <= m.attained <= m.lower * 1.011
+    delay = minimise_delay(loop, family.box, 0.01, 40_000, 600, (0.0, math.pi / 0.1))
+    assert delay.reached and 0 < delay.lower <= delay.attained <= delay.lower * 1.011
     analyse = plant_margins(p, family, R, S)
     _, values = draw_samples(p.uncertainty.model_copy(update={"samples": 30}), parameter_space(p))
-    assert all(analyse(v)["modulus_margin"] >= m.lower for v in values)
+    margins = [analyse(v) for v in values]
+    assert all(a["modulus_margin"] >= m.lower for a in margins)
+    assert all(a["delay_margin"] >= delay.lower for a in margins)
+
+
+def test_the_phase_margin_bound_holds_at_points_of_every_rectangle():
+    """PM = π + arg z over a rectangle: at or below π + atan2 at 2,000 points of each of 400
+    random rectangles (math.atan2, a second method), and 0 where the rectangle holds 0 or meets
+    the negative real axis from below, where PM takes values near 0 and near 2π."""
+    from studio.robustness.delay import _phase_margin_lower
+
+    rng = np.random.default_rng(3)
+    for _ in range(400):
+        centre = rng.uniform(-2, 2, 2)
+        half = rng.uniform(1e-6, 1.0, 2) * rng.choice([1e-3, 1.0], 2)
+        rl, rh, il, ih = centre[0] - half[0], centre[0] + half[0], centre[1] - half[1], centre[1] + half[1]
+        bound = _phase_margin_lower(rl, rh, il, ih)
+        x, y = rng.uniform(rl, rh, 2000), rng.uniform(il, ih, 2000)
+        assert np.all(np.pi + np.arctan2(y, x) >= bound)
+        if (rl <= 0 <= rh and il <= 0 <= ih) or (rl < 0 and il < 0 <= ih):
+            assert bound == 0.0
+    # the corners decide: below the negative real axis the least PM is at the corner nearest the axis's far end
+    assert _phase_margin_lower(-1.0, -0.5, -0.2, -0.1) == pytest.approx(np.pi + math.atan2(-0.1, -1.0), abs=1e-15)
+    assert _phase_margin_lower(-1.0, -0.5, -0.2, 0.0) == 0.0 and _phase_margin_lower(-1.0, 1.0, -1.0, 1.0) == 0.0
+    assert _phase_margin_lower(math.nan, 1.0, 0.0, 1.0) == 0.0
+
+
+@pytest.mark.parametrize("name", ["actuator", "resonant"])
+def test_the_batched_delay_search_brackets_the_same_minimum_as_the_ball_search(name):
+    """The least PM/ω over every plant's gain crossovers: the batched search
+    (studio.robustness.modulus.minimise_delay) and the ball one (stopped at 1,000 boxes: its
+    bounds hold all the same) each certify a lower bound below the other's attained value; the
+    batched one reaches the tolerance, and its attained value is a crossover of its plant."""
+    from studio.robustness.modulus import minimise_delay
+    from studio.robustness.objectives import Budget
+    from studio.robustness.stage import delay_search
+
+    family, R, S = families()[name]
+    ts = 0.1 if name == "actuator" else T
+    loop = loop_of(family, family.box, R, S, 0, ts)
+    batched = minimise_delay(loop, family.box, 0.01, 40_000, 600, (0.0, math.pi / ts))
+    ball = delay_search(loop, family.box, Budget(0.05, 1_000, 600))
+    assert batched.reached and math.isfinite(batched.attained)
+    assert batched.lower <= ball.attained and ball.lower <= batched.attained
+    assert batched.attained - batched.lower <= 0.011 * batched.attained
+    N, s_value, _ = loop.at(batched.parameters, batched.frequency)
+    L = (N - s_value) / s_value
+    assert abs(L) == pytest.approx(1.0, abs=1e-9)
+    assert (np.angle(L) + np.pi) / batched.frequency == pytest.approx(batched.attained, rel=1e-9)
+
+
+def test_a_box_without_a_gain_crossover_has_no_delay_margin_to_certify():
+    """A loop whose gain stays below 1 on every plant of the box (|L| <= 0.4 by its closed form)
+    has no crossover: no delay destabilises it, and the search says so (+∞) without a plant."""
+    from studio.robustness.modulus import minimise_delay
+
+    family, _, _ = families()["pole"]  # 3 / ((s + 1)(s + 3)), gain ±20 %: |G| <= 1.2
+    loop = loop_of(family, family.box, [0.3], [1.0], 0, T)  # L = 0.3 G: |L| <= 0.36
+    m = minimise_delay(loop, family.box, 0.01, 40_000, 600, (0.0, math.pi / T))
+    assert m.reached and m.lower == math.inf and m.attained == math.inf

@@ -131,3 +131,33 @@ def test_thirty_random_families_on_dense_grids_never_go_below_a_certified_bound(
     assert (
         sum(r["certified_delay"] is not None and r["certified_delay"] > 0 for r in proved) >= 8
     )  # delay needs more boxes
+
+
+def second_order_seeds(count: int) -> list[int]:
+    """The first ``count`` seeds from 4000 whose random family is second order (relative degree
+    2: the batched enclosures cover its loop)."""
+    seeds = []
+    for seed in range(4000, 4100):
+        if np.random.default_rng(seed).random() >= 0.5:  # random_family's first draw: a second-order plant
+            seeds.append(seed)
+        if len(seeds) == count:
+            return seeds
+    raise AssertionError("too few second-order families")
+
+
+@pytest.mark.parametrize("seed", second_order_seeds(3))
+def test_no_plant_of_a_grid_goes_below_the_batched_delay_margin(seed):
+    """The batched Δτ search's certified bound against the state-space ZOH's delay margins
+    (crossovers on a dense grid, refined by root finding) of 36 plants of the box and of its
+    critical plant."""
+    from studio.robustness.batch import batchable
+    from studio.robustness.modulus import minimise_delay
+
+    problem, R, S, box, loop, _ = family_loop(seed)
+    assert batchable(loop)
+    m = minimise_delay(loop, box, 0.05, 4000, 60, (0.0, np.pi / T))
+    assert m.reached and 0 < m.lower <= m.attained < np.inf  # each of these loops has a crossover
+    grid = np.stack(np.meshgrid(*[np.linspace(lo, hi, 6) for lo, hi in zip(box.lower, box.upper)]), -1).reshape(-1, 2)
+    delays = [zoh_delay_margin(problem, box.names, point, R, S) for point in grid]
+    assert min(delays) >= m.lower * (1 - 1e-8)
+    assert zoh_delay_margin(problem, box.names, m.parameters, R, S) <= m.attained * (1 + 1e-6)
