@@ -1,7 +1,8 @@
 """A corpus of plants users bring, each against a reference computed here, not by studio.
 
 References:
-* Hankel singular values: Lyapunov equations solved in 50-digit arithmetic (mpmath) on the
+* Hankel singular values: Lyapunov equations solved in ball arithmetic (python-flint, 40 digits
+  certain; mpmath's 50-digit LU took 5 s a plant of order 10), P Q's eigenvalues by mpmath, on the
   controllable companion realisation of the very coefficients studio is given;
 * ZOH: the matrix exponential of the augmented companion matrix (scipy ``expm``), its
   discrete frequency response C (zI - Ad)^-1 Bd + D compared on the unit circle;
@@ -10,6 +11,7 @@ References:
 
 from __future__ import annotations
 
+import flint
 import mpmath
 import numpy as np
 import pytest
@@ -78,27 +80,35 @@ def test_corpus_has_at_least_40_plants():
 
 
 def _mp_hsv(num, den) -> np.ndarray:
-    """HSV of the companion realisation from Lyapunov equations solved in 50 digits."""
-    mpmath.mp.dps = 50
+    """HSV of the companion realisation from Lyapunov equations solved to 40 digits or more: the
+    Kronecker systems by python-flint's ball arithmetic in 80 digits (every entry's radius
+    checked below 1e-40 of the largest), the eigenvalues of P Q by mpmath in 50."""
     A, B, C, _ = scipy.signal.tf2ss(num, den)
     n = A.shape[0]
     # exact companion matrices from the coefficients (tf2ss only divides by den[0] = 1 here)
-    Am, Bm, Cm = mpmath.matrix(A.tolist()), mpmath.matrix(B.tolist()), mpmath.matrix(C.tolist())
-    eye = mpmath.eye(n)
 
-    def lyap(M, W):  # vec(M X + X M^T) = -vec(W)
-        K = mpmath.zeros(n * n, n * n)
+    def lyap(M, v):  # vec(M X + X M^T) = -vec(W), W = v v^T (v exact doubles: W exact in balls)
+        K = [[flint.arb(0)] * (n * n) for _ in range(n * n)]  # sums of two doubles: exact in balls
         for i in range(n):
             for j in range(n):
                 for k in range(n):
-                    K[i * n + j, k * n + j] += M[i, k]
-                    K[i * n + j, i * n + k] += M[j, k]
-        x = mpmath.lu_solve(K, -mpmath.matrix([W[i, j] for i in range(n) for j in range(n)]))
-        return mpmath.matrix([[x[i * n + j] for j in range(n)] for i in range(n)])
+                    K[i * n + j][k * n + j] += float(M[i, k])
+                    K[i * n + j][i * n + k] += float(M[j, k])
+        w = [[-flint.arb(float(v[i])) * flint.arb(float(v[j]))] for i in range(n) for j in range(n)]
+        x = flint.arb_mat(K).solve(flint.arb_mat(w))
+        entries = [x[r, 0] for r in range(n * n)]
+        scale = max(abs(float(e.mid())) for e in entries)
+        assert all(float(e.rad()) <= 1e-40 * scale for e in entries)  # 40 digits of the solution
+        values = [mpmath.mpf(e.mid().str(55, radius=False)) for e in entries]
+        return mpmath.matrix([[values[i * n + j] for j in range(n)] for i in range(n)])
 
-    del eye
-    P = lyap(Am, Bm * Bm.T)
-    Q = lyap(Am.T, Cm.T * Cm)
+    previous = flint.ctx.dps
+    flint.ctx.dps, mpmath.mp.dps = 80, 50  # the time-scaled plants' systems lose 12 digits of 50
+    try:
+        P = lyap(A, B.ravel())
+        Q = lyap(A.T, C.ravel())
+    finally:
+        flint.ctx.dps = previous
     ev = mpmath.eig(P * Q, left=False, right=False)
     return np.sort(np.array([float(mpmath.sqrt(abs(mpmath.re(e)))) for e in ev]))[::-1]
 
