@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 
+import flint
 import mpmath
 import numpy as np
 import pytest
@@ -98,19 +99,23 @@ def independent_hsv(B, A, delay):
 
 
 def _kron_lyapunov(A, M, n):
-    """X = A X A' + M in exact-enough arithmetic: (I - A (x) A) vec X = vec M."""
-    K = mpmath.eye(n * n)
-    for i in range(n):
-        for j in range(n):
-            for k in range(n):
-                for m in range(n):
-                    K[i * n + j, k * n + m] -= A[i, k] * A[j, m]
-    x = mpmath.lu_solve(K, mpmath.matrix([M[i, j] for i in range(n) for j in range(n)]))
-    X = mpmath.zeros(n, n)
-    for i in range(n):
-        for j in range(n):
-            X[i, j] = x[i * n + j]
-    return X
+    """X = A X A' + M: (I - A (x) A) vec X = vec M, solved in python-flint's ball arithmetic in
+    60 digits from the 40-digit entries (every entry of X checked to 1e-30 of the largest)."""
+    previous = flint.ctx.dps
+    flint.ctx.dps = 60
+    try:
+        a = [[flint.arb(mpmath.nstr(A[i, k], 45)) for k in range(n)] for i in range(n)]
+        K = [[(1 if (i, j) == (k, m) else 0) - a[i][k] * a[j][m] for k in range(n) for m in range(n)]
+             for i in range(n) for j in range(n)]  # fmt: skip
+        rhs = [[flint.arb(mpmath.nstr(M[i, j], 45))] for i in range(n) for j in range(n)]
+        x = flint.arb_mat(K).solve(flint.arb_mat(rhs))
+        entries = [x[r, 0] for r in range(n * n)]
+        scale = max(abs(float(e.mid())) for e in entries)
+        assert all(float(e.rad()) <= 1e-30 * scale for e in entries)
+        values = [mpmath.mpf(e.mid().str(45, radius=False)) for e in entries]
+    finally:
+        flint.ctx.dps = previous
+    return mpmath.matrix([[values[i * n + j] for j in range(n)] for i in range(n)])
 
 
 def sequence(num, den, n, delay=0):
