@@ -118,18 +118,21 @@ def test_no_plant_of_a_grid_goes_below_the_certified_modulus_and_delay_margins(s
     )
 
 
-def test_thirty_random_families_on_dense_grids_never_go_below_a_certified_bound():
+@pytest.mark.parametrize("tenth", range(3))  # ten families each: the three run side by side on the workers
+def test_thirty_random_families_on_dense_grids_never_go_below_a_certified_bound(tenth):
     """benchmarks/soundness.py in a quick mode (its full run: 30 families, >= 10^5 plants, 10^4
     frequencies): a small budget (60 boxes a search: the boxes bind, not
     the clock) gives loose bounds, which must hold all the same."""
-    from benchmarks.soundness import run, violations
+    from benchmarks.soundness import check, random_family, violations
 
-    results = run(30, grid=10, frequencies=600, seed=5, tolerance=0.1, max_seconds=60, max_boxes=60)
-    assert [violations(r) for r in results] == [[]] * 30
+    rng = np.random.default_rng(5)  # the 30 families of run(30, seed=5), ten of them here
+    families = [random_family(rng) for _ in range(30)][10 * tenth : 10 * tenth + 10]
+    results = [check(f, grid=10, frequencies=600, tolerance=0.1, max_seconds=60, max_boxes=60) for f in families]
+    assert [violations(r) for r in results] == [[]] * 10
     proved = [r for r in results if r["stable_over_box"]]  # at this budget some boxes are left unproved (bound 0)
-    assert len(proved) >= 20 and all(r["certified_modulus"] > 0 for r in proved)
+    assert len(proved) >= 6 and all(r["certified_modulus"] > 0 for r in proved)
     assert (
-        sum(r["certified_delay"] is not None and r["certified_delay"] > 0 for r in proved) >= 8
+        sum(r["certified_delay"] is not None and r["certified_delay"] > 0 for r in proved) >= 3
     )  # delay needs more boxes
 
 
