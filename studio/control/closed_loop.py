@@ -58,6 +58,23 @@ def closed_loop_poles(R, S, plant: SampledStateSpace, delay: int = 0) -> np.ndar
     return np.linalg.eigvals(M).astype(complex) if M.size else np.empty(0, complex)
 
 
+def disturbance_system(R, S, plant: SampledStateSpace, delay: int = 0):
+    """The loop from an output disturbance d, under u = -(R/S)(y + d): the state matrix, the
+    input vector, and (C, D) of y + d (Syp) and of u (-Sup), as ``(M, N, (C_y, D_y), (C_u, D_u))``."""
+    Ap, Bp, Cp, Dp = with_input_delay(*plant.matrices, delay)
+    Ak, Bk, Ck, Dk = controller_state_space(R, S)
+    e = 1.0 / (1.0 + Dk * Dp)
+    M = closed_loop_matrix(R, S, plant, delay)
+    n = Ap.shape[0]
+    # u = e (-Dk Cp x - Ck xk - Dk d): the disturbance's own paths into the states and the output
+    Bp, Cp, Bk, Ck = Bp.reshape(-1), Cp.reshape(-1), Bk.reshape(-1), Ck.reshape(-1)
+    u_d = -e * Dk
+    N = np.concatenate([Bp * u_d, Bk * (1 + Dp * u_d)])
+    C = np.concatenate([(1 - e * Dk * Dp) * Cp, -e * Dp * Ck]) if n + Ak.shape[0] else np.zeros(0)
+    C_u = np.concatenate([-e * Dk * Cp, -e * Ck]) if n + Ak.shape[0] else np.zeros(0)
+    return M, N, (C, 1 + Dp * u_d), (C_u, u_d)
+
+
 def disturbance_step_response(R, S, plant: SampledStateSpace, delay: int, steps: int) -> np.ndarray:
     """y + d at the sampling instants after a unit output-disturbance step d, under u = -(R/S)(y + d).
 
@@ -69,17 +86,7 @@ def disturbance_step_response(R, S, plant: SampledStateSpace, delay: int, steps:
     >>> disturbance_step_response([0.0], [1.0], ss, 0, 3).tolist()  # open loop: the step itself
     [1.0, 1.0, 1.0]
     """
-    Ap, Bp, Cp, Dp = with_input_delay(*plant.matrices, delay)
-    Ak, Bk, Ck, Dk = controller_state_space(R, S)
-    e = 1.0 / (1.0 + Dk * Dp)
-    M = closed_loop_matrix(R, S, plant, delay)
-    n = Ap.shape[0]
-    # u = e (-Dk Cp x - Ck xk - Dk d): the disturbance's own paths into the states and the output
-    Bp, Cp, Bk, Ck = Bp.reshape(-1), Cp.reshape(-1), Bk.reshape(-1), Ck.reshape(-1)
-    u_d = -e * Dk
-    N = np.concatenate([Bp * u_d, Bk * (1 + Dp * u_d)])
-    C = np.concatenate([(1 - e * Dk * Dp) * Cp, -e * Dp * Ck]) if n + Ak.shape[0] else np.zeros(0)
-    D = 1 + Dp * u_d
+    M, N, (C, D), _ = disturbance_system(R, S, plant, delay)
     z = np.zeros(M.shape[0])
     y = np.full(steps, np.nan)  # NaN from where an unstable loop has diverged
     with np.errstate(over="ignore", invalid="ignore"):

@@ -11,6 +11,8 @@ healthy for a loop that is not).
 * phase margin    at every gain crossover (|L| = 1); reported: the one with the smallest |PM|
                   (degrees, in [-180, 180)); all of them kept
 * every crossing is bracketed on the grid and found by root finding (Brent)
+* the peaks of |Syp| (so dM) and |Sup| are also taken by AB13DD on the loop's polynomials and
+  resolved against the grid's by direct evaluation (``peak_resolutions``)
 * Syp = A S/P, Sup = -A R/P, Typ = q^-d B R/P, with P = A S + q^-d B R the achieved polynomial
 """
 
@@ -32,6 +34,7 @@ from studio.control.crossings import (
     peaks,
     phase_margins,
 )
+from studio.control.loop_peaks import polynomial_second_method, resolved_loop_peaks, state_space_second_method
 from studio.model import rules
 from studio.plant.sampled import SampledStateSpace
 
@@ -69,6 +72,7 @@ class LoopAnalysis:
     loop_response: np.ndarray | None = None  # L on the grid (complex)
     disk_margin: float | None = None  # alpha of the balanced (skew 0) disk: 1/max |S - T|/2
     disk_margin_frequency: float | None = None
+    peak_resolutions: dict | None = None  # "syp", "sup": the grid's peak and AB13DD's, resolved
 
 
 def frequency_grid(
@@ -169,7 +173,10 @@ def analyse_loop(
             _controller(R, S, sampling_time),
             loop_error,
         )
-    return _analysis(sampled, sampling_time, modulus_target, delay_target, refine_peaks)
+    analysis = _analysis(sampled, sampling_time, modulus_target, delay_target, refine_peaks)
+    if not refine_peaks:
+        return analysis
+    return resolved_loop_peaks(analysis, sampled, polynomial_second_method(A, R, S, P, sampling_time), sampling_time)
 
 
 def _ratio_error(num, den, p_num, p_den, x) -> np.ndarray:
@@ -251,7 +258,8 @@ def analyse_sampled_loop(
             _controller(R, S, ts),
             loop_error,
         )
-    return _analysis(sampled, ts, modulus_target, delay_target)
+    analysis = _analysis(sampled, ts, modulus_target, delay_target)
+    return resolved_loop_peaks(analysis, sampled, state_space_second_method(R, S, plant, delay), ts)
 
 
 def _analysis(

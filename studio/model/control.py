@@ -8,6 +8,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from studio.model.codec import CONTEXT, OPTIONAL, Complex, Json, Real, key
+from studio.model.peaks import PeakResolution
 from studio.model.rules import goal_met
 from studio.model.worst_case import WorstCase
 
@@ -86,6 +87,8 @@ class Margins:
     disk_margin_frequency: float | None = field(default=None, metadata=OPTIONAL)
     disk_gain_margin: Real | None = field(default=None, metadata=OPTIONAL)  # [low, high] gain factors
     disk_phase_margin: float | None = field(default=None, metadata=OPTIONAL)  # degrees
+    # "syp", "sup": the frequency grid's peak and AB13DD's, each evaluated at its own frequency
+    peak_resolutions: dict[str, PeakResolution] | None = field(default=None, metadata=OPTIONAL)
 
 
 @dataclass(frozen=True)

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from studio.model.check import Check, counts
 from studio.model.codec import CONTEXT, OPTIONAL, Real, key, written_with
 from studio.model.hom import transfer_function
+from studio.model.peaks import PeakResolution
 
 
 @dataclass(frozen=True)
@@ -103,8 +104,10 @@ class Norms:
     zero_crossings: int | None
     ise_gramian: float | None = None  # the second method for ISE
     hinf_sweep: float | None = None  # the largest |E(jw)| on a sweep, its peak refined: a lower bound on hinf
-    # AB13DD's value where the refined sweep peak exceeds it: hinf is then the sweep's (attained, so nearer the truth)
+    # AB13DD's value where the peak attained exceeds it: hinf is then the attained one (nearer the truth)
     hinf_ab13dd: float | None = field(default=None, metadata=OPTIONAL)
+    # AB13DD and the sweep, each evaluated directly at its own frequency and refined there
+    hinf_resolution: PeakResolution | None = field(default=None, metadata=OPTIONAL)
     failures: tuple[tuple[str, str], ...] = field(default=(), metadata=CONTEXT)
 
     def value(self, criterion: str) -> float | None:

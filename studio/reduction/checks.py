@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from studio.model.check import Check
+from studio.model.peaks import PeakResolution
 from studio.reduction.baselines import hankel_lower_bound
 from studio.reduction.norms import ISE_AGREEMENT, Norms
 
@@ -22,8 +23,16 @@ def check(name: str, passed: bool | None, detail: str, model: str | None = None,
     return Check(name, passed, detail, model=model, value=as_float(value), limit=as_float(limit))
 
 
+def peak_check(name: str, resolution: PeakResolution, model: str | None = None, unit: str = "rad/s") -> Check:
+    """Two methods' estimates of one peak, each evaluated at its own frequency: failed only where a
+    method's value is not reproduced there, or exceeds every value attained (value: the worst
+    relative reproduction error; limit: the evaluation's accuracy)."""
+    return check(name, resolution.passed, resolution.detail(unit), model, resolution.worst_reproduction,
+                 resolution.accuracy)  # fmt: skip
+
+
 def reduction_checks(norms: dict[str, Norms], hsv: np.ndarray | None, models: dict, n_u: int = 0) -> list[Check]:
-    """sigma_{k+1} <= ||E||_inf <= ||e||_1, sweep <= AB13DD, ISE by two methods, L1 tail."""
+    """sigma_{k+1} <= ||E||_inf <= ||e||_1, AB13DD and the sweep resolved, ISE by two methods, L1 tail."""
     out = []
     for name, n in norms.items():
         hinf = n.hinf if n.hinf is not None and np.isfinite(n.hinf) else None
@@ -65,22 +74,8 @@ def reduction_checks(norms: dict[str, Norms], hsv: np.ndarray | None, models: di
                         n.l1,
                     )
                 )
-        if hinf is not None and n.hinf_sweep is not None:
-            ab13dd = n.hinf_ab13dd if n.hinf_ab13dd is not None else hinf
-            taken = (
-                "" if n.hinf_ab13dd is None
-                else f"; the refined sweep peak at {n.hinf_frequency:.6g} rad/s is reported (a value attained)"
-            )  # fmt: skip
-            out.append(
-                check(
-                    "hinf_two_methods",
-                    bool(n.hinf_sweep <= ab13dd * (1 + SLACK)),
-                    f"frequency sweep, peak refined, {n.hinf_sweep:.6g} <= AB13DD {ab13dd:.6g}" + taken,
-                    name,
-                    n.hinf_sweep,
-                    ab13dd,
-                )
-            )
+        if hinf is not None and n.hinf_resolution is not None:
+            out.append(peak_check("hinf_two_methods", n.hinf_resolution, name))
         if n.ise is not None and n.ise_gramian is not None:
             gap = abs(n.ise - n.ise_gramian)
             scale = max(abs(n.ise), abs(n.ise_gramian), 1e-300)

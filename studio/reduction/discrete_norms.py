@@ -8,7 +8,8 @@ For E = G - G_r (both inside the unit circle, the same feedthrough and delay):
   (1/π) ∫_0^π |E(e^{jθ})|² dθ by Gauss-Legendre panels packed at the poles' angles: the second
   method (the error system's Gramian would lose the digits of a small error to cancellation);
 * ``hinf`` = the peak of |E(e^{jθ})|: a grid packed at the poles' angles, its peaks refined,
-  against SLICOT AB13DD (``hinf_ab13dd`` where the refined peak exceeds it; the larger is taken);
+  and SLICOT AB13DD's, each evaluated at its own angle and refined there (``hinf_resolution``;
+  ``hinf_ab13dd`` where AB13DD missed the peak attained, which is the one reported);
 * ``steady_state_error`` |E(1)|, ``hinf_frequency`` θ/Ts (rad/s), ``horizon`` N·Ts (s).
 """
 
@@ -19,18 +20,19 @@ from collections.abc import Callable
 import numpy as np
 import scipy.linalg
 import scipy.optimize
-from slycot import ab13dd
 
+from studio.errors import NumericalError
 from studio.model.reduction import Norms
 from studio.plant.blocks import BlockModal
 from studio.plant.discrete import impulse_sequence
+from studio.plant.peaks import resolve_peak
 from studio.reduction.discrete_rom import unit_circle_grid
+from studio.reduction.hinf import ab13dd_peak
 from studio.reduction.norms import gauss_panels
 
 TAIL_TOLERANCE = 1e-12  # relative to the sequence's l1 so far: where the horizon stops
 MAX_SAMPLES = 400_000
 SECOND_METHOD_ORDER = 400  # the error system's Gramian and AB13DD up to this order
-HINF_SLACK = 1e-9
 
 
 def decay_samples(system: BlockModal, tolerance: float = TAIL_TOLERANCE) -> float:
@@ -118,21 +120,22 @@ def discrete_error_norms(
     signs = np.sign(e[np.abs(e) > 1e-15 * max(np.max(np.abs(e)), 1e-300)]) if e.size else e
     crossings = int(np.count_nonzero(np.diff(signs))) if signs.size > 1 else 0
     sweep, angle = unit_circle_peak(error)
-    second_ise, second_hinf = _second_methods(error)
-    hinf, ab = sweep, None
-    if second_hinf is not None:
-        if sweep > second_hinf * (1 + HINF_SLACK):
-            ab = second_hinf  # AB13DD fell short of a value attained: the attained one is reported
-        else:
-            hinf = max(sweep, second_hinf)
+    second_ise, by_ab13dd = _second_methods(error)
+    resolution = resolve_peak(
+        lambda w: np.abs(error(np.exp(1j * w * sampling_time))),
+        [("refined sweep", sweep, angle / sampling_time)]
+        + ([("AB13DD", by_ab13dd[0], by_ab13dd[1] / sampling_time)] if by_ab13dd is not None else []),
+        upper=np.pi / sampling_time,
+    )
+    ab = by_ab13dd[0] if by_ab13dd is not None and "AB13DD" in resolution.missed else None
     with np.errstate(divide="ignore", invalid="ignore"):
         dc = abs(complex(error(np.array([1.0 + 0j]))[0]) - error.D)
     return Norms(
         l1=l1,
         ise=ise,
         h2=float(np.sqrt(ise)),
-        hinf=float(hinf),
-        hinf_frequency=float(angle / sampling_time),
+        hinf=resolution.value,
+        hinf_frequency=resolution.frequency,
         steady_state_error=float(dc),
         l1_tail_bound=float(tail),
         horizon=float(n * sampling_time),
@@ -140,6 +143,7 @@ def discrete_error_norms(
         ise_gramian=second_ise,
         hinf_sweep=float(sweep),
         hinf_ab13dd=ab,
+        hinf_resolution=resolution if by_ab13dd is not None else None,
     )
 
 
@@ -166,8 +170,9 @@ def unit_circle_peak(system: BlockModal) -> tuple[float, float]:
     return best_value, best_angle
 
 
-def _second_methods(error: BlockModal) -> tuple[float | None, float | None]:
-    """ISE by Parseval on the unit circle, and the H-infinity norm by AB13DD (moderate orders)."""
+def _second_methods(error: BlockModal) -> tuple[float | None, tuple[float, float] | None]:
+    """ISE by Parseval on the unit circle, and AB13DD's peak and its angle (moderate orders;
+    None where SLICOT fails: the sweep alone stands)."""
     if error.order == 0:
         return None, None
     nodes, weights = gauss_panels(unit_circle_grid(error.eigenvalues, 400))
@@ -176,14 +181,10 @@ def _second_methods(error: BlockModal) -> tuple[float | None, float | None]:
     ise = float(np.sum(weights * values) / np.pi) if np.all(np.isfinite(values)) else None
     if error.order > SECOND_METHOD_ORDER:
         return ise, None
-    A, B, C, D = error.state_space()
-    n = A.shape[0]
     try:
-        gpeak, _ = ab13dd("D", "I", "N", "D", n, 1, 1, A, np.eye(n), B, C, np.array([[D]]))
-        peak = float(gpeak[0]) if gpeak[1] != 0 else float("inf")
-    except Exception:  # SLICOT's own failure: the sweep alone stands
-        peak = None
-    return ise, peak
+        return ise, ab13dd_peak("D", *error.state_space())
+    except NumericalError:
+        return ise, None
 
 
 def sequence_l1(system: BlockModal, samples: int) -> float:

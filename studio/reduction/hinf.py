@@ -1,37 +1,33 @@
 """The H-infinity norm of a stable block-modal system: SLICOT AB13DD, and a refined frequency
-sweep beside it (a value attained, so a lower bound)."""
+sweep beside it (a value attained, so a lower bound); :func:`resolved_hinf` sets the two side by
+side by evaluating |E(jw)| at each one's frequency (:mod:`studio.plant.peaks`)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from studio.errors import NumericalError
+from studio.model.peaks import PeakResolution
 from studio.plant.blocks import BlockModal
+from studio.plant.peaks import ab13dd_peak, refined_peak, resolve_peak
 
 HINF_TOLERANCE = 1e-10
-HINF_AGREEMENT = 1e-6  # a refined sweep peak above AB13DD by more than this (relative) replaces it
-REFINE_POINTS = 65  # frequencies per round of the peak's refinement
 
 
 def hinf_norm(system: BlockModal, tolerance: float = HINF_TOLERANCE) -> tuple[float, float]:
     """Peak gain and its frequency (rad/s) by slycot AB13DD; an L-infinity norm if unstable."""
-    import slycot
-
     A, B, C, D = system.state_space()
-    n = A.shape[0]
-    if n == 0:
+    if A.shape[0] == 0:
         return abs(system.D), 0.0
-    E = np.eye(n)
-    try:
-        gpeak, fpeak = slycot.ab13dd("C", "I", "N", "D", n, 1, 1, A, E, B, C, np.array([[D]]), tolerance)
-    except (ValueError, ArithmeticError) as exc:
-        raise NumericalError(f"H-infinity norm (AB13DD) failed: {exc.__class__.__name__}: {_first_line(exc)}") from None
-    return float(gpeak), float(fpeak)
+    return ab13dd_peak("C", A, B, C, D, tolerance)
 
 
-def _first_line(exc) -> str:
-    text = str(exc).strip().splitlines()
-    return text[0] if text else ""
+def resolved_hinf(system: BlockModal, ab13dd: tuple[float, float] | None, sweep: tuple[float, float]) -> PeakResolution:
+    """AB13DD's and the refined sweep's peaks of |E(jw)|, each evaluated at its own frequency
+    and refined about it (a failed AB13DD leaves the sweep alone)."""
+    estimates = [("refined sweep", *sweep)]
+    if ab13dd is not None:
+        estimates.insert(0, ("AB13DD", *ab13dd))
+    return resolve_peak(lambda w: np.abs(system(1j * w)), estimates)
 
 
 def hinf_sweep(system: BlockModal, points: int = 2000) -> tuple[float, float]:
@@ -46,20 +42,5 @@ def hinf_sweep(system: BlockModal, points: int = 2000) -> tuple[float, float]:
     k = int(np.argmax(gains))
     best, where = float(gains[k]), float(w[k])
     if 0 < k < w.size - 1:
-        best, where = _refined_peak(system, w[k - 1], w[k + 1], best, where)
-    return best, where
-
-
-def _refined_peak(system: BlockModal, low: float, high: float, best: float, where: float) -> tuple[float, float]:
-    """The peak between two grid neighbours, by nested grids: each round evaluates
-    :data:`REFINE_POINTS` frequencies across the bracket and keeps the best's neighbours, so the
-    bracket shrinks by (REFINE_POINTS - 1) / 2 a round down to a relative width of 1e-12 (no
-    unimodality is assumed, as a bracketing scalar search would)."""
-    while high - low > 1e-12 * high:
-        w = np.linspace(low, high, REFINE_POINTS)
-        gains = np.abs(system(1j * w))
-        k = int(np.argmax(gains))
-        if gains[k] > best:
-            best, where = float(gains[k]), float(w[k])
-        low, high = w[max(k - 1, 0)], w[min(k + 1, w.size - 1)]
+        best, where = refined_peak(lambda x: np.abs(system(1j * x)), w[k - 1], w[k + 1], best, where)
     return best, where

@@ -34,7 +34,7 @@ from studio.model.reduction import Norms
 from studio.plant.blocks import LARGE_BLOCK, Block, BlockModal
 from studio.plant.realisation import stable_split
 from studio.plant.transfer import TransferFunction
-from studio.reduction.hinf import HINF_AGREEMENT, hinf_norm, hinf_sweep
+from studio.reduction.hinf import hinf_norm, hinf_sweep, resolved_hinf
 
 TAIL_TOLERANCE = 1e-13  # tail bound relative to the scale of e when the horizon is automatic
 SAMPLES_PER_TIMESCALE = 24
@@ -311,13 +311,17 @@ def error_norms_between(
 
     hinf: float | None = float("nan")
     w_peak: float | None = float("nan")
-    sweep = ab13dd = None
+    sweep = ab13dd = resolution = None
     if want("hinf"):
         hinf, w_peak = guarded(("hinf",), lambda: hinf_norm(e.system)) or (None, None)
         if only is None:  # the sweep checks the value; an optimiser asking for the criterion alone needs no check
             sweep, w_sweep = hinf_sweep(e.system)
-            if hinf is not None and sweep > hinf * (1 + HINF_AGREEMENT):  # AB13DD fell short of a value attained
-                ab13dd, hinf, w_peak = hinf, sweep, w_sweep
+            by_ab13dd = (float(hinf), float(w_peak)) if hinf is not None and w_peak is not None else None
+            resolution = resolved_hinf(e.system, by_ab13dd, (sweep, w_sweep))
+            if hinf is not None and "AB13DD" in resolution.missed:  # AB13DD fell short of a value attained
+                ab13dd = hinf
+            if hinf is not None:
+                hinf, w_peak = resolution.value, resolution.frequency
     l1 = tail = T = n_cross = ise = h2 = gram = None
     if want("l1") or want("ise") or want("h2"):
         T = automatic_horizon(e) if horizon is None else float(horizon)
@@ -348,6 +352,7 @@ def error_norms_between(
     return Norms(
         l1=l1, l1_tail_bound=tail, horizon=T, zero_crossings=n_cross, ise=ise, h2=h2, hinf=hinf,
         hinf_frequency=w_peak, steady_state_error=sse, ise_gramian=gram, hinf_sweep=sweep, hinf_ab13dd=ab13dd,
+        hinf_resolution=resolution,
         failures=tuple(failures),
     )  # fmt: skip
 

@@ -69,6 +69,7 @@ class Target:
             ise_gramian=mul(n.ise_gramian, w0 * k0**2),
             hinf_sweep=mul(n.hinf_sweep, k0),
             hinf_ab13dd=mul(n.hinf_ab13dd, k0),
+            hinf_resolution=None if n.hinf_resolution is None else n.hinf_resolution.scaled(k0, w0),
         )
 
     def error_to_user(self, criterion: str, value: float) -> float:

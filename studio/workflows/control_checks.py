@@ -4,14 +4,18 @@ certificates, reductions' margins and baselines (one :class:`studio.model.check.
 from __future__ import annotations
 
 from studio.model.check import Check
+from studio.reduction.checks import peak_check
 
 
 def control_checks(control) -> list[Check]:
     """Each stable loop's disk margin against the bound its modulus margin implies
-    (|S - T|/2 = |S - 1/2| <= 1/dM + 1/2, so alpha >= 2 dM/(2 + dM)), and each synthesis's goals."""
+    (|S - T|/2 = |S - 1/2| <= 1/dM + 1/2, so alpha >= 2 dM/(2 + dM)), the |Syp| and |Sup| peaks by
+    two methods, and each synthesis's goals."""
     out = []
     for name, d in control.designs.items():
         for model, m in d.margins.items():
+            for kind, resolution in (m.peak_resolutions or {}).items():
+                out.append(peak_check(f"{kind}_peak_two_methods", resolution, f"{name}.{model}"))
             if m.disk_margin is None or m.modulus_margin is None:
                 continue
             bound = 2 * m.modulus_margin / (2 + m.modulus_margin)

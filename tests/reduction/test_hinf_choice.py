@@ -1,15 +1,24 @@
-"""The H-infinity norm reported is never below a value attained (issue 27): the sweep's peak is
-refined between its grid neighbours, and where it exceeds AB13DD's value it is the one reported,
-with hinf_two_methods failing visibly and saying so. Reference: the resonance peak of
-w0²/(s² + 2ζ w0 s + w0²), 1/(2ζ sqrt(1 - ζ²)) at w0 sqrt(1 - 2ζ²)."""
+"""The H-infinity norm reported is the largest value attained, and the two methods behind it
+(SLICOT AB13DD and a refined frequency sweep) are resolved by evaluating |E| at each one's own
+frequency: the check fails only where a method's value is not reproduced there.
+
+References: the resonance peak of w0²/(s² + 2ζ w0 s + w0²), 1/(2ζ sqrt(1 - ζ²)) at
+w0 sqrt(1 - 2ζ²) (closed form); for the corpus, each model's frequency response evaluated in the
+test from its own closed form or by a dense linear solve, on a dense grid through every
+resonance and refined by bounded Brent (scipy), not by studio's nested grids.
+"""
 
 import math
 
+import numpy as np
 import pytest
+import scipy.optimize
 
+from studio.model.peaks import PeakResolution
+from studio.plant.blocks import block_modal
 from studio.plant.realisation import block_realisation
 from studio.plant.transfer import TransferFunction
-from studio.reduction import hinf, norms
+from studio.reduction import discrete_norms, hinf, norms
 from studio.reduction.checks import reduction_checks
 
 W0, ZETA = 278.0, 0.01
@@ -25,6 +34,10 @@ def zero():
 
 PEAK = 1 / (2 * ZETA * math.sqrt(1 - ZETA**2))
 WHERE = W0 * math.sqrt(1 - 2 * ZETA**2)
+
+
+def two_methods(n):
+    return next(c for c in reduction_checks({"m": n}, None, {}) if c.name == "hinf_two_methods")
 
 
 def test_the_refined_sweep_peak_is_the_closed_form_resonance():
@@ -44,28 +57,192 @@ def test_the_nested_grids_find_a_peak_of_any_sharpness(zeta):
 def test_ab13dd_agrees_and_is_kept():
     n = norms.error_norms_between(resonance(), zero())
     assert n.hinf == pytest.approx(PEAK, rel=1e-9) and n.hinf_ab13dd is None
-    two = [c for c in reduction_checks({"m": n}, None, {}) if c.name == "hinf_two_methods"]
-    assert two[0].passed and "reported" not in two[0].detail
+    check = two_methods(n)
+    assert check.passed and "agree" in check.detail and "missed" not in check.detail
     from studio.model.codec import to_json
 
-    assert "hinf_ab13dd" not in to_json(n)  # written only where the sweep's value replaced AB13DD's
+    assert "hinf_ab13dd" not in to_json(n)  # written only where AB13DD missed the peak attained
 
 
-def test_a_value_below_the_attained_peak_is_replaced_and_said(monkeypatch):
-    short = PEAK * (1 - 9e-4)  # an AB13DD 0.09 % below the peak, as issue 27 met on a benchmark
-    monkeypatch.setattr(norms, "hinf_norm", lambda system, tolerance=hinf.HINF_TOLERANCE: (short, 200.0))
+def test_a_method_that_missed_the_top_is_named_and_the_check_passes(monkeypatch):
+    """AB13DD stopping short of a sharp peak (as a loose tolerance does): it reports |E| at a
+    frequency beside the top. Its value is reproduced there, so the check passes, names it, and
+    the peak attained is reported."""
+    beside = WHERE * (1 + 2 * ZETA)
+    short = abs(W0**2 / (W0**2 - beside**2 + 2j * ZETA * W0 * beside))  # closed form at that frequency
+    monkeypatch.setattr(norms, "hinf_norm", lambda system, tolerance=hinf.HINF_TOLERANCE: (short, beside))
     n = norms.error_norms_between(resonance(), zero())
+    assert short < PEAK * (1 - 1e-3)
     assert n.hinf == pytest.approx(PEAK, rel=1e-9) and n.hinf_frequency == pytest.approx(WHERE, rel=1e-6)
     assert n.hinf_ab13dd == short
-    two = next(c for c in reduction_checks({"m": n}, None, {}) if c.name == "hinf_two_methods")
-    assert two.passed is False and two.limit == pytest.approx(short) and "refined sweep peak" in two.detail
+    check = two_methods(n)
+    assert check.passed is True and "AB13DD missed the peak" in check.detail, check.detail
+    assert check.value <= check.limit == pytest.approx(1e-9)
 
 
-def test_the_larger_norm_survives_the_results_round_trip(monkeypatch):
+@pytest.mark.parametrize("factor", [1 + 1e-4, 1 - 1e-4])
+def test_a_value_not_reproduced_at_its_own_frequency_fails_visibly(monkeypatch, factor):
+    """A second value perturbed on purpose (1e-4 off |E| at the frequency it names)."""
+    wrong = PEAK * factor
+    monkeypatch.setattr(norms, "hinf_norm", lambda system, tolerance=hinf.HINF_TOLERANCE: (wrong, WHERE))
+    n = norms.error_norms_between(resonance(), zero())
+    check = two_methods(n)
+    assert check.passed is False and "not reproduced at its frequency" in check.detail, check.detail
+    assert check.value == pytest.approx(1e-4, rel=1e-2)
+
+
+def test_the_resolution_survives_the_results_round_trip(monkeypatch):
     from studio.model.codec import from_json, to_json
     from studio.model.reduction import Norms
 
-    monkeypatch.setattr(norms, "hinf_norm", lambda system, tolerance=hinf.HINF_TOLERANCE: (PEAK * 0.99, 200.0))
+    beside = WHERE * 1.01
+    short = abs(W0**2 / (W0**2 - beside**2 + 2j * ZETA * W0 * beside))
+    monkeypatch.setattr(norms, "hinf_norm", lambda system, tolerance=hinf.HINF_TOLERANCE: (short, beside))
     n = norms.error_norms_between(resonance(), zero())
     back = from_json(Norms, to_json(n))
     assert back.hinf == n.hinf and back.hinf_ab13dd == n.hinf_ab13dd
+    assert isinstance(back.hinf_resolution, PeakResolution) and back.hinf_resolution == n.hinf_resolution
+    assert two_methods(back).detail == two_methods(n).detail
+
+
+def test_ab13dd_is_retried_at_a_looser_tolerance_where_it_does_not_converge(monkeypatch):
+    import slycot
+
+    calls = []
+    real = slycot.ab13dd
+
+    def flaky(*args):
+        calls.append(args[-1])
+        if args[-1] < 1e-8:
+            raise ArithmeticError("The tolerance is too small and the algorithm did not converge")
+        return real(*args)
+
+    monkeypatch.setattr(slycot, "ab13dd", flaky)
+    value, w = hinf.hinf_norm(resonance())
+    assert calls == [1e-10, 1e-8] and value == pytest.approx(PEAK, rel=1e-7)
+
+
+# ----------------------------------------------------------------------------- the corpus
+
+
+def brent_peak(gain, centres, width):
+    """The largest gain near each centre: a dense grid, then bounded Brent between its neighbours."""
+    best = (0.0, 0.0)
+    for c in centres:
+        grid = np.linspace(max(c * (1 - width), 1e-9), c * (1 + width), 4001)
+        g = gain(grid)
+        k = int(np.argmax(g))
+        res = scipy.optimize.minimize_scalar(
+            lambda x: -gain(np.array([x]))[0],
+            bounds=(grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]),
+            method="bounded",
+            options={"xatol": 1e-15 * c},
+        )
+        best = max(best, (float(max(g[k], -res.fun)), float(res.x)))
+    return best
+
+
+def modal(ws, zetas, gains):
+    """sum g w²/(s² + 2ζ w s + w²) as 2x2 real blocks (a well-conditioned realisation)."""
+    n = 2 * len(ws)
+    A, B, C = np.zeros((n, n)), np.zeros((n, 1)), np.zeros((1, n))
+    for k, (w, z, g) in enumerate(zip(ws, zetas, gains)):
+        i = 2 * k
+        A[i : i + 2, i : i + 2] = [[0.0, w], [-w, -2 * z * w]]
+        B[i + 1, 0], C[0, i] = w, g
+    closed = lambda s: sum(g * w**2 / (s**2 + 2 * z * w * s + w**2) for w, z, g in zip(ws, zetas, gains))
+    return A, B, C, closed
+
+
+def cascade(ws, zetas):
+    """prod w²/(s² + 2ζ w s + w²) in series: a block-triangular realisation of order 2 len(ws)."""
+    n = 2 * len(ws)
+    A, B, C = np.zeros((n, n)), np.zeros((n, 1)), np.zeros((1, n))
+    for k, (w, z) in enumerate(zip(ws, zetas)):
+        i = 2 * k
+        A[i : i + 2, i : i + 2] = [[0.0, w], [-w, -2 * z * w]]
+        if k:
+            A[i + 1, i - 2] = w  # the previous section's output drives this one
+    B[1, 0], C[0, n - 2] = ws[0], 1.0
+    closed = lambda s: np.prod([w**2 / (s**2 + 2 * z * w * s + w**2) for w, z in zip(ws, zetas)], axis=0)
+    return A, B, C, closed
+
+
+def convection_diffusion(n=80, nu=0.01, c=1.0):
+    """u_t = nu u_xx - c u_x on (0, 1), central differences: input near the inlet, output downstream."""
+    h = 1 / (n + 1)
+    A = np.diag(np.full(n, -2 * nu / h**2)) + np.diag(np.full(n - 1, nu / h**2 + c / (2 * h)), -1)
+    A += np.diag(np.full(n - 1, nu / h**2 - c / (2 * h)), 1)
+    B, C = np.zeros((n, 1)), np.zeros((1, n))
+    B[n // 8, 0], C[0, 3 * n // 4] = 1 / h, h
+    return A, B, C
+
+
+def by_solve(A, B, C):
+    return lambda w: np.array([abs((C @ np.linalg.solve(1j * x * np.eye(A.shape[0]) - A, B))[0, 0]) for x in w])
+
+
+def _corpus():
+    rng = np.random.default_rng(44)
+    cases = []
+    for zeta in (1e-3, 1e-4, 1e-5):
+        ws = np.sort(rng.uniform(1.0, 300.0, 5))
+        A, B, C, closed = modal(ws, np.full(5, zeta), rng.uniform(0.5, 2.0, 5))
+        cases.append((f"modes zeta {zeta:g}", A, B, C, lambda w, f=closed: np.abs(f(1j * w)), ws, 50 * zeta))
+    ws = np.array([3.0, 7.0, 11.0, 19.0, 23.0, 31.0])
+    A, B, C, closed = cascade(ws, np.array([1e-3, 2e-3, 1e-4, 5e-4, 1e-3, 3e-3]))
+    cases.append(("cascade of 6", A, B, C, lambda w, f=closed: np.abs(f(1j * w)), ws, 0.05))
+    return cases
+
+
+@pytest.mark.parametrize("case", _corpus(), ids=lambda c: c[0])
+def test_sharp_peaks_are_reported_to_1e7_and_the_check_passes(case):
+    name, A, B, C, gain, centres, width = case
+    n = norms.error_norms_between(block_modal(A, B, C, 0.0), zero())
+    reference = brent_peak(gain, centres, width)[0]
+    assert n.hinf == pytest.approx(reference, rel=1e-7), name
+    check = two_methods(n)
+    assert check.passed, check.detail
+
+
+def test_a_convection_diffusion_error_against_its_balanced_truncation():
+    """n = 80; the order-4 balanced truncation's error, evaluated by dense solves of both models."""
+    import control
+
+    A, B, C = convection_diffusion()
+    rom = control.balred(control.ss(A, B, C, 0.0), 4)
+    Ar, Br, Cr = (np.asarray(x) for x in (rom.A, rom.B, rom.C))
+    full, small = by_solve(A, B, C), by_solve(Ar, Br, Cr)
+    err = lambda w: np.array([
+        abs((C @ np.linalg.solve(1j * x * np.eye(80) - A, B) - Cr @ np.linalg.solve(1j * x * np.eye(4) - Ar, Br))[0, 0])
+        for x in w
+    ])  # fmt: skip
+    assert full(np.array([1.0]))[0] > 0 and small(np.array([1.0]))[0] > 0
+    n = norms.error_norms_between(block_modal(A, B, C, 0.0), block_modal(Ar, Br, Cr, float(rom.D[0, 0])))
+    grid = np.logspace(-3, 4, 3000)
+    e = err(grid)
+    reference = brent_peak(err, [grid[int(np.argmax(e))]], 0.01)[0]
+    assert n.hinf == pytest.approx(reference, rel=1e-7)
+    assert two_methods(n).passed, two_methods(n).detail
+
+
+def test_a_discrete_sharp_peak_by_both_methods():
+    """Lightly damped discrete modes (z-plane poles at radius 1 - 1e-4) against zero: the unit
+    circle's peak, reference from the closed form in z, and AB13DD's second value resolved."""
+    ts = 0.01
+    poles = [0.9999 * np.exp(1j * 0.3), 0.9998 * np.exp(1j * 1.1)]
+    A = np.zeros((4, 4))
+    for k, p in enumerate(poles):
+        A[2 * k : 2 * k + 2, 2 * k : 2 * k + 2] = [[p.real, p.imag], [-p.imag, p.real]]
+    B, C = np.array([[1.0], [0.0], [1.0], [0.0]]), np.array([[0.0, 1.0, 0.0, 0.5]])
+    g = block_modal(A, B, C, 0.0)
+    z0 = block_modal(np.array([[0.5]]), np.array([[0.0]]), np.array([[0.0]]), 0.0)
+    n = discrete_norms.discrete_error_norms(g, z0, ts)
+    gain = lambda w: np.array([abs((C @ np.linalg.solve(np.exp(1j * x * ts) * np.eye(4) - A, B))[0, 0]) for x in w])
+    reference = brent_peak(gain, [0.3 / ts, 1.1 / ts], 0.002)[0]
+    assert n.hinf == pytest.approx(reference, rel=1e-7)
+    assert n.hinf_resolution is not None and {e.method for e in n.hinf_resolution.estimates} == {
+        "AB13DD",
+        "refined sweep",
+    }
+    assert two_methods(n).passed, two_methods(n).detail

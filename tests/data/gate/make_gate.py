@@ -62,6 +62,15 @@ Then every problem once more, after a run under SandyBridge kernels differed onl
 note on the hybrid's start no longer quotes what the GA's own refinement reached (an IPOPT path
 that ends in another local optimum under other kernels), and a minimality verdict whose smallest
 HSV is within 10x of the two methods' disagreement says so instead of printing its span.
+
+Regenerated (all nine) when the H-infinity self-check began resolving its two methods by direct
+evaluation: the changes, listed by the gate test and checked key by key, were the
+``hinf_two_methods`` checks' value, limit and detail (now the worst reproduction error against
+1e-9, and a sentence naming each method's value and frequency), new keys (``hinf_resolution``,
+the margins' ``peak_resolutions`` and the ``syp_peak_two_methods``/``sup_peak_two_methods``
+checks), and ``hinf_frequency`` on two flat peaks (repeated_poles12's GA ROM, shamash8's Padé
+ROM: 4e-6 and 3e-6 relative, the values equal to 1e-12). Every H-infinity value, margin and
+other number agreed within the gate's tolerances.
 """
 
 import gzip
