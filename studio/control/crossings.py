@@ -56,19 +56,29 @@ def refined_peak(values: np.ndarray, w: np.ndarray, of, refine: bool = True) -> 
     return best, where
 
 
+def sensitivity(loop: SampledLoop, kind: str):
+    """w -> |Syp|, |Sup| or |Typ| (``kind`` "syp", "sup", "typ") of the loop at those frequencies."""
+
+    def of(w):
+        w = np.atleast_1d(np.asarray(w, float))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            L = loop.loop(w)
+            top = {"syp": np.ones_like(L), "sup": loop.controller(w) if kind == "sup" else L, "typ": L}[kind]
+            return np.abs(top / (1 + L))
+
+    return of
+
+
 def peaks(loop: SampledLoop, refine: bool) -> dict[str, float]:
-    """The peaks of |Syp|, |Sup|, |Typ| in dB, each refined between its grid neighbours."""
-
-    def sensitivity(kind):
-        def of(x):
-            L, k = value_at(loop.loop, x), value_at(loop.controller, x)
-            return abs({"syp": 1, "sup": k, "typ": L}[kind] / (1 + L))
-
-        return of
-
+    """The peaks of |Syp|, |Sup|, |Typ| in dB, each refined between its grid neighbours, and the
+    frequency of the |Sup| peak (``sup_max_frequency``, rad/s)."""
+    found = {}
+    for kind in ("syp", "sup", "typ"):
+        gain = sensitivity(loop, kind)
+        found[kind] = refined_peak(getattr(loop, kind), loop.w, lambda x, f=gain: float(f(x)[0]), refine)
     return {
-        f"{kind}_max_db": float(20 * np.log10(refined_peak(getattr(loop, kind), loop.w, sensitivity(kind), refine)[0]))
-        for kind in ("syp", "sup", "typ")
+        **{f"{kind}_max_db": float(20 * np.log10(value)) for kind, (value, _) in found.items()},
+        "sup_max_frequency": found["sup"][1],
     }
 
 

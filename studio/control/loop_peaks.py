@@ -12,7 +12,7 @@ import numpy as np
 
 from studio.control import polynomials as poly
 from studio.control.closed_loop import disturbance_system
-from studio.control.crossings import SampledLoop, refined_peak
+from studio.control.crossings import SampledLoop, sensitivity
 from studio.errors import NumericalError
 from studio.model.peaks import PeakResolution
 from studio.plant.peaks import ab13dd_peak, resolve_peak
@@ -73,23 +73,14 @@ def resolved_loop_peaks(analysis, loop: SampledLoop, second: SecondMethod, sampl
     if not analysis.stable or analysis.modulus_margin is None:
         return analysis
     nyquist = np.pi / sampling_time
-
-    def gain(kind):
-        def of(w):
-            L = loop.loop(w)
-            return np.abs((1.0 if kind == "syp" else loop.controller(w)) / (1 + L))
-
-        return of
-
-    grid_sup = _grid_peak(loop.sup, loop.w, gain("sup"))
+    grid_sup = (10 ** (analysis.sup_max_db / 20), analysis.sup_max_frequency)
     estimates = {"syp": (1 / analysis.modulus_margin, analysis.modulus_margin_frequency), "sup": grid_sup}
     resolutions: dict[str, PeakResolution] = {}
     for kind, (value, where) in estimates.items():
         other = second(kind)
         if other is not None:
-            resolutions[kind] = resolve_peak(
-                gain(kind), [("frequency grid", value, where), ("AB13DD", *other)], nyquist
-            )
+            estimated = [("frequency grid", value, where), ("AB13DD", *other)]
+            resolutions[kind] = resolve_peak(sensitivity(loop, kind), estimated, nyquist)
     if not resolutions:
         return analysis
     changes: dict = {"peak_resolutions": resolutions}
@@ -100,8 +91,3 @@ def resolved_loop_peaks(analysis, loop: SampledLoop, second: SecondMethod, sampl
     if sup is not None and sup.passed and sup.value > grid_sup[0]:
         changes["sup_max_db"] = float(20 * np.log10(sup.value))
     return replace(analysis, **changes)
-
-
-def _grid_peak(values: np.ndarray, w: np.ndarray, gain) -> tuple[float, float]:
-    """The grid's largest value refined between its neighbours (as the margins' own peak)."""
-    return refined_peak(values, w, lambda x: float(gain(np.array([x]))[0]))

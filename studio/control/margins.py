@@ -73,6 +73,7 @@ class LoopAnalysis:
     disk_margin: float | None = None  # alpha of the balanced (skew 0) disk: 1/max |S - T|/2
     disk_margin_frequency: float | None = None
     peak_resolutions: dict | None = None  # "syp", "sup": the grid's peak and AB13DD's, resolved
+    sup_max_frequency: float | None = None  # rad/s, where the grid's refined |Sup| peak lies
 
 
 def frequency_grid(

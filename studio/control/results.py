@@ -72,7 +72,14 @@ RENAMED = {"closed_loop_poles": "poles", "closed_loop_poles_from": "poles_from"}
 LISTS = ("gain_margins", "phase_crossover_frequencies", "phase_margins", "gain_crossover_frequencies")
 JUDGED = ("meets_targets", "grid_points", "note", "disk_margin", "disk_margin_frequency", "disk_gain_margin",
           "disk_phase_margin")  # fmt: skip
-NOT_STORED = ("frequencies", "syp", "sup", "typ", "loop_response")  # the curves hold them, decimated
+NOT_STORED = (
+    "frequencies",
+    "syp",
+    "sup",
+    "typ",
+    "loop_response",
+    "sup_max_frequency",
+)  # the curves hold them, decimated; the |Sup| peak's frequency is in peak_resolutions
 
 
 def margins_record(a: LoopAnalysis, modulus_target: float, delay_target: float) -> model.Margins:

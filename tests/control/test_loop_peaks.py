@@ -12,12 +12,12 @@ import dataclasses
 
 import numpy as np
 import pytest
-import scipy.optimize
 
 from studio.control import loop_peaks
 from studio.control.margins import analyse_loop, analyse_sampled_loop
 from studio.plant.sampled import sampled_state_space
 from studio.reduction.checks import peak_check
+from tests.peak_reference import brent_peak
 
 TS = 0.1
 
@@ -28,16 +28,7 @@ def ratio_gain(num, den):
 
 
 def reference_peak(gain):
-    w = np.linspace(1e-6, np.pi / TS, 200_001)
-    g = gain(w)
-    k = int(np.argmax(g))
-    res = scipy.optimize.minimize_scalar(
-        lambda x: -gain(np.array([x]))[0],
-        bounds=(w[max(k - 1, 0)], w[min(k + 1, w.size - 1)]),
-        method="bounded",
-        options={"xatol": 1e-13},
-    )
-    return max(float(g[k]), float(-res.fun))
+    return brent_peak(gain, np.linspace(1e-6, np.pi / TS, 200_001))[0]
 
 
 def lightly_damped(zeta):

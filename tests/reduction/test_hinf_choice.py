@@ -12,7 +12,6 @@ import math
 
 import numpy as np
 import pytest
-import scipy.optimize
 
 from studio.model.peaks import PeakResolution
 from studio.plant.blocks import block_modal
@@ -20,6 +19,7 @@ from studio.plant.realisation import block_realisation
 from studio.plant.transfer import TransferFunction
 from studio.reduction import discrete_norms, hinf, norms
 from studio.reduction.checks import reduction_checks
+from tests import peak_reference as reference
 
 W0, ZETA = 278.0, 0.01
 
@@ -126,20 +126,9 @@ def test_ab13dd_is_retried_at_a_looser_tolerance_where_it_does_not_converge(monk
 
 
 def brent_peak(gain, centres, width):
-    """The largest gain near each centre: a dense grid, then bounded Brent between its neighbours."""
-    best = (0.0, 0.0)
-    for c in centres:
-        grid = np.linspace(max(c * (1 - width), 1e-9), c * (1 + width), 4001)
-        g = gain(grid)
-        k = int(np.argmax(g))
-        res = scipy.optimize.minimize_scalar(
-            lambda x: -gain(np.array([x]))[0],
-            bounds=(grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]),
-            method="bounded",
-            options={"xatol": 1e-15 * c},
-        )
-        best = max(best, (float(max(g[k], -res.fun)), float(res.x)))
-    return best
+    """The largest gain near each centre (:func:`tests.peak_reference.brent_peak` on each)."""
+    grids = [np.linspace(max(c * (1 - width), 1e-9), c * (1 + width), 4001) for c in centres]
+    return max(reference.brent_peak(gain, grid) for grid in grids)
 
 
 def modal(ws, zetas, gains):
