@@ -3,8 +3,8 @@
     python benchmarks/controller_reduction.py [--criteria output_matching input_matching]
 
 Floors (2 cores): the robust design (degree 8) reduced to degree 3 with ΔM >= 0.5 and
-Δτ >= 0.1 s on the ROM and the HOM, the HOM's disturbance rejection time within 10 % of the
-full controller's, in <= 5 s; ``order: auto`` over orders 1-7 in <= 20 s. The seconds are the
+Δτ >= 0.1 s on the ROM and the HOM, the HOM's disturbance rejection time (to the true steady
+state, ±2 % of the disturbance) within 10 % of the full controller's, in <= 5 s; ``order: auto`` over orders 1-7 in <= 20 s. The seconds are the
 reduction's own (``reduction.seconds``: the descent, its baselines and exact checks); the solve
 around it (plant reduction, robust design, simulations) is printed apart.
 
@@ -63,17 +63,30 @@ def main(argv=None) -> None:
             r = d.reduction
             m = r.margins
             t = rejection_time(d)
-            ok = r.meets_keep and r.seconds <= floor and (name != "reduced_3" or abs(t / t_full - 1) <= 0.1)
+            ok = r.meets_keep and r.seconds <= floor and t is not None and t <= 1.1 * t_full
             print(f"| {criterion} | {name} | {r.order} | {r.criterion_value:.4g} | "
                   f"{m['rom']['modulus_margin']:.4f} / {m['hom']['modulus_margin']:.4f} | "
-                  f"{m['rom']['delay_margin']:.4f} / {m['hom']['delay_margin']:.4f} | {t:.2f} | "
-                  f"{100 * (t / t_full - 1):+.1f} % | {r.seconds:.2f} | ≤ {floor:g} s {'✓' if ok else '✗'} |")  # fmt: skip
+                  f"{m['rom']['delay_margin']:.4f} / {m['hom']['delay_margin']:.4f} | {_s(t)} | "
+                  f"{_vs(t, t_full)} | {r.seconds:.2f} | ≤ {floor:g} s {'✓' if ok else '✗'} |")  # fmt: skip
         print(f"\n{criterion}: whole solve {total:.1f} s; baselines at degree 3:")
         for label, b in res.designs["reduced_3"].reduction.baselines.items():
             text = (f"criterion {b['criterion_value']:.4g}, keeps the margins: {b['meets_keep']}" if b["available"]
                     else f"not available ({b['note']})")  # fmt: skip
             print(f"  {label}: {text}")
-        print(f"  orders tried by auto: {[(o['order'], round(o['criterion_value'], 4), o['meets_keep']) for o in res.designs['reduced_auto'].reduction.orders]}\n")  # fmt: skip
+        auto = res.designs["reduced_auto"].reduction
+        print(f"  each order's disturbance rejection (s, to the true steady state), full design ROM {_s(auto.full_margins['rom']['rejection_time'])} / HOM {_s(auto.full_margins['hom']['rejection_time'])}, bound {auto.keep['rejection_time']}:")  # fmt: skip
+        for o in auto.orders:
+            times = " / ".join(_s(o["margins"][k]["rejection_time"]) for k in ("rom", "hom"))
+            print(f"    order {o['order']}: criterion {o['criterion_value']:.4g}, rejection ROM / HOM {times}, meets keep {o['meets_keep']}")  # fmt: skip
+        print()
+
+
+def _s(t) -> str:
+    return "not settled" if t is None else f"{t:.2f}"
+
+
+def _vs(t, full) -> str:
+    return "" if t is None or not full else f"{100 * (t / full - 1):+.1f} %"
 
 
 if __name__ == "__main__":

@@ -13,12 +13,14 @@ healthy for a loop that is not).
 * every crossing is bracketed on the grid and found by root finding (Brent)
 * the peaks of |Syp| (so dM) and |Sup| are also taken by AB13DD on the loop's polynomials and
   resolved against the grid's by direct evaluation (``peak_resolutions``)
+* the slowest closed-loop pole's time constant -Ts/ln|z|, its damping and its amplitude in the
+  output-disturbance step response
 * Syp = A S/P, Sup = -A R/P, Typ = q^-d B R/P, with P = A S + q^-d B R the achieved polynomial
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -34,7 +36,13 @@ from studio.control.crossings import (
     peaks,
     phase_margins,
 )
-from studio.control.loop_peaks import polynomial_second_method, resolved_loop_peaks, state_space_second_method
+from studio.control.loop_peaks import (
+    SECOND_METHOD_ORDER,
+    polynomial_second_method,
+    resolved_loop_peaks,
+    state_space_second_method,
+)
+from studio.control.loop_system import plant_from_polynomials, plant_from_state_space, rst_loop
 from studio.model import rules
 from studio.plant.sampled import SampledStateSpace
 
@@ -74,6 +82,9 @@ class LoopAnalysis:
     disk_margin_frequency: float | None = None
     peak_resolutions: dict | None = None  # "syp", "sup": the grid's peak and AB13DD's, resolved
     sup_max_frequency: float | None = None  # rad/s, where the grid's refined |Sup| peak lies
+    time_constant: float | None = None  # s: -Ts / ln|z| of the slowest closed-loop pole (z = 0 aside)
+    slowest_pole_damping: float | None = None  # its damping -ln|z| / |ln z| (1 for a real pole)
+    slowest_mode_amplitude: float | None = None  # |a| of a p^k in the unit output-disturbance response
 
 
 def frequency_grid(
@@ -101,6 +112,33 @@ def frequency_grid(
     return np.unique(np.concatenate([w, *extra])) if extra else w
 
 
+def slowest_pole(poles, sampling_time: float) -> tuple[complex | None, float | None, float | None]:
+    """The stable closed-loop pole of largest |z| (z = 0 aside), its time constant
+    tau = -Ts / ln|z| (s) and its damping -ln|z| / |ln z|; (None, None, None) where there is none.
+
+    Examples
+    --------
+    >>> p, tau, zeta = slowest_pole(np.array([0.5, 0.9, 0.0]), 0.1)
+    >>> p, round(tau, 6), zeta   # -0.1 / ln 0.9
+    ((0.9+0j), 0.949122, 1.0)
+    """
+    z = np.asarray(poles, complex)
+    z = z[(np.abs(z) > 1e-300) & (np.abs(z) < 1)]
+    if not z.size:
+        return None, None, None
+    p = complex(z[np.argmax(np.abs(z))])
+    log = np.log(p)
+    return p, float(-sampling_time / log.real), float(-log.real / abs(log))
+
+
+def with_slowest_mode(analysis: LoopAnalysis, R, S, plant: tuple) -> LoopAnalysis:
+    """``analysis`` with the slowest pole's amplitude in the unit output-disturbance response."""
+    if not analysis.stable:
+        return analysis
+    _, amplitude = rst_loop(R, S, [0.0], [1.0], [1.0], plant).rejection().slowest_mode()
+    return replace(analysis, slowest_mode_amplitude=amplitude)
+
+
 def lowest_frequency(roots_z: np.ndarray, sampling_time: float) -> float | None:
     """A hundredth of the slowest root's frequency |log z|/Ts (roots at z = 0 aside, and those
     within 1e-7 of z = 1: integrators, exact or by rounding)."""
@@ -123,8 +161,12 @@ def analyse_loop(
     delay_target: float | None = None,
     points: int = GRID_POINTS,
     refine_peaks: bool = True,
+    second_methods: bool = True,
 ) -> LoopAnalysis:
     """Closed-loop poles, margins and sensitivity functions of (R, S) on the model q^-d B/A.
+
+    ``second_methods`` adds AB13DD's |Syp| and |Sup| peaks and the slowest mode's amplitude
+    (the reported analyses; a search that only ranks candidates leaves them out).
 
     The closed-loop poles are the roots of P = A S + q^-d B R (a low-order design model;
     :func:`analyse_sampled_loop` takes a high-order plant as its sampled state space).
@@ -175,8 +217,9 @@ def analyse_loop(
             loop_error,
         )
     analysis = _analysis(sampled, sampling_time, modulus_target, delay_target, refine_peaks)
-    if not refine_peaks:
+    if not (refine_peaks and second_methods):
         return analysis
+    analysis = with_slowest_mode(analysis, R, S, plant_from_polynomials(A, B, delay))
     return resolved_loop_peaks(analysis, sampled, polynomial_second_method(A, R, S, P, sampling_time), sampling_time)
 
 
@@ -214,6 +257,7 @@ def analyse_sampled_loop(
     modulus_target: float = 0.5,
     delay_target: float | None = None,
     points: int = GRID_POINTS,
+    second_methods: bool = True,
 ) -> LoopAnalysis:
     """:func:`analyse_loop` on a plant given as its sampled state space (any order).
 
@@ -260,6 +304,10 @@ def analyse_sampled_loop(
             loop_error,
         )
     analysis = _analysis(sampled, ts, modulus_target, delay_target)
+    if not second_methods:
+        return analysis
+    if plant.order + delay + max(R.size, S.size) <= SECOND_METHOD_ORDER:
+        analysis = with_slowest_mode(analysis, R, S, plant_from_state_space(plant, delay))
     return resolved_loop_peaks(analysis, sampled, state_space_second_method(R, S, plant, delay), ts)
 
 
@@ -268,8 +316,11 @@ def _analysis(
 ) -> LoopAnalysis:
     """The margins of a sampled loop (roots first: an unstable loop gets no margins)."""
     rho = float(np.max(np.abs(loop.poles))) if loop.poles.size else 0.0
+    _, tau, damping = slowest_pole(loop.poles, sampling_time) if rho < 1.0 else (None, None, None)
     common: dict[str, Any] = dict(
         stable=rho < 1.0,
+        time_constant=tau,
+        slowest_pole_damping=damping,
         poles=loop.poles,
         max_pole_modulus=rho,
         **peaks(loop, refine_peaks),

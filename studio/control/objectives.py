@@ -1,7 +1,8 @@
 """What a synthesis candidate is judged by: its objective measured on the HOM or the grid.
 
 ``disturbance_rejection``: the 2 % settling time of y + d after a unit output-disturbance
-step on the HOM, about its exact final value Syp_HOM(1); ``sup_peak``: the peak of |Sup| on the
+step on the HOM, about its exact final value Syp_HOM(1), for ever after (the shared rule,
+:func:`studio.control.settling.settle`); ``sup_peak``: the peak of |Sup| on the
 design model (dB); ``modulus_margin``: the worst |1 + L| over the design model and every
 mismatch model (grid); ``bandwidth``: the frequency where |Syp| on the HOM first reaches -3 dB.
 """
@@ -13,19 +14,16 @@ import math
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.settling import SETTLING_BAND, last_exit
+from studio.control.loop_system import plant_from_polynomials, plant_from_state_space, rst_loop
+from studio.control.settling import StepSystem, settle
 from studio.control.synthesis_data import SynthesisData
 
 
 def measure_objective(data: SynthesisData, R, S, P) -> float:
     """The objective of one controller: lower is better for s and dB, higher for the others."""
     if data.objective == "disturbance_rejection":
-        y = disturbance_step(data, R, S, 4 * data.horizon)
-        t = np.arange(y.size) * data.sampling_time
-        final = disturbance_final_value(data, R, S)
-        if not np.all(np.isfinite(y)) or np.any(np.abs(y[-max(1, y.size // 10) :] - final) > SETTLING_BAND):
-            return math.inf  # not settled within the horizon (or unstable on the HOM)
-        return float(last_exit(t, y - final, SETTLING_BAND))
+        settled = settle(rejection_system(data, R, S), 1.0, data.sampling_time, max_samples=4 * data.horizon)
+        return math.inf if settled.time is None else settled.time  # not settled within the horizon, or unstable
     K = _controller_response(data, R, S)
     G = data.design_response()
     if data.objective == "sup_peak":
@@ -38,21 +36,14 @@ def measure_objective(data: SynthesisData, R, S, P) -> float:
     return float(data.w[above[0]]) if above.size else float(data.w[-1])
 
 
-def disturbance_final_value(data: SynthesisData, R, S) -> float:
-    """y + d once a unit output-disturbance step has settled: Syp_HOM(z = 1) = 1/(1 + G(1) K(1))
-    (0 with an integrator in S or in the plant)."""
-    S1, R1 = poly.at_one(S), poly.at_one(R)
-    if abs(S1) <= 1e-12 * max(1.0, float(np.sum(np.abs(S)))):
-        return 0.0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        if data.hom_polynomials is not None:
-            A, B = data.hom_polynomials
-            G1 = poly.at_one(B) / poly.at_one(A)
-        else:
-            assert data.hom_system is not None  # without coefficients the HOM comes as its state space
-            G1 = complex(data.hom_system.response(np.array([1.0 + 0j]))[0]).real
-        value = 1 / (1 + G1 * R1 / S1)
-    return float(value) if np.isfinite(value) else 0.0
+def rejection_system(data: SynthesisData, R, S) -> StepSystem:
+    """The HOM's loop from a unit output-disturbance step to y + d (its polynomials or state space)."""
+    if data.hom_polynomials is not None:
+        plant = plant_from_polynomials(*data.hom_polynomials, data.delay)
+    else:
+        assert data.hom_system is not None
+        plant = plant_from_state_space(data.hom_system, data.delay)
+    return rst_loop(R, S, [0.0], [1.0], [1.0], plant).rejection()
 
 
 def disturbance_step(data: SynthesisData, R, S, steps: int) -> np.ndarray:

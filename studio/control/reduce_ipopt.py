@@ -56,6 +56,8 @@ def refine_controller(
             + den_im**2
             - (GRID_SAFETY * task.modulus) ** 2 * (Sre[rows.tolist()] ** 2 + Sim[rows.tolist()] ** 2)
         )
+    if task.integral_gain is not None:
+        constraints.append(_integral_band(task, structure, c, c0))
     g_all = ca.vertcat(*constraints)
     if task.norm == "hinf":
         t = ca.MX.sym("t")
@@ -74,6 +76,22 @@ def refine_controller(
     stats = solver.stats()
     genes = np.asarray(sol["x"]).ravel()[: structure.size]
     return genes * scale, int(stats["iter_count"]), str(stats["return_status"])
+
+
+def _integral_band(task: Task, structure: Structure, c, c0: np.ndarray):
+    """|N - K D| <= tol |K| |D| as two linear constraints (>= 0), N = R(1), D = (S/(1 - q^-1))(1),
+    K the full design's integral gain, |D| = sign D D with the sign taken at the start."""
+    R, S = structure.controllers(np.eye(structure.size))  # each free coefficient's R and S rows
+    R1, S1 = structure.controllers(np.zeros((1, structure.size)))
+    slope = np.arange(S.shape[1])
+    N_of, D_of = R.sum(axis=1) - R1.sum(), -(S @ slope) + S1 @ slope  # the linear parts in c
+    N = ca.dot(ca.DM(N_of), c) + float(R1.sum())
+    D = ca.dot(ca.DM(D_of), c) - float((S1 @ slope)[0])
+    sign = float(np.sign(-(structure.controllers(c0[None, :])[1] @ slope)[0]) or 1.0)
+    assert task.integral_gain is not None
+    K, tol = float(task.integral_gain), task.integral_tolerance
+    gap = N - K * D
+    return ca.vertcat(tol * abs(K) * sign * D - gap, tol * abs(K) * sign * D + gap)
 
 
 def _active(distance: np.ndarray, modulus: float) -> np.ndarray:

@@ -12,7 +12,10 @@ an H2 norm over log omega (the trapezoid rule in log omega, normalised so that a
 difference e has norm |e|: each decade of a Bode plot counts alike) or as the largest
 |difference| (H-infinity), relative to the same norm of the full loop's function. ``keep`` holds on every model: the closed loop stable and its
 modulus and delay margins at least the targets, decided by studio's own exact loop analysis
-(roots or closed-loop eigenvalues, margins by root finding), never by the grid alone.
+(roots or closed-loop eigenvalues, margins by root finding), never by the grid alone; the unit
+output-disturbance step settled (to its final value) within a bound on each model; and, where S
+holds an integrator, the integral gain R(1)/(S/(1 - q^-1))(1) within a tolerance of the full
+design's (so that the integral action is kept, not just the integrator).
 
 The GA (:func:`studio.reduction.ga.run_ga`) scores a population at once: the criterion and the
 modulus margins on the grid, closed-loop stability from the exact poles (an unstable loop's
@@ -24,14 +27,16 @@ so stability is kept along the way; the end point is checked exactly all the sam
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
 
 from studio.control import polynomials as poly
 from studio.control.closed_loop import closed_loop_radii, polynomial_radii
+from studio.control.loop_system import plant_from_polynomials, plant_from_state_space, rst_loop
 from studio.control.margins import LoopAnalysis, analyse_loop, analyse_sampled_loop
+from studio.control.settling import settle
 from studio.model.rules import meets
 from studio.plant.sampled import SampledStateSpace
 from studio.problem.schema import GASettings
@@ -70,13 +75,27 @@ class LoopModel:
         assert self.sampled is not None
         return closed_loop_radii(R, S, self.sampled, delay)
 
+    def rejection_time(self, R, S, delay: int, sampling_time: float) -> float | None:
+        """The unit output-disturbance step's settling to its final value (s), as every
+        time-domain figure is measured (:func:`studio.control.settling.settle`); None unsettled."""
+        if self.polynomials is not None:
+            plant = plant_from_polynomials(*self.polynomials, delay)
+        else:
+            assert self.sampled is not None
+            plant = plant_from_state_space(self.sampled, delay)
+        return settle(rst_loop(R, S, [0.0], [1.0], [1.0], plant).rejection(), 1.0, sampling_time).time
+
     def analyse(self, R, S, delay: int, sampling_time: float, modulus: float, delay_margin: float) -> LoopAnalysis:
         """studio's exact loop analysis (as results.json's margins)."""
         if self.polynomials is not None:
             A, B = self.polynomials
-            return analyse_loop(R, S, A, B, delay, sampling_time, modulus, delay_margin, ANALYSIS_POINTS)
+            return analyse_loop(
+                R, S, A, B, delay, sampling_time, modulus, delay_margin, ANALYSIS_POINTS, second_methods=False
+            )
         assert self.sampled is not None
-        return analyse_sampled_loop(R, S, self.sampled, delay, modulus, delay_margin, ANALYSIS_POINTS)
+        return analyse_sampled_loop(
+            R, S, self.sampled, delay, modulus, delay_margin, ANALYSIS_POINTS, second_methods=False
+        )
 
 
 @dataclass(frozen=True)
@@ -152,6 +171,22 @@ class Task:
     ga: GASettings
     refine: bool = True
     budget: float | None = None  # order auto: the criterion (relative) an order must also be within
+    rejection_limits: tuple[float | None, ...] = ()  # s, per model of ``models`` (None: not bounded)
+    integral_gain: float | None = None  # the full design's R(1) / (S/(1 - q^-1))(1), where S holds an integrator
+    integral_tolerance: float = 0.1  # relative, of integral_gain
+
+    def integral_gains(self, R: np.ndarray, S: np.ndarray) -> np.ndarray:
+        """R(1) / (S/(1 - q^-1))(1) of rows R, S (S(1) = 0): (S/(1 - x))(1) = -dS/dx at x = 1."""
+        R, S = np.atleast_2d(R), np.atleast_2d(S)
+        return R.sum(axis=1) / -(S @ np.arange(S.shape[1]))
+
+    def integral_violation(self, R, S) -> np.ndarray:
+        """How far (in tolerances) each row's integral gain is outside the band about the full design's."""
+        if self.integral_gain is None:
+            return np.zeros(np.atleast_2d(R).shape[0])
+        with np.errstate(all="ignore"):
+            off = np.abs(self.integral_gains(R, S) / self.integral_gain - 1)
+        return np.maximum(0.0, np.nan_to_num(off, nan=np.inf) - self.integral_tolerance) / self.integral_tolerance
 
     @property
     def weights(self) -> np.ndarray:
@@ -198,20 +233,28 @@ class Task:
 
 @dataclass(frozen=True)
 class Verdict:
-    """One controller on every model by the exact analysis: whether ``keep`` holds, and the margins."""
+    """One controller on every model by the exact analysis: whether ``keep`` holds, the margins,
+    the disturbance rejection times (s) and the integral gain."""
 
     meets: bool
     analyses: dict[str, LoopAnalysis]
+    rejection_times: dict[str, float | None] = field(default_factory=dict)
+    integral_gain: float | None = None
 
     def entry(self) -> dict:
         return {
-            name: {"stable": bool(a.stable), "modulus_margin": a.modulus_margin, "delay_margin": a.delay_margin}
+            name: {
+                "stable": bool(a.stable),
+                "modulus_margin": a.modulus_margin,
+                "delay_margin": a.delay_margin,
+                "rejection_time": self.rejection_times.get(name),
+            }
             for name, a in self.analyses.items()
         }
 
 
 def verify(task: Task, R, S) -> Verdict:
-    """``keep`` on every model, by studio's exact loop analysis."""
+    """``keep`` on every model, by studio's exact loop analysis and the true steady state."""
     analyses = {
         m.name: m.analyse(R, S, task.delay, task.sampling_time, task.modulus, task.delay_margin) for m in task.models
     }
@@ -219,7 +262,18 @@ def verify(task: Task, R, S) -> Verdict:
         a.stable and meets(a.modulus_margin, task.modulus) and meets(a.delay_margin, task.delay_margin)
         for a in analyses.values()
     )
-    return Verdict(bool(ok), analyses)
+    times: dict[str, float | None] = {}
+    for model, limit in zip(task.models, task.rejection_limits or (None,) * len(task.models)):
+        stable = analyses[model.name].stable
+        time = model.rejection_time(R, S, task.delay, task.sampling_time) if stable else None
+        times[model.name] = time
+        if limit is not None:
+            ok = ok and time is not None and time <= limit * (1 + 1e-9)
+    gain = None
+    if task.integral_gain is not None:
+        gain = float(task.integral_gains(R, S)[0])
+        ok = ok and bool(task.integral_violation(R, S)[0] == 0)
+    return Verdict(bool(ok), analyses, times, gain)
 
 
 class Fitness:
@@ -253,6 +307,7 @@ class Fitness:
             for i in np.nonzero(rho < 1)[0]:
                 tau = grid_delay_margin(L[i], task.w)
                 violation[i] += max(0.0, GRID_SAFETY * task.delay_margin - tau) / task.delay_margin
+        violation += task.integral_violation(R, S)
         score = np.where(np.isfinite(score), score, np.inf)
         return np.where(violation > 0, PENALTY * (1 + violation), score)
 

@@ -211,9 +211,26 @@ def _acceptable(task: Task, found: Search) -> bool:
 
 def _missed(task: Task, found: Search) -> str:
     if not found.verdict.meets:
-        unstable = ", ".join(name for name, a in found.verdict.analyses.items() if not a.stable)
-        return f"misses keep ({'unstable on ' + unstable if unstable else 'a margin'})"
+        return f"misses keep ({_why(task, found.verdict)})"
     return f"is outside the criterion budget ({found.criterion_value:.4g} > {task.budget:.4g})"
+
+
+def _why(task: Task, verdict) -> str:
+    """What of ``keep`` a verdict misses: stability, a margin, the rejection time, the integral gain."""
+    unstable = [name for name, a in verdict.analyses.items() if not a.stable]
+    if unstable:
+        return "unstable on " + ", ".join(unstable)
+    slow = [
+        f"rejection {'not settled' if verdict.rejection_times.get(m.name) is None else f'{verdict.rejection_times[m.name]:.4g} s'}"
+        f" > {limit:.4g} s on {m.name}"
+        for m, limit in zip(task.models, task.rejection_limits)
+        if limit is not None
+        and (verdict.rejection_times.get(m.name) is None or verdict.rejection_times[m.name] > limit * (1 + 1e-9))
+    ]
+    gain, full = verdict.integral_gain, task.integral_gain
+    if gain is not None and full is not None and not abs(gain / full - 1) <= task.integral_tolerance:
+        slow.append(f"integral gain {gain:.4g}, not within {task.integral_tolerance:.0%} of {full:.4g}")
+    return "; ".join(slow) if slow else "a margin"
 
 
 def _baseline_table(task: Task, structure: Structure) -> dict:

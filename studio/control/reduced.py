@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from studio.control import polynomials as poly
@@ -62,6 +64,7 @@ def reduced_design(
         refine=design.refine,
         budget=design.criterion_budget,
     )
+    task = replace(task, **_time_domain_keep(task, design))
     full_degree = max(full.R.size, full.S.size) - 1
     if isinstance(design.order, int) and design.order >= full_degree:
         raise ProblemError(
@@ -79,6 +82,23 @@ def reduced_design(
     return controller, _summary(design, outcome, model, task)
 
 
+REJECTION_ALLOWANCE = 1.1  # keep.rejection_time's default: the full design's on each model, plus 10 %
+
+
+def _time_domain_keep(task: Task, design: ReducedDesign) -> dict:
+    """The rejection-time bound on each model (``keep.rejection_time``, or 10 % above the full
+    design's there; none where the full design itself does not settle) and, for an integrator in
+    S, the full design's integral gain."""
+    given = design.keep.rejection_time
+    limits = []
+    for m in task.models:
+        full = m.rejection_time(task.R, task.S, task.delay, task.sampling_time)
+        limits.append(given if given is not None else (None if full is None else REJECTION_ALLOWANCE * full))
+    integrator = abs(poly.at_one(task.S)) <= 1e-9 * float(np.sum(np.abs(task.S))) and abs(poly.at_one(task.H_S)) <= 1e-9
+    gain = float(task.integral_gains(task.R, task.S)[0]) if integrator else None
+    return {"rejection_limits": tuple(limits), "integral_gain": gain, "integral_tolerance": design.keep.integral_gain}
+
+
 def _summary(design: ReducedDesign, outcome: ReductionOutcome, model: str, task: Task) -> dict:
     chosen = outcome.chosen
     return {
@@ -91,7 +111,14 @@ def _summary(design: ReducedDesign, outcome: ReductionOutcome, model: str, task:
         "criterion_value": float(chosen.criterion_value),
         "meets_keep": bool(chosen.verdict.meets),
         "source": chosen.source,
-        "keep": {"modulus_margin": task.modulus, "delay_margin": task.delay_margin},
+        "keep": {
+            "modulus_margin": task.modulus,
+            "delay_margin": task.delay_margin,
+            "rejection_time": dict(zip([m.name for m in task.models], task.rejection_limits)),
+            "integral_gain": task.integral_gain,
+            "integral_tolerance": task.integral_tolerance,
+        },
+        "integral_gain": chosen.verdict.integral_gain,
         "robust_over": [m.name for m in task.models],
         "margins": chosen.verdict.entry(),
         "baselines": outcome.baselines,

@@ -89,6 +89,9 @@ class Margins:
     disk_phase_margin: float | None = field(default=None, metadata=OPTIONAL)  # degrees
     # "syp", "sup": the frequency grid's peak and AB13DD's, each evaluated at its own frequency
     peak_resolutions: dict[str, PeakResolution] | None = field(default=None, metadata=OPTIONAL)
+    time_constant: float | None = field(default=None, metadata=OPTIONAL)  # s, slowest closed-loop pole
+    slowest_pole_damping: float | None = field(default=None, metadata=OPTIONAL)
+    slowest_mode_amplitude: float | None = field(default=None, metadata=OPTIONAL)  # in a unit disturbance step
 
 
 @dataclass(frozen=True)
@@ -152,12 +155,12 @@ class Synthesis:
 
 @dataclass(frozen=True)
 class ControllerReduction:
-    """A ``reduced`` design's search: what it reduced, to what order, and how well (issue 26).
+    """A ``reduced`` design's search: what it reduced, to what order, and how well.
 
     ``criterion_value`` is relative (the norm of the difference between the full and reduced
     loops' Sup or Syp on the criterion model, over the norm of the full one's); ``orders`` has one
     entry per order tried (``order``, ``criterion_value``, ``margins`` by model, ``hom_stable``,
-    ``meets_keep``); ``margins`` the reduced loop's by model (as ``keep`` judged them, scenario plants
+    ``meets_keep``; each model's margins with its ``rejection_time``, s); ``margins`` the reduced loop's by model (as ``keep`` judged them, scenario plants
     included); ``baselines`` each baseline of the full controller at the chosen order.
     """
 
@@ -179,6 +182,8 @@ class ControllerReduction:
     search: Json
     seconds: float
     notes: Json
+    # R(1)/(S/(1 - q^-1))(1) of the reduced controller, where S holds an integrator (keep.integral_gain)
+    integral_gain: float | None = field(default=None, metadata=OPTIONAL)
 
 
 @dataclass(frozen=True)
@@ -192,7 +197,14 @@ class BezoutAgainst:
 
 @dataclass(frozen=True)
 class Metrics:
-    """Time-domain metrics of one simulation."""
+    """Time-domain metrics of one simulation.
+
+    ``settling_time`` and ``disturbance_rejection_time`` are measured at the sampling instants
+    against the true steady state (:mod:`studio.control.settling`): the last exit from ±2 % of the
+    step that causes the response (the reference, the disturbance) about its final value, for ever
+    after; None where the response has not settled, with the reason in ``settling_note`` and
+    ``rejection_note``. ``overshoot`` is relative to the tracking response's final value.
+    """
 
     settling_time: float | None
     overshoot: float | None
@@ -201,6 +213,9 @@ class Metrics:
     disturbance_rejection_time: float | None
     peak_u: float | None
     intersample_ripple: float | None
+    settling_note: str | None = field(default=None, metadata=OPTIONAL)
+    rejection_note: str | None = field(default=None, metadata=OPTIONAL)
+    final_value: float | None = field(default=None, metadata=OPTIONAL)  # y of the tracking step, settled
 
 
 @dataclass(frozen=True)

@@ -14,10 +14,16 @@ CONTROLLER_GA = GASettings(population=60, generations=60, elite=3, stall_generat
 
 
 class KeepSpec(Strict):
-    """Hard constraints on every model of ``robust_over``: the reduced loop is stable with these margins."""
+    """Hard constraints on every model of ``robust_over``: the reduced loop is stable with these
+    margins, its disturbance rejection and its integral action."""
 
     modulus_margin: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 0.5
     delay_margin: Positive | None = None  # s; default one sampling period
+    # s: the unit output-disturbance step settled (±2 % of it, to its final value) on every model;
+    # default: 10 % above the full design's on each model
+    rejection_time: Positive | None = None
+    # relative: the integral gain R(1)/(S/(1 - q^-1))(1) within this of the full design's (an integrator in S)
+    integral_gain: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)] = 0.1
 
 
 class ReducedDesign(Strict):

@@ -21,7 +21,7 @@ import numpy as np
 import scipy.linalg
 
 from studio.control.rst import RST
-from studio.control.settling import SETTLING_BAND, last_exit
+from studio.control.settling import Settling
 from studio.plant.discrete import DiscretePlant
 from studio.plant.realisation import modal_realisation
 from studio.plant.transfer import TransferFunction
@@ -42,13 +42,16 @@ class Simulation:
 
 @dataclass(frozen=True)
 class Metrics:
-    settling_time: float | None  # s, 2 % band, before the disturbance
-    overshoot: float  # %, before the disturbance
+    settling_time: float | None  # s: the reference step within 2 % of it about its final value, for ever after
+    overshoot: float  # %, about the final value, before the disturbance
     steady_state_error: float  # r - y at the end of the undisturbed stretch
     final_error: float  # r - y at the end of the run
-    disturbance_rejection_time: float | None  # s after the disturbance, back in the 2 % band
+    disturbance_rejection_time: float | None  # s after the disturbance: within 2 % of its size, for ever after
     peak_u: float
     intersample_ripple: float  # max |y(t) - linear interpolation of the sampled y|: what the samples hide
+    settling_note: str | None = None  # why settling_time is None
+    rejection_note: str | None = None
+    final_value: float | None = None
 
 
 class _ZohPropagator:
@@ -230,29 +233,35 @@ def _filter(b, a, x):
     return y
 
 
-def metrics(sim: Simulation, disturbance_time: float | None, sampling_time: float) -> Metrics:
-    """Settling, overshoot, errors, disturbance rejection and the control peak."""
+def metrics(
+    sim: Simulation,
+    disturbance_time: float | None,
+    sampling_time: float,
+    tracking: Settling,
+    rejection: Settling | None,
+) -> Metrics:
+    """Settling and rejection against the true steady state (``tracking`` and ``rejection``: the
+    loop's own step responses, :func:`studio.control.settling.settle`), overshoot about the final
+    value, the window's errors, the control peak and the inter-sample ripple."""
     r = sim.reference[0]
-    band = SETTLING_BAND * abs(r)
     t_end_clean = disturbance_time if disturbance_time is not None else sim.t[-1] + 1
     clean = sim.t < t_end_clean
     err = sim.y - sim.reference
-    settling = last_exit(sim.t[clean], err[clean], band)
-    overshoot = float(max(0.0, (np.max(sim.y[clean]) - r) / abs(r) * 100)) if r else 0.0
-    sse = float(-err[clean][-1])
-    rejection = None
-    if disturbance_time is not None and disturbance_time < sim.t[-1]:
-        after = sim.t >= disturbance_time
-        exit_time = last_exit(sim.t[after], err[after], band)
-        rejection = None if exit_time is None else exit_time - disturbance_time
+    final = tracking.final if np.isfinite(tracking.final) else r
+    scale = abs(final) if final else abs(r)
+    peak = max(float(np.max(sim.y[clean])), float(np.max(tracking.samples)) if tracking.samples.size else -np.inf)
+    overshoot = float(max(0.0, (peak - final) / scale * 100)) if scale else 0.0
     y_sampled = np.interp(sim.t_samples, sim.t, sim.y)
     between = np.interp(sim.t, sim.t_samples, y_sampled)
     return Metrics(
-        settling_time=settling,
+        settling_time=tracking.time,
         overshoot=overshoot,
-        steady_state_error=sse,
+        steady_state_error=float(-err[clean][-1]),
         final_error=float(-err[-1]),
-        disturbance_rejection_time=rejection,
+        disturbance_rejection_time=rejection.time if rejection is not None else None,
         peak_u=float(np.max(np.abs(sim.u))),
         intersample_ripple=float(np.max(np.abs(sim.y - between)[sim.t <= sim.t_samples[-1]])),
+        settling_note=tracking.reason,
+        rejection_note=rejection.reason if rejection is not None else None,
+        final_value=float(final),
     )

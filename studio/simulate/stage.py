@@ -1,11 +1,15 @@
 """The simulation stage: every design's closed loop on the HOM and the ROM, without and with
-the output disturbance, as :class:`studio.model.control.SimulationRun` records."""
+the output disturbance, as :class:`studio.model.control.SimulationRun` records; the settling
+and rejection times from each loop's sampled state space, to its true steady state."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from studio.control import polynomials as poly
+from studio.control.loop_system import plant_from_polynomials, plant_from_state_space, rst_loop
 from studio.control.rst import RST
+from studio.control.settling import settle
 from studio.control.stage import Models
 from studio.model.control import Metrics as MetricsRecord
 from studio.model.control import SimulationRun
@@ -24,6 +28,12 @@ def _runs(ctl: RST, models: Models, sim: SimulationSpec, ts: float, delay: int, 
     out = {}
     plants = {"hom": models.hom, **({"rom": models.rom} if models.rom is not None else {})}
     for model, plant in plants.items():
+        loop = rst_loop(ctl.R, ctl.S, ctl.T, ctl.Am, ctl.Bm, _sampled_plant(models, model, delay))
+        window = int(round(sim.duration / ts))
+        tracking = settle(loop.tracking(), sim.reference, ts, at_least=window)
+        rejection = None
+        if sim.disturbance is not None:
+            rejection = settle(loop.rejection(), sim.disturbance.size * sim.reference, ts, at_least=window)
         runs = {}
         scenarios: dict[str, tuple[float, float] | None] = {"nominal": None}
         if sim.disturbance is not None:
@@ -42,9 +52,19 @@ def _runs(ctl: RST, models: Models, sim: SimulationSpec, ts: float, delay: int, 
                 outputs=models.outputs if model == "hom" else None,
                 plant_delay=models.plant_delay,
             )
-            runs[scenario] = run_record(s, metrics(s, disturbance[0] if disturbance else None, ts))
+            m = metrics(s, disturbance[0] if disturbance else None, ts, tracking, rejection if disturbance else None)
+            runs[scenario] = run_record(s, m)
         out[model] = runs
     return out
+
+
+def _sampled_plant(models: Models, model: str, delay: int) -> tuple:
+    """The model's sampled state space (its own delays, and ``delay`` more samples)."""
+    g = models.hom_d if model == "hom" else models.rom_d
+    assert g is not None
+    if g.ss is not None:
+        return plant_from_state_space(g.ss, delay)
+    return plant_from_polynomials(*poly.plant_polynomials(g), delay)
 
 
 def run_record(s: Simulation, m: Metrics) -> SimulationRun:
@@ -58,6 +78,9 @@ def run_record(s: Simulation, m: Metrics) -> SimulationRun:
             disturbance_rejection_time=m.disturbance_rejection_time,
             peak_u=m.peak_u,
             intersample_ripple=m.intersample_ripple,
+            settling_note=m.settling_note,
+            rejection_note=m.rejection_note,
+            final_value=m.final_value,
         ),
         signals={
             "t": s.t,

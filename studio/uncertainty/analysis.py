@@ -18,9 +18,10 @@ import numpy as np
 import scipy.signal
 
 from studio.control import polynomials as poly
+from studio.control.loop_system import plant_from_polynomials, rst_loop
 from studio.control.margins import analyse_loop
 from studio.control.rst import RST
-from studio.control.settling import SETTLING_BAND, last_exit
+from studio.control.settling import settle
 from studio.model.codec import finite_or_none
 from studio.plant.build import build_plant
 from studio.plant.discretise import zoh
@@ -127,8 +128,9 @@ def analyse_sample(
 
 
 def step_metrics(ctl: RST, A, B, context: SweepContext, noise: np.ndarray | None = None) -> dict[str, float | None]:
-    """Overshoot (%), settling time (s, 2 % band, before the disturbance), peak |u| and the
-    disturbance rejection time (s), at the sampling instants, of y + d (the noise n enters the
+    """Overshoot (% of the final value), settling time and disturbance rejection time (s, against
+    the true steady state: :func:`studio.control.settling.settle`, noise-free) and peak |u|, at the
+    sampling instants, of y + d (the noise n enters the
     measurement only: y + d gains -(q^-d B R/P) n, u gains -(A R/P) n)."""
     ts = context.sampling_time
     n = int(round(context.duration / ts))
@@ -152,19 +154,19 @@ def step_metrics(ctl: RST, A, B, context: SweepContext, noise: np.ndarray | None
         if np.any(noise):
             y = y - scipy.signal.lfilter(BR, P, noise)
     ref = context.reference
-    band = SETTLING_BAND * abs(ref)
     clean = t < (context.disturbance[0] if context.disturbance is not None else np.inf)
-    err = y - ref
+    loop = rst_loop(ctl.R, ctl.S, ctl.T, ctl.Am, ctl.Bm, plant_from_polynomials(A, B, context.delay))
+    tracking = settle(loop.tracking(), ref, ts, at_least=n)
+    final = tracking.final if np.isfinite(tracking.final) and tracking.final else ref
     out = {
-        "overshoot": float(max(0.0, (np.max(y[clean]) - ref) / abs(ref) * 100)) if ref else 0.0,
-        "settling_time": _settled_after(t[clean], err[clean], band),
+        "overshoot": float(max(0.0, (np.max(y[clean]) - final) / abs(final) * 100)) if ref else 0.0,
+        "settling_time": tracking.time,
         "peak_u": float(np.max(np.abs(u))),
         "disturbance_rejection_time": None,
     }
     if context.disturbance is not None and context.disturbance[0] < t[-1]:
-        after = ~clean
-        exit_time = _settled_after(t[after], err[after], band)
-        out["disturbance_rejection_time"] = None if exit_time is None else exit_time - context.disturbance[0]
+        size = context.disturbance[1] * ref
+        out["disturbance_rejection_time"] = settle(loop.rejection(), size, ts, at_least=n).time
     return {k: finite_or_none(v) for k, v in out.items()}
 
 
@@ -187,10 +189,3 @@ def loop_curves(ctl: RST, A, B, d: int, ts: float, w: np.ndarray) -> np.ndarray:
                 db(fr(BR) / P),
             ]
         )
-
-
-def _settled_after(t, err, band):
-    """:func:`studio.control.settling.last_exit`, or None for no samples or a diverged response."""
-    if not t.size or not np.all(np.isfinite(err)):
-        return None
-    return last_exit(t, err, band)

@@ -45,7 +45,9 @@ def plant_margins(problem: Problem, family: PlantFamily, R, S):
 
     def analyse(point: np.ndarray) -> dict:
         plant = scenario_plant(problem, 0, dict(zip(family.box.names, map(float, point))))
-        a = analyse_loop(R, S, plant.A, plant.B, d, ts, 0.5, delay_target(ts, None), SWEEP_GRID_POINTS)
+        a = analyse_loop(
+            R, S, plant.A, plant.B, d, ts, 0.5, delay_target(ts, None), SWEEP_GRID_POINTS, second_methods=False
+        )
         return {"stable": bool(a.stable), "modulus_margin": a.modulus_margin, "delay_margin": a.delay_margin,
                 "delay_margin_frequency": _least_delay_crossover(a)}  # fmt: skip
 

@@ -292,6 +292,9 @@ def test_output_disturbance_is_size_times_reference(antiroll_models):
 
 
 def test_metrics_on_a_first_order_response():
+    """y = 1 - exp(-t) sampled at 0.1 s: the tracking step's true settling is the first sample with
+    exp(-t_k) <= 0.02 (closed form: ceil(10 ln 50) samples), the overshoot 0 about the final value 1."""
+    from studio.control.settling import StepSystem, settle
     from studio.simulate import Simulation, metrics
 
     t = np.linspace(0, 10, 100_001)
@@ -307,9 +310,11 @@ def test_metrics_on_a_first_order_response():
         u_samples=np.ones(101),
         extra={},
     )
-    m = metrics(sim, None, 0.1)
-    assert m.settling_time == pytest.approx(np.log(50), abs=2e-4)  # closed form: exp(-t) = 0.02
-    assert m.overshoot == 0.0
+    a = np.exp(-0.1)
+    tracking = settle(StepSystem(np.array([[a]]), np.array([1 - a]), np.array([1.0]), 0.0), 1.0, 0.1)
+    m = metrics(sim, None, 0.1, tracking, None)
+    assert m.settling_time == pytest.approx(np.ceil(10 * np.log(50)) * 0.1, abs=1e-12)
+    assert m.overshoot == 0.0 and m.final_value == pytest.approx(1.0, abs=1e-12)
     assert m.steady_state_error == pytest.approx(np.exp(-10), rel=1e-3)
 
 

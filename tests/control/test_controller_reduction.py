@@ -16,7 +16,9 @@ from tests.control.independent import at, check, sampled
 
 TS = 0.1
 SMALL_GA = {"population": 40, "generations": 60, "elite": 3, "seed": 1}
-KEEP = {"modulus_margin": 0.5, "delay_margin": 0.1}
+# the margins corpus bounds the rejection time and the integral gain loosely (30 s, within 100 %):
+# the time-domain keep is tested on its own (tests/control/test_reduction_time_domain.py)
+KEEP = {"modulus_margin": 0.5, "delay_margin": 0.1, "rejection_time": 30.0, "integral_gain": 1.0}
 
 
 def _tf(num, den, **extra):

@@ -232,6 +232,27 @@ def test_disturbance_rejection_is_the_hom_settling_time_of_the_chosen_loop(solve
     assert d.synthesis.objective_value == pytest.approx((outside[-1] + 1) * TS)
 
 
+@pytest.mark.parametrize("name", list(CORPUS))
+def test_no_chosen_design_keeps_a_pole_slower_than_ten_times_its_settling(name, solved):
+    """A design chosen for its disturbance rejection has no closed-loop pole (np.roots of P on the
+    python-control ZOH of the HOM) whose time constant exceeds ten times the settling reported:
+    a slow pole that the 2 % band hides is what the true-steady-state rule refuses."""
+    problem, res = solved(name)
+    d = res.designs["tuned"]
+    if d.synthesis.objective != "disturbance_rejection":
+        pytest.skip("another objective")
+    tf = problem.plant.transfer_function
+    A, B = _sampled(tf.num, tf.den, problem.plant.delay, problem.control.delay)
+    n = max(np.convolve(A, d.S).size, np.convolve(B, d.R).size)
+    P = np.pad(np.convolve(A, d.S), (0, n - np.convolve(A, d.S).size)) + np.pad(
+        np.convolve(B, d.R), (0, n - np.convolve(B, d.R).size)
+    )
+    radius = np.max(np.abs(np.roots(np.trim_zeros(P, "b"))))
+    tau = -TS / np.log(radius)
+    assert tau <= 10 * d.synthesis.objective_value, (tau, d.synthesis.objective_value)
+    assert d.margins["hom"].time_constant == pytest.approx(tau, rel=1e-6)
+
+
 # ------------------------------------------------------------------------------ infeasible goals
 
 

@@ -27,6 +27,7 @@ def rst_section(results) -> Section:
                     model.upper(),
                     fmt(m.stable),
                     f"{m.max_pole_modulus:.4f}",
+                    fmt(m.time_constant, 3),
                     fmt(m.modulus_margin, 4),
                     fmt(m.delay_margin, 4),
                     fmt(m.delay_margin_samples, 3),
@@ -38,7 +39,19 @@ def rst_section(results) -> Section:
             status.append("pass" if m.meets_targets else "fail")
     s.tables.append(
         Table(
-            ["design", "model", "stable", "max |pole|", "ΔM", "Δτ (s)", "Δτ (samples)", "GM", "PM (deg)", "targets"],
+            [
+                "design",
+                "model",
+                "stable",
+                "max |pole|",
+                "τ_max (s)",
+                "ΔM",
+                "Δτ (s)",
+                "Δτ (samples)",
+                "GM",
+                "PM (deg)",
+                "targets",
+            ],
             rows,
             status,
             caption=f"Margins, design × model (targets ΔM ≥ {tg.modulus_margin}, Δτ ≥ {tg.delay_margin:g} s)",

@@ -37,6 +37,9 @@ def simulations_section(results) -> Section:
                         fmt(m.intersample_ripple, 3),
                     ]
                 )
+                for label, note in (("settling", m.settling_note), ("rejection", m.rejection_note)):
+                    if note and scenario == ("disturbed" if label == "rejection" else "nominal"):
+                        s.text.append(f"'{name}' on the {model.upper()}, {label}: {note}.")
         if d.simulation:
             sub = Section(f"sim-{name}", f"Design '{name}'")
             sub.figures.append(
@@ -70,7 +73,11 @@ def simulations_section(results) -> Section:
                 "inter-sample ripple",
             ],
             rows,
-            caption="Closed-loop metrics",
+            caption=(
+                "Closed-loop metrics. Settling: the reference step's last exit from ±2 % of the step about its "
+                "final value; rejection: the disturbance's, ±2 % of its size; both at the sampling instants and "
+                "for ever after (simulated beyond the window until a bound on the remaining response says so)"
+            ),
         ),
     )
     return s

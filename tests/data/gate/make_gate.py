@@ -71,6 +71,16 @@ the margins' ``peak_resolutions`` and the ``syp_peak_two_methods``/``sup_peak_tw
 checks), and ``hinf_frequency`` on two flat peaks (repeated_poles12's GA ROM, shamash8's Padé
 ROM: 4e-6 and 3e-6 relative, the values equal to 1e-12). Every H-infinity value, margin and
 other number agreed within the gate's tolerances.
+
+Regenerated (all nine) when every time-domain figure began to be measured against the true
+steady state: the simulations' ``settling_time`` and ``disturbance_rejection_time`` at the
+sampling instants, about the loop's final value, within 2 % of the step that causes each
+response (the disturbance's size for rejection, no longer the reference's), for ever after (a
+bound on the remaining response). The changes, listed by the gate test: those two metrics on
+every design (the sampling instants: 2.06 -> 2.1 s; the rejection band ten times narrower:
+0.42 -> 0.8 s, 0.7 -> 1.5 s), the paper-comparison rows that quote them, and new keys
+(time constants, the slowest mode's amplitude, the integral_action checks, the metrics' notes
+and final values). Every other number agreed within the gate's tolerances.
 """
 
 import gzip
