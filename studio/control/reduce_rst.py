@@ -75,15 +75,21 @@ class LoopModel:
         assert self.sampled is not None
         return closed_loop_radii(R, S, self.sampled, delay)
 
+    def _plant(self, delay: int) -> tuple:
+        if self.polynomials is not None:
+            return plant_from_polynomials(*self.polynomials, delay)
+        assert self.sampled is not None
+        return plant_from_state_space(self.sampled, delay)
+
     def rejection_time(self, R, S, delay: int, sampling_time: float) -> float | None:
         """The unit output-disturbance step's settling to its final value (s), as every
         time-domain figure is measured (:func:`studio.control.settling.settle`); None unsettled."""
-        if self.polynomials is not None:
-            plant = plant_from_polynomials(*self.polynomials, delay)
-        else:
-            assert self.sampled is not None
-            plant = plant_from_state_space(self.sampled, delay)
-        return settle(rst_loop(R, S, [0.0], [1.0], [1.0], plant).rejection(), 1.0, sampling_time).time
+        return settle(rst_loop(R, S, [0.0], [1.0], [1.0], self._plant(delay)).rejection(), 1.0, sampling_time).time
+
+    def tracking_time(self, R, S, T, reference_model, delay: int, sampling_time: float) -> float | None:
+        """The unit reference step's settling to its final value (s), through Bm/Am and T."""
+        Am, Bm = reference_model
+        return settle(rst_loop(R, S, T, Am, Bm, self._plant(delay)).tracking(), 1.0, sampling_time).time
 
     def analyse(self, R, S, delay: int, sampling_time: float, modulus: float, delay_margin: float) -> LoopAnalysis:
         """studio's exact loop analysis (as results.json's margins)."""
@@ -172,6 +178,15 @@ class Task:
     refine: bool = True
     budget: float | None = None  # order auto: the criterion (relative) an order must also be within
     rejection_limits: tuple[float | None, ...] = ()  # s, per model of ``models`` (None: not bounded)
+    tracking_limits: tuple[float | None, ...] = ()  # s, the same for the reference step
+    reference_model: tuple[np.ndarray, np.ndarray] = (np.ones(1), np.ones(1))  # (Am, Bm), the full design's
+
+    def tracking_T(self, R, S) -> np.ndarray:
+        """T = P/B(1) on the criterion model, P = A S + q^-d B R (as the reduced design's own T)."""
+        assert self.target.polynomials is not None
+        A, B = self.target.polynomials
+        return poly.add(poly.mul(A, S), poly.shift(poly.mul(B, R), self.delay)) / poly.at_one(B)
+
     integral_gain: float | None = None  # the full design's R(1) / (S/(1 - q^-1))(1), where S holds an integrator
     integral_tolerance: float = 0.1  # relative, of integral_gain
 
@@ -240,6 +255,7 @@ class Verdict:
     analyses: dict[str, LoopAnalysis]
     rejection_times: dict[str, float | None] = field(default_factory=dict)
     integral_gain: float | None = None
+    tracking_times: dict[str, float | None] = field(default_factory=dict)
 
     def entry(self) -> dict:
         return {
@@ -248,6 +264,7 @@ class Verdict:
                 "modulus_margin": a.modulus_margin,
                 "delay_margin": a.delay_margin,
                 "rejection_time": self.rejection_times.get(name),
+                "tracking_time": self.tracking_times.get(name),
             }
             for name, a in self.analyses.items()
         }
@@ -269,11 +286,22 @@ def verify(task: Task, R, S) -> Verdict:
         times[model.name] = time
         if limit is not None:
             ok = ok and time is not None and time <= limit * (1 + 1e-9)
+    tracking: dict[str, float | None] = {}
+    if task.tracking_limits:
+        T = task.tracking_T(R, S)
+        for model, limit in zip(task.models, task.tracking_limits):
+            stable = analyses[model.name].stable
+            time = (
+                model.tracking_time(R, S, T, task.reference_model, task.delay, task.sampling_time) if stable else None
+            )
+            tracking[model.name] = time
+            if limit is not None:
+                ok = ok and time is not None and time <= limit * (1 + 1e-9)
     gain = None
     if task.integral_gain is not None:
         gain = float(task.integral_gains(R, S)[0])
         ok = ok and bool(task.integral_violation(R, S)[0] == 0)
-    return Verdict(bool(ok), analyses, times, gain)
+    return Verdict(bool(ok), analyses, times, gain, tracking)
 
 
 class Fitness:

@@ -227,6 +227,13 @@ def _why(task: Task, verdict) -> str:
         if limit is not None
         and (verdict.rejection_times.get(m.name) is None or verdict.rejection_times[m.name] > limit * (1 + 1e-9))
     ]
+    slow += [
+        f"tracking {'not settled' if verdict.tracking_times.get(m.name) is None else f'{verdict.tracking_times[m.name]:.4g} s'}"
+        f" > {limit:.4g} s on {m.name}"
+        for m, limit in zip(task.models, task.tracking_limits)
+        if limit is not None
+        and (verdict.tracking_times.get(m.name) is None or verdict.tracking_times[m.name] > limit * (1 + 1e-9))
+    ]
     gain, full = verdict.integral_gain, task.integral_gain
     if gain is not None and full is not None and not abs(gain / full - 1) <= task.integral_tolerance:
         slow.append(f"integral gain {gain:.4g}, not within {task.integral_tolerance:.0%} of {full:.4g}")

@@ -64,7 +64,7 @@ def reduced_design(
         refine=design.refine,
         budget=design.criterion_budget,
     )
-    task = replace(task, **_time_domain_keep(task, design))
+    task = replace(task, **_time_domain_keep(task, design, full))
     full_degree = max(full.R.size, full.S.size) - 1
     if isinstance(design.order, int) and design.order >= full_degree:
         raise ProblemError(
@@ -82,21 +82,36 @@ def reduced_design(
     return controller, _summary(design, outcome, model, task)
 
 
-REJECTION_ALLOWANCE = 1.1  # keep.rejection_time's default: the full design's on each model, plus 10 %
+REJECTION_ALLOWANCE = (
+    1.1  # keep.rejection_time's and keep.tracking's default: the full design's on each model, plus 10 %
+)
 
 
-def _time_domain_keep(task: Task, design: ReducedDesign) -> dict:
-    """The rejection-time bound on each model (``keep.rejection_time``, or 10 % above the full
-    design's there; none where the full design itself does not settle) and, for an integrator in
-    S, the full design's integral gain."""
-    given = design.keep.rejection_time
-    limits = []
+def _time_domain_keep(task: Task, design: ReducedDesign, full: RST) -> dict:
+    """The rejection- and tracking-time bounds on each model (``keep.rejection_time`` and
+    ``keep.tracking``, or 10 % above the full design's there; none where the full design itself
+    does not settle) and, for an integrator in S, the full design's integral gain."""
+    reference = (np.asarray(full.Am, float), np.asarray(full.Bm, float))
+    rejection, tracking = [], []
     for m in task.models:
-        full = m.rejection_time(task.R, task.S, task.delay, task.sampling_time)
-        limits.append(given if given is not None else (None if full is None else REJECTION_ALLOWANCE * full))
+        rejection.append(
+            _bound(design.keep.rejection_time, m.rejection_time(task.R, task.S, task.delay, task.sampling_time))
+        )
+        ts = m.tracking_time(task.R, task.S, np.asarray(full.T, float), reference, task.delay, task.sampling_time)
+        tracking.append(_bound(design.keep.tracking, ts))
     integrator = abs(poly.at_one(task.S)) <= 1e-9 * float(np.sum(np.abs(task.S))) and abs(poly.at_one(task.H_S)) <= 1e-9
     gain = float(task.integral_gains(task.R, task.S)[0]) if integrator else None
-    return {"rejection_limits": tuple(limits), "integral_gain": gain, "integral_tolerance": design.keep.integral_gain}
+    return {
+        "rejection_limits": tuple(rejection),
+        "tracking_limits": tuple(tracking),
+        "reference_model": reference,
+        "integral_gain": gain,
+        "integral_tolerance": design.keep.integral_gain,
+    }
+
+
+def _bound(given: float | None, full: float | None) -> float | None:
+    return given if given is not None else (None if full is None else REJECTION_ALLOWANCE * full)
 
 
 def _summary(design: ReducedDesign, outcome: ReductionOutcome, model: str, task: Task) -> dict:
@@ -115,6 +130,7 @@ def _summary(design: ReducedDesign, outcome: ReductionOutcome, model: str, task:
             "modulus_margin": task.modulus,
             "delay_margin": task.delay_margin,
             "rejection_time": dict(zip([m.name for m in task.models], task.rejection_limits)),
+            "tracking": dict(zip([m.name for m in task.models], task.tracking_limits)),
             "integral_gain": task.integral_gain,
             "integral_tolerance": task.integral_tolerance,
         },

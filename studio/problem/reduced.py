@@ -22,6 +22,8 @@ class KeepSpec(Strict):
     # s: the unit output-disturbance step settled (±2 % of it, to its final value) on every model;
     # default: 10 % above the full design's on each model
     rejection_time: Positive | None = None
+    # s: the reference step settled (±2 % of it, to its final value) on every model; default: 10 % above the full design's
+    tracking: Positive | None = None
     # relative: the integral gain R(1)/(S/(1 - q^-1))(1) within this of the full design's (an integrator in S)
     integral_gain: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)] = 0.1
 

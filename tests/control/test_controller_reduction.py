@@ -16,9 +16,9 @@ from tests.control.independent import at, check, sampled
 
 TS = 0.1
 SMALL_GA = {"population": 40, "generations": 60, "elite": 3, "seed": 1}
-# the margins corpus bounds the rejection time and the integral gain loosely (30 s, within 100 %):
+# the margins corpus bounds the rejection and tracking times and the integral gain loosely (30 s, 100 %):
 # the time-domain keep is tested on its own (tests/control/test_reduction_time_domain.py)
-KEEP = {"modulus_margin": 0.5, "delay_margin": 0.1, "rejection_time": 30.0, "integral_gain": 1.0}
+KEEP = {"modulus_margin": 0.5, "delay_margin": 0.1, "rejection_time": 30.0, "tracking": 30.0, "integral_gain": 1.0}
 
 
 def _tf(num, den, **extra):
@@ -406,6 +406,9 @@ def studio_tf(A, B):
         ({"model": "rom"}, "control.designs.r.model: needs a reduction section (got 'rom')"),
         ({"criterion": "matching"}, "criterion"),
         ({"robust_over": ["hom", "hom"]}, "robust_over names a model twice"),
+        ({"keep": {"rejection_time": -1.0}}, "keep.rejection_time: Input should be greater than 0 (got -1.0)"),
+        ({"keep": {"tracking": 0.0}}, "keep.tracking: Input should be greater than 0 (got 0.0)"),
+        ({"keep": {"integral_gain": 2.0}}, "keep.integral_gain: Input should be less than or equal to 1 (got 2.0)"),
     ],
 )
 def test_a_bad_reduced_design_is_refused_in_one_line(change, message):

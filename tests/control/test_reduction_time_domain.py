@@ -65,6 +65,37 @@ def rejection_time(A, B, R, S) -> float:
     return (outside[-1] + 1) * TS if outside.size else 0.0
 
 
+def tracking_time(A, B, R, S, T, Am, Bm) -> float:
+    """The last exit of the unit reference step's response (through Bm/Am, then q^-d B T/P) from
+    ±0.02 about its final value B(1)T(1)/P(1) Bm(1)/Am(1), run to 20 time constants."""
+    n = max(np.convolve(A, S).size, np.convolve(B, R).size)
+    pad = lambda x: np.pad(x, (0, n - x.size))  # noqa: E731
+    P = pad(np.convolve(A, S)) + pad(np.convolve(B, R))
+    tau = -TS / np.log(
+        max(np.max(np.abs(np.roots(np.trim_zeros(P, "b")))), np.max(np.abs(np.roots(Am))) if Am.size > 1 else 0)
+    )
+    steps = int(20 * tau / TS) + 200
+    y = scipy.signal.lfilter(np.convolve(B, T), P, scipy.signal.lfilter(Bm, Am, np.ones(steps)))
+    final = np.sum(B) * np.sum(T) / np.sum(P) * np.sum(Bm) / np.sum(Am)
+    outside = np.nonzero(np.abs(y - final) > 0.02)[0]
+    return (outside[-1] + 1) * TS if outside.size else 0.0
+
+
+@pytest.mark.parametrize("design", ["in3", "out3", "auto"])
+def test_the_tracking_time_is_re_measured_and_kept_within_ten_percent(design, solved):
+    res, models = solved
+    full, d = res.designs["full"], res.designs[design]
+    r = d.reduction
+    Am, Bm = np.asarray(full.Am), np.asarray(full.Bm)
+    for model, (A, B) in models.items():
+        reference = tracking_time(A, B, np.asarray(d.R), np.asarray(d.S), np.asarray(d.T), Am, Bm)
+        assert r.margins[model]["tracking_time"] == pytest.approx(reference, abs=1e-9), (design, model)
+        limit = 1.1 * tracking_time(A, B, np.asarray(full.R), np.asarray(full.S), np.asarray(full.T), Am, Bm)
+        assert r.keep["tracking"][model] == pytest.approx(limit, abs=1e-9)
+        if r.meets_keep:
+            assert reference <= limit + 1e-9
+
+
 @pytest.mark.parametrize("design", ["in3", "out2", "out3", "auto"])
 def test_the_rejection_time_is_re_measured_to_the_true_steady_state_and_keep_says_whether_it_holds(design, solved):
     res, models = solved
@@ -78,6 +109,7 @@ def test_the_rejection_time_is_re_measured_to_the_true_steady_state_and_keep_say
         assert r.keep["rejection_time"][model] == pytest.approx(limit, abs=1e-9)
         within = within and reference <= limit + 1e-9
     gain_kept = abs(r.integral_gain / r.keep["integral_gain"] - 1) <= 0.1
+    within = within and all(r.margins[m]["tracking_time"] <= r.keep["tracking"][m] + 1e-9 for m in models)
     assert r.meets_keep == (within and gain_kept and all(m["stable"] for m in r.margins.values())
                             and all(m["modulus_margin"] >= 0.5 and m["delay_margin"] >= 0.1 for m in r.margins.values()))  # fmt: skip
     if not r.meets_keep:

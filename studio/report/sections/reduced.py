@@ -22,12 +22,15 @@ def reduction_part(sub: Section, d, full) -> None:
         f"{r.criterion.replace('_', ' ')} ({r.norm.upper()} of the difference of the closed loops' "
         f"{'Sup' if r.criterion == 'input_matching' else 'Syp'} on the {r.model.upper()}, relative to the full "
         f"loop's): {fmt(r.criterion_value, 4)}; the controller came from {r.source.replace('_', ' ')}. Keep "
-        f"ΔM ≥ {fmt(keep['modulus_margin'], 4)} and Δτ ≥ {fmt(keep['delay_margin'], 4)} s on {', '.join(models)}: "
-        + ("met." if r.meets_keep else "NOT MET.")
+        f"ΔM ≥ {fmt(keep['modulus_margin'], 4)} and Δτ ≥ {fmt(keep['delay_margin'], 4)} s on {', '.join(models)}"
+        + _time_keep(keep, r.integral_gain)
+        + (": met." if r.meets_keep else ": NOT MET.")
     )
     for note in r.notes:
         sub.text.append(note)
-    header = ["controller", "criterion (relative)", "keep"] + [f"ΔM / Δτ (s), {m.upper()}" for m in models]
+    header = ["controller", "criterion (relative)", "keep"] + [
+        f"ΔM / Δτ (s) / rejection (s), {m.upper()}" for m in models
+    ]
     rows, status = [], []
 
     def row(label, value, meets, margins):
@@ -54,10 +57,14 @@ def reduction_part(sub: Section, d, full) -> None:
         ostatus.append("pass" if o["meets_keep"] else "fail")
     sub.tables.append(
         Table(
-            ["order", "criterion", "HOM stable", "keep"] + [f"ΔM / Δτ (s), {m.upper()}" for m in models],
+            ["order", "criterion", "HOM stable", "keep"]
+            + [f"ΔM / Δτ (s) / rejection (s), {m.upper()}" for m in models],
             orows,
             ostatus,
-            caption="Every order tried, from the full degree down",
+            caption=(
+                "Every order tried, from the full degree down; rejection: the unit output-disturbance step's "
+                "settling to its final value (±2 %)"
+            ),
         )  # fmt: skip
     )
     shown = [m for m in (r.model, "hom") if m in d.curves]
@@ -93,9 +100,26 @@ def _meets(m: dict, keep: dict) -> bool:
     )
 
 
+def _time_keep(keep: dict, gain: float | None) -> str:
+    """The time-domain part of ``keep``, as the text says it."""
+    limits = {m: t for m, t in (keep.get("rejection_time") or {}).items() if t is not None}
+    said = ""
+    if limits:
+        said += ", the disturbance rejection within " + ", ".join(
+            f"{fmt(t, 3)} s on {m.upper()}" for m, t in limits.items()
+        )
+    if keep.get("integral_gain") is not None:
+        said += (f", the integral gain within {keep['integral_tolerance']:.0%} of {fmt(keep['integral_gain'], 4)}"
+                 f" (reduced: {fmt(gain, 4)})")  # fmt: skip
+    return said
+
+
 def _cell(m: dict | None) -> str:
     if m is None:
         return "–"
     if not m["stable"]:
         return "unstable"
-    return f"{fmt(m['modulus_margin'], 4)} / {fmt(m['delay_margin'], 4)}"
+    said = f"{fmt(m['modulus_margin'], 4)} / {fmt(m['delay_margin'], 4)}"
+    if "rejection_time" in m:
+        said += " / " + ("not settled" if m["rejection_time"] is None else fmt(m["rejection_time"], 3))
+    return said
