@@ -75,30 +75,6 @@ def disturbance_system(R, S, plant: SampledStateSpace, delay: int = 0):
     return M, N, (C, 1 + Dp * u_d), (C_u, u_d)
 
 
-def disturbance_step_response(R, S, plant: SampledStateSpace, delay: int, steps: int) -> np.ndarray:
-    """y + d at the sampling instants after a unit output-disturbance step d, under u = -(R/S)(y + d).
-
-    Examples
-    --------
-    >>> from studio.plant.transfer import TransferFunction
-    >>> from studio.plant.discretise import zoh
-    >>> ss = zoh(TransferFunction.from_coefficients([1.0], [1.0, 1.0]), 0.1).ss
-    >>> disturbance_step_response([0.0], [1.0], ss, 0, 3).tolist()  # open loop: the step itself
-    [1.0, 1.0, 1.0]
-    """
-    M, N, (C, D), _ = disturbance_system(R, S, plant, delay)
-    z = np.zeros(M.shape[0])
-    y = np.full(steps, np.nan)  # NaN from where an unstable loop has diverged
-    with np.errstate(over="ignore", invalid="ignore"):
-        for k in range(steps):
-            y[k] = C @ z + D
-            if not np.isfinite(y[k]) or abs(y[k]) > 1e150:
-                y[k] = np.nan
-                break
-            z = M @ z + N
-    return y
-
-
 def closed_loop_radii(R: np.ndarray, S: np.ndarray, plant: SampledStateSpace, delay: int = 0) -> np.ndarray:
     """The largest |closed-loop pole| for each row of R and S (equal lengths, S[:, 0] != 0): the
     eigenvalues of every row's :func:`closed_loop_matrix` at once (one stacked LAPACK call).

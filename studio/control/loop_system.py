@@ -101,6 +101,15 @@ def plant_from_polynomials(A, B, delay: int) -> tuple[np.ndarray, np.ndarray, np
     return A_, B_, C_, D_
 
 
+def plant_matrices(plant, delay: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """A model's state space with ``delay`` more samples of input delay: ``plant`` is its (A, B)
+    polynomials (ascending q^-1) or its sampled state space."""
+    if isinstance(plant, SampledStateSpace):
+        return plant_from_state_space(plant, delay)
+    A, B = plant
+    return plant_from_polynomials(A, B, delay)
+
+
 def plant_from_state_space(plant: SampledStateSpace, delay: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """A sampled state space with ``delay`` more samples of input delay."""
     return with_input_delay(*plant.matrices, delay)

@@ -42,7 +42,7 @@ from studio.control.loop_peaks import (
     resolved_loop_peaks,
     state_space_second_method,
 )
-from studio.control.loop_system import plant_from_polynomials, plant_from_state_space, rst_loop
+from studio.control.loop_system import plant_matrices, rst_loop
 from studio.model import rules
 from studio.plant.sampled import SampledStateSpace
 
@@ -219,7 +219,7 @@ def analyse_loop(
     analysis = _analysis(sampled, sampling_time, modulus_target, delay_target, refine_peaks)
     if not (refine_peaks and second_methods):
         return analysis
-    analysis = with_slowest_mode(analysis, R, S, plant_from_polynomials(A, B, delay))
+    analysis = with_slowest_mode(analysis, R, S, plant_matrices((A, B), delay))
     return resolved_loop_peaks(analysis, sampled, polynomial_second_method(A, R, S, P, sampling_time), sampling_time)
 
 
@@ -307,7 +307,7 @@ def analyse_sampled_loop(
     if not second_methods:
         return analysis
     if plant.order + delay + max(R.size, S.size) <= SECOND_METHOD_ORDER:
-        analysis = with_slowest_mode(analysis, R, S, plant_from_state_space(plant, delay))
+        analysis = with_slowest_mode(analysis, R, S, plant_matrices(plant, delay))
     return resolved_loop_peaks(analysis, sampled, state_space_second_method(R, S, plant, delay), ts)
 
 

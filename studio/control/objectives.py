@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.loop_system import plant_from_polynomials, plant_from_state_space, rst_loop
+from studio.control.loop_system import plant_matrices, rst_loop
 from studio.control.settling import StepSystem, settle
 from studio.control.synthesis_data import SynthesisData
 
@@ -38,28 +38,8 @@ def measure_objective(data: SynthesisData, R, S, P) -> float:
 
 def rejection_system(data: SynthesisData, R, S) -> StepSystem:
     """The HOM's loop from a unit output-disturbance step to y + d (its polynomials or state space)."""
-    if data.hom_polynomials is not None:
-        plant = plant_from_polynomials(*data.hom_polynomials, data.delay)
-    else:
-        assert data.hom_system is not None
-        plant = plant_from_state_space(data.hom_system, data.delay)
-    return rst_loop(R, S, [0.0], [1.0], [1.0], plant).rejection()
-
-
-def disturbance_step(data: SynthesisData, R, S, steps: int) -> np.ndarray:
-    """y + d on the HOM after a unit output-disturbance step, at the sampling instants."""
-    import scipy.signal
-
-    if data.hom_polynomials is not None:
-        A, B = data.hom_polynomials
-        AS = poly.mul(A, S)
-        P = poly.add(AS, poly.shift(poly.mul(B, R), data.delay))
-        with np.errstate(all="ignore"):
-            return scipy.signal.lfilter(AS, P, np.ones(steps))
-    from studio.control.closed_loop import disturbance_step_response
-
-    assert data.hom_system is not None
-    return disturbance_step_response(R, S, data.hom_system, data.delay, steps)
+    hom = data.hom_polynomials if data.hom_polynomials is not None else data.hom_system
+    return rst_loop(R, S, [0.0], [1.0], [1.0], plant_matrices(hom, data.delay)).rejection()
 
 
 def _controller_response(data: SynthesisData, R, S) -> np.ndarray:

@@ -34,7 +34,7 @@ import numpy as np
 
 from studio.control import polynomials as poly
 from studio.control.closed_loop import closed_loop_radii, polynomial_radii
-from studio.control.loop_system import plant_from_polynomials, plant_from_state_space, rst_loop
+from studio.control.loop_system import plant_matrices, rst_loop
 from studio.control.margins import LoopAnalysis, analyse_loop, analyse_sampled_loop
 from studio.control.settling import settle
 from studio.model.rules import meets
@@ -76,10 +76,7 @@ class LoopModel:
         return closed_loop_radii(R, S, self.sampled, delay)
 
     def _plant(self, delay: int) -> tuple:
-        if self.polynomials is not None:
-            return plant_from_polynomials(*self.polynomials, delay)
-        assert self.sampled is not None
-        return plant_from_state_space(self.sampled, delay)
+        return plant_matrices(self.polynomials if self.polynomials is not None else self.sampled, delay)
 
     def rejection_time(self, R, S, delay: int, sampling_time: float) -> float | None:
         """The unit output-disturbance step's settling to its final value (s), as every

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.loop_system import plant_from_polynomials, plant_from_state_space, rst_loop
+from studio.control.loop_system import plant_matrices, rst_loop
 from studio.control.rst import RST
 from studio.control.settling import settle
 from studio.control.stage import Models
@@ -62,9 +62,7 @@ def _sampled_plant(models: Models, model: str, delay: int) -> tuple:
     """The model's sampled state space (its own delays, and ``delay`` more samples)."""
     g = models.hom_d if model == "hom" else models.rom_d
     assert g is not None
-    if g.ss is not None:
-        return plant_from_state_space(g.ss, delay)
-    return plant_from_polynomials(*poly.plant_polynomials(g), delay)
+    return plant_matrices(g.ss if g.ss is not None else poly.plant_polynomials(g), delay)
 
 
 def run_record(s: Simulation, m: Metrics) -> SimulationRun:

@@ -446,7 +446,7 @@ def test_a_state_space_hom_without_a_coefficient_list_is_measured_on_its_state_s
     """A flexible structure of 15 modes (1..60 rad/s, damping 0.03) sampled at 0.01 s keeps no
     coefficient list: the objective's disturbance response runs on the closed-loop state matrix,
     and python-control's own ZOH and feedback of the 30 states give the same response and settling."""
-    from studio.control.objectives import disturbance_step, measure_objective
+    from studio.control.objectives import measure_objective, rejection_system
     from studio.control.synthesis import SynthesisData
     from studio.plant.build import build_plant
     from studio.plant.discretise import zoh
@@ -485,7 +485,7 @@ def test_a_state_space_hom_without_a_coefficient_list_is_measured_on_its_state_s
         hom_system=hom.ss,
         horizon=2000,
     )
-    y = disturbance_step(data, R, S, 8000)
+    y = rejection_system(data, R, S).response(8000)[0]
     G = control.c2d(control.ss(A, B, C, 0.0), ts, "zoh")
     loop = control.feedback(control.ss([], [], [], 1.0, ts), G * control.ss(control.tf([R[0], 0.0], [1.0, -1.0], ts)))
     reference = control.forced_response(loop, U=np.ones(8000)).outputs
