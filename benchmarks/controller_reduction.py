@@ -90,4 +90,6 @@ def _vs(t, full) -> str:
 
 
 if __name__ == "__main__":
-    main()
+    from record import run_recorded
+
+    run_recorded(main, __file__)

@@ -39,9 +39,6 @@ from reduction import table  # noqa: E402 - the reduction benchmark's markdown t
 PROBLEM = ROOT / "problems" / "antiroll_bar.yaml"
 CAP = 60.0  # s per library and table in the comparison
 
-# figures measured on this machine before issue 10 (commit f4c608c), where no baseline can run
-BEFORE = {"report": "6.7 (HTML 2.0 + PDF 4.7)", "solve": "15.6-16.5", "help": "0.13", "check": "0.72", "hybrid": "0.60"}
-
 
 def new_process(code: str, env: dict | None = None) -> dict:
     """Run ``code`` in a fresh interpreter; it prints one JSON line."""
@@ -425,35 +422,31 @@ def main(argv=None):
         ],
         [
             "hybrid (GA 150 x 60 + IPOPT), to within 1e-6 of the best L1",
-            BEFORE["hybrid"],
             f"{median(hybrid_times):.2f} ({(hybrid_error - best) / best:.1e} above)",
             "<= 0.4",
             "yes" if median(hybrid_times) <= 0.4 and hybrid_error - best <= 1e-6 else "NO",
         ],
         [
             "report rendering (HTML + PDF), new process, imports excluded",
-            BEFORE["report"],
             f"{rep['seconds']:.2f} (of which Typst {rep.get('report_pdf', 0):.2f})",
             "<= 2.5",
             "yes" if rep["seconds"] <= 2.5 else "NO",
         ],
         [
             "whole `studio solve problems/antiroll_bar.yaml`, new process",
-            BEFORE["solve"],
             f"{median(solve):.2f}",
             "<= 6",
             "yes" if median(solve) <= 6 else "NO",
         ],
-        ["`studio --help`", BEFORE["help"], f"{median(helps):.2f}", "<= 0.5", "yes" if median(helps) <= 0.5 else "NO"],
+        ["`studio --help`", f"{median(helps):.2f}", "<= 0.5", "yes" if median(helps) <= 0.5 else "NO"],
         [
             "`studio check problems/antiroll_bar.yaml`",
-            BEFORE["check"],
             f"{median(checks):.2f}",
             "<= 0.8",
             "yes" if median(checks) <= 0.8 else "NO",
         ],
     ]
-    table("issue 10 floors (antiroll_bar)", ["figure", "before", "now", "floor", "met"], rows)
+    table("floors (antiroll_bar)", ["figure", "measured", "floor", "met"], rows)
     print(
         f"\nGA best internal fitness identical across runs: {same}; internal best {warm[0]['best']:.12g} "
         f"(numpy baseline {base[0]['best']:.12g}); hybrid L1 {hybrid_error:.12f}; best known {best:.12f}"
@@ -530,4 +523,6 @@ def comparison(hybrid_times, reduction, best, accurate, ga_best):
 
 
 if __name__ == "__main__":
-    main()
+    from record import run_recorded
+
+    run_recorded(main, __file__)

@@ -249,4 +249,6 @@ def random_stable(n: int, rng: np.random.Generator) -> TransferFunction:
 
 
 if __name__ == "__main__":
-    main()
+    from record import run_recorded
+
+    run_recorded(main, __file__)

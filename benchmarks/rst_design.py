@@ -59,7 +59,7 @@ def main():
         f"\nrobust design (cvxpy {robust['solver']}, {robust['grid_points']} frequencies, status {robust['status']}): "
         f"{robust['seconds']:.3f} s inside the pipeline"
     )
-    print(f"whole control stage (all designs, margins, simulations): median {np.median(reps):.3f} s over 5 runs")
+    print(f"control stage (every design and its margins on every model): median {np.median(reps):.3f} s over 5 runs")
     print(f"whole solve including the Table 1 GA: {total:.2f} s")
 
 
@@ -73,7 +73,7 @@ def reduced(problem):
 
 
 def control_stage(problem, plant, reduction):
-    """The control stage alone, on an already reduced model."""
+    """The control stage alone (designs and margins), on an already reduced model."""
     from studio.control import Models, design_controllers
     from studio.plant import zoh
 
@@ -85,8 +85,10 @@ def control_stage(problem, plant, reduction):
         rom_d=zoh(reduction.rom, ts),
         published={"paper": zoh(reduction.baselines["paper"].tf, ts)},
     )
-    return design_controllers(problem.control, models, problem.simulation, np.random.default_rng(0))
+    return design_controllers(problem.control, models)
 
 
 if __name__ == "__main__":
-    main()
+    from record import run_recorded
+
+    run_recorded(main, __file__)

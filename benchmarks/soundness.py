@@ -265,4 +265,6 @@ def _f(x) -> str:
 
 
 if __name__ == "__main__":
-    main()
+    from record import run_recorded
+
+    run_recorded(main, __file__)

@@ -136,4 +136,6 @@ def certification(name: str, budget: Budget, workers: int) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    from record import run_recorded
+
+    run_recorded(main, __file__)

@@ -12,7 +12,7 @@ Conventions, written once and kept everywhere:
   powers of q^-1 (Landau's RST convention) once the common factor z^n is taken out.
 * Units are SI unless a key says otherwise; times in seconds, frequencies in rad/s.
 
-The public API (see ``docs/api.md``)::
+The public API (the documentation's API reference)::
 
     import control, studio
     res = studio.solve("problems/antiroll_bar.yaml")

@@ -13,7 +13,8 @@ from studio.api.reduce import reduce
 from studio.api.robustness import worst_case
 from studio.api.solving import Results, output_folder, render_report, solve
 from studio.api.synthesis import synthesise
-from studio.model.control import Design, Margins
+from studio.model.control import Design
+from studio.model.loop import Margins
 from studio.model.reduction import ReducedModel, Reduction
 from studio.model.worst_case import WorstCase
 

@@ -1,4 +1,4 @@
-"""RST controller order reduction on python-control plants or on a problem's design (issue 26)."""
+"""RST controller order reduction on python-control plants or on a problem's design."""
 
 from __future__ import annotations
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from studio.errors import ProblemError
-from studio.model.control import Margins
+from studio.model.loop import Margins
 from studio.model.rules import delay_target
 
 LoopInfo = Margins
@@ -145,7 +145,7 @@ def analyse_loop(
     """Closed-loop poles and margins of an RST controller on a discrete plant.
 
     The definitions and the record are those of results.json (``control.designs.<d>.margins``):
-    modulus margin min |1 + L|, delay margin min PM/w_c (s), gain and phase margins (the
+    modulus margin min ``|1 + L|``, delay margin min PM/w_c (s), gain and phase margins (the
     reported ones and every crossing: ``gain_margins`` at ``phase_crossover_frequencies``,
     ``phase_margins`` at ``gain_crossover_frequencies``). For a ``control.StateSpace`` the
     closed-loop poles are the eigenvalues of the closed-loop state matrix and the responses come

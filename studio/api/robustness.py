@@ -29,7 +29,7 @@ def worst_case(
     """Worst-case margins of a design over every plant of the problem's uncertainty box.
 
     Certified sides (ball arithmetic, no sampling): the modulus margin's and the stability
-    margin's ``lower``, the peak of |Sup|'s ``upper``. Attained sides come with the
+    margin's ``lower``, the peak of ``|Sup|``'s ``upper``. Attained sides come with the
     ``critical`` plant (parameters and frequency) that attains them.
 
     Parameters

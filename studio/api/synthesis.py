@@ -49,7 +49,7 @@ def synthesise(
         Required for a plant; overrides the problem's.
     integrator : bool
     search : dict, optional
-        The ``search`` keys of docs/problem-file.md (natural_frequencies, dampings, ...).
+        The ``search`` keys of a synthesis design in the problem file (natural_frequencies, dampings, ...).
     name : str
         The design's name in the results.
     workers, scheduler

@@ -1,4 +1,4 @@
-"""RST controller order reduction by closed-loop matching: the GA, then IPOPT (issue 26).
+"""RST controller order reduction by closed-loop matching: the GA, then IPOPT.
 
 The reduced controller is R = H_R R', S = H_S S' with the full design's fixed parts H_R, H_S
 kept exactly, deg R = deg S = ``order`` and S'(0) = 1. Its free coefficients are searched to

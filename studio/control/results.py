@@ -10,6 +10,7 @@ import numpy as np
 from studio.control.margins import LoopAnalysis
 from studio.control.stage import ControlResult, DesignResult
 from studio.model import control as model
+from studio.model.loop import Curves, Margins
 from studio.model.rules import meets
 
 CURVE_POINTS = 400
@@ -82,14 +83,14 @@ NOT_STORED = (
 )  # the curves hold them, decimated; the |Sup| peak's frequency is in peak_resolutions
 
 
-def margins_record(a: LoopAnalysis, modulus_target: float, delay_target: float) -> model.Margins:
+def margins_record(a: LoopAnalysis, modulus_target: float, delay_target: float) -> Margins:
     """One loop's analysis as results.json holds it, judged against the targets."""
     ok = a.stable and a.modulus_margin is not None and a.modulus_margin >= modulus_target
     ok = ok and meets(a.delay_margin, delay_target)
     skipped = set(LISTS) | set(JUDGED) | set(RENAMED)
-    copied: dict[str, Any] = {f.name: getattr(a, f.name) for f in fields(model.Margins) if f.name not in skipped}
+    copied: dict[str, Any] = {f.name: getattr(a, f.name) for f in fields(Margins) if f.name not in skipped}
     lists: dict[str, Any] = {name: np.asarray(getattr(a, name), float) if a.stable else None for name in LISTS}
-    return model.Margins(
+    return Margins(
         **copied,
         **{name: getattr(a, source) for name, source in RENAMED.items()},
         **lists,
@@ -114,7 +115,7 @@ def disk_margins(alpha: float | None, frequency: float | None) -> dict:
     }
 
 
-def _curves(a: LoopAnalysis) -> model.Curves:
+def _curves(a: LoopAnalysis) -> Curves:
     """The analysis grid's curves at CURVE_POINTS frequencies evenly spread over its indices,
     plus the peak of |Syp| (the modulus margin's point), |Sup| and |Typ| with a neighbour on each
     side: an index-uniform subset of a grid packed at the resonances would step over them."""
@@ -124,7 +125,7 @@ def _curves(a: LoopAnalysis) -> model.Curves:
     idx = np.unique(np.concatenate([np.linspace(0, n - 1, CURVE_POINTS).astype(int), near]))
     db = lambda x: 20 * np.log10(np.maximum(x[idx], 1e-300))  # noqa: E731
     L = a.loop_response[idx] if a.loop_response is not None else None
-    return model.Curves(
+    return Curves(
         w=a.frequencies[idx],
         syp_db=db(a.syp),
         sup_db=db(a.sup),

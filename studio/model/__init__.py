@@ -8,9 +8,11 @@ nominal designs from them. This layer imports numpy only.
 """
 
 from studio.model.codec import from_json, to_json
-from studio.model.control import Control, Curves, Design, Margins, Metrics, Robust, SimulationRun, Targets
+from studio.model.control import Control, Design, Robust, Targets
 from studio.model.hom import Hom, Minimality, Mode, Polynomials
+from studio.model.loop import Curves, Margins
 from studio.model.reduction import Baseline, GaModel, HybridModel, Ipopt, Norms, ReducedModel, Reduction
+from studio.model.simulation import Metrics, SimulationRun
 
 __all__ = [
     "Baseline",

@@ -8,8 +8,9 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from studio.model.codec import CONTEXT, OPTIONAL, Complex, Json, Real, key
-from studio.model.peaks import PeakResolution
+from studio.model.loop import Curves, Margins
 from studio.model.rules import goal_met
+from studio.model.simulation import SimulationRun
 from studio.model.worst_case import WorstCase
 
 
@@ -18,13 +19,29 @@ class DiscreteModel:
     """A ZOH model: coefficients in descending powers of z, equal lengths (= ascending q^-1)."""
 
     num: Real | None
+    """ZOH model of the HOM; `num`/`den` are `null` where a coefficient list in z cannot hold it (above order
+    100, or off by more than 1e-6 of the peak on the unit circle: poles crowded near z = 1); the poles are
+    then exp(p Ts) of the continuous ones (and z = 0 per delay state)."""
     den: Real | None
+    """ZOH model of the HOM; `num`/`den` are `null` where a coefficient list in z cannot hold it (above order
+    100, or off by more than 1e-6 of the peak on the unit circle: poles crowded near z = 1); the poles are
+    then exp(p Ts) of the continuous ones (and z = 0 per delay state)."""
     poles: Complex
+    """ZOH model of the HOM; `num`/`den` are `null` where a coefficient list in z cannot hold it (above order
+    100, or off by more than 1e-6 of the peak on the unit circle: poles crowded near z = 1); the poles are
+    then exp(p Ts) of the continuous ones (and z = 0 per delay state)."""
     model: str | None = field(default=None, metadata=OPTIONAL)
     zeros: Complex | None = field(default=None, metadata=OPTIONAL)
+    """Always: zeros of the sampled state space (SLICOT AB08ND), k of G(z) = k Π(z − z_i)/Π(z − p_i), and the
+    coefficient list's gap to the state space (relative to the peak)."""
     paper: Json = field(default=None, metadata=OPTIONAL)
+    """Printed ROM coefficients against the paper's eq. (9) ROM discretised by studio."""
     gain: float | None = field(default=None, metadata=OPTIONAL)
+    """Always: zeros of the sampled state space (SLICOT AB08ND), k of G(z) = k Π(z − z_i)/Π(z − p_i), and the
+    coefficient list's gap to the state space (relative to the peak)."""
     coefficient_error: float | None = field(default=None, metadata=OPTIONAL)
+    """Always: zeros of the sampled state space (SLICOT AB08ND), k of G(z) = k Π(z − z_i)/Π(z − p_i), and the
+    coefficient list's gap to the state space (relative to the peak)."""
 
     @property
     def polynomials(self) -> tuple[np.ndarray, np.ndarray] | None:
@@ -39,71 +56,14 @@ class Discrete:
     """The ZOH models at the control sampling time."""
 
     sampling_time: float
+    """Ts, s."""
     hom: DiscreteModel
     rom: DiscreteModel | None = field(default=None, metadata=OPTIONAL)
-    given: bool | None = field(default=None, metadata=OPTIONAL)  # true: the plant was given in discrete time (no ZOH)
-
-
-@dataclass(frozen=True)
-class Margins:
-    """Robustness of one loop (``control.designs.<d>.margins.<model>``).
-
-    Margins are None for a loop whose closed-loop poles say it is unstable.
-
-    Examples
-    --------
-    >>> import control, studio
-    >>> gd = control.c2d(control.tf([1.0], [1.0, 1.0]), 0.1)
-    >>> m = studio.analyse_loop(gd, studio.place_rst(gd, [0.8]))
-    >>> m.stable, m.modulus_margin is not None
-    (True, True)
-    """
-
-    stable: bool
-    max_pole_modulus: float
-    closed_loop_poles: Complex
-    modulus_margin: float | None
-    modulus_margin_frequency: float | None
-    delay_margin: float | None
-    delay_margin_samples: float | None
-    gain_margin: float | None
-    gain_margin_frequency: float | None
-    phase_margin: float | None
-    phase_margin_frequency: float | None
-    syp_max_db: float | None
-    sup_max_db: float | None
-    typ_max_db: float | None
-    modulus_template_ok: bool | None
-    delay_template_ok: bool | None
-    meets_targets: bool
-    grid_points: int
-    note: str | None
-    gain_margins: Real | None = field(default=None, metadata=OPTIONAL)
-    phase_crossover_frequencies: Real | None = field(default=None, metadata=OPTIONAL)
-    phase_margins: Real | None = field(default=None, metadata=OPTIONAL)
-    gain_crossover_frequencies: Real | None = field(default=None, metadata=OPTIONAL)
-    closed_loop_poles_from: str | None = field(default=None, metadata=OPTIONAL)
-    disk_margin: float | None = field(default=None, metadata=OPTIONAL)  # alpha, skew 0
-    disk_margin_frequency: float | None = field(default=None, metadata=OPTIONAL)
-    disk_gain_margin: Real | None = field(default=None, metadata=OPTIONAL)  # [low, high] gain factors
-    disk_phase_margin: float | None = field(default=None, metadata=OPTIONAL)  # degrees
-    # "syp", "sup": the frequency grid's peak and AB13DD's, each evaluated at its own frequency
-    peak_resolutions: dict[str, PeakResolution] | None = field(default=None, metadata=OPTIONAL)
-    time_constant: float | None = field(default=None, metadata=OPTIONAL)  # s, slowest closed-loop pole
-    slowest_pole_damping: float | None = field(default=None, metadata=OPTIONAL)
-    slowest_mode_amplitude: float | None = field(default=None, metadata=OPTIONAL)  # in a unit disturbance step
-
-
-@dataclass(frozen=True)
-class Curves:
-    """|Syp|, |Sup|, |Typ| in dB on a decimated frequency grid (rad/s)."""
-
-    w: Real
-    syp_db: Real
-    sup_db: Real
-    typ_db: Real
-    loop_re: Real | None = field(default=None, metadata=OPTIONAL)  # L on w: the Nyquist plot
-    loop_im: Real | None = field(default=None, metadata=OPTIONAL)
+    """`{model, num, den, poles, zeros}`: ZOH of the ROM later stages use (its coefficients are always kept: the
+    designs need them; `zoh_coefficients` says how good they are)."""
+    given: bool | None = field(default=None, metadata=OPTIONAL)
+    """`true` where the plant was given in discrete time: `discrete.hom` and `discrete.rom` are then the plant
+    and the ROM themselves (no ZOH; no `zoh_*` checks)."""
 
 
 @dataclass(frozen=True)
@@ -196,37 +156,6 @@ class BezoutAgainst:
 
 
 @dataclass(frozen=True)
-class Metrics:
-    """Time-domain metrics of one simulation.
-
-    ``settling_time`` and ``disturbance_rejection_time`` are measured at the sampling instants
-    against the true steady state (:mod:`studio.control.settling`): the last exit from ±2 % of the
-    step that causes the response (the reference, the disturbance) about its final value, for ever
-    after; None where the response has not settled, with the reason in ``settling_note`` and
-    ``rejection_note``. ``overshoot`` is relative to the tracking response's final value.
-    """
-
-    settling_time: float | None
-    overshoot: float | None
-    steady_state_error: float | None
-    final_error: float | None
-    disturbance_rejection_time: float | None
-    peak_u: float | None
-    intersample_ripple: float | None
-    settling_note: str | None = field(default=None, metadata=OPTIONAL)
-    rejection_note: str | None = field(default=None, metadata=OPTIONAL)
-    final_value: float | None = field(default=None, metadata=OPTIONAL)  # y of the tracking step, settled
-
-
-@dataclass(frozen=True)
-class SimulationRun:
-    """One simulation: metrics and signals (t, y, u, error, samples, y*, and any other outputs)."""
-
-    metrics: Metrics
-    signals: dict[str, Real]
-
-
-@dataclass(frozen=True)
 class Design:
     """An RST design: R, S, T, P, Am, Bm, H_S, H_R in ascending powers of q^-1, its margins per model.
 
@@ -243,24 +172,108 @@ class Design:
 
     kind: str = field(metadata=key("type"))
     design_model: str
+    """The model the design was computed on."""
     R: Real
+    """R, ascending powers of q^-1."""
     S: Real
+    """S, ascending powers of q^-1."""
     T: Real
+    """T, ascending powers of q^-1."""
     P: Real
+    """The closed-loop polynomial achieved on the design model, A S + q^-d B R."""
     Am: Real
+    """The reference model's denominator."""
     Bm: Real
+    """The reference model's numerator."""
     H_S: Real
+    """The fixed part of S (the integrator and any fixed factor)."""
     H_R: Real
+    """The fixed part of R (the Nyquist opening, the notches, any fixed factor)."""
     bezout_residual: float | None
+    """The relative residual of the Bezout equation the design solved."""
     sylvester_condition_number: float | None
+    """Condition number of the Sylvester matrix of that equation."""
     margins: dict[str, Margins]
+    """The loop's margins on every model it is checked on, by model name."""
     curves: dict[str, Curves]
+    """The loop's frequency responses on every model, by model name."""
     bezout_against: BezoutAgainst | None = field(default=None, metadata=OPTIONAL)
+    """`{design, P, residual}` (given designs with `bezout_against`)."""
     robust: Robust | None = field(default=None, metadata=OPTIONAL)
+    """`{status, solver, seconds, Q, sup_peak_db, grid_points}` (robust designs)."""
     synthesis: Synthesis | None = field(default=None, metadata=OPTIONAL)
+    """Synthesis designs: `{objective, objective_value, objective_unit, goals, robust_over, natural_frequency,
+    damping, auxiliary, fir_length, Q, scores, scenarios, scenario_bound, search, seconds, grid_points,
+    worst_scenario, validation, worst_scenario_curves}`. `scores.<model>.<goal>`: achieved/required (ΔM, Δτ)
+    or required/achieved in linear units (|Sup|), ≥ 1 met, 0 for an unstable loop, on the design model, each
+    model of `robust_over` and `worst_scenario` (the scenario with the lowest score); `scenarios`: `{count,
+    critical_added, meeting_all_goals, seed, seconds}` (`count` includes the `critical_added` plants a
+    certification added; `scenario_bound` counts the drawn ones only); `certificate` (with
+    `uncertainty.worst_case`): `{certified, searches, rounds: [{critical_added, stable_over_box,
+    modulus_margin (certified lower), delay_margin (certified lower, s), sup_peak_db (certified upper),
+    reached, boxes, seconds, misses: [{goal, required, certified, attained, critical: {parameters,
+    frequency}}], note?}], critical_added: [parameters], statement}`, one round per search; a round that is
+    not the last may be `screened: true` (`{critical_added, screened, misses}`): a branch and bound towards
+    each goal found plants below it (`attained`, `certified` null) before any bound was certified, which is
+    all a failing round needs; the last round is always a whole worst case, the design's `worst_case`;
+    `worst_scenario`: `{index, parameters, stable, modulus_margin, delay_margin, sup_max_db}`; `search`:
+    `{candidates, feasible, seconds, trade_off: [{natural_frequency, damping, auxiliary, fir_length,
+    objective, worst_modulus_margin, feasible}]}` (worst_modulus_margin: min |1 + L| on the design grid over
+    the design model and every mismatch model); `scenario_bound`: `{scenarios, decision_variables, candidates,
+    beta, epsilon, statement}` (Campi–Garatti: Σ_{i<d} C(N, i) ε^i (1 − ε)^{N−i} = β/K); `validation`:
+    `{samples, analysed, failed, seed, stable, p_stable, p_stable_wilson95, all_goals, p_all_goals,
+    p_all_goals_wilson95, seconds, engine, worst_sample}`; `seconds`: the search and the exact scores
+    (`scenarios.seconds` the drawing)."""
     simulation: dict[str, dict[str, SimulationRun]] | None = field(default=None, metadata=OPTIONAL)
+    """Time responses by model name, then ``nominal`` or ``disturbed``."""
     worst_case: WorstCase | None = field(default=None, metadata=OPTIONAL)
+    """With `uncertainty.worst_case`: `{stability_margin, modulus_margin, delay_margin, sup_peak_db,
+    stable_over_box, seconds, boxes, tolerance, reached, normal_reach, notes}` over every plant of the
+    uncertainty box. Each bound is `{lower, upper, gap, critical: {parameters: {name: value}, frequency
+    (rad/s)}, certified, note?}` with `lower` ≤ the exact worst case ≤ `upper`; `certified` names the side
+    proved by enclosures in ball arithmetic (python-flint `arb`/`acb`; the stability margin's cells, where
+    batched, in outward-rounded interval arithmetic on numpy arrays, `robustness.intervals`): `lower` for
+    `modulus_margin` (min over the box and ω of |1 + L|) and `stability_margin` (the largest scale k of the
+    box about its nominal point with every plant stable: the box scaled by `lower` is proved stable by zero
+    exclusion; `upper` is a scale at which `critical` is a plant proved unstable by its winding number, null
+    if none was found up to the parameters' physical limits or 8), `upper` for `sup_peak_db`; the other side
+    is attained by `critical` (rebuild it from its parameters). `delay_margin` (s) is certified `lower` too:
+    the least PM/ω over every gain crossover (|L| = 1) of every plant of the box, by branch and bound on
+    enclosures of L (a cell with |L| enclosed away from 1 holds no crossover; elsewhere PM/ω ≥
+    lower(PM)/upper(ω)); `upper` is attained by `critical` (studio's own loop analysis of the box's vertices
+    and the critical plants); both null with a note when no plant of the box has a gain crossover (no delay
+    destabilises), `lower` 0 when the box is not proved stable. `gap` = (upper − lower)/|upper|; the attained
+    values of `modulus_margin` and `sup_peak_db` are recomputed at `critical` from that plant's own ZOH;
+    `nyquist` (views, sampled): `{frequency, nominal, critical}`, L(e^{jωT}) on the nominal and on the modulus
+    margin's critical plant (`[re, im]` pairs) at `frequency` (rad/s, log-spaced to the Nyquist frequency, the
+    critical frequency included); `margin_map`: `{parameters, x, y, modulus_margin, fixed, influence,
+    critical, nominal}`, ΔM = min |1 + L| on `frequency` (0 for an unstable loop) on a grid over the two
+    `parameters` whose `influence` (the spread of ΔM along each parameter's range through the critical plant)
+    is largest, `modulus_margin` a list of rows indexed [y][x] (for a one-parameter box, a list over `x` and
+    `y` empty), every other parameter at its `fixed` value (the critical plant's); a map value below the
+    certified bound would be a note `CHECK FAILED`; both absent where the nominal loop is unstable;
+    `stable_over_box`: proved; `reached`: the tolerance met within `max_boxes`/`max_seconds`; an unstable
+    nominal loop gets null margins and `stability_margin` 0."""
     reduction: ControllerReduction | None = field(default=None, metadata=OPTIONAL)
+    """`type: reduced` designs: `{from, order, full_order, criterion, norm, model, criterion_value, meets_keep,
+    source, keep, robust_over, margins, baselines, orders, full_margins, search, seconds, notes}`.
+    `criterion_value`: the norm of the difference of the full and reduced loops' Syp (output matching) or Sup
+    (input matching) on `model`, relative to the full loop's (H2 over log ω between `search.frequency_range`,
+    or the peak); `source`: where the controller came from (`ipopt`, `ga`, a baseline or `equation_error`;
+    `full` where `auto` found no order); `keep`: `{modulus_margin, delay_margin, rejection_time: {<model>: s
+    or null}, tracking: {<model>: s or null}, integral_gain, integral_tolerance}` (s; `integral_gain` the full
+    design's, null without an integrator); `integral_gain`: the reduced controller's; `robust_over`: the
+    models `keep` held on (`scenario <index>` for uncertainty plants); `margins` and `full_margins`:
+    `{<model>: {stable, modulus_margin, delay_margin, rejection_time, tracking_time}}` of the reduced and the
+    full controller (exact analysis);
+    `baselines.<truncation|balanced_truncation|weighted_balanced_truncation>`: `{available, R, S,
+    criterion_value, meets_keep, margins}` or `{available: false, note}`, at the chosen order; `orders`: one
+    entry per order tried, from the full degree down: `{order, R, S, criterion_value, margins, hom_stable,
+    meets_keep, source, ipopt_status, seconds}` (with `auto`: down to the fixed parts' degree, an order above
+    the one kept that missed `keep` searched again from it); `search`: `{requested_order, criterion_budget,
+    frequency_range, grid_points, generations, evaluations, ipopt_iterations}`; `seconds`: the whole
+    reduction. The checks `reduction_keep` and `reduction_beats_baselines` (no baseline that keeps the margins
+    is closer) are in `checks`."""
     # filled in by the Control record that holds the design (not stored in results.json)
     name: str = field(default="", metadata=CONTEXT)
     sampling_time: float = field(default=1.0, metadata=CONTEXT)
@@ -301,8 +314,11 @@ class Control:
     """The control stage's results (results.json ``control``)."""
 
     sampling_time: float
+    """Ts, d, `{modulus_margin, delay_margin}`."""
     delay: int
+    """Ts, d, `{modulus_margin, delay_margin}`."""
     targets: Targets
+    """Ts, d, `{modulus_margin, delay_margin}`."""
     designs: dict[str, Design]
 
     def with_plants(self, discrete: Discrete | None) -> Control:

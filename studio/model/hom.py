@@ -44,12 +44,21 @@ class Minimality:
     """The minimality verdict and the numbers behind it."""
 
     minimal: bool
+    """The verdict."""
     verdict: str
+    """One sentence with the numbers behind it."""
     pole_zero_distance: Real
+    """Per pole, min |p − z| / max(|p|, 1)."""
     hsv_ratio: float | None
+    """Σ_min/σ_max."""
     gramian_condition: float | None
+    """Max of the condition numbers of the two Gramians."""
     naive_ctrb_rank: int | None
+    """Rank and condition of ctrb(A, B) in the companion realisation, or in the state space as given (what a
+    naive computation reports)."""
     naive_ctrb_condition: float | None
+    """Rank and condition of ctrb(A, B) in the companion realisation, or in the state space as given (what a
+    naive computation reports)."""
 
 
 @dataclass(frozen=True)
@@ -62,23 +71,50 @@ class Hom:
     """
 
     num: Real | None
+    """The HOM, monic denominator; `null` where not accurate (a `state_space` plant above order 100)."""
     den: Real | None
+    """The HOM, monic denominator; `null` where not accurate (a `state_space` plant above order 100)."""
     order: int
+    """HOM order."""
     poles: Complex
+    """Slowest first."""
     zeros: Complex
+    """Slowest first."""
     dc_gain: float | None
+    """G(0) (`null` for a pole at the origin)."""
     stable: bool
+    """All poles in the open left half plane."""
     modes: tuple[Mode, ...]
+    """`{pole, natural_frequency (rad/s), damping}` per pole."""
     hankel_singular_values: Real | None
+    """Descending; of the stable part for an unstable HOM (`null` if it has none)."""
     realisation: str
+    """`modal (Schur + Sylvester)` or `block-diagonal (Schur + Sylvester)`: where the Gramians were computed."""
     realisation_condition: float | None
+    """Bound on the condition number of the block-diagonalising transformation."""
     delay: float
+    """The plant's continuous input delay τ, s (0 for none); the discrete models include it."""
     unstable_order: int
+    """Number of unstable or marginal poles (integrators), kept exactly by every ROM."""
     minimality: Minimality
     gain: float | None = field(default=None, metadata=OPTIONAL)
-    form: str | None = field(default=None, metadata=OPTIONAL)  # how the plant was given
-    sampling_time: float | None = field(default=None, metadata=OPTIONAL)  # a discrete plant's, s
-    delay_samples: int | None = field(default=None, metadata=OPTIONAL)  # a discrete plant's whole-sample delay
+    """K in G(s) = k Π(s − z)/Π(s − p): with `hom.poles` and `hom.zeros`, always the whole HOM."""
+    form: str | None = field(default=None, metadata=OPTIONAL)
+    """How the plant was given: `transfer_function`, `zpk`, `state_space`, `physical` or `discrete`."""
+    sampling_time: float | None = field(default=None, metadata=OPTIONAL)
+    """A discrete plant's only: its sampling time (s) and the whole samples of delay in front of its rational
+    part; `hom.num`/`hom.den` are then in descending powers of z padded to the same length (= ascending q⁻¹,
+    the delay included), `hom.poles`/`hom.zeros` z-plane values of the rational part (largest |z| first),
+    `hom.dc_gain` G(1), `hom.stable` every pole strictly inside the unit circle (beyond its error bound),
+    `hom.modes[].natural_frequency`/`damping` those of s = ln(z)/Ts (null at z = 0), `hom.delay` =
+    `delay_samples` × Ts."""
+    delay_samples: int | None = field(default=None, metadata=OPTIONAL)
+    """A discrete plant's only: its sampling time (s) and the whole samples of delay in front of its rational
+    part; `hom.num`/`hom.den` are then in descending powers of z padded to the same length (= ascending q⁻¹,
+    the delay included), `hom.poles`/`hom.zeros` z-plane values of the rational part (largest |z| first),
+    `hom.dc_gain` G(1), `hom.stable` every pole strictly inside the unit circle (beyond its error bound),
+    `hom.modes[].natural_frequency`/`damping` those of s = ln(z)/Ts (null at z = 0), `hom.delay` =
+    `delay_samples` × Ts."""
 
     @property
     def tf(self):

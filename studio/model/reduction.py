@@ -102,12 +102,30 @@ class Norms:
     l1_tail_bound: float | None
     horizon: float | None
     zero_crossings: int | None
-    ise_gramian: float | None = None  # the second method for ISE
-    hinf_sweep: float | None = None  # the largest |E(jw)| on a sweep, its peak refined: a lower bound on hinf
+    ise_gramian: float | None = None
+    """The second method of ISE; the sweep lower bound of H∞ (the largest |E(jω)| on a log grid through every
+    pole's frequency, its peak refined between its grid neighbours: a value attained); `hinf_ab13dd` only
+    where AB13DD's value is below the peak attained. Both methods give values attained at a frequency, so each
+    is a lower estimate of the supremum: `hinf` and `hinf_frequency` are the largest value found by evaluating
+    |E| at each method's frequency and refining about it."""
+    hinf_sweep: float | None = None
+    """The second method of ISE; the sweep lower bound of H∞ (the largest |E(jω)| on a log grid through every
+    pole's frequency, its peak refined between its grid neighbours: a value attained); `hinf_ab13dd` only
+    where AB13DD's value is below the peak attained. Both methods give values attained at a frequency, so each
+    is a lower estimate of the supremum: `hinf` and `hinf_frequency` are the largest value found by evaluating
+    |E| at each method's frequency and refining about it."""
     # AB13DD's value where the peak attained exceeds it: hinf is then the attained one (nearer the truth)
     hinf_ab13dd: float | None = field(default=None, metadata=OPTIONAL)
+    """The second method of ISE; the sweep lower bound of H∞ (the largest |E(jω)| on a log grid through every
+    pole's frequency, its peak refined between its grid neighbours: a value attained); `hinf_ab13dd` only
+    where AB13DD's value is below the peak attained. Both methods give values attained at a frequency, so each
+    is a lower estimate of the supremum: `hinf` and `hinf_frequency` are the largest value found by evaluating
+    |E| at each method's frequency and refining about it."""
     # AB13DD and the sweep, each evaluated directly at its own frequency and refined there
     hinf_resolution: PeakResolution | None = field(default=None, metadata=OPTIONAL)
+    """`{value, frequency, accuracy, estimates: [{method, value, frequency, evaluated}]}`: each method's value
+    and frequency with |E| evaluated directly there (`evaluated`); `value` is the peak reported; a method
+    whose `value` differs from its `evaluated` by more than `accuracy` (relative) fails `hinf_two_methods`."""
     failures: tuple[tuple[str, str], ...] = field(default=(), metadata=CONTEXT)
 
     def value(self, criterion: str) -> float | None:
@@ -120,7 +138,9 @@ class Normalisation:
     """The units the optimisers worked in: t' = t / time_scale, G' = G / gain_scale."""
 
     time_scale: float
+    """Ω0 (rad/s) and k0 of the internal normalisation."""
     gain_scale: float
+    """Ω0 (rad/s) and k0 of the internal normalisation."""
 
 
 @dataclass(frozen=True)
@@ -155,21 +175,55 @@ class Reduction:
     """
 
     criterion: str
+    """As in the problem."""
     order: int
+    """As in the problem."""
     rom_name: str = field(metadata=key("rom"))
+    """`hybrid` or `ga`: the ROM later stages use."""
     ga: GaModel
+    """`{num, den, error, seconds, evaluations, generations, stop_reason, history: {best, mean}}`; history holds
+    the GA's internal (cheap-grid) fitness per generation, `error` the accurate criterion."""
     baselines: dict[str, Baseline]
     lower_bound: float | None
+    """Σ_{r+1}, a bound no order-r model beats (for `l1` and `hinf`; else null)."""
     gap: float | None
+    """(hybrid error − lower_bound)/lower_bound."""
     norms: dict[str, Norms]
     notes: tuple[str, ...]
+    """Findings (IPOPT failure, which start won, a start not refined, the GA alone worse than balanced
+    truncation, a baseline or the GA's best kept as the hybrid, side norms not computed, feedthrough). An
+    ISE/H2 side norm whose time grid is out of reach (a stiff error) is the Gramian's c P c' alone (then no
+    `ise_two_methods` check for that model)."""
     checks: tuple[Check, ...]
+    """The reduction's entries of `checks`."""
     unstable_order: int
+    """Unstable poles kept exactly; `reduction.order` counts them."""
     normalisation: Normalisation
     hybrid: HybridModel | None = field(default=None, metadata=OPTIONAL)
+    """`{num, den, error, seconds (GA + IPOPT), ipopt: {status, success, iterations, rounds, seconds},
+    gradient_norm, start, improvement_over_ga}`; `start` is `ga`, `balanced_truncation` or a published model's
+    name: the refinement that won, or the model the hybrid is when no refinement beat it (a baseline, or the
+    GA's best itself: IPOPT starts inside its box bounds, so a GA best outside them can refine to something
+    worse)."""
     # with order: auto or orders: every order reduced at, and the absolute error budget of auto
     orders: tuple[OrderTrial, ...] | None = field(default=None, metadata=OPTIONAL)
+    """With `order: auto` or `orders`: one entry per order tried, ascending (each order's IPOPT also starts from
+    the order below's ROM with a cancelling pole-zero pair, `hybrid.start` `previous_order` where that start
+    won, so the hybrid's error never increases with the order), `{order, hybrid, ga, balanced_truncation,
+    lower_bound, upper_bound, seconds}` (each model's error in the criterion at that order, each order its own
+    GA + IPOPT run; `lower_bound` σ_{r+1} for `l1` and `hinf`, `upper_bound` balanced truncation's 2 Σ_{k>r}
+    σ_k for `hinf`, else null); `reduction.order` is the order kept and every other key of `reduction` is that
+    order's run; `tolerance` the absolute budget `auto` used (a relative one times the HOM stable part's
+    norm); check `order_budget`: whether the order kept meets it."""
     tolerance: float | None = field(default=None, metadata=OPTIONAL)
+    """With `order: auto` or `orders`: one entry per order tried, ascending (each order's IPOPT also starts from
+    the order below's ROM with a cancelling pole-zero pair, `hybrid.start` `previous_order` where that start
+    won, so the hybrid's error never increases with the order), `{order, hybrid, ga, balanced_truncation,
+    lower_bound, upper_bound, seconds}` (each model's error in the criterion at that order, each order its own
+    GA + IPOPT run; `lower_bound` σ_{r+1} for `l1` and `hinf`, `upper_bound` balanced truncation's 2 Σ_{k>r}
+    σ_k for `hinf`, else null); `reduction.order` is the order kept and every other key of `reduction` is that
+    order's run; `tolerance` the absolute budget `auto` used (a relative one times the HOM stable part's
+    norm); check `order_budget`: whether the order kept meets it."""
 
     @property
     def chosen(self) -> ReducedModel:

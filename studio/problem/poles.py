@@ -12,8 +12,10 @@ from studio.problem.types import Finite, Positive, Strict
 class ContinuousPair(Strict):
     """A continuous second-order specification mapped to discrete poles exp(s Ts)."""
 
-    natural_frequency: Positive  # rad/s
+    natural_frequency: Positive
+    """Natural frequency of the pair, rad/s."""
     damping: Positive
+    """Damping of the pair (1 or more: two real poles)."""
 
 
 class ClosedLoopPoles(Strict):
@@ -24,9 +26,14 @@ class ClosedLoopPoles(Strict):
     """
 
     plant_poles: bool = False
+    """Include the design model's A in P (the paper's choice)."""
     continuous: list[ContinuousPair] = Field([], max_length=100)
+    """Continuous pairs ``{natural_frequency, damping}``, mapped to z = exp(s Ts)."""
     poles: list[Finite | Annotated[list[Finite], Field(min_length=2, max_length=2)]] = Field([], max_length=100)
+    """Explicit discrete poles: a number is a real pole, ``[re, im]`` a complex pole whose conjugate is added;
+    each inside the unit circle."""
     auxiliary: list[Finite] = Field([], max_length=100)
+    """Auxiliary real discrete poles."""
 
     @model_validator(mode="after")
     def _inside_unit_circle(self) -> ClosedLoopPoles:
@@ -46,4 +53,6 @@ class Tracking(Strict):
     """
 
     reference_model: ClosedLoopPoles | None = None
+    """Poles of the reference model Am, Bm = Am(1): y* = (Bm/Am) r. Null: no reference model."""
     notch_frequencies: list[Positive] = Field([], max_length=20)
+    """Zeros of Bm on the unit circle at these frequencies, rad/s (the static gain stays 1)."""

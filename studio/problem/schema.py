@@ -1,7 +1,7 @@
 """The problem-file schema (pydantic v2).
 
 Every key here is a public contract: users' files rely on it. Extend, never rename.
-Units and defaults are documented in ``docs/problem-file.md``.
+Each field's docstring is its description in the generated problem-file reference.
 """
 
 from __future__ import annotations
@@ -58,41 +58,67 @@ class PolePlacementDesign(Strict):
     """``model``: ``rom`` (the studio's ROM), ``hom``, or the name of a ``reduction.published`` model."""
 
     type: Literal["pole_placement"]
+    """``pole_placement``: R and S from the Bezout equation A H_S S' + q^-d B H_R R' = P, T = P/B(1)."""
     model: str = "rom"
+    """The design model: ``rom``, ``hom`` or a ``reduction.published`` name."""
     closed_loop: ClosedLoopPoles
+    """The closed-loop poles P."""
     integrator: bool = True
+    """H_S includes 1 - q^-1 (no steady-state error)."""
     fixed_S: list[Coefficient] = Field([1.0], min_length=1, max_length=101)
+    """A further fixed factor of H_S, ascending powers of q^-1."""
     open_at_nyquist: bool = False
+    """H_R includes 1 + q^-1: no controller gain at half the sampling frequency."""
     notch_frequencies: list[Positive] = Field([], max_length=20)
+    """H_R includes 1 - 2 cos(w Ts) q^-1 + q^-2 for each frequency, rad/s (opens the loop there)."""
     fixed_R: list[Coefficient] = Field([1.0], min_length=1, max_length=101)
+    """A further fixed factor of H_R, ascending powers of q^-1."""
     tracking: Tracking = Tracking()
+    """The reference model."""
 
 
 class GivenDesign(Strict):
     """Polynomials given outright (e.g. printed in a paper), ascending powers of q^-1."""
 
     type: Literal["given"]
-    model: str = "rom"  # the model on which its achieved P is computed
+    """``given``: a controller written out, analysed as any other."""
+    model: str = "rom"
+    """The model on which its achieved P is computed."""
     R: list[Coefficient] = Field(min_length=1, max_length=201)
+    """R, ascending powers of q^-1."""
     S: list[Coefficient] = Field(min_length=1, max_length=201)
+    """S, ascending powers of q^-1."""
     T: list[Coefficient] | None = Field(None, max_length=201)
+    """T, ascending powers of q^-1. Default: P/B(1)."""
     tracking: Tracking = Tracking()
+    """The reference model."""
     source: str = ""
-    bezout_against: str | None = None  # a pole_placement design whose P these R, S should achieve
+    """Where the controller comes from."""
+    bezout_against: str | None = None
+    """A ``pole_placement`` design whose P these R and S should achieve: the residual is reported."""
 
 
 class RobustDesign(Strict):
     """Youla-Kucera refinement of a pole-placement design by convex optimisation (cvxpy)."""
 
     type: Literal["robust"]
+    """``robust``: Youla-Kucera refinement of a central design by convex optimisation."""
     central: str
-    tracking: Tracking | None = None  # overrides the central design's reference model
+    """The central ``pole_placement`` design."""
+    tracking: Tracking | None = None
+    """The reference model. Default: the central design's."""
     fir_length: int = Field(6, ge=1, le=60)
+    """Length of the FIR parameter Q."""
     modulus_margin: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 0.5
-    delay_margin: Positive | None = None  # s; default one sampling period
+    """Target modulus margin on the design model and (with ``hom_robustness``) the HOM."""
+    delay_margin: Positive | None = None
+    """Target delay margin on both models, s. Default: one sampling period."""
     sup_max_db: Finite | None = None
+    """Bound on the peak of |Sup|, dB; null: none."""
     hom_robustness: bool = True
+    """Impose the HOM-mismatch conditions (Delta = G_HOM/G_ROM - 1)."""
     grid_points: int = Field(400, ge=20, le=20000)
+    """The design frequency grid; the verification uses ten times more."""
 
 
 Design = Annotated[
@@ -102,8 +128,12 @@ Design = Annotated[
 
 class ControlSpec(Strict):
     sampling_time: Positive
-    delay: int = Field(0, ge=0, le=100)  # d, samples
+    """The ZOH sampling period Ts, s."""
+    delay: int = Field(0, ge=0, le=100)
+    """The plant's delay d in whole samples (q^-d)."""
     designs: dict[str, Design] = Field({}, max_length=50)
+    """RST designs by name, each with a ``type``: ``pole_placement``, ``given``, ``robust``, ``synthesis`` or
+    ``reduced``."""
 
     @model_validator(mode="after")
     def _central_designs_exist(self) -> ControlSpec:
@@ -124,15 +154,22 @@ class ControlSpec(Strict):
 
 class DisturbanceSpec(Strict):
     time: NonNegative = 5.0
+    """When the output disturbance step starts, s."""
     size: Finite = 0.1
+    """Its size, as a fraction of the reference."""
 
 
 class SimulationSpec(Strict):
     duration: Positive = 10.0
+    """Simulated time, s."""
     reference: Finite = 1.0
+    """Amplitude of the reference step."""
     disturbance: DisturbanceSpec | None = DisturbanceSpec()
+    """An output disturbance step added to the plant output; null: none."""
     noise_std: NonNegative = 0.0
+    """Standard deviation of the measurement noise added to the sampled output."""
     seed: Seed = 0
+    """Seed of the noise generator."""
 
 
 REPORT_FORMATS: tuple[Literal["html", "pdf"], ...] = (
@@ -142,17 +179,20 @@ REPORT_FORMATS: tuple[Literal["html", "pdf"], ...] = (
 
 
 class ReportSpec(Strict):
-    formats: list[Literal["html", "pdf"]] = ["html", "pdf"]  # REPORT_FORMATS
-    interactive: bool = (
-        True  # report.html's figures as Plotly plots (about 6 MB), or as the PDF's SVGs (well under 1 MB)
-    )
+    formats: list[Literal["html", "pdf"]] = ["html", "pdf"]
+    """Report files to write."""
+    interactive: bool = True
+    """``report.html``'s figures as interactive Plotly plots (about 6 MB), or, false, as the PDF's vector SVGs
+    (well under 1 MB). ``curves.parquet`` is written either way."""
 
 
 class DiscreteCoefficients(Strict):
     """Printed discrete coefficients, descending powers of z (num padded as printed)."""
 
     num: list[Finite] = Field(min_length=1)
+    """Numerator, descending powers of z."""
     den: list[Finite] = Field(min_length=1)
+    """Denominator, descending powers of z."""
 
 
 class Claim(Strict):
@@ -165,38 +205,62 @@ class Claim(Strict):
     """
 
     quantity: str = Field(min_length=1, max_length=300)
+    """A results.json path: keys joined by dots, list items ``[i]``, ``[-1]`` the last, slices ``[1:]``."""
     printed: Finite | bool | list[Finite] = Field(union_mode="left_to_right")
+    """The printed value: a number, a list compared item by item, or true/false."""
     source: str = Field("", max_length=300)
-    tolerance: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.01  # relative (absolute where printed is 0)
+    """Where it is printed."""
+    tolerance: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.01
+    """Relative tolerance (absolute where ``printed`` is 0)."""
     note: str = Field("", max_length=1000)
+    """The author's finding, shown after studio's."""
     unit: str = Field("", max_length=40)
+    """The unit shown beside the value."""
     statistic: Literal["value", "peak"] = "value"
-    label: str = Field("", max_length=200)  # what the report calls it (default: the path)
+    """``peak``: compare the signed value of largest magnitude of a list."""
+    label: str = Field("", max_length=200)
+    """What the report calls it. Default: the path."""
 
 
 class PaperValues(Strict):
     """Numbers a paper prints, carried so the studio can set its own values beside them."""
 
     source: str = ""
+    """Where the numbers come from."""
     discrete_hom: DiscreteCoefficients | None = None
+    """The printed ZOH model of the HOM."""
     discrete_rom: DiscreteCoefficients | None = None
-    closed_loop_polynomial: list[Finite] | None = None  # printed P, ascending q^-1
-    values: dict[str, Finite] = {}  # printed figures kept for reference only (``claims`` are checked)
+    """The printed ZOH model of the ROM."""
+    closed_loop_polynomial: list[Finite] | None = None
+    """The printed closed-loop polynomial P, ascending powers of q^-1."""
+    values: dict[str, Finite] = {}
+    """Printed figures by name, each standing for a claim on a fixed path of the design named ``paper``."""
     claims: list[Claim] = Field([], max_length=500)
+    """Every printed number to check: the report's 'Paper against studio' section is built from these."""
 
 
 class Problem(Strict):
     """A whole problem file."""
 
-    name: str = Field(min_length=1, max_length=200)  # and at most 200 bytes in UTF-8: a folder name
+    name: str = Field(min_length=1, max_length=200)
+    """Problem name, also the output folder ``reports/<name>/``: no ``/``, ``\\``, ``.`` or ``..``, at most 200
+    bytes in UTF-8."""
     description: str | None = None
+    """Free text."""
     plant: PlantSpec
+    """The high-order model (HOM): exactly one of its forms."""
     reduction: ReductionSpec | None = None
+    """Model reduction; skipped when absent."""
     control: ControlSpec | None = None
+    """Discretisation and control design; skipped when absent."""
     simulation: SimulationSpec | None = None
+    """Closed-loop simulation of every design on every model; skipped when absent."""
     report: ReportSpec | None = None
+    """Report output. Default: HTML and PDF."""
     paper: PaperValues | None = None
+    """Numbers a paper prints, compared with studio's own."""
     uncertainty: UncertaintySpec | None = None
+    """Parameter uncertainty: ``studio sweep``'s samples, and the certified worst case of ``studio solve``."""
 
     @property
     def report_formats(self) -> tuple[str, ...]:

@@ -15,8 +15,11 @@ class SynthesisGoals(Strict):
     """Hard goals, each met on the design model and on every model of ``robust_over``."""
 
     modulus_margin: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 0.5
-    delay_margin: Positive | None = None  # s; default one sampling period
-    sup_max_db: Finite | None = None  # bound on |Sup| (dB)
+    """Hard goal: the least modulus margin, on the design model and every model of ``robust_over``."""
+    delay_margin: Positive | None = None
+    """Hard goal: the least delay margin, s. Default: one sampling period."""
+    sup_max_db: Finite | None = None
+    """Hard bound on the peak of |Sup| (actuator effort, noise), dB; null: none."""
 
 
 class SynthesisSearch(Strict):
@@ -28,28 +31,50 @@ class SynthesisSearch(Strict):
     """
 
     natural_frequencies: list[Positive] | None = Field(None, min_length=1, max_length=200)
+    """The dominant pair's natural frequencies, rad/s. Default: 14 values, geometric, from a hundredth to 0.4 of
+    the Nyquist frequency."""
     dampings: list[Positive] = Field([0.7, 1.0], min_length=1, max_length=20)
+    """The dominant pair's dampings (1 or more: two real poles)."""
     auxiliary: list[Annotated[float, Field(gt=-1, lt=1, allow_inf_nan=False)]] = Field(
         [0.2, 0.5], min_length=1, max_length=20
     )
+    """The value of every auxiliary pole of P, inside the unit circle."""
     fir_lengths: list[Annotated[int, Field(ge=1, le=60)]] = Field([4, 8, 16], min_length=1, max_length=10)
+    """Q's length grows through these until the goals hold; the last is the cap."""
     grid_points: int = Field(300, ge=20, le=20000)
-    refine: bool = True  # a second pass at intermediate natural frequencies around the best
+    """The design grid, densified at every resonance of the models."""
+    refine: bool = True
+    """A second pass at natural frequencies between the best and its neighbours."""
 
 
 class SynthesisDesign(Strict):
     """An RST design synthesised from goals: outer search over P, inner convex Youla problem."""
 
     type: Literal["synthesis"]
+    """``synthesis``: an RST design synthesised from goals."""
     model: str = "rom"
+    """The design model: ``rom``, ``hom`` or a ``reduction.published`` name."""
     integrator: bool = True
-    open_at_nyquist: bool = False  # H_R = 1 + q^-1: no controller gain at Ts/2 (no chattering u)
+    """H_S = 1 - q^-1 (no steady-state error)."""
+    open_at_nyquist: bool = False
+    """H_R = 1 + q^-1: no controller gain at half the sampling frequency (no chattering u)."""
     goals: SynthesisGoals = SynthesisGoals()
+    """Hard goals, met on the design model and every model of ``robust_over``."""
     objective: Literal["disturbance_rejection", "sup_peak", "modulus_margin", "bandwidth"] = "disturbance_rejection"
-    robust_over: ModelNames | None = Field(None, max_length=20)  # default: the ROM (if any) and the HOM
+    """What the search optimises once the goals hold: the output disturbance's settling time, the peak of |Sup|,
+    the worst modulus margin, or the bandwidth of |Syp|."""
+    robust_over: ModelNames | None = Field(None, max_length=20)
+    """The models every goal must hold on: ``rom``, ``hom``, published names, ``uncertainty``. Default: the ROM
+    (if any) and the HOM."""
     scenarios: int = Field(200, ge=1, le=5000)
-    certify_rounds: int = Field(3, ge=0, le=10)  # with uncertainty.worst_case: re-searches with the critical plants
+    """Plants drawn from the ``uncertainty`` section and imposed as constraints."""
+    certify_rounds: int = Field(3, ge=0, le=10)
+    """With ``uncertainty.worst_case``: re-searches with the plants where a certified bound misses a goal."""
     validation_samples: int = Field(2000, ge=0, le=MAX_SAMPLES)
-    confidence: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 1e-6  # beta of the scenario bound
+    """Held-out plants checked after the design: P(stable), P(all goals) with 95 % Wilson intervals."""
+    confidence: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 1e-6
+    """beta of the Campi-Garatti scenario bound."""
     tracking: Tracking = Tracking()
+    """The reference model."""
     search: SynthesisSearch = SynthesisSearch()
+    """The outer search over the closed-loop polynomial P and Q's length."""

@@ -14,10 +14,12 @@ class RelativeRange(Strict):
     """Uniform within ±``relative`` (a fraction) of the nominal value."""
 
     relative: Annotated[float, Field(gt=0, allow_inf_nan=False)]
+    """Uniform within +-r of the nominal value."""
 
 
 class UniformRange(Strict):
     uniform: Annotated[list[Finite], Field(min_length=2, max_length=2)]
+    """Uniform within ``[low, high]``."""
 
     @model_validator(mode="after")
     def _ordered(self) -> UniformRange:
@@ -28,11 +30,14 @@ class UniformRange(Strict):
 
 class NormalParameters(Strict):
     mean: Finite
+    """Mean."""
     std: Annotated[float, Field(gt=0, allow_inf_nan=False)]
+    """Standard deviation, positive."""
 
 
 class NormalDistribution(Strict):
     normal: NormalParameters
+    """A normal distribution ``{mean, std}``."""
 
 
 def _distribution(value) -> str | None:
@@ -63,9 +68,13 @@ class WorstCaseSpec(Strict):
     bound; ``reach``: a ``normal`` range is taken as mean ± this many standard deviations."""
 
     tolerance: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 0.01
+    """The relative gap to reach between each margin's certified and attained bounds."""
     max_boxes: int = Field(40_000, ge=100, le=10_000_000)
+    """The branch and bound's limit of boxes per bound, so that a run gives the same bounds on any machine."""
     max_seconds: Annotated[float, Field(gt=0, le=86_400, allow_inf_nan=False)] = 600.0
+    """A safety net on the time per bound, s (``max_boxes`` binds first by default)."""
     reach: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = WORST_CASE_REACH
+    """A ``normal`` range is taken as mean +- reach standard deviations."""
 
 
 class UncertaintySpec(Strict):
@@ -74,12 +83,20 @@ class UncertaintySpec(Strict):
     then has the product of the points as its samples."""
 
     samples: int = Field(1000, ge=1, le=MAX_SAMPLES)
+    """Number of samples (``--samples N`` overrides); a grid has the product of its points."""
     seed: Seed = 0
+    """The seed of every draw."""
     sampling: Literal["latin_hypercube", "monte_carlo", "grid"] = "latin_hypercube"
+    """scipy's Latin hypercube, plain Monte Carlo draws, or the full grid of stratum midpoints."""
     points: int | dict[str, Annotated[int, Field(ge=1, le=MAX_SAMPLES)]] | None = None
+    """Grid points per parameter (``grid`` only, and required there)."""
     parameters: dict[str, UncertainParameter] = Field(min_length=1, max_length=50)
+    """What varies, by name: a distribution for each."""
     redesign: bool = False
+    """Also re-reduce and re-design every sample (the whole pipeline per sample)."""
     worst_case: WorstCaseSpec | None = None
+    """``studio solve`` also bounds every design's margins over the whole box, with certified bounds; ``true``
+    takes the defaults."""
 
     @field_validator("worst_case", mode="before")
     @classmethod

@@ -1,4 +1,4 @@
-"""The figures of a reduced controller (issue 26): the full and reduced loops, and the orders tried."""
+"""The figures of a reduced controller: the full and reduced loops, and the orders tried."""
 
 from __future__ import annotations
 

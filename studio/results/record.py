@@ -24,14 +24,39 @@ class ResultsRecord:
     """
 
     problem: Problem
+    """The validated problem, defaults filled in."""
     analysis: Hom = field(metadata=key("hom"))
+    """The high-order model (key ``hom``): poles, zeros, gain, modes, Hankel singular values, minimality."""
     physical: dict[str, Polynomials] | None = field(default=None, metadata=OPTIONAL)
+    """A physical plant's transfer functions by signal."""
     reduction: Reduction | None = field(default=None, metadata=OPTIONAL)
+    """The reduction: the ROM, the GA-only and hybrid models, baselines, norms, orders."""
     discrete: Discrete | None = field(default=None, metadata=OPTIONAL)
+    """The ZOH models at the control sampling time."""
     control: Control | None = field(default=None, metadata=OPTIONAL)
+    """The designs and their analyses."""
     checks: tuple[Check, ...] = ()
+    """Where G(0) is zero), `zoh_coefficients` (the num/den list against the sampled state space on the unit
+    circle: failed where they disagree by more than 1e-6 of the peak), `hankel_bound` (σ_{k+1} ≤ ‖G − G_r‖∞),
+    `hinf_below_l1`, `hinf_two_methods` (AB13DD and the refined sweep, each evaluated directly at its own
+    frequency: passed where each value is reproduced there to 1e-9 and none exceeds the peak attained; the
+    detail names the method that missed the top), `syp_peak_two_methods` and `sup_peak_two_methods` (per
+    `design.model`: the frequency grid's refined peak of |Syp| and |Sup| against AB13DD on the closed loop,
+    resolved the same way), `ise_two_methods` (quadrature against Gramian), `l1_horizon` (tail beyond the
+    horizon ≤ 1e-6 of L1), `side_norm_computed` (false where a norm other than the criterion could not be
+    computed: it is then `null`, with a note). `hinf_below_l1` is `null` (skipped) where the L1 tail bound is
+    not negligible. A failed check is listed in the report's summary."""
     paper_comparison: tuple[Json, ...] | None = field(default=None, metadata=OPTIONAL)
+    """`{quantity, paper, studio, unit, relative_difference, finding, path, source, note}`: one row per claim of
+    `paper.claims` (and per `paper.values` name): `quantity` the claim's label (or its path), `path` the
+    results.json path read, `paper` the printed value, `studio` the value there, `finding` "consistent" within
+    the claim's tolerance, else "differs by ...", then the claim's note."""
     provenance: Json = field(default_factory=dict)
+    """`studio_version`, `python`, `dependencies`, `seconds` per stage (and `report_figures`: drawing the figures
+    on worker processes; `report_figures_ahead`: with `studio solve`, the time the report process spent
+    drawing the plant's and the reduction's figures while the control stage ran; `report_html`: the figures
+    and the HTML; `report_pdf`: typesetting the PDF with Typst, on a thread while the HTML and curves.parquet
+    are written; `sweep` after `studio sweep`), `problem_file` (the file's text)."""
 
     @property
     def hom(self):

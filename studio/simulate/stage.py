@@ -11,8 +11,8 @@ from studio.control.loop_system import plant_matrices, rst_loop
 from studio.control.rst import RST
 from studio.control.settling import settle
 from studio.control.stage import Models
-from studio.model.control import Metrics as MetricsRecord
-from studio.model.control import SimulationRun
+from studio.model.simulation import Metrics as MetricsRecord
+from studio.model.simulation import SimulationRun
 from studio.problem.schema import SimulationSpec
 from studio.simulate.closed_loop import Metrics, Simulation, metrics, simulate
 

@@ -168,20 +168,12 @@ def test_write_is_the_cli_output(tmp_path, solved):
         res.write(tmp_path / "x", formats=("exe",))
 
 
-def test_the_notebook_example_runs(monkeypatch, capsys):
+def test_the_python_control_example_runs(monkeypatch, capsys):
     monkeypatch.chdir(ROOT)
-    runpy.run_path(str(ROOT / "examples" / "notebook_quickstart.py"), run_name="__main__")
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    runpy.run_path(str(ROOT / "examples" / "plot_python_control.py"), run_name="__main__")
     out = capsys.readouterr().out
     assert "robust design on the HOM: stable True" in out
-
-
-def test_docs_api_md_is_generated_from_the_docstrings():
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("make_api", ROOT / "docs" / "make_api.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    assert (ROOT / "docs" / "api.md").read_text(encoding="utf-8") == module.render(), "run python docs/make_api.py"
 
 
 def test_repr_of_a_reduction_is_one_line_per_model():

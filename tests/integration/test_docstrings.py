@@ -1,10 +1,9 @@
-"""Numpydoc: every parameter of every public function is documented, and docs/api.md holds no private member."""
+"""Numpydoc: every parameter of every public function is documented."""
 
 from __future__ import annotations
 
 import inspect
 import re
-from pathlib import Path
 
 import pytest
 
@@ -40,11 +39,3 @@ def test_every_parameter_is_documented(name):
     params = [p for p in inspect.signature(obj).parameters.values() if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]
     missing = {p.name for p in params} - documented_parameters(inspect.getdoc(obj) or "")
     assert not missing, f"studio.{name}: undocumented parameter(s) {sorted(missing)}"
-
-
-def test_api_md_lists_no_private_member():
-    text = (Path(__file__).parents[2] / "docs" / "api.md").read_text(encoding="utf-8")
-    signatures = re.findall(r"```python\n(?:class|function) \w+(\(.*?\))?\n```", text)
-    private = [s for s in signatures if re.search(r"[(,]\s*_\w", s)]
-    members = re.findall(r"^- `(\w+)`", text, re.M)
-    assert not private and not [m for m in members if m.startswith("_")], private

@@ -1,4 +1,4 @@
-"""The README's two commands are the ones CI runs."""
+"""The README's two commands, and its command that builds the docs, are the ones CI runs."""
 
 import re
 
@@ -21,6 +21,19 @@ def test_ci_runs_the_readme_commands():
     ci_lines = [line.strip() for line in (ROOT / ".ci" / "run").read_text().splitlines()]
     for command in _readme_commands():
         assert command in ci_lines
+
+
+def test_ci_builds_the_docs_as_the_readme_says():
+    blocks = re.findall(r"```console\n(.*?)```", (ROOT / "README.md").read_text(), flags=re.S)
+    docs = [line.strip() for block in blocks for line in block.splitlines() if "sphinx-build" in line]
+    assert len(docs) == 1 and "-W" in docs[0]
+    ci_lines = [line.strip() for line in (ROOT / ".ci" / "run").read_text().splitlines()]
+    assert docs[0] in ci_lines
+
+
+def test_the_readme_is_a_front_door():
+    lines = (ROOT / "README.md").read_text().splitlines()
+    assert len(lines) <= 150, f"README.md has {len(lines)} lines: the rest belongs in docs/"
 
 
 def test_the_from_python_example_runs(monkeypatch):
