@@ -51,6 +51,15 @@ class ControlResult:
 
 
 @dataclass(frozen=True)
+class FamilyModel:
+    """One model of the problem's family: the plant as built, and sampled at the control period."""
+
+    plant: Any  # a continuous TransferFunction (its rational part) or a DiscretePlant, for the simulations
+    sampled: DiscreteTransferFunction
+    delay: float = 0.0  # s, the input delay in front of ``plant`` (in ``sampled`` already)
+
+
+@dataclass(frozen=True)
 class Models:
     """The continuous and discrete models a design can be made on or checked against."""
 
@@ -66,6 +75,7 @@ class Models:
     scenario_seconds: float = 0.0  # drawing and sampling them
     added: dict[str, tuple] = field(default_factory=dict)  # design -> critical plants its certification added
     engine: Engine = LOCAL  # where a synthesis runs its candidates
+    family: dict[str, FamilyModel] = field(default_factory=dict)  # the problem's ``models``
 
 
 # a robust design refines a central one made before it; a reduced design reduces any other
@@ -74,13 +84,19 @@ ORDER = ("pole_placement", "given", "robust", "synthesis", "reduced")
 
 @dataclass(frozen=True)
 class _DesignModels:
-    """The polynomial models designs are made on (the ROM, published ROMs, the HOM where its
-    coefficient list is accurate) and the HOM's sampled state space they are all checked on."""
+    """The polynomial models designs are made on (the ROM, published ROMs, the HOM and the
+    family's models where their coefficient lists are accurate), and the models every design is
+    checked on: the ROM, the HOM and the family, each on its sampled state space where it has no
+    accurate coefficients (the HOM always)."""
 
     polynomials: dict[str, tuple[np.ndarray, np.ndarray]]
-    discrete: tuple[str, ...]  # the ROM's and HOM's names among them, analysed for every design
-    hom: SampledStateSpace
+    checked: tuple[str, ...]  # the models every design is analysed on
+    sampled: dict[str, SampledStateSpace]  # the checked models analysed on their state space
     hom_coefficient_error: float
+
+    @property
+    def hom(self) -> SampledStateSpace:
+        return self.sampled["hom"]
 
     def of(self, name: str, model: str) -> tuple[np.ndarray, np.ndarray]:
         if model == "hom" and "hom" not in self.polynomials:
@@ -159,14 +175,22 @@ def design_scenarios(name: str, design: SynthesisDesign, models: Models) -> tupl
 
 def _design_models(models: Models) -> _DesignModels:
     """Design models are polynomials (low order); the HOM is analysed as its sampled state space."""
-    discrete = {}
+    polynomials = {}
     if models.hom_d.coefficients_accurate:
-        discrete["hom"] = poly.plant_polynomials(models.hom_d)
+        polynomials["hom"] = poly.plant_polynomials(models.hom_d)
     if models.rom_d is not None:
-        discrete["rom"] = poly.plant_polynomials(models.rom_d)
-    published = {k: poly.plant_polynomials(g) for k, g in models.published.items()}
+        polynomials["rom"] = poly.plant_polynomials(models.rom_d)
+    polynomials |= {k: poly.plant_polynomials(g) for k, g in models.published.items()}
     assert models.hom_d.ss is not None  # every sampled HOM keeps its state space
-    return _DesignModels({**discrete, **published}, tuple(discrete), models.hom_d.ss, models.hom_d.coefficient_error)
+    sampled = {"hom": models.hom_d.ss}
+    for name, member in models.family.items():
+        if member.sampled.coefficients_accurate:
+            polynomials[name] = poly.plant_polynomials(member.sampled)
+        else:
+            assert member.sampled.ss is not None
+            sampled[name] = member.sampled.ss
+    checked = (*(["rom"] if models.rom_d is not None else []), "hom", *models.family)
+    return _DesignModels(polynomials, checked, sampled, models.hom_d.coefficient_error)
 
 
 def _placed(name: str, design, spec: ControlSpec, plants: _DesignModels) -> RST:
@@ -194,7 +218,7 @@ def _synthesised(name: str, design: SynthesisDesign, spec: ControlSpec, plants: 
     A, B = plants.of(name, design.model)
     others = {k: v for k, v in plants.polynomials.items() if k != design.model}
     scenarios = design_scenarios(name, design, models)
-    hom_polynomials = plants.polynomials.get("hom") if "hom" in plants.discrete else None
+    hom_polynomials = plants.polynomials.get("hom")
     return synthesise_design(
         design, name, A, B, spec.delay, spec.sampling_time, others, scenarios, plants.hom, hom_polynomials,
         models.engine,
@@ -213,8 +237,9 @@ def _reduced(name: str, design: ReducedDesign, spec: ControlSpec, plants: _Desig
 
 
 def _margins_on_every_model(design, ctl: RST, spec: ControlSpec, plants: _DesignModels, targets: dict) -> dict:
-    """The loop on the ROM, the design model, a synthesis's ``robust_over`` models and the HOM
-    (on its sampled state space), each on a grid ten times denser than a robust design's own."""
+    """The loop on every checked model (the ROM, the HOM on its sampled state space, the family),
+    the design model and a synthesis's ``robust_over`` models, each on a grid ten times denser
+    than a robust design's own."""
     points = GRID_POINTS
     if isinstance(design, RobustDesign):
         points = max(GRID_POINTS, 10 * design.grid_points)
@@ -227,9 +252,9 @@ def _margins_on_every_model(design, ctl: RST, spec: ControlSpec, plants: _Design
         else []
     )
     margins = {}
-    for model in dict.fromkeys((*plants.discrete, ctl.design_model, *extra, "hom")):
-        if model == "hom":
-            margins[model] = analyse_sampled_loop(ctl.R, ctl.S, plants.hom, d, tm, td, points)
+    for model in dict.fromkeys((*plants.checked, ctl.design_model, *extra)):
+        if model in plants.sampled:
+            margins[model] = analyse_sampled_loop(ctl.R, ctl.S, plants.sampled[model], d, tm, td, points)
         else:
             A, B = plants.polynomials[model]
             margins[model] = analyse_loop(ctl.R, ctl.S, A, B, d, ts, tm, td, points)

@@ -64,6 +64,8 @@ class Discrete:
     given: bool | None = field(default=None, metadata=OPTIONAL)
     """`true` where the plant was given in discrete time: `discrete.hom` and `discrete.rom` are then the plant
     and the ROM themselves (no ZOH; no `zoh_*` checks)."""
+    models: dict[str, DiscreteModel] | None = field(default=None, metadata=OPTIONAL)
+    """The family's models (the problem file's ``models``) at the control sampling time, by name."""
 
 
 @dataclass(frozen=True)

@@ -146,6 +146,9 @@ def parse_problem(text: str, source: str = "<string>") -> Problem:
         raise ProblemError(f"{source}: structure nested too deep or too large (recursive YAML aliases?)") from None
 
 
+_KEYED = re.compile(r"^[A-Za-z_][\w.\[\]<>-]*: .*\(got .*\)$", re.S)
+
+
 def describe_validation_error(exc: ValidationError) -> str:
     """The first validation error as 'key.path: message (got value)'."""
     errors = exc.errors(include_url=False)
@@ -157,6 +160,8 @@ def describe_validation_error(exc: ValidationError) -> str:
         return f"{key}: required key is missing{more}"
     if first["type"] == "extra_forbidden":
         return f"{key}: unknown key{more}"
+    if key == "<top level>" and _KEYED.match(message):
+        return f"{_flat(message)}{more}"  # a check across sections names its own key and value
     return f"{key}: {_flat(message)} (got {_shown(first.get('input'))}){more}"
 
 

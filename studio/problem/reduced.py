@@ -62,7 +62,7 @@ class ReducedDesign(Strict):
     """What the reduced controller must keep on every model of ``robust_over``."""
     criterion_budget: Positive | None = None
     """With ``order: auto``: the relative criterion an order must also be within."""
-    robust_over: ModelNames | None = Field(None, min_length=1, max_length=20)
+    robust_over: ModelNames | None = None
     """The models ``keep`` must hold on: ``rom``, ``hom``, published names, ``uncertainty``. Default: the ROM (if
     any) and the HOM."""
     scenarios: int = Field(20, ge=1, le=1000)

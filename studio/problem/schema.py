@@ -10,6 +10,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field, field_validator, model_validator
 
+from studio.problem.family import checked_family
 from studio.problem.plant import (  # noqa: F401 - re-exported: the schema's public names
     MAX_ORDER,
     MAX_STATE_SPACE_ORDER,
@@ -249,6 +250,11 @@ class Problem(Strict):
     """Free text."""
     plant: PlantSpec
     """The high-order model (HOM): exactly one of its forms."""
+    models: dict[str, PlantSpec] | None = Field(None, min_length=1, max_length=50)
+    """A family of models of the same plant (operating points, loads, identification runs), by name, each with
+    the keys of ``plant``: every design is analysed on each, and a design's ``model`` and ``robust_over`` may
+    name them. Continuous models are discretised by ZOH at ``control.sampling_time``; discrete ones must be
+    at it."""
     reduction: ReductionSpec | None = None
     """Model reduction; skipped when absent."""
     control: ControlSpec | None = None
@@ -277,6 +283,10 @@ class Problem(Strict):
         if any(ord(ch) < 32 for ch in name):
             raise ValueError("name must not hold control characters")
         return name
+
+    @model_validator(mode="after")
+    def _family_fits(self) -> Problem:
+        return checked_family(self)
 
     @model_validator(mode="after")
     def _discrete_plant_fits(self) -> Problem:

@@ -63,7 +63,7 @@ class SynthesisDesign(Strict):
     objective: Literal["disturbance_rejection", "sup_peak", "modulus_margin", "bandwidth"] = "disturbance_rejection"
     """What the search optimises once the goals hold: the output disturbance's settling time, the peak of |Sup|,
     the worst modulus margin, or the bandwidth of |Syp|."""
-    robust_over: ModelNames | None = Field(None, max_length=20)
+    robust_over: ModelNames | None = None
     """The models every goal must hold on: ``rom``, ``hom``, published names, ``uncertainty``. Default: the ROM
     (if any) and the HOM."""
     scenarios: int = Field(200, ge=1, le=5000)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import sys
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 
@@ -39,4 +39,5 @@ def _unique_models(models: list[str]) -> list[str]:
     return models
 
 
-ModelNames = Annotated[list[str], AfterValidator(_unique_models)]  # a robust_over list: each model once
+# a robust_over list: each model once; or ``all``: the HOM, the ROM and every model of ``models``
+ModelNames = Annotated[list[str], Field(min_length=1, max_length=20), AfterValidator(_unique_models)] | Literal["all"]

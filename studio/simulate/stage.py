@@ -26,8 +26,11 @@ def simulate_designs(
 
 def _runs(ctl: RST, models: Models, sim: SimulationSpec, ts: float, delay: int, rng) -> dict:
     out = {}
-    plants = {"hom": models.hom, **({"rom": models.rom} if models.rom is not None else {})}
-    for model, plant in plants.items():
+    plants = {"hom": (models.hom, models.plant_delay)}
+    if models.rom is not None:
+        plants["rom"] = (models.rom, models.plant_delay)
+    plants |= {name: (member.plant, member.delay) for name, member in models.family.items()}
+    for model, (plant, plant_delay) in plants.items():
         loop = rst_loop(ctl.R, ctl.S, ctl.T, ctl.Am, ctl.Bm, _sampled_plant(models, model, delay))
         window = int(round(sim.duration / ts))
         tracking = settle(loop.tracking(), sim.reference, ts, at_least=window)
@@ -50,7 +53,7 @@ def _runs(ctl: RST, models: Models, sim: SimulationSpec, ts: float, delay: int, 
                 rng,
                 delay,
                 outputs=models.outputs if model == "hom" else None,
-                plant_delay=models.plant_delay,
+                plant_delay=plant_delay,
             )
             m = metrics(s, disturbance[0] if disturbance else None, ts, tracking, rejection if disturbance else None)
             runs[scenario] = run_record(s, m)
@@ -60,7 +63,7 @@ def _runs(ctl: RST, models: Models, sim: SimulationSpec, ts: float, delay: int, 
 
 def _sampled_plant(models: Models, model: str, delay: int) -> tuple:
     """The model's sampled state space (its own delays, and ``delay`` more samples)."""
-    g = models.hom_d if model == "hom" else models.rom_d
+    g = {"hom": models.hom_d, "rom": models.rom_d}[model] if model in ("hom", "rom") else models.family[model].sampled
     assert g is not None
     return plant_matrices(g.ss if g.ss is not None else poly.plant_polynomials(g), delay)
 

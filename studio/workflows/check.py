@@ -12,6 +12,7 @@ from studio.plant.analysis import HomAnalysis, analyse_hom
 from studio.plant.build import Plant, build_discrete_plant, build_plant
 from studio.plant.discrete import DiscretePlant
 from studio.plant.discrete_analysis import analyse_discrete
+from studio.problem.family import model_names
 from studio.problem.schema import Problem
 from studio.uncertainty.parameters import check_uncertainty
 
@@ -23,12 +24,12 @@ def with_absolute_model_file(problem: Problem, source: str = "<problem>") -> Pro
     spec = problem.plant.state_space
     if spec is None or spec.file is None or Path(spec.file).is_absolute():
         return problem
-    resolved = str(((_model_folder(source) or Path.cwd()) / spec.file).resolve())
+    resolved = str(((model_folder(source) or Path.cwd()) / spec.file).resolve())
     plant = problem.plant.model_copy(update={"state_space": spec.model_copy(update={"file": resolved})})
     return problem.model_copy(update={"plant": plant})
 
 
-def _model_folder(source: str) -> Path | None:
+def model_folder(source: str) -> Path | None:
     """The folder a relative model file is read from: the problem file's (None: the working folder)."""
     path = Path(source)
     return path.parent if path.is_file() else None
@@ -40,7 +41,7 @@ def prepare_plant(problem: Problem, source: str = "<problem>") -> tuple[Plant, H
     A model file (``plant.state_space.file``) is read relative to the problem file's folder
     (``source``), or to the working folder for a problem given in memory."""
     try:
-        plant = build_plant(problem.plant, _model_folder(source))
+        plant = build_plant(problem.plant, model_folder(source))
     except ProblemError as exc:
         raise ProblemError(f"{source}: {exc}") from None
     hom = analyse_hom(plant.hom)
@@ -52,7 +53,7 @@ def prepare_discrete_plant(problem: Problem, source: str = "<problem>") -> tuple
     """Build and analyse a discrete plant (``plant.discrete``, or ``plant.state_space`` with a
     ``sampling_time``), and check the problem against it."""
     try:
-        plant = build_discrete_plant(problem.plant, _model_folder(source))
+        plant = build_discrete_plant(problem.plant, model_folder(source))
     except ProblemError as exc:
         raise ProblemError(f"{source}: {exc}") from None
     hom = analyse_discrete(plant)
@@ -166,8 +167,7 @@ def _fitness_bytes(criterion: str, population: int, order: int) -> int:
 def _check_design_models(problem: Problem, source: str) -> None:
     if problem.control is None:
         return
-    published = set(problem.reduction.published) if problem.reduction is not None else set()
-    allowed = {"hom"} | ({"rom"} if problem.reduction is not None else set()) | published
+    allowed = set(model_names(problem))
     for name, design in problem.control.designs.items():
         model = getattr(design, "model", None)
         if model is not None and model not in allowed:

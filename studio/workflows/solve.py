@@ -34,6 +34,7 @@ from studio.results import ResultsRecord
 from studio.workflows.check import prepare_discrete_plant, prepare_plant, with_absolute_model_file
 from studio.workflows.control_checks import control_checks
 from studio.workflows.discrete import GIVEN_NOTE, as_sampled_model, discrete_reduction
+from studio.workflows.family import family_models
 
 # the reduction (casadi) and control (cvxpy) stages are imported when a problem asks for them
 
@@ -96,12 +97,16 @@ def solve(
                 assert rom is None or isinstance(rom, TransferFunction)  # a continuous plant's ROM
                 hom_d, rom_d, published_d = _zoh_models(plant.hom, rom, reduction, ts, plant.delay)
                 checks += _zoh_checks(plant.hom, hom_d, rom, rom_d)
-        parts["discrete"] = _discrete(problem, hom_d, rom_d, published_d, reduction.rom_name if reduction else None)
+            family = family_models(problem, source)
+        rom_name = reduction.rom_name if reduction else None
+        parts["discrete"] = _discrete(problem, hom_d, rom_d, published_d, rom_name, family)
         if problem.control.designs:
             say(f"RST designs: {', '.join(problem.control.designs)}")
             with _timed(timings, "control"):
                 try:
-                    parts["control"] = _control(problem, plant, hom_d, rom, rom_d, published_d, engine, say, source)
+                    parts["control"] = _control(
+                        problem, plant, hom_d, rom, rom_d, published_d, family, engine, say, source
+                    )
                 except ProblemError as exc:  # a design's own error names its key; the file goes in front
                     if str(exc).startswith(f"{source}:"):
                         raise
@@ -187,7 +192,16 @@ def _zoh_checks(hom, hom_d, rom, rom_d) -> list:
 
 
 def _control(
-    problem: Problem, plant, hom_d, rom, rom_d, published_d, engine: Engine, say: Callable[[str], None], source: str
+    problem: Problem,
+    plant,
+    hom_d,
+    rom,
+    rom_d,
+    published_d,
+    family: dict,
+    engine: Engine,
+    say: Callable[[str], None],
+    source: str,
 ):
     from studio.control import Models, design_controllers
     from studio.control.results import control_record
@@ -228,6 +242,7 @@ def _control(
         scenario_seed=scenario_seed,
         scenario_seconds=scenario_seconds,
         engine=engine,
+        family=family,
     )
     if synthesis:
         say(
@@ -305,7 +320,7 @@ def _published_label(problem: Problem, name: str) -> str:
     return (published[name].label if name in published else None) or name
 
 
-def _discrete(problem: Problem, hom_d, rom_d, published_d: dict, rom_name: str | None) -> Discrete:
+def _discrete(problem: Problem, hom_d, rom_d, published_d: dict, rom_name: str | None, family: dict) -> Discrete:
     """ZOH models, and the printed section 4.1 coefficients beside them where the file has them."""
     paper = problem.paper
     hom_zeros = hom_d.ss.zeros()
@@ -336,7 +351,11 @@ def _discrete(problem: Problem, hom_d, rom_d, published_d: dict, rom_name: str |
             model=rom_name, num=rom_d.num, den=rom_d.den, poles=rom_d.poles(), zeros=rom_d.zeros(), paper=printed
         )
     given = True if problem.plant.sampling_time is not None else None
-    return Discrete(sampling_time=hom_d.sampling_time, hom=hom, rom=rom, given=given)
+    models = {
+        name: DiscreteModel(num=m.sampled.num, den=m.sampled.den, poles=m.sampled.poles(), zeros=m.sampled.zeros())
+        for name, m in family.items()
+    }
+    return Discrete(sampling_time=hom_d.sampling_time, hom=hom, rom=rom, given=given, models=models or None)
 
 
 def _printed_against(printed, model) -> dict:
