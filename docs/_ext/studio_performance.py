@@ -71,5 +71,5 @@ def write_page() -> None:
 
 
 def setup(app):
-    app.connect("builder-inited", lambda app: write_page())
+    app.connect("config-inited", lambda app, config: write_page())
     return {"parallel_read_safe": True}

@@ -416,5 +416,5 @@ def write_all(folder: Path = GENERATED) -> list[Path]:
 
 
 def setup(app):
-    app.connect("builder-inited", lambda app: write_all())
+    app.connect("config-inited", lambda app, config: write_all())  # before autosummary reads api.md
     return {"parallel_read_safe": True}

@@ -11,7 +11,7 @@ from studio.control.margins import LoopAnalysis
 from studio.control.stage import ControlResult, DesignResult
 from studio.model import control as model
 from studio.model.loop import Curves, Margins
-from studio.model.rules import meets
+from studio.model.rules import goal_met, meets
 
 CURVE_POINTS = 400
 
@@ -168,6 +168,7 @@ def _synthesis(summary: dict) -> model.Synthesis:
         validation=summary.get("validation"),
         certificate=summary.get("certificate"),
         worst_scenario_curves=_curves(summary["worst_analysis"]) if summary.get("worst_analysis") is not None else None,
+        outcome="met" if all(goal_met(v) for sc in summary["scores"].values() for v in sc.values()) else "not_found",
     )
 
 

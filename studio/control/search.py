@@ -283,10 +283,10 @@ def _infeasible(data: SynthesisData, outcomes: list[Outcome], spec: SynthesisDes
         goal_value = data.sampling_time
     c = b.candidate
     return ProblemError(
-        f"{where}.goals.{b.goal}: cannot be met (got {goal_value:g}) on {b.model}: the constraint binds at "
-        f"{b.frequency:.4g} rad/s (the convex problem's certificate; least violation {b.violation:.3g} at "
-        f"natural frequency {c.natural_frequency:.4g} rad/s, damping {c.damping:g}, auxiliary {c.auxiliary:g}, "
-        f"FIR length {b.fir_length})",
+        f"{where}.goals.{b.goal}: not found (got {goal_value:g}): no candidate of the search meets it; it binds "
+        f"on {b.model} at {b.frequency:.4g} rad/s, missed by {b.violation:.3g} at the least violating candidate "
+        f"(natural frequency {c.natural_frequency:.4g} rad/s, damping {c.damping:g}, auxiliary {c.auxiliary:g}, "
+        f"FIR length {b.fir_length}; the convex problem's certificate covers that candidate, not the goal)",
         key=f"{where}.goals.{b.goal}",
     )
 

@@ -108,6 +108,10 @@ class Synthesis:
     validation: Json = field(default=None, metadata=OPTIONAL)
     certificate: Json = field(default=None, metadata=OPTIONAL)
     worst_scenario_curves: Curves | None = field(default=None, metadata=OPTIONAL)
+    outcome: str | None = field(default=None, metadata=OPTIONAL)
+    """``met``: every goal holds on the design model, every model of ``robust_over`` and every scenario, by
+    the exact analysis; ``not_found``: the search's design misses one there (its scores say which). A search
+    that finds no candidate ends the run (exit status 2) with ``not found`` and where the goal binds."""
 
     @property
     def all_goals_met(self) -> bool:

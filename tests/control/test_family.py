@@ -92,6 +92,7 @@ def test_a_continuous_model_is_discretised_by_zoh(solved):
 def test_robust_over_all_holds_the_goals_on_every_model(solved):
     tuned = solved.designs["tuned"]
     assert tuned.synthesis.robust_over == ["hom", "light", "heavy"]
+    assert tuned.synthesis.outcome == "met"
     for model, (A, B) in _file_models().items():
         assert np.max(np.abs(_closed_loop_poles(A, B, tuned.R, tuned.S))) < 1, model
         assert _modulus_margin(A, B, tuned.R, tuned.S) >= 0.5 * (1 - 1e-9), model

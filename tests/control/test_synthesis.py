@@ -267,14 +267,14 @@ def test_no_chosen_design_keeps_a_pole_slower_than_ten_times_its_settling(name, 
         (_tf([1.0], [1.0, 1.0, -2.0]), {"modulus_margin": 0.5, "sup_max_db": -40.0}, ("sup_max_db",)),
     ],
 )
-def test_infeasible_goals_name_the_goal_the_certificate_proves_unreachable(plant, goals, named):
+def test_goals_no_candidate_meets_are_not_found_naming_the_goal_and_where_it_binds(plant, goals, named):
     problem = _problem("infeasible", plant, {"goals": goals})
     with pytest.raises(ProblemError) as err:
         studio.solve(problem)
     message = str(err.value)
     assert "\n" not in message
-    assert any(f"control.designs.tuned.goals.{g}: cannot be met" in message for g in named), message
-    assert "binds at" in message and "rad/s" in message and "certificate" in message
+    assert any(f"control.designs.tuned.goals.{g}: not found" in message for g in named), message
+    assert "binds on" in message and "rad/s" in message and "certificate covers that candidate, not the goal" in message
 
 
 def test_uncertainty_in_robust_over_without_an_uncertainty_section_is_refused():
@@ -407,7 +407,7 @@ def test_the_cli_ends_infeasible_goals_with_exit_2_and_one_line_naming_the_goal(
         ln for ln in captured.err.splitlines() if ln.strip() and not ln.startswith("  ")
     ]  # progress lines are indented
     assert len(lines) == 1 and "Traceback" not in captured.err, captured.err
-    assert "p.yaml" in lines[0] and "control.designs.tuned.goals." in lines[0] and "cannot be met" in lines[0]
+    assert "p.yaml" in lines[0] and "control.designs.tuned.goals." in lines[0] and "not found" in lines[0]
     assert not out.exists()
 
 
