@@ -15,6 +15,7 @@ import dataclasses
 import inspect
 import json
 import textwrap
+import types
 import typing
 from functools import cache
 from pathlib import Path
@@ -230,7 +231,7 @@ def _record_type(hint, records: list[type]) -> str:
         if hint not in records:
             records.append(hint)
         return f"[{hint.__name__}](#{hint.__name__.lower()})"
-    if origin in (typing.Union, getattr(__import__("types"), "UnionType", None)):
+    if origin in (typing.Union, types.UnionType):
         members = [a for a in args if a is not type(None)]
         text = " or ".join(_record_type(a, records) for a in members)
         return text + (" or null" if len(members) < len(args) else "")
@@ -280,10 +281,9 @@ def results_markdown() -> str:
         "",
     ]
     for cls in records:
-        title = "results.json (the root)" if cls is records[0] else cls.__name__
-        out += [f"## {cls.__name__}" if cls is not records[0] else "## ResultsRecord", ""]
+        out += [f"## {cls.__name__}", ""]
         if cls is records[0]:
-            out += [f"{title}.", ""]
+            out += ["results.json (the root).", ""]
         doc = inspect.getdoc(cls) or ""
         summary = doc.split("\n\n", 1)[0]
         if summary:

@@ -19,29 +19,23 @@ class DiscreteModel:
     """A ZOH model: coefficients in descending powers of z, equal lengths (= ascending q^-1)."""
 
     num: Real | None
-    """ZOH model of the HOM; `num`/`den` are `null` where a coefficient list in z cannot hold it (above order
-    100, or off by more than 1e-6 of the peak on the unit circle: poles crowded near z = 1); the poles are
-    then exp(p Ts) of the continuous ones (and z = 0 per delay state)."""
+    """Numerator, descending powers of z; `null` where a coefficient list in z cannot hold the model (above
+    order 100, or off by more than 1e-6 of the peak on the unit circle: poles crowded near z = 1); the poles
+    are then exp(p Ts) of the continuous ones (and z = 0 per delay state)."""
     den: Real | None
-    """ZOH model of the HOM; `num`/`den` are `null` where a coefficient list in z cannot hold it (above order
-    100, or off by more than 1e-6 of the peak on the unit circle: poles crowded near z = 1); the poles are
-    then exp(p Ts) of the continuous ones (and z = 0 per delay state)."""
+    """Denominator, descending powers of z (= ascending q⁻¹), monic; null where a coefficient list cannot hold the
+    model."""
     poles: Complex
-    """ZOH model of the HOM; `num`/`den` are `null` where a coefficient list in z cannot hold it (above order
-    100, or off by more than 1e-6 of the peak on the unit circle: poles crowded near z = 1); the poles are
-    then exp(p Ts) of the continuous ones (and z = 0 per delay state)."""
+    """The model's poles, z-plane (of the sampled state space where no coefficient list is kept)."""
     model: str | None = field(default=None, metadata=OPTIONAL)
     zeros: Complex | None = field(default=None, metadata=OPTIONAL)
-    """Always: zeros of the sampled state space (SLICOT AB08ND), k of G(z) = k Π(z − z_i)/Π(z − p_i), and the
-    coefficient list's gap to the state space (relative to the peak)."""
+    """Zeros of the sampled state space (SLICOT AB08ND)."""
     paper: Json = field(default=None, metadata=OPTIONAL)
     """Printed ROM coefficients against the paper's eq. (9) ROM discretised by studio."""
     gain: float | None = field(default=None, metadata=OPTIONAL)
-    """Always: zeros of the sampled state space (SLICOT AB08ND), k of G(z) = k Π(z − z_i)/Π(z − p_i), and the
-    coefficient list's gap to the state space (relative to the peak)."""
+    """k of G(z) = k Π(z − z_i)/Π(z − p_i)."""
     coefficient_error: float | None = field(default=None, metadata=OPTIONAL)
-    """Always: zeros of the sampled state space (SLICOT AB08ND), k of G(z) = k Π(z − z_i)/Π(z − p_i), and the
-    coefficient list's gap to the state space (relative to the peak)."""
+    """The coefficient list's gap to the sampled state space on the unit circle, relative to the peak."""
 
     @property
     def polynomials(self) -> tuple[np.ndarray, np.ndarray] | None:
@@ -320,11 +314,11 @@ class Control:
     """The control stage's results (results.json ``control``)."""
 
     sampling_time: float
-    """Ts, d, `{modulus_margin, delay_margin}`."""
+    """Ts, s."""
     delay: int
-    """Ts, d, `{modulus_margin, delay_margin}`."""
+    """d, the plant's delay in whole samples."""
     targets: Targets
-    """Ts, d, `{modulus_margin, delay_margin}`."""
+    """The margin targets `{modulus_margin, delay_margin}` the templates use."""
     designs: dict[str, Design]
 
     def with_plants(self, discrete: Discrete | None) -> Control:

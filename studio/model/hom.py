@@ -57,8 +57,7 @@ class Minimality:
     """Rank and condition of ctrb(A, B) in the companion realisation, or in the state space as given (what a
     naive computation reports)."""
     naive_ctrb_condition: float | None
-    """Rank and condition of ctrb(A, B) in the companion realisation, or in the state space as given (what a
-    naive computation reports)."""
+    """Condition number of ctrb(A, B) in that realisation."""
 
 
 @dataclass(frozen=True)
@@ -73,13 +72,13 @@ class Hom:
     num: Real | None
     """The HOM, monic denominator; `null` where not accurate (a `state_space` plant above order 100)."""
     den: Real | None
-    """The HOM, monic denominator; `null` where not accurate (a `state_space` plant above order 100)."""
+    """Denominator of the HOM, monic; null where not accurate."""
     order: int
     """HOM order."""
     poles: Complex
     """Slowest first."""
     zeros: Complex
-    """Slowest first."""
+    """The HOM's zeros, slowest first."""
     dc_gain: float | None
     """G(0) (`null` for a pole at the origin)."""
     stable: bool
@@ -102,19 +101,13 @@ class Hom:
     form: str | None = field(default=None, metadata=OPTIONAL)
     """How the plant was given: `transfer_function`, `zpk`, `state_space`, `physical` or `discrete`."""
     sampling_time: float | None = field(default=None, metadata=OPTIONAL)
-    """A discrete plant's only: its sampling time (s) and the whole samples of delay in front of its rational
-    part; `hom.num`/`hom.den` are then in descending powers of z padded to the same length (= ascending q⁻¹,
+    """A discrete plant's only: its sampling time (s); `hom.num`/`hom.den` are then in descending powers of z padded to the same length (= ascending q⁻¹,
     the delay included), `hom.poles`/`hom.zeros` z-plane values of the rational part (largest |z| first),
     `hom.dc_gain` G(1), `hom.stable` every pole strictly inside the unit circle (beyond its error bound),
     `hom.modes[].natural_frequency`/`damping` those of s = ln(z)/Ts (null at z = 0), `hom.delay` =
     `delay_samples` × Ts."""
     delay_samples: int | None = field(default=None, metadata=OPTIONAL)
-    """A discrete plant's only: its sampling time (s) and the whole samples of delay in front of its rational
-    part; `hom.num`/`hom.den` are then in descending powers of z padded to the same length (= ascending q⁻¹,
-    the delay included), `hom.poles`/`hom.zeros` z-plane values of the rational part (largest |z| first),
-    `hom.dc_gain` G(1), `hom.stable` every pole strictly inside the unit circle (beyond its error bound),
-    `hom.modes[].natural_frequency`/`damping` those of s = ln(z)/Ts (null at z = 0), `hom.delay` =
-    `delay_samples` × Ts."""
+    """A discrete plant's only: the whole samples of delay in front of its rational part."""
 
     @property
     def tf(self):

@@ -103,24 +103,15 @@ class Norms:
     horizon: float | None
     zero_crossings: int | None
     ise_gramian: float | None = None
-    """The second method of ISE; the sweep lower bound of H∞ (the largest |E(jω)| on a log grid through every
-    pole's frequency, its peak refined between its grid neighbours: a value attained); `hinf_ab13dd` only
-    where AB13DD's value is below the peak attained. Both methods give values attained at a frequency, so each
-    is a lower estimate of the supremum: `hinf` and `hinf_frequency` are the largest value found by evaluating
-    |E| at each method's frequency and refining about it."""
+    """ISE by its second method, the Gramian c P c′. (The two H∞ methods below each give a value attained at a
+    frequency, a lower estimate of the supremum: `hinf` and `hinf_frequency` are the largest value found by
+    evaluating |E| at each method's frequency and refining about it.)"""
     hinf_sweep: float | None = None
-    """The second method of ISE; the sweep lower bound of H∞ (the largest |E(jω)| on a log grid through every
-    pole's frequency, its peak refined between its grid neighbours: a value attained); `hinf_ab13dd` only
-    where AB13DD's value is below the peak attained. Both methods give values attained at a frequency, so each
-    is a lower estimate of the supremum: `hinf` and `hinf_frequency` are the largest value found by evaluating
-    |E| at each method's frequency and refining about it."""
+    """The refined frequency sweep's H∞ value: the largest |E(jω)| on a log grid through every pole's frequency,
+    refined between its grid neighbours (a value attained)."""
     # AB13DD's value where the peak attained exceeds it: hinf is then the attained one (nearer the truth)
     hinf_ab13dd: float | None = field(default=None, metadata=OPTIONAL)
-    """The second method of ISE; the sweep lower bound of H∞ (the largest |E(jω)| on a log grid through every
-    pole's frequency, its peak refined between its grid neighbours: a value attained); `hinf_ab13dd` only
-    where AB13DD's value is below the peak attained. Both methods give values attained at a frequency, so each
-    is a lower estimate of the supremum: `hinf` and `hinf_frequency` are the largest value found by evaluating
-    |E| at each method's frequency and refining about it."""
+    """SLICOT AB13DD's H∞ value, written only where it is below the peak attained."""
     # AB13DD and the sweep, each evaluated directly at its own frequency and refined there
     hinf_resolution: PeakResolution | None = field(default=None, metadata=OPTIONAL)
     """`{value, frequency, accuracy, estimates: [{method, value, frequency, evaluated}]}`: each method's value
@@ -140,7 +131,7 @@ class Normalisation:
     time_scale: float
     """Ω0 (rad/s) and k0 of the internal normalisation."""
     gain_scale: float
-    """Ω0 (rad/s) and k0 of the internal normalisation."""
+    """k0 of the internal normalisation."""
 
 
 @dataclass(frozen=True)
@@ -177,7 +168,7 @@ class Reduction:
     criterion: str
     """As in the problem."""
     order: int
-    """As in the problem."""
+    """The order of the ROM kept."""
     rom_name: str = field(metadata=key("rom"))
     """`hybrid` or `ga`: the ROM later stages use."""
     ga: GaModel
@@ -213,17 +204,10 @@ class Reduction:
     lower_bound, upper_bound, seconds}` (each model's error in the criterion at that order, each order its own
     GA + IPOPT run; `lower_bound` σ_{r+1} for `l1` and `hinf`, `upper_bound` balanced truncation's 2 Σ_{k>r}
     σ_k for `hinf`, else null); `reduction.order` is the order kept and every other key of `reduction` is that
-    order's run; `tolerance` the absolute budget `auto` used (a relative one times the HOM stable part's
-    norm); check `order_budget`: whether the order kept meets it."""
+    order's run."""
     tolerance: float | None = field(default=None, metadata=OPTIONAL)
-    """With `order: auto` or `orders`: one entry per order tried, ascending (each order's IPOPT also starts from
-    the order below's ROM with a cancelling pole-zero pair, `hybrid.start` `previous_order` where that start
-    won, so the hybrid's error never increases with the order), `{order, hybrid, ga, balanced_truncation,
-    lower_bound, upper_bound, seconds}` (each model's error in the criterion at that order, each order its own
-    GA + IPOPT run; `lower_bound` σ_{r+1} for `l1` and `hinf`, `upper_bound` balanced truncation's 2 Σ_{k>r}
-    σ_k for `hinf`, else null); `reduction.order` is the order kept and every other key of `reduction` is that
-    order's run; `tolerance` the absolute budget `auto` used (a relative one times the HOM stable part's
-    norm); check `order_budget`: whether the order kept meets it."""
+    """The absolute error budget `order: auto` used (a relative one times the norm of the HOM's stable part); check
+    `order_budget` says whether the order kept meets it."""
 
     @property
     def chosen(self) -> ReducedModel:
