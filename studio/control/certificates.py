@@ -14,7 +14,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from studio.control.synthesis import Candidate, InnerProblem, SynthesisData, closed_loop_for
+from studio.control.synthesis import (
+    Candidate,
+    InnerProblem,
+    SynthesisData,
+    closed_loop_for,
+    first_phase,
+    stabilising_start,
+)
 
 
 @dataclass(frozen=True)
@@ -27,26 +34,43 @@ class Blocking:
     violation: float  # s* of the elastic problem: > 0 proves infeasibility
     fir_length: int
     candidate: Candidate
+    certificate: bool = True  # s > 0 proves the candidate infeasible (the envelope's convex problem)
 
 
 def blocking_goal(data: SynthesisData, candidate: Candidate) -> Blocking:
-    """Solve the elastic problem at the cap FIR length; its largest dual multiplier names the culprit."""
+    """Solve the elastic problem at the cap FIR length; its largest dual multiplier names the culprit.
+
+    With exact conditions the elastic problem is the first phase's last restriction (around the
+    point where the first phase stopped): its multipliers name where the search stopped, and
+    ``certificate`` is False.
+    """
     n = data.fir_lengths[-1]
-    inner = InnerProblem(data, n, closed_loop_for(data, candidate), elastic=True)
+    P = closed_loop_for(data, candidate)
+    around = None
+    if data.exact_rows().size:
+        start = stabilising_start(data, P, n)
+        if start is None:
+            return Blocking("modulus_margin", "every model at once", math.nan, math.inf, n, candidate, False)
+        around = first_phase(data, P, n, start)[1]
+    inner = InnerProblem(data, n, P, elastic=True, around=around)
     inner.solve()
     best = (-1.0, "modulus_margin", "design", 0)
     for (goal, where), con in inner.constraints.items():
+        if goal in ("stability", "epigraph"):
+            continue
         dual = np.ravel(np.asarray(con.dual_value if con.dual_value is not None else 0.0, float))
         if dual.size and dual.max() > best[0]:
             best = (float(dual.max()), goal, where, int(dual.argmax()))
     _, goal, where, k = best
     if where == "design":
         model = "the design model"
-    else:
+    elif where == "models":
         labels = inner.label_delay if goal == "delay_margin" else inner.label_modulus
         model = data.labels[int(labels[k])]
+    else:
+        model = data.labels[int(where)]
     s = float(inner.s.value) if inner.s is not None and inner.s.value is not None else math.nan
-    return Blocking(goal=goal, model=model, frequency=float(data.w[k]), violation=s, fir_length=n, candidate=candidate)
+    return Blocking(goal, model, float(data.w[k]), s, n, candidate, around is None)
 
 
 # ------------------------------------------------------------------------------ the scenario bound

@@ -136,8 +136,8 @@ def _curves(a: LoopAnalysis) -> Curves:
 
 
 def _synthesis(summary: dict) -> model.Synthesis:
-    from studio.control.search import trade_off
     from studio.control.synthesis import OBJECTIVE_UNITS
+    from studio.control.synthesis_scores import trade_off
     from studio.model.codec import finite_or_none, plain
 
     r = summary["result"]

@@ -16,8 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.certificates import blocking_goal, scenario_bound
-from studio.control.margins import analyse_loop, frequency_grid
+from studio.control.certificates import blocking_goal
+from studio.control.grid_rounds import ROUNDS, Goals, missed_frequencies
+from studio.control.margins import frequency_grid
 from studio.control.rst import RST, reference_model
 from studio.control.synthesis import (
     MAXIMISED,
@@ -29,6 +30,7 @@ from studio.control.synthesis import (
     closed_loop_for,
     controller_of,
     evaluate,
+    polished,
 )
 from studio.errors import ProblemError
 from studio.infra.engine import LOCAL, Engine
@@ -39,7 +41,6 @@ from studio.problem.schema import SynthesisDesign
 # binding constraint dips by up to ~1e-4 (measured on the test corpus), and the exact check
 # afterwards, on every model, must find the goal met
 GRID_ALLOWANCE = 2e-3
-SCENARIO_GRID_POINTS = 600  # the exact check on each scenario plant (as a sweep's)
 ITSE_CAP = 2000  # samples of the inner problem's disturbance step response, at most
 
 
@@ -111,14 +112,22 @@ def synthesise_design(
         )
     A, B = np.asarray(A, float), np.asarray(B, float)
     scenario_poles = _representative_poles([poly.roots_z(s.A) for s in scenarios])
-    w = frequency_grid(ts, np.concatenate([hom.poles, poly.roots_z(A), scenario_poles]), points=spec.search.grid_points)
+    model_poles = [poly.roots_z(models[m][0]) for m in robust_over if m in models]
+    poles = np.concatenate([hom.poles, poly.roots_z(A), scenario_poles, *model_poles])
+    w = frequency_grid(ts, poles, points=spec.search.grid_points)
     critical = [s.frequency for s in scenarios if s.frequency is not None and 0 < s.frequency < np.pi / ts]
     w = np.unique(np.concatenate([w[w > 0], critical]))
-    G_hom = hom.frequency_response(w) * np.exp(-1j * w * ts * delay)
-    labels, deltas = _mismatches(spec, robust_over, (A, B), models, scenarios, G_hom, w, delay, ts, where)
     nyquist = np.pi / ts
     frequencies = spec.search.natural_frequencies or list(np.geomspace(nyquist / 100, 0.4 * nyquist, 14))
-    data = _search_data(spec, A, B, delay, ts, w, labels, deltas, G_hom, hom, hom_polynomials, frequencies)
+
+    def on_grid(w: np.ndarray) -> SynthesisData:
+        G_hom = hom.frequency_response(w) * np.exp(-1j * w * ts * delay)
+        mismatches = _mismatches(
+            spec, robust_over, (A, B), models, scenarios, G_hom, w, delay, ts, hom, hom_polynomials, where
+        )
+        return _search_data(spec, A, B, delay, ts, w, mismatches, G_hom, hom, hom_polynomials, frequencies)
+
+    data = on_grid(w)
     try:
         central_controller(
             data, closed_loop_for(data, Candidate(frequencies[0], spec.search.dampings[0], spec.search.auxiliary[0]))
@@ -126,6 +135,7 @@ def synthesise_design(
     except ProblemError as exc:
         raise ProblemError(f"{where}: {exc}", key=where) from None
     outcomes, best = _searched(spec, data, frequencies, engine, where)
+    data, best = _checked_between_points(spec, data, polished(data, best), on_grid)
     assert best.q is not None and best.fir_length is not None and best.objective is not None  # feasible
     return SynthesisResult(
         controller=_controller(spec, data, best, B, ts),
@@ -141,12 +151,34 @@ def synthesise_design(
     )
 
 
-def _mismatches(spec, robust_over, design, models, scenarios, G_hom, w, delay, ts, where):
-    """The labels and relative mismatches G_M/G - 1 on ``w`` of every ``robust_over`` model."""
+def _checked_between_points(spec: SynthesisDesign, data: SynthesisData, best: Outcome, on_grid):
+    """``best`` re-solved, a few times at most, with the frequencies where a goal dips between the
+    grid's points added to the grid; the data and the outcome of the last solve that met the goals."""
+    goals = Goals(
+        spec.goals.modulus_margin,
+        delay_target(data.sampling_time, spec.goals.delay_margin),
+        10 ** (spec.goals.sup_max_db / 20) if spec.goals.sup_max_db is not None else None,
+    )
+    for _ in range(ROUNDS):
+        assert best.q is not None
+        R, S = controller_of(data, closed_loop_for(data, best.candidate), best.q)
+        added = missed_frequencies(data, R, S, goals)
+        if not added.size:
+            break
+        finer = on_grid(np.unique(np.concatenate([data.w, added])))
+        again = polished(finer, evaluate(finer, [best.candidate])[0])
+        if again.q is None:
+            break
+        data, best = finer, again
+    return data, best
+
+
+def _mismatches(spec, robust_over, design, models, scenarios, G_hom, w, delay, ts, hom, hom_polynomials, where):
+    """The labels, relative mismatches G_M/G - 1 on ``w`` and plants of every ``robust_over`` model."""
     fr = lambda p: poly.frequency_response(p, w, ts)  # noqa: E731
     A, B = design
     G = fr(poly.shift(B, delay)) / fr(A)
-    labels, deltas = [], []
+    labels, deltas, plants, scenario_rows = [], [], [], []
     for model in robust_over:
         if model == spec.model:
             continue
@@ -154,28 +186,35 @@ def _mismatches(spec, robust_over, design, models, scenarios, G_hom, w, delay, t
             for s in scenarios:
                 labels.append(f"scenario {s.index} ({_parameters_text(s.parameters)})")
                 deltas.append(fr(poly.shift(s.B, delay)) / fr(s.A) / G - 1)
+                plants.append((s.A, s.B))
+                scenario_rows.append(True)
         elif model == "hom":
             labels.append("hom")
             deltas.append(G_hom / G - 1)
+            plants.append(hom_polynomials if hom_polynomials is not None else hom)
+            scenario_rows.append(False)
         elif model in models:
             Am, Bm = models[model]
             labels.append(model)
             deltas.append(fr(poly.shift(Bm, delay)) / fr(Am) / G - 1)
+            plants.append((np.asarray(Am, float), np.asarray(Bm, float)))
+            scenario_rows.append(False)
         else:
             raise ProblemError(
                 f"{where}.robust_over: no model {model!r} here (have {sorted({*models, 'hom', 'uncertainty'})})",
                 key=f"{where}.robust_over",
             )
-    return labels, deltas
+    return labels, deltas, tuple(plants), tuple(scenario_rows)
 
 
-def _search_data(spec, A, B, delay, ts, w, labels, deltas, G_hom, hom, hom_polynomials, frequencies) -> SynthesisData:
+def _search_data(spec, A, B, delay, ts, w, mismatches, G_hom, hom, hom_polynomials, frequencies) -> SynthesisData:
     """The search's problem as plain arrays, the goals tightened by the grid's allowance."""
     tau = delay_target(ts, spec.goals.delay_margin)
     horizon = int(
         min(ITSE_CAP, max(100, math.ceil(6 * 4 / (min(spec.search.dampings + [1.0]) * min(frequencies) * ts))))
     )
     sup_max_db = spec.goals.sup_max_db
+    labels, deltas, plants, scenario_rows = mismatches
     return SynthesisData(
         A=A,
         B=B,
@@ -195,6 +234,9 @@ def _search_data(spec, A, B, delay, ts, w, labels, deltas, G_hom, hom, hom_polyn
         hom_system=None if hom_polynomials is not None else hom,
         fir_lengths=tuple(sorted(set(spec.search.fir_lengths))),
         horizon=horizon,
+        conditions=spec.search.conditions,
+        plants=plants,
+        scenario_rows=scenario_rows,
     )
 
 
@@ -286,7 +328,12 @@ def _infeasible(data: SynthesisData, outcomes: list[Outcome], spec: SynthesisDes
         f"{where}.goals.{b.goal}: not found (got {goal_value:g}): no candidate of the search meets it; it binds "
         f"on {b.model} at {b.frequency:.4g} rad/s, missed by {b.violation:.3g} at the least violating candidate "
         f"(natural frequency {c.natural_frequency:.4g} rad/s, damping {c.damping:g}, auxiliary {c.auxiliary:g}, "
-        f"FIR length {b.fir_length}; the convex problem's certificate covers that candidate, not the goal)",
+        f"FIR length {b.fir_length}; "
+        + (
+            "the convex problem's certificate covers that candidate, not the goal)"
+            if b.certificate
+            else "where the convex-concave search on each model's loop stopped, not a proof)"
+        ),
         key=f"{where}.goals.{b.goal}",
     )
 
@@ -312,82 +359,6 @@ def _representative_poles(pole_sets: list[np.ndarray], count: int = 11) -> np.nd
 
 def _parameters_text(parameters: dict) -> str:
     return ", ".join(f"{k}={v:.5g}" for k, v in parameters.items())
-
-
-# ------------------------------------------------------------------------------ scores
-
-
-def goal_scores(analysis, goals: dict) -> dict[str, float]:
-    """systune-style scores (achieved/required, >= 1 met) of one loop; 0 for an unstable loop."""
-    out = {}
-    for goal, required in goals.items():
-        if required is None:
-            continue
-        if not analysis.stable:
-            out[goal] = 0.0
-        elif goal == "modulus_margin":
-            out[goal] = float(analysis.modulus_margin / required)
-        elif goal == "delay_margin":
-            out[goal] = float(min(analysis.delay_margin / required, 1e6))
-        else:
-            out[goal] = float(10 ** ((required - analysis.sup_max_db) / 20))
-    return out
-
-
-def scenario_scores(controller: RST, scenarios: tuple[ScenarioPlant, ...], delay: int, ts: float, goals: dict):
-    """Every scenario plant's exact loop analysis and scores: (scores per scenario, analyses)."""
-    scores, analyses = [], []
-    for s in scenarios:
-        a = analyse_loop(
-            controller.R,
-            controller.S,
-            s.A,
-            s.B,
-            delay,
-            ts,
-            goals["modulus_margin"],
-            goals["delay_margin"],
-            SCENARIO_GRID_POINTS,
-            refine_peaks=False,
-        )
-        analyses.append(a)
-        scores.append(goal_scores(a, goals))
-    return scores, analyses
-
-
-def decision_variables(result: SynthesisResult) -> int:
-    """The inner program's scalar unknowns: q and, for a peak objective, its epigraph variable."""
-    return result.fir_length + (0 if result.data.objective == "disturbance_rejection" else 1)
-
-
-def trade_off(result: SynthesisResult) -> list[dict]:
-    return [
-        {
-            "natural_frequency": o.candidate.natural_frequency,
-            "damping": o.candidate.damping,
-            "auxiliary": o.candidate.auxiliary,
-            "fir_length": o.fir_length,
-            "objective": o.objective if o.objective is not None and math.isfinite(o.objective) else None,
-            "worst_modulus_margin": o.worst_modulus_margin,
-            "feasible": o.q is not None,
-        }
-        for o in result.outcomes
-    ]
-
-
-def bound(result: SynthesisResult, scenarios: int, beta: float) -> dict:
-    d = decision_variables(result)
-    k = len(result.outcomes)
-    return {
-        "scenarios": scenarios,
-        "decision_variables": d,
-        "candidates": k,
-        "beta": beta,
-        "epsilon": scenario_bound(scenarios, d, beta, k) if scenarios else None,
-        "statement": "with probability at least 1 - beta over the scenarios drawn, a new plant of the uncertainty "
-        "violates the design's robustness constraints with probability at most epsilon "
-        "(Campi-Garatti 2008, beta shared by the candidates searched)",
-    }
 
 
 __all__ = ["OBJECTIVE_UNITS", "ScenarioPlant", "SynthesisResult", "synthesise_design"]

@@ -284,7 +284,7 @@ def _synthesis_summary(
     name: str, design: SynthesisDesign, result, margins: dict, models: Models, d: int, ts: float
 ) -> dict:
     """The search, the chosen poles and Q, and the goals' scores on every model (exact analyses)."""
-    from studio.control import search
+    from studio.control import search, synthesis_scores
 
     t0 = time.perf_counter()
     goals = {
@@ -294,12 +294,12 @@ def _synthesis_summary(
     }
     robust_over = search.resolved_robust_over(design, {m: None for m in margins})
     on = [design.model] + [m for m in robust_over if m not in ("uncertainty", design.model)]
-    scores = {m: search.goal_scores(margins[m], goals) for m in on if m in margins}
+    scores = {m: synthesis_scores.goal_scores(margins[m], goals) for m in on if m in margins}
     worst, met, scenario_analysis = None, None, None
     scenarios = design_scenarios(name, design, models)
     added = len(models.added.get(name, ())) if scenarios else 0
     if scenarios:
-        per, analyses = search.scenario_scores(result.controller, scenarios, d, ts, goals)
+        per, analyses = synthesis_scores.scenario_scores(result.controller, scenarios, d, ts, goals)
         k = int(np.argmin([min(sc.values()) for sc in per]))
         met = sum(all(goal_met(v) for v in sc.values()) for sc in per)
         s, a = scenarios[k], analyses[k]
@@ -329,6 +329,6 @@ def _synthesis_summary(
             "seed": models.scenario_seed,
             "seconds": models.scenario_seconds if scenarios else 0.0,
         },
-        "bound": search.bound(result, len(scenarios) - added, design.confidence),
+        "bound": synthesis_scores.bound(result, len(scenarios) - added, design.confidence),
         "poles": {"natural_frequency": c.natural_frequency, "damping": c.damping, "auxiliary": c.auxiliary},
     }

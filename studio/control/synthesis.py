@@ -33,14 +33,23 @@ that cannot be met and the scenario bound in :mod:`studio.control.certificates`.
 
 from __future__ import annotations
 
+import math
 import time
-from dataclasses import dataclass
+import warnings
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 from studio.control import polynomials as poly
 from studio.control.bezout import solve_bezout
+from studio.control.model_conditions import (
+    Cones,
+    controller_parts,
+    exact_constraints,
+    stable_on_models,
+    worst_violation,
+)
 from studio.control.objectives import measure_objective, worst_modulus_margin
 from studio.control.poles import continuous_pair_to_discrete
 from studio.control.synthesis_data import SynthesisData
@@ -108,45 +117,42 @@ class InnerProblem:
     milliseconds, while a parametrised (DPP) one took seconds per FIR length to compile here.
     """
 
-    def __init__(self, data: SynthesisData, n: int, P: np.ndarray, elastic: bool = False):
+    def __init__(self, data: SynthesisData, n: int, P: np.ndarray, elastic: bool = False, around=None):
         import cvxpy as cp
 
         self.data, self.n, self.elastic = data, n, elastic
+        self.around = np.zeros(n) if around is None else np.asarray(around, float)
         d = data
         sol = central_controller(d, P)
         fr = lambda p: poly.frequency_response(p, d.w, d.sampling_time)  # noqa: E731
+        S_part, R_part, basis = controller_parts(d, sol, n, P)
         HSR = poly.mul(d.H_S, d.H_R)
-        Pw = fr(P)
-        basis = np.exp(-1j * np.outer(d.w * d.sampling_time, np.arange(n)))
-        ABH = fr(poly.shift(poly.mul(d.A, d.B, HSR), d.delay))
         self.q = cp.Variable(n)
         self.s = cp.Variable() if elastic else None
         q = self.q
-
-        def modulus(c0, c1):
-            p0, p1 = c0 / Pw, (c1 / Pw)[:, None] * basis
-            return cp.norm(cp.vstack([p0.real + p1.real @ q, p0.imag + p1.imag @ q]), 2, axis=0)
-
-        syp = modulus(fr(poly.mul(d.A, sol.S)), -ABH)
-        typ = modulus(fr(poly.shift(poly.mul(d.B, sol.R), d.delay)), ABH)
-        needs_sup = d.sup_max is not None or d.objective in ("sup_peak", "bandwidth")
-        sup = modulus(-fr(poly.mul(d.A, sol.R)), -fr(poly.mul(d.A, d.A, HSR))) if needs_sup else None
+        cones = Cones(q, S_part, R_part, basis, self.around)
+        # on the design model |Syp| = |A S/P|, |Typ| = |B R/P|, |Sup| = |A R/P|
+        A_w, B_w = np.abs(fr(d.A)), np.abs(fr(d.B))
+        syp, typ, sup = cones.S(A_w), cones.R(B_w), cones.R(A_w)
         a1, a2, self.label_modulus, self.label_delay = d.envelopes()
         gap = d.delay_gap()
         slack: Any = self.s if elastic else 0
         dM, smax = d.modulus_margin, d.sup_max
-        sup_: Any = sup
         self.constraints = {  # (goal, where) -> constraint over the grid
+            ("epigraph", "S"): cones.constraints[0],
+            ("epigraph", "R"): cones.constraints[1],
             ("modulus_margin", "design"): dM * syp <= 1 + slack,
             ("delay_margin", "design"): cp.multiply(gap, typ) <= 1 + slack,
         }
         if smax is not None:
-            self.constraints[("sup_max_db", "design")] = sup_ / smax <= 1 + slack
-        if d.labels:
+            self.constraints[("sup_max_db", "design")] = sup / smax <= 1 + slack
+        if d.exact_rows().size:
+            self.constraints |= exact_constraints(d, q, cones, S_part, R_part, basis, self.around, slack)
+        if d.envelope_rows().size:
             self.constraints[("modulus_margin", "models")] = dM * syp + cp.multiply(a1, typ) <= 1 + slack
             self.constraints[("delay_margin", "models")] = cp.multiply(a2, typ) <= 1 + slack
             if smax is not None:
-                self.constraints[("sup_max_db", "models")] = sup_ / smax + cp.multiply(a1, typ) <= 1 + slack
+                self.constraints[("sup_max_db", "models")] = sup / smax + cp.multiply(a1, typ) <= 1 + slack
         extra = []
         if elastic:
             objective = cp.Minimize(self.s)
@@ -173,10 +179,12 @@ class InnerProblem:
     def solve(self) -> str:
         import cvxpy as cp
 
-        try:
-            self.problem.solve(solver=cp.CLARABEL)
-        except cp.error.SolverError:
-            return "solver_error"
+        with warnings.catch_warnings():  # "optimal_inaccurate" is a status the caller weighs, not a warning
+            warnings.simplefilter("ignore", UserWarning)
+            try:
+                self.problem.solve(solver=cp.CLARABEL)
+            except cp.error.SolverError:
+                return "solver_error"
         return self.problem.status
 
 
@@ -187,8 +195,9 @@ def evaluate(data: SynthesisData, candidates: list[Candidate]) -> list[Outcome]:
     """Each candidate's inner problem at the shortest feasible FIR length, and its objective.
 
     The shortest length is tried first, then the cap: Q of length n is one of length n' > n
-    padded with zeros, so an infeasible cap proves every length infeasible; only a feasible cap
-    sends the search through the lengths between.
+    padded with zeros, so with the envelope an infeasible cap proves every length infeasible,
+    and with exact conditions (a local method) a cap where none was found ends the search too;
+    only a feasible cap sends the search through the lengths between.
     """
     out = []
     for c in candidates:
@@ -197,16 +206,18 @@ def evaluate(data: SynthesisData, candidates: list[Candidate]) -> list[Outcome]:
         lengths = data.fir_lengths
         status, q, n_ok = "infeasible", None, None
         order = [lengths[0]] + ([lengths[-1]] if len(lengths) > 1 else []) + list(lengths[1:-1])
+        shortest = None  # the shortest length's closest point: a start for the longer ones
         try:
             for i, n in enumerate(order):
-                inner = InnerProblem(data, n, P)
-                status = inner.solve()
-                if status in FEASIBLE and inner.q.value is not None:
+                found_status, found, closest = solve_length(data, P, n, shortest, SEARCH_ITERATIONS)
+                shortest = closest if i == 0 else shortest
+                if found is not None:
+                    status, q, n_ok = found_status, found, n
                     if i == 1 and len(lengths) > 2:  # the cap holds: a length between may hold too
-                        q, n_ok = np.asarray(inner.q.value, float), n
                         continue
-                    q, n_ok = np.asarray(inner.q.value, float), n
                     break
+                if q is None:
+                    status = found_status
                 if i == 1:
                     break  # the cap fails: every length fails
         except ProblemError as exc:
@@ -221,3 +232,127 @@ def evaluate(data: SynthesisData, candidates: list[Candidate]) -> list[Outcome]:
             )  # the same number
         out.append(Outcome(c, n_ok, objective, worst, q, status, time.perf_counter() - t0))
     return out
+
+
+PHASE_ONE_ITERATIONS = 8
+SEARCH_ITERATIONS = 1  # of the second phase, for each candidate of the search
+POLISH_ITERATIONS = 8  # of the second phase, for the chosen candidate
+PROGRESS = 0.7  # the first phase gives up once an iterate keeps more than this share of the violation
+CONVERGED = 1e-2  # relative change of the inner objective between iterates
+
+
+def solve_length(
+    data: SynthesisData, P: np.ndarray, n: int, start=None, iterations: int = POLISH_ITERATIONS
+) -> tuple[str, np.ndarray | None, np.ndarray | None]:
+    """(status, q, closest) for Q with ``n`` taps: q meets the goals (None where none was found);
+    closest is the least violating stabilising point reached (a start for a longer Q).
+
+    With exact conditions: from a start that stabilises every model, a first phase minimises
+    the worst relative violation until the goals hold, a second optimises the objective; each
+    iterates the convex restriction around the last iterate (the second ``iterations`` times at
+    most).
+    """
+    if not data.exact_rows().size:
+        inner = InnerProblem(data, n, P)
+        status = inner.solve()
+        ok = status in FEASIBLE and inner.q.value is not None
+        return status, np.asarray(inner.q.value, float) if ok else None, None
+    q = _padded_start(data, P, n, start)
+    if q is None:
+        return "no start stabilises every model", None, None
+    if _violation(data, P, n, q) > 0:
+        status, q, met = first_phase(data, P, n, q)
+        if not met:
+            return status, None, q
+    status, previous = "optimal", math.inf
+    for _ in range(iterations):
+        inner = InnerProblem(data, n, P, around=q)
+        if inner.solve() not in FEASIBLE or inner.q.value is None:
+            break  # q, the last iterate, meets the goals
+        q, value = np.asarray(inner.q.value, float), float(inner.problem.value)
+        if abs(previous - value) <= CONVERGED * abs(value) + 1e-12:
+            break
+        previous = value
+    return status, q, q
+
+
+def _padded_start(data: SynthesisData, P: np.ndarray, n: int, start) -> np.ndarray | None:
+    if start is not None and start.size <= n:
+        padded = np.pad(start, (0, n - start.size))
+        if stable_on_models(data, *controller_of(data, P, padded)):
+            return padded
+    return stabilising_start(data, P, n)
+
+
+def _violation(data: SynthesisData, P: np.ndarray, n: int, q: np.ndarray) -> float:
+    """The worst relative violation of the goals' constraints at Q = q (<= 0: the goals hold on the grid)."""
+    S_part, R_part, basis = controller_parts(data, central_controller(data, P), n, P)
+    R, S = controller_of(data, P, q)
+    fr = lambda p: poly.frequency_response(p, data.w, data.sampling_time)  # noqa: E731
+    Pw = fr(P)
+    syp = np.abs(fr(poly.mul(data.A, S)) / Pw)
+    typ = np.abs(fr(poly.shift(poly.mul(data.B, R), data.delay)) / Pw)
+    sup = np.abs(fr(poly.mul(data.A, R)) / Pw)
+    a1, a2, _, _ = data.envelopes()
+    dM, smax = data.modulus_margin, data.sup_max
+    need = [dM * syp + a1 * typ, np.maximum(data.delay_gap(), a2) * typ]
+    if smax is not None:
+        need.append(sup / smax + a1 * typ)
+    return max(float(np.max(need)) - 1.0, worst_violation(data, S_part, R_part, basis, q))
+
+
+def stabilising_start(data: SynthesisData, P: np.ndarray, n: int) -> np.ndarray | None:
+    """Q = 0 (the central controller) where it stabilises every model, else the envelope's solution
+    where that does, else None."""
+    q = np.zeros(n)
+    if stable_on_models(data, *controller_of(data, P, q)):
+        return q
+    envelope = _envelope_solution(data, P, n)
+    if envelope is not None and stable_on_models(data, *controller_of(data, P, envelope)):
+        return envelope
+    return None
+
+
+def _envelope_solution(data: SynthesisData, P: np.ndarray, n: int) -> np.ndarray | None:
+    inner = InnerProblem(replace(data, conditions="envelope"), n, P, elastic=True)
+    if inner.solve() not in FEASIBLE or inner.q.value is None:
+        return None
+    return np.asarray(inner.q.value, float)
+
+
+def first_phase(data: SynthesisData, P: np.ndarray, n: int, q: np.ndarray) -> tuple[str, np.ndarray, bool]:
+    """Minimise the worst relative violation, iterate by iterate: (status, last iterate, goals met)."""
+    worst = math.inf
+    for _ in range(PHASE_ONE_ITERATIONS):
+        inner = InnerProblem(data, n, P, elastic=True, around=q)
+        status = inner.solve()
+        if status not in FEASIBLE or inner.s is None or inner.s.value is None or inner.q.value is None:
+            return status, q, False
+        s = float(inner.s.value)
+        q = np.asarray(inner.q.value, float)
+        if s <= 0:
+            return status, q, True
+        if s > PROGRESS * worst:
+            return "not found (the worst violation settled above 0)", q, False
+        worst = s
+    return "not found (iterations exhausted)", q, False
+
+
+def polished(data: SynthesisData, outcome: Outcome) -> Outcome:
+    """``outcome`` with its second phase iterated to convergence from its Q (exact conditions), where
+    that improves the measured objective."""
+    if outcome.q is None or outcome.fir_length is None or outcome.objective is None or not data.exact_rows().size:
+        return outcome
+    t0 = time.perf_counter()
+    P = closed_loop_for(data, outcome.candidate)
+    _, q, _ = solve_length(data, P, outcome.fir_length, outcome.q, POLISH_ITERATIONS)
+    if q is None:
+        return outcome
+    R, S = controller_of(data, P, q)
+    objective = measure_objective(data, R, S, P)
+    better = objective > outcome.objective if data.objective in MAXIMISED else objective < outcome.objective
+    if not better:
+        return outcome
+    worst = objective if data.objective == "modulus_margin" else worst_modulus_margin(data, R, S)
+    seconds = outcome.seconds + time.perf_counter() - t0
+    return Outcome(outcome.candidate, outcome.fir_length, objective, worst, q, outcome.solver_status, seconds)

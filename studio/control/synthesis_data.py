@@ -32,6 +32,9 @@ class SynthesisData:
     hom_system: SampledStateSpace | None = None  # the HOM when it has no coefficient list
     fir_lengths: tuple[int, ...] = (4, 8, 16)
     horizon: int = 400  # samples of the disturbance step response
+    conditions: str = "exact"  # named models' goals: each model's own loop ("exact") or the small-gain envelope
+    plants: tuple = ()  # each mismatch model's (A, B) or SampledStateSpace, in the rows of ``delta``
+    scenario_rows: tuple[bool, ...] = ()  # which rows are scenario plants (the envelope's, with exact conditions)
 
     @property
     def degree_of_P(self) -> int:
@@ -44,14 +47,31 @@ class SynthesisData:
         fr = lambda p: poly.frequency_response(p, self.w, self.sampling_time)  # noqa: E731
         return fr(poly.shift(self.B, self.delay)) / fr(self.A)
 
+    def model_responses(self) -> np.ndarray:
+        """G_M q^-d on the grid of every mismatch model (rows)."""
+        return self.design_response()[None, :] * (1 + self.delta)
+
+    def exact_rows(self) -> np.ndarray:
+        """Indices of the models whose goals enter by their own loop (the others: by the envelope)."""
+        if self.conditions != "exact":
+            return np.empty(0, int)
+        return np.array(
+            [m for m in range(len(self.labels)) if not self.scenario_rows or not self.scenario_rows[m]], int
+        )
+
+    def envelope_rows(self) -> np.ndarray:
+        """Indices of the models whose goals enter by the small-gain envelope."""
+        return np.setdiff1d(np.arange(len(self.labels)), self.exact_rows())
+
     def envelopes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """max over models of |Delta| and of |1 + Delta| g + |Delta|, and which model sets each."""
-        if not self.labels:
+        """max over the envelope's models of |Delta| and of |1 + Delta| g + |Delta|, and which model sets each."""
+        rows = self.envelope_rows()
+        if not rows.size:
             zero = np.zeros(self.w.size)
             return zero, zero, np.zeros(self.w.size, int), np.zeros(self.w.size, int)
-        mag = np.abs(self.delta)
-        delay_term = np.abs(1 + self.delta) * self.delay_gap() + mag
-        return mag.max(axis=0), delay_term.max(axis=0), mag.argmax(axis=0), delay_term.argmax(axis=0)
+        mag = np.abs(self.delta[rows])
+        delay_term = np.abs(1 + self.delta[rows]) * self.delay_gap() + mag
+        return mag.max(axis=0), delay_term.max(axis=0), rows[mag.argmax(axis=0)], rows[delay_term.argmax(axis=0)]
 
     def delay_gap(self) -> np.ndarray:
         """max over delays up to tau of |e^{-jw theta} - 1| = 2 sin(min(w tau, pi)/2)."""

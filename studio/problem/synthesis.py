@@ -45,6 +45,10 @@ class SynthesisSearch(Strict):
     """The design grid, densified at every resonance of the models."""
     refine: bool = True
     """A second pass at natural frequencies between the best and its neighbours."""
+    conditions: Literal["exact", "envelope"] = "exact"
+    """How the goals enter on each model of ``robust_over``: ``exact``, each model's own closed loop (a
+    convex-concave procedure); ``envelope``, the small-gain condition on the largest mismatch |G_M/G - 1| (one
+    convex problem, conservative where resonances move)."""
 
 
 class SynthesisDesign(Strict):

@@ -89,6 +89,9 @@ CORPUS = {
                     "dampings": [1.0],
                     "auxiliary": [0.2],
                     "refine": False,
+                    # the small-gain envelope leaves the HOM's goals slack a degree-3 controller keeps;
+                    # the exact conditions put the full design on them
+                    "conditions": "envelope",
                 },
             },
             # the criterion on the HOM: the ROM lacks the 11 rad/s mode the HOM's margins hang on

@@ -250,7 +250,9 @@ def test_no_chosen_design_keeps_a_pole_slower_than_ten_times_its_settling(name, 
     radius = np.max(np.abs(np.roots(np.trim_zeros(P, "b"))))
     tau = -TS / np.log(radius)
     assert tau <= 10 * d.synthesis.objective_value, (tau, d.synthesis.objective_value)
-    assert d.margins["hom"].time_constant == pytest.approx(tau, rel=1e-6)
+    # damping 1 places a double pole, which np.roots finds only to about sqrt(eps) (~1e-8 in z,
+    # a few 1e-6 in the time constant); a simple pole's agrees to 1e-6
+    assert d.margins["hom"].time_constant == pytest.approx(tau, rel=1e-5)
 
 
 # ------------------------------------------------------------------------------ infeasible goals

@@ -1,0 +1,79 @@
+"""A synthesised controller checked between its design grid's points.
+
+The convex problem imposes the goals at the grid's frequencies only; a lightly damped model's
+loop can dip between two of them. The chosen controller's loops are evaluated on a grid ten
+times denser, on the design model and every mismatch model, and the frequencies where a goal
+dips below its value (the deepest point of each dip) join the design grid for another solve.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from studio.control import polynomials as poly
+from studio.control.synthesis_data import SynthesisData
+
+DENSITY = 10  # points of the check between two of the design grid's
+ROUNDS = 3  # re-solves at most
+MOST_ADDED = 60  # frequencies added per round, the deepest dips first
+
+
+@dataclass(frozen=True)
+class Goals:
+    """The goals as asked (the design grid's are tightened): dM, tau in s, |Sup| bound (linear) or None."""
+
+    modulus_margin: float
+    delay_margin: float
+    sup_max: float | None
+
+
+def denser(w: np.ndarray, density: int = DENSITY) -> np.ndarray:
+    """``w`` with ``density - 1`` points between each two of its neighbours."""
+    index = np.linspace(0, w.size - 1, (w.size - 1) * density + 1)
+    return np.interp(index, np.arange(w.size), w)
+
+
+def missed_frequencies(data: SynthesisData, R, S, goals: Goals) -> np.ndarray:
+    """The deepest point of every dip of a goal below its value, between the design grid's points."""
+    w = denser(data.w)
+    fr = lambda p: poly.frequency_response(p, w, data.sampling_time)  # noqa: E731
+    K = fr(R) / fr(S)
+    violation = np.full(w.size, -np.inf)
+    for G in _responses(data, w):
+        one = 1 + G * K
+        g = 2 * np.sin(np.minimum(w * goals.delay_margin, np.pi) / 2)
+        need = [goals.modulus_margin / np.abs(one), g * np.abs(G * K / one)]
+        if goals.sup_max is not None:
+            need.append(np.abs(K / one) / goals.sup_max)
+        violation = np.maximum(violation, np.max(need, axis=0) - 1)
+    return _deepest(w, violation, data.w)
+
+
+def _responses(data: SynthesisData, w: np.ndarray) -> list[np.ndarray]:
+    """G q^-d on ``w`` of the design model and of each mismatch model."""
+    fr = lambda p: poly.frequency_response(p, w, data.sampling_time)  # noqa: E731
+    out = [fr(poly.shift(data.B, data.delay)) / fr(data.A)]
+    for plant in data.plants:
+        if isinstance(plant, tuple):
+            Am, Bm = plant
+            out.append(fr(poly.shift(Bm, data.delay)) / fr(Am))
+        else:
+            out.append(plant.frequency_response(w) * np.exp(-1j * w * data.sampling_time * data.delay))
+    return out
+
+
+def _deepest(w: np.ndarray, violation: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """The frequency of largest violation in each run of violated points, not already on ``grid``."""
+    bad = violation > 0
+    if not bad.any():
+        return np.empty(0)
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], bad.astype(int), [0]])))
+    runs = [
+        (float(np.max(violation[a:b])), float(w[a + int(np.argmax(violation[a:b]))]))
+        for a, b in zip(edges[::2], edges[1::2])
+    ]
+    runs.sort(reverse=True)
+    found = np.array([f for _, f in runs[:MOST_ADDED]])
+    return found[~np.isin(found, grid)]
