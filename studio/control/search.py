@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from studio.control import polynomials as poly
+from studio.control.bode_bound import infeasible_message, tightest
 from studio.control.certificates import blocking_goal
 from studio.control.grid_rounds import ROUNDS, Goals, missed_frequencies
 from studio.control.margins import frequency_grid
@@ -111,6 +112,7 @@ def synthesise_design(
             key=f"{where}.robust_over",
         )
     A, B = np.asarray(A, float), np.asarray(B, float)
+    _refuse_certified_infeasible(spec, robust_over, (A, B), models, hom_polynomials, scenarios, delay, where)
     scenario_poles = _representative_poles([poly.roots_z(s.A) for s in scenarios])
     model_poles = [poly.roots_z(models[m][0]) for m in robust_over if m in models]
     poles = np.concatenate([hom.poles, poly.roots_z(A), scenario_poles, *model_poles])
@@ -149,6 +151,20 @@ def synthesise_design(
         grid_points=w.size,
         search_seconds=time.perf_counter() - t0,
     )
+
+
+def _refuse_certified_infeasible(spec, robust_over, design, models, hom_polynomials, scenarios, delay, where) -> None:
+    """Exit 2 where the Bode sensitivity integral proves the modulus margin goal out of reach on a model."""
+    on = {spec.model: design}
+    on |= {m: models[m] for m in robust_over if m in models}
+    if "hom" in robust_over and hom_polynomials is not None:
+        on["hom"] = hom_polynomials
+    if "uncertainty" in robust_over:
+        on |= {f"scenario {s.index}": (s.A, s.B) for s in scenarios}
+    bound = tightest(on, delay)
+    if bound is not None and spec.goals.modulus_margin > bound.modulus_margin:
+        key = f"{where}.goals.modulus_margin"
+        raise ProblemError(infeasible_message(where, spec.goals.modulus_margin, bound), key=key)
 
 
 def _checked_between_points(spec: SynthesisDesign, data: SynthesisData, best: Outcome, on_grid):
@@ -324,6 +340,13 @@ def _infeasible(data: SynthesisData, outcomes: list[Outcome], spec: SynthesisDes
     if b.goal == "delay_margin" and goal_value is None:
         goal_value = data.sampling_time
     c = b.candidate
+    if not math.isfinite(b.frequency):
+        return ProblemError(
+            f"{where}.robust_over: not found (got {spec.robust_over!r}): no candidate of the search has a "
+            "controller stabilising every model to start from (neither its central controller nor the small-gain "
+            "envelope's solution); a slower closed loop, other natural frequencies or a longer Q may have one",
+            key=f"{where}.robust_over",
+        )
     return ProblemError(
         f"{where}.goals.{b.goal}: not found (got {goal_value:g}): no candidate of the search meets it; it binds "
         f"on {b.model} at {b.frequency:.4g} rad/s, missed by {b.violation:.3g} at the least violating candidate "

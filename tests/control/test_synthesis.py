@@ -261,11 +261,7 @@ def test_no_chosen_design_keeps_a_pole_slower_than_ten_times_its_settling(name, 
 @pytest.mark.parametrize(
     "plant, goals, named",
     [
-        (
-            _tf([1.0], [1.0, 1.0, -2.0]),
-            {"modulus_margin": 0.95, "delay_margin": 3.0},
-            ("modulus_margin", "delay_margin"),
-        ),
+        (_tf([1.0], [1.0, 1.0, -2.0]), {"modulus_margin": 0.5, "delay_margin": 3.0}, ("delay_margin",)),
         (_tf([1.0], [1.0, 1.0, -2.0]), {"modulus_margin": 0.5, "sup_max_db": -40.0}, ("sup_max_db",)),
     ],
 )
@@ -277,6 +273,17 @@ def test_goals_no_candidate_meets_are_not_found_naming_the_goal_and_where_it_bin
     assert "\n" not in message
     assert any(f"control.designs.tuned.goals.{g}: not found" in message for g in named), message
     assert "binds on" in message and "rad/s" in message and "certificate covers that candidate, not the goal" in message
+
+
+def test_a_modulus_margin_the_bode_integral_rules_out_is_infeasible_for_every_controller():
+    """1/((s + 2)(s - 1)): the ZOH maps the pole at s = 1 to z = e^{Ts}, so by the Bode sensitivity
+    integral no stabilising controller has a modulus margin above e^{-Ts} = 0.9048 (closed form)."""
+    problem = _problem("infeasible", _tf([1.0], [1.0, 1.0, -2.0]), {"goals": {"modulus_margin": 0.95}})
+    with pytest.raises(ProblemError) as err:
+        studio.solve(problem)
+    message = str(err.value)
+    assert "control.designs.tuned.goals.modulus_margin: infeasible (got 0.95)" in message
+    assert f"above {math.exp(-TS):.4g}" in message and "\n" not in message
 
 
 def test_uncertainty_in_robust_over_without_an_uncertainty_section_is_refused():
@@ -403,7 +410,7 @@ def _cli(tmp_path, capsys, design: dict, extra: str = ""):
 
 
 def test_the_cli_ends_infeasible_goals_with_exit_2_and_one_line_naming_the_goal(tmp_path, capsys):
-    code, captured, out = _cli(tmp_path, capsys, {"goals": {"modulus_margin": 0.95, "delay_margin": 3.0}})
+    code, captured, out = _cli(tmp_path, capsys, {"goals": {"modulus_margin": 0.5, "delay_margin": 3.0}})
     assert code == 2
     lines = [
         ln for ln in captured.err.splitlines() if ln.strip() and not ln.startswith("  ")
