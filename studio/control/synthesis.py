@@ -242,21 +242,33 @@ CONVERGED = 1e-2  # relative change of the inner objective between iterates
 
 
 def solve_length(
-    data: SynthesisData, P: np.ndarray, n: int, start=None, iterations: int = POLISH_ITERATIONS
+    data: SynthesisData,
+    P: np.ndarray,
+    n: int,
+    start=None,
+    iterations: int = POLISH_ITERATIONS,
+    envelope_first: bool = True,
 ) -> tuple[str, np.ndarray | None, np.ndarray | None]:
     """(status, q, closest) for Q with ``n`` taps: q meets the goals (None where none was found);
     closest is the least violating stabilising point reached (a start for a longer Q).
 
-    With exact conditions: from a start that stabilises every model, a first phase minimises
-    the worst relative violation until the goals hold, a second optimises the objective; each
+    With exact conditions: from a start that stabilises every model, a first phase minimises the
+    worst relative violation until the goals hold, a second optimises the objective; each
     iterates the convex restriction around the last iterate (the second ``iterations`` times at
-    most).
+    most). Where scenario plants stay on the envelope (``envelope_first``), the whole envelope is
+    tried first (one convex problem, whose sufficient conditions imply the goals), and a
+    candidate the scenarios' envelope alone rules out is left there: every restriction of the
+    procedure keeps those constraints.
     """
     if not data.exact_rows().size:
-        inner = InnerProblem(data, n, P)
-        status = inner.solve()
-        ok = status in FEASIBLE and inner.q.value is not None
-        return status, np.asarray(inner.q.value, float) if ok else None, None
+        return _envelope_only(data, n, P)
+    if envelope_first and data.envelope_rows().size:
+        status, q = _envelope_only(data, n, P)[:2]
+        if q is not None:
+            return status, q, q
+        scenarios_only = data.restricted(data.envelope_rows())
+        if _envelope_only(scenarios_only, n, P)[1] is None:
+            return "infeasible (the scenarios' envelope)", None, None
     q = _padded_start(data, P, n, start)
     if q is None:
         return "no start stabilises every model", None, None
@@ -274,6 +286,13 @@ def solve_length(
             break
         previous = value
     return status, q, q
+
+
+def _envelope_only(data: SynthesisData, n: int, P: np.ndarray) -> tuple[str, np.ndarray | None, None]:
+    inner = InnerProblem(replace(data, conditions="envelope"), n, P)
+    status = inner.solve()
+    ok = status in FEASIBLE and inner.q.value is not None
+    return status, np.asarray(inner.q.value, float) if ok else None, None
 
 
 def _padded_start(data: SynthesisData, P: np.ndarray, n: int, start) -> np.ndarray | None:
@@ -345,7 +364,7 @@ def polished(data: SynthesisData, outcome: Outcome) -> Outcome:
         return outcome
     t0 = time.perf_counter()
     P = closed_loop_for(data, outcome.candidate)
-    _, q, _ = solve_length(data, P, outcome.fir_length, outcome.q, POLISH_ITERATIONS)
+    _, q, _ = solve_length(data, P, outcome.fir_length, outcome.q, POLISH_ITERATIONS, envelope_first=False)
     if q is None:
         return outcome
     R, S = controller_of(data, P, q)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -50,6 +50,17 @@ class SynthesisData:
     def model_responses(self) -> np.ndarray:
         """G_M q^-d on the grid of every mismatch model (rows)."""
         return self.design_response()[None, :] * (1 + self.delta)
+
+    def restricted(self, rows) -> SynthesisData:
+        """The same problem with only these mismatch models."""
+        rows = [int(r) for r in rows]
+        return replace(
+            self,
+            labels=tuple(self.labels[r] for r in rows),
+            delta=self.delta[rows],
+            plants=tuple(self.plants[r] for r in rows) if self.plants else (),
+            scenario_rows=tuple(self.scenario_rows[r] for r in rows) if self.scenario_rows else (),
+        )
 
     def exact_rows(self) -> np.ndarray:
         """Indices of the models whose goals enter by their own loop (the others: by the envelope)."""
