@@ -77,3 +77,22 @@ def _deepest(w: np.ndarray, violation: np.ndarray, grid: np.ndarray) -> np.ndarr
     runs.sort(reverse=True)
     found = np.array([f for _, f in runs[:MOST_ADDED]])
     return found[~np.isin(found, grid)]
+
+
+def checked_between_points(goals: Goals, data: SynthesisData, best, on_grid):
+    """``best`` (an :class:`~studio.control.synthesis.Outcome`) re-solved, a few times at most, with
+    the frequencies where a goal dips between the grid's points added to the grid (``on_grid``
+    builds the data on a grid); the data and the outcome of the last solve that met the goals."""
+    from studio.control.synthesis import closed_loop_for, controller_of, evaluate, polished
+
+    for _ in range(ROUNDS):
+        R, S = controller_of(data, closed_loop_for(data, best.candidate), best.q)
+        added = missed_frequencies(data, R, S, goals)
+        if not added.size:
+            break
+        finer = on_grid(np.unique(np.concatenate([data.w, added])))
+        again = polished(finer, evaluate(finer, [best.candidate])[0])
+        if again.q is None:
+            break
+        data, best = finer, again
+    return data, best

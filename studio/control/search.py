@@ -11,14 +11,14 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from studio.control import polynomials as poly
 from studio.control.bode_bound import infeasible_message, tightest
 from studio.control.certificates import blocking_goal
-from studio.control.grid_rounds import ROUNDS, Goals, missed_frequencies
+from studio.control.grid_rounds import Goals, checked_between_points
 from studio.control.margins import frequency_grid
 from studio.control.rst import RST, reference_model
 from studio.control.synthesis import (
@@ -137,7 +137,12 @@ def synthesise_design(
     except ProblemError as exc:
         raise ProblemError(f"{where}: {exc}", key=where) from None
     outcomes, best = _searched(spec, data, frequencies, engine, where)
-    data, best = _checked_between_points(spec, data, polished(data, best), on_grid)
+    goals = Goals(
+        spec.goals.modulus_margin,
+        delay_target(ts, spec.goals.delay_margin),
+        10 ** (spec.goals.sup_max_db / 20) if spec.goals.sup_max_db is not None else None,
+    )
+    data, best = checked_between_points(goals, data, polished(data, best), on_grid)
     assert best.q is not None and best.fir_length is not None and best.objective is not None  # feasible
     return SynthesisResult(
         controller=_controller(spec, data, best, B, ts),
@@ -165,28 +170,6 @@ def _refuse_certified_infeasible(spec, robust_over, design, models, hom_polynomi
     if bound is not None and spec.goals.modulus_margin > bound.modulus_margin:
         key = f"{where}.goals.modulus_margin"
         raise ProblemError(infeasible_message(where, spec.goals.modulus_margin, bound), key=key)
-
-
-def _checked_between_points(spec: SynthesisDesign, data: SynthesisData, best: Outcome, on_grid):
-    """``best`` re-solved, a few times at most, with the frequencies where a goal dips between the
-    grid's points added to the grid; the data and the outcome of the last solve that met the goals."""
-    goals = Goals(
-        spec.goals.modulus_margin,
-        delay_target(data.sampling_time, spec.goals.delay_margin),
-        10 ** (spec.goals.sup_max_db / 20) if spec.goals.sup_max_db is not None else None,
-    )
-    for _ in range(ROUNDS):
-        assert best.q is not None
-        R, S = controller_of(data, closed_loop_for(data, best.candidate), best.q)
-        added = missed_frequencies(data, R, S, goals)
-        if not added.size:
-            break
-        finer = on_grid(np.unique(np.concatenate([data.w, added])))
-        again = polished(finer, evaluate(finer, [best.candidate])[0])
-        if again.q is None:
-            break
-        data, best = finer, again
-    return data, best
 
 
 def _mismatches(spec, robust_over, design, models, scenarios, G_hom, w, delay, ts, hom, hom_polynomials, where):
@@ -257,7 +240,24 @@ def _search_data(spec, A, B, delay, ts, w, mismatches, G_hom, hom, hom_polynomia
 
 
 def _searched(spec, data: SynthesisData, frequencies, engine: Engine, where: str) -> tuple[list[Outcome], Outcome]:
-    """Every candidate's outcome (a second, finer pass about the best where asked) and the best."""
+    """Every candidate's outcome and the best.
+
+    With scenario plants (always on the envelope) beside named models, the envelope's search runs
+    first, as cheap as it always was; each named model's own loop is searched where it finds
+    nothing (and polishes its best afterwards).
+    """
+    if data.exact_rows().size and data.envelope_rows().size:
+        outcomes, best = _search_pass(spec, replace(data, conditions="envelope"), frequencies, engine)
+        if best is not None:
+            return outcomes, best
+    outcomes, best = _search_pass(spec, data, frequencies, engine)
+    if best is None:
+        raise _infeasible(data, outcomes, spec, where)
+    return outcomes, best
+
+
+def _search_pass(spec, data: SynthesisData, frequencies, engine: Engine) -> tuple[list[Outcome], Outcome | None]:
+    """Every candidate's outcome (a second, finer pass about the best where asked) and the best, if any."""
     candidates = [
         Candidate(float(f), float(z), float(a))
         for f in frequencies
@@ -276,9 +276,7 @@ def _searched(spec, data: SynthesisData, frequencies, engine: Engine, where: str
         ]
         outcomes += _run(engine, data, more)
         feasible = [o for o in outcomes if o.q is not None]
-    if not feasible:
-        raise _infeasible(data, outcomes, spec, where)
-    return outcomes, _best(feasible, spec.objective)
+    return outcomes, _best(feasible, spec.objective) if feasible else None
 
 
 def _controller(spec, data: SynthesisData, best: Outcome, B, ts: float) -> RST:

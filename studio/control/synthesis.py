@@ -247,7 +247,6 @@ def solve_length(
     n: int,
     start=None,
     iterations: int = POLISH_ITERATIONS,
-    envelope_first: bool = True,
 ) -> tuple[str, np.ndarray | None, np.ndarray | None]:
     """(status, q, closest) for Q with ``n`` taps: q meets the goals (None where none was found);
     closest is the least violating stabilising point reached (a start for a longer Q).
@@ -255,20 +254,13 @@ def solve_length(
     With exact conditions: from a start that stabilises every model, a first phase minimises the
     worst relative violation until the goals hold, a second optimises the objective; each
     iterates the convex restriction around the last iterate (the second ``iterations`` times at
-    most). Where scenario plants stay on the envelope (``envelope_first``), the whole envelope is
-    tried first (one convex problem, whose sufficient conditions imply the goals), and a
-    candidate the scenarios' envelope alone rules out is left there: every restriction of the
-    procedure keeps those constraints.
+    most). Where scenario plants stay on the envelope, a candidate their envelope alone rules out
+    is left there: every restriction of the procedure keeps those constraints.
     """
     if not data.exact_rows().size:
         return _envelope_only(data, n, P)
-    if envelope_first and data.envelope_rows().size:
-        status, q = _envelope_only(data, n, P)[:2]
-        if q is not None:
-            return status, q, q
-        scenarios_only = data.restricted(data.envelope_rows())
-        if _envelope_only(scenarios_only, n, P)[1] is None:
-            return "infeasible (the scenarios' envelope)", None, None
+    if data.envelope_rows().size and _envelope_only(data.restricted(data.envelope_rows()), n, P)[1] is None:
+        return "infeasible (the scenarios' envelope)", None, None
     q = _padded_start(data, P, n, start)
     if q is None:
         return "no start stabilises every model", None, None
@@ -364,7 +356,7 @@ def polished(data: SynthesisData, outcome: Outcome) -> Outcome:
         return outcome
     t0 = time.perf_counter()
     P = closed_loop_for(data, outcome.candidate)
-    _, q, _ = solve_length(data, P, outcome.fir_length, outcome.q, POLISH_ITERATIONS, envelope_first=False)
+    _, q, _ = solve_length(data, P, outcome.fir_length, outcome.q, POLISH_ITERATIONS)
     if q is None:
         return outcome
     R, S = controller_of(data, P, q)
