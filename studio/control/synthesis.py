@@ -191,35 +191,48 @@ class InnerProblem:
 FEASIBLE = ("optimal", "optimal_inaccurate")
 
 
+def _shortest_then_cap(data: SynthesisData, P: np.ndarray) -> tuple[str, np.ndarray | None, int | None]:
+    lengths = data.fir_lengths
+    status, q, n_ok = "infeasible", None, None
+    order = [lengths[0]] + ([lengths[-1]] if len(lengths) > 1 else []) + list(lengths[1:-1])
+    for i, n in enumerate(order):
+        found_status, found, _ = solve_length(data, P, n)
+        if found is not None:
+            status, q, n_ok = found_status, found, n
+            if i == 1 and len(lengths) > 2:  # the cap holds: a length between may hold too
+                continue
+            break
+        if q is None:
+            status = found_status
+        if i == 1:
+            break  # the cap fails: every length fails
+    return status, q, n_ok
+
+
+def _growing(data: SynthesisData, P: np.ndarray) -> tuple[str, np.ndarray | None, int | None]:
+    status, start = "infeasible", None
+    for n in data.fir_lengths:
+        status, found, closest = solve_length(data, P, n, start, SEARCH_ITERATIONS)
+        if found is not None:
+            return status, found, n
+        start = closest if closest is not None else start
+    return status, None, None
+
+
 def evaluate(data: SynthesisData, candidates: list[Candidate]) -> list[Outcome]:
     """Each candidate's inner problem at the shortest feasible FIR length, and its objective.
 
-    The shortest length is tried first, then the cap: Q of length n is one of length n' > n
-    padded with zeros, so with the envelope an infeasible cap proves every length infeasible,
-    and with exact conditions (a local method) a cap where none was found ends the search too;
-    only a feasible cap sends the search through the lengths between.
+    With the envelope the shortest length is tried first, then the cap: Q of length n is one of
+    length n' > n padded with zeros, so an infeasible cap proves every length infeasible, and
+    only a feasible cap sends the search through the lengths between. With exact conditions (a
+    local method) the lengths grow in turn, each from the last one's closest point, padded.
     """
     out = []
     for c in candidates:
         t0 = time.perf_counter()
         P = closed_loop_for(data, c)
-        lengths = data.fir_lengths
-        status, q, n_ok = "infeasible", None, None
-        order = [lengths[0]] + ([lengths[-1]] if len(lengths) > 1 else []) + list(lengths[1:-1])
-        shortest = None  # the shortest length's closest point: a start for the longer ones
         try:
-            for i, n in enumerate(order):
-                found_status, found, closest = solve_length(data, P, n, shortest, SEARCH_ITERATIONS)
-                shortest = closest if i == 0 else shortest
-                if found is not None:
-                    status, q, n_ok = found_status, found, n
-                    if i == 1 and len(lengths) > 2:  # the cap holds: a length between may hold too
-                        continue
-                    break
-                if q is None:
-                    status = found_status
-                if i == 1:
-                    break  # the cap fails: every length fails
+            status, q, n_ok = (_growing if data.exact_rows().size else _shortest_then_cap)(data, P)
         except ProblemError as exc:
             out.append(Outcome(c, None, None, None, None, f"bezout: {exc}", time.perf_counter() - t0))
             continue

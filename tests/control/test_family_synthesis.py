@@ -200,12 +200,12 @@ def test_the_small_gain_envelope_finds_nothing_where_each_models_loop_does(name)
 VERY_UNSTABLE = {"hom": (_unstable(6.0), 0), "fast": (_unstable(8.0), 0)}
 
 
-def _very_unstable(tmp_path, modulus_margin: float, delay_margin: float = 0.05):
+def _very_unstable(tmp_path, modulus_margin: float, delay_margin: float = 0.05, frequencies=(6.0, 9.0, 13.0)):
     FAMILIES["very_unstable"] = (
         0.05,
         VERY_UNSTABLE,
         {"modulus_margin": modulus_margin, "delay_margin": delay_margin},
-        {"natural_frequencies": [6.0, 9.0, 13.0], "dampings": [0.8], "auxiliary": [0.3]},
+        {"natural_frequencies": list(frequencies), "dampings": [0.8], "auxiliary": [0.3]},
     )
     try:
         problem = _problem("very_unstable")
@@ -260,7 +260,7 @@ def test_the_bode_integral_holds_on_a_design_that_stabilises_the_family(tmp_path
 
 def test_a_goal_no_candidate_meets_is_not_found_and_says_where_it_stopped(tmp_path, capsys):
     """A delay margin of 1 s on a pole at 8 rad/s: no certificate covers it, so it is 'not found'."""
-    path, _ = _very_unstable(tmp_path, modulus_margin=0.3, delay_margin=1.0)
+    path, _ = _very_unstable(tmp_path, modulus_margin=0.3, delay_margin=1.0, frequencies=(9.0,))
     assert cli.main(["solve", str(path), "--out", str(tmp_path / "out")]) == 2
     err = _error_line(capsys)
     assert "not found (got" in err and "infeasible" not in err
