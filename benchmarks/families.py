@@ -50,7 +50,9 @@ def family(workers: int) -> None:
             res = studio.solve(_with_conditions(problem, conditions), workers=workers)
         except ProblemError as exc:
             wall = time.perf_counter() - t0
-            print(f"| {conditions} | not found | {wall:.1f} (whole solve) | | | | {str(exc).split(': ', 2)[-1][:90]}… |")
+            print(
+                f"| {conditions} | not found | {wall:.1f} (whole solve) | | | | {str(exc).split(': ', 2)[-1][:90]}… |"
+            )
             continue
         d = res.designs["tuned"]
         s = d.synthesis
