@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.synthesis_data import SynthesisData
+from studio.control.synthesis_data import SynthesisData, plant_response
 
 DENSITY = 10  # points of the check between two of the design grid's
 ROUNDS = 3  # re-solves at most
@@ -41,9 +41,9 @@ def missed_frequencies(data: SynthesisData, R, S, goals: Goals) -> np.ndarray:
     fr = lambda p: poly.frequency_response(p, w, data.sampling_time)  # noqa: E731
     K = fr(R) / fr(S)
     violation = np.full(w.size, -np.inf)
+    g = 2 * np.sin(np.minimum(w * goals.delay_margin, np.pi) / 2)
     for G in _responses(data, w):
         one = 1 + G * K
-        g = 2 * np.sin(np.minimum(w * goals.delay_margin, np.pi) / 2)
         need = [goals.modulus_margin / np.abs(one), g * np.abs(G * K / one)]
         if goals.sup_max is not None:
             need.append(np.abs(K / one) / goals.sup_max)
@@ -53,15 +53,8 @@ def missed_frequencies(data: SynthesisData, R, S, goals: Goals) -> np.ndarray:
 
 def _responses(data: SynthesisData, w: np.ndarray) -> list[np.ndarray]:
     """G q^-d on ``w`` of the design model and of each mismatch model."""
-    fr = lambda p: poly.frequency_response(p, w, data.sampling_time)  # noqa: E731
-    out = [fr(poly.shift(data.B, data.delay)) / fr(data.A)]
-    for plant in data.plants:
-        if isinstance(plant, tuple):
-            Am, Bm = plant
-            out.append(fr(poly.shift(Bm, data.delay)) / fr(Am))
-        else:
-            out.append(plant.frequency_response(w) * np.exp(-1j * w * data.sampling_time * data.delay))
-    return out
+    plants = [(data.A, data.B), *data.plants]
+    return [plant_response(p, w, data.sampling_time, data.delay) for p in plants]
 
 
 def _deepest(w: np.ndarray, violation: np.ndarray, grid: np.ndarray) -> np.ndarray:

@@ -43,7 +43,8 @@ def _observable(num, den) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     return A.T, C.reshape(-1), B.reshape(-1), D
 
 
-def _padded(*polys) -> list[np.ndarray]:
+def padded(*polys) -> list[np.ndarray]:
+    """The polynomials zero-padded on the right to one length."""
     m = max(len(p) for p in polys)
     return [np.pad(np.asarray(p, float), (0, m - len(p))) for p in polys]
 
@@ -61,10 +62,10 @@ def rst_loop(R, S, T, Am, Bm, plant: tuple) -> RstLoop:
     """
     Ap, Bp, Cp = (np.atleast_2d(np.asarray(x, float)) for x in plant[:3])
     Dp = float(plant[3])
-    Tz, Rz, Sz = _padded(T, np.negative(R), S)
+    Tz, Rz, Sz = padded(T, np.negative(R), S)
     Ak, bT, ck, dT = _observable(Tz, Sz)
     _, bR, _, dR = _observable(Rz, Sz)
-    Amz, Bmz = _padded(Am, Bm)
+    Amz, Bmz = padded(Am, Bm)
     Am_, bm, cm, dm = _observable(Bmz, Amz)
     n, m, q = Ap.shape[0], Ak.shape[0], Am_.shape[0]
     loop = 1.0 - dR * Dp
@@ -96,7 +97,7 @@ def rst_loop(R, S, T, Am, Bm, plant: tuple) -> RstLoop:
 def plant_from_polynomials(A, B, delay: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """q^-delay B/A (ascending q^-1) as a state space (companion form)."""
     Bd = poly.shift(np.asarray(B, float), delay)
-    num, den = _padded(Bd, A)
+    num, den = padded(Bd, A)
     A_, B_, C_, D_ = controllable_canonical(num, den)
     return A_, B_, C_, D_
 

@@ -28,6 +28,7 @@ import numpy as np
 
 from studio.control import polynomials as poly
 from studio.control.closed_loop import closed_loop_radii, polynomial_radii
+from studio.control.loop_system import padded
 from studio.control.synthesis_data import SynthesisData
 
 ROTATION_FLOOR = 0.1  # Re(conj(N^k) N)/|N^k|^2 >= this: N may turn less than 84 degrees per iterate
@@ -94,7 +95,7 @@ def exact_constraints(data: SynthesisData, q, cones: Cones, S_part, R_part, basi
     G_M = data.model_responses()
     N0 = S_part[0][None, :] + G_M * R_part[0][None, :]
     N1 = S_part[1][None, :] + G_M * R_part[1][None, :]
-    Nk = return_differences(data, S_part, R_part, basis, around)
+    Nk = N0 + N1 * (basis @ np.asarray(around, float))[None, :]
     size = np.maximum(np.abs(Nk), TINY)
     u = np.conj(Nk) / size**2
     gap = data.delay_gap()
@@ -133,13 +134,8 @@ def stable_on_models(data: SynthesisData, R, S) -> bool:
             closed = poly.add(poly.mul(Am, S), poly.shift(poly.mul(Bm, R), data.delay))
             radius = float(polynomial_radii(np.atleast_2d(closed))[0])
         else:
-            Rp, Sp = _padded(R, S)
+            Rp, Sp = padded(R, S)
             radius = float(closed_loop_radii(Rp[None, :], Sp[None, :], plant, data.delay)[0])
         if not radius < 1:
             return False
     return True
-
-
-def _padded(R, S) -> tuple[np.ndarray, np.ndarray]:
-    m = max(len(R), len(S))
-    return np.pad(np.asarray(R, float), (0, m - len(R))), np.pad(np.asarray(S, float), (0, m - len(S)))

@@ -33,6 +33,7 @@ from studio.control.synthesis import (
     evaluate,
     polished,
 )
+from studio.control.synthesis_data import plant_response
 from studio.errors import ProblemError
 from studio.infra.engine import LOCAL, Engine
 from studio.model.rules import delay_target
@@ -174,9 +175,7 @@ def _refuse_certified_infeasible(spec, robust_over, design, models, hom_polynomi
 
 def _mismatches(spec, robust_over, design, models, scenarios, G_hom, w, delay, ts, hom, hom_polynomials, where):
     """The labels, relative mismatches G_M/G - 1 on ``w`` and plants of every ``robust_over`` model."""
-    fr = lambda p: poly.frequency_response(p, w, ts)  # noqa: E731
-    A, B = design
-    G = fr(poly.shift(B, delay)) / fr(A)
+    G = plant_response(design, w, ts, delay)
     labels, deltas, plants, scenario_rows = [], [], [], []
     for model in robust_over:
         if model == spec.model:
@@ -184,7 +183,7 @@ def _mismatches(spec, robust_over, design, models, scenarios, G_hom, w, delay, t
         if model == "uncertainty":
             for s in scenarios:
                 labels.append(f"scenario {s.index} ({_parameters_text(s.parameters)})")
-                deltas.append(fr(poly.shift(s.B, delay)) / fr(s.A) / G - 1)
+                deltas.append(plant_response((s.A, s.B), w, ts, delay) / G - 1)
                 plants.append((s.A, s.B))
                 scenario_rows.append(True)
         elif model == "hom":
@@ -193,10 +192,10 @@ def _mismatches(spec, robust_over, design, models, scenarios, G_hom, w, delay, t
             plants.append(hom_polynomials if hom_polynomials is not None else hom)
             scenario_rows.append(False)
         elif model in models:
-            Am, Bm = models[model]
+            plant = tuple(np.asarray(c, float) for c in models[model])
             labels.append(model)
-            deltas.append(fr(poly.shift(Bm, delay)) / fr(Am) / G - 1)
-            plants.append((np.asarray(Am, float), np.asarray(Bm, float)))
+            deltas.append(plant_response(plant, w, ts, delay) / G - 1)
+            plants.append(plant)
             scenario_rows.append(False)
         else:
             raise ProblemError(

@@ -311,12 +311,10 @@ def _padded_start(data: SynthesisData, P: np.ndarray, n: int, start) -> np.ndarr
 def _violation(data: SynthesisData, P: np.ndarray, n: int, q: np.ndarray) -> float:
     """The worst relative violation of the goals' constraints at Q = q (<= 0: the goals hold on the grid)."""
     S_part, R_part, basis = controller_parts(data, central_controller(data, P), n, P)
-    R, S = controller_of(data, P, q)
-    fr = lambda p: poly.frequency_response(p, data.w, data.sampling_time)  # noqa: E731
-    Pw = fr(P)
-    syp = np.abs(fr(poly.mul(data.A, S)) / Pw)
-    typ = np.abs(fr(poly.shift(poly.mul(data.B, R), data.delay)) / Pw)
-    sup = np.abs(fr(poly.mul(data.A, R)) / Pw)
+    Qw = basis @ q
+    S_P, R_P = np.abs(S_part[0] + S_part[1] * Qw), np.abs(R_part[0] + R_part[1] * Qw)
+    fr = lambda p: np.abs(poly.frequency_response(p, data.w, data.sampling_time))  # noqa: E731
+    syp, typ, sup = fr(data.A) * S_P, fr(data.B) * R_P, fr(data.A) * R_P  # on the design model
     a1, a2, _, _ = data.envelopes()
     dM, smax = data.modulus_margin, data.sup_max
     need = [dM * syp + a1 * typ, np.maximum(data.delay_gap(), a2) * typ]

@@ -10,6 +10,15 @@ from studio.control import polynomials as poly
 from studio.plant.sampled import SampledStateSpace
 
 
+def plant_response(plant, w: np.ndarray, sampling_time: float, delay: int) -> np.ndarray:
+    """G q^-d on ``w`` of a plant given as (A, B) ascending q^-1 or as a SampledStateSpace."""
+    if isinstance(plant, tuple):
+        A, B = plant
+        fr = lambda p: poly.frequency_response(p, w, sampling_time)  # noqa: E731
+        return fr(poly.shift(B, delay)) / fr(A)
+    return plant.frequency_response(w) * np.exp(-1j * w * sampling_time * delay)
+
+
 @dataclass(frozen=True)
 class SynthesisData:
     """Everything the search needs, as plain arrays (shipped to sweep workers as is)."""
@@ -44,8 +53,8 @@ class SynthesisData:
         return A1.size + B1.size - 3
 
     def design_response(self) -> np.ndarray:
-        fr = lambda p: poly.frequency_response(p, self.w, self.sampling_time)  # noqa: E731
-        return fr(poly.shift(self.B, self.delay)) / fr(self.A)
+        """G q^-d of the design model on the grid."""
+        return plant_response((self.A, self.B), self.w, self.sampling_time, self.delay)
 
     def model_responses(self) -> np.ndarray:
         """G_M q^-d on the grid of every mismatch model (rows)."""
