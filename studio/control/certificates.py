@@ -62,11 +62,11 @@ def blocking_goal(data: SynthesisData, candidate: Candidate) -> Blocking:
         if dual.size and dual.max() > best[0]:
             best = (float(dual.max()), goal, where, int(dual.argmax()))
     _, goal, where, k = best
+    k = int(inner.bands[goal][k]) if goal in inner.bands else k  # a template's constraint is on its band only
     if where == "design":
         model = "the design model"
     elif where == "models":
-        labels = inner.label_delay if goal == "delay_margin" else inner.label_modulus
-        model = data.labels[int(labels[k])]
+        model = data.labels[int(inner.envelope_labels[goal][k])]
     else:
         model = data.labels[int(where)]
     s = float(inner.s.value) if inner.s is not None and inner.s.value is not None else math.nan

@@ -14,6 +14,7 @@ import numpy as np
 
 from studio.control import polynomials as poly
 from studio.control.synthesis_data import SynthesisData, plant_response
+from studio.control.templates import Template, closed_loop_function
 
 DENSITY = 10  # points of the check between two of the design grid's
 ROUNDS = 3  # re-solves at most
@@ -22,11 +23,11 @@ MOST_ADDED = 60  # frequencies added per round, the deepest dips first
 
 @dataclass(frozen=True)
 class Goals:
-    """The goals as asked (the design grid's are tightened): dM, tau in s, |Sup| bound (linear) or None."""
+    """The goals as asked (the design grid's are tightened): dM, tau in s, the templates."""
 
     modulus_margin: float
     delay_margin: float
-    sup_max: float | None
+    templates: tuple[Template, ...] = ()
 
 
 def denser(w: np.ndarray, density: int = DENSITY) -> np.ndarray:
@@ -45,8 +46,8 @@ def missed_frequencies(data: SynthesisData, R, S, goals: Goals) -> np.ndarray:
     for G in _responses(data, w):
         one = 1 + G * K
         need = [goals.modulus_margin / np.abs(one), g * np.abs(G * K / one)]
-        if goals.sup_max is not None:
-            need.append(np.abs(K / one) / goals.sup_max)
+        for t in goals.templates:
+            need.append(np.where(t.mask(w), closed_loop_function(t.function, G, K) / t.bound, 0.0))
         violation = np.maximum(violation, np.max(need, axis=0) - 1)
     return _deepest(w, violation, data.w)
 

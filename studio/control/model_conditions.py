@@ -6,7 +6,7 @@ difference is N_M / S with N_M = S + G_M R, affine in q too, and the goals read
 
     |N_M| >= dM |S|                    (|1 + L_M| >= dM)
     |N_M| >= g(w) |G_M R|              (delay margin tau: g = 2 sin(min(w tau, pi)/2))
-    |N_M| >= |R| / Sup_max             (|Sup_M| <= Sup_max)
+    |N_M| >= |S| / b, |R| / b, |G_M R| / b   (|Syp_M|, |Sup_M|, |Typ_M| <= b on a template's band)
 
 Each is the complement of a convex set. Around an iterate q^k, with N^k = N_M(q^k),
 Re(conj(N^k) N_M) / |N^k| <= |N_M| is linear in q and equal to |N_M| at q^k, so each condition
@@ -105,9 +105,21 @@ def exact_constraints(data: SynthesisData, q, cones: Cones, S_part, R_part, basi
         out[("stability", m)] = lin >= ROTATION_FLOOR
         out[("modulus_margin", m)] = cones.S(data.modulus_margin / size[m]) <= lin + slack
         out[("delay_margin", m)] = cones.R(gap * np.abs(G_M[m]) / size[m]) <= lin + slack
-        if data.sup_max is not None:
-            out[("sup_max_db", m)] = cones.R(1 / (data.sup_max * size[m])) <= lin + slack
+        for t in data.templates:
+            k = np.flatnonzero(t.mask(data.w))
+            if k.size:
+                bounded = _template_side(
+                    t.function, cones, np.abs(G_M[m]) / (t.bound * size[m]), 1 / (t.bound * size[m])
+                )
+                out[(t.goal, m)] = bounded[k] <= lin[k] + slack
     return out
+
+
+def _template_side(function: str, cones: Cones, plant_weight, weight):
+    """The bound on |S/P| or |R/P| a template's function puts on each model's linearised |N/P|."""
+    if function == "Syp":
+        return cones.S(weight)
+    return cones.R(plant_weight if function == "Typ" else weight)
 
 
 def worst_violation(data: SynthesisData, S_part, R_part, basis, q) -> float:
@@ -119,9 +131,11 @@ def worst_violation(data: SynthesisData, S_part, R_part, basis, q) -> float:
     Qw = basis @ np.asarray(q, float)
     Sa = np.abs(S_part[0] + S_part[1] * Qw)
     Ra = np.abs(R_part[0] + R_part[1] * Qw)
-    need = [data.modulus_margin * Sa[None, :], data.delay_gap() * np.abs(data.model_responses()[rows]) * Ra[None, :]]
-    if data.sup_max is not None:
-        need.append(np.broadcast_to(Ra / data.sup_max, N.shape))
+    G = np.abs(data.model_responses()[rows])
+    need = [data.modulus_margin * Sa[None, :], data.delay_gap() * G * Ra[None, :]]
+    for t in data.templates:
+        top = {"Syp": Sa[None, :], "Sup": Ra[None, :], "Typ": G * Ra[None, :]}[t.function]
+        need.append(np.where(t.mask(data.w)[None, :], np.broadcast_to(top, N.shape) / t.bound, 0.0))
     size = np.maximum(N, TINY)
     return float(max(np.max(r / size) for r in need) - 1.0)
 

@@ -34,6 +34,7 @@ from studio.control.synthesis import (
     polished,
 )
 from studio.control.synthesis_data import plant_response
+from studio.control.templates import templates_of, zero_frequency_conflict
 from studio.errors import ProblemError
 from studio.infra.engine import LOCAL, Engine
 from studio.model.rules import delay_target
@@ -113,13 +114,15 @@ def synthesise_design(
             key=f"{where}.robust_over",
         )
     A, B = np.asarray(A, float), np.asarray(B, float)
-    _refuse_certified_infeasible(spec, robust_over, (A, B), models, hom_polynomials, scenarios, delay, where)
+    templates = templates_of(spec.goals, ts, where)
+    _refuse_certified_infeasible(spec, robust_over, (A, B), models, hom_polynomials, scenarios, delay, where, templates)
     scenario_poles = _representative_poles([poly.roots_z(s.A) for s in scenarios])
     model_poles = [poly.roots_z(models[m][0]) for m in robust_over if m in models]
     poles = np.concatenate([hom.poles, poly.roots_z(A), scenario_poles, *model_poles])
     w = frequency_grid(ts, poles, points=spec.search.grid_points)
     critical = [s.frequency for s in scenarios if s.frequency is not None and 0 < s.frequency < np.pi / ts]
-    w = np.unique(np.concatenate([w[w > 0], critical]))
+    edges = [e for t in templates for e in (t.low, t.high) if e is not None and 0 < e < np.pi / ts]
+    w = np.unique(np.concatenate([w[w > 0], critical, edges]))  # a band's edge is on the grid: a peak can sit there
     nyquist = np.pi / ts
     frequencies = spec.search.natural_frequencies or list(np.geomspace(nyquist / 100, 0.4 * nyquist, 14))
 
@@ -128,7 +131,7 @@ def synthesise_design(
         mismatches = _mismatches(
             spec, robust_over, (A, B), models, scenarios, G_hom, w, delay, ts, hom, hom_polynomials, where
         )
-        return _search_data(spec, A, B, delay, ts, w, mismatches, G_hom, hom, hom_polynomials, frequencies)
+        return _search_data(spec, A, B, delay, ts, w, mismatches, G_hom, (hom, hom_polynomials), frequencies, templates)
 
     data = on_grid(w)
     try:
@@ -138,11 +141,7 @@ def synthesise_design(
     except ProblemError as exc:
         raise ProblemError(f"{where}: {exc}", key=where) from None
     outcomes, best = _searched(spec, data, frequencies, engine, where)
-    goals = Goals(
-        spec.goals.modulus_margin,
-        delay_target(ts, spec.goals.delay_margin),
-        10 ** (spec.goals.sup_max_db / 20) if spec.goals.sup_max_db is not None else None,
-    )
+    goals = Goals(spec.goals.modulus_margin, delay_target(ts, spec.goals.delay_margin), templates)
     data, best = checked_between_points(goals, data, polished(data, best), on_grid)
     assert best.q is not None and best.fir_length is not None and best.objective is not None  # feasible
     return SynthesisResult(
@@ -159,8 +158,11 @@ def synthesise_design(
     )
 
 
-def _refuse_certified_infeasible(spec, robust_over, design, models, hom_polynomials, scenarios, delay, where) -> None:
-    """Exit 2 where the Bode sensitivity integral proves the modulus margin goal out of reach on a model."""
+def _refuse_certified_infeasible(
+    spec, robust_over, design, models, hom_polynomials, scenarios, delay, where, templates
+):
+    """Exit 2 where the Bode sensitivity integral proves the modulus margin goal out of reach on a model, or integral
+    action a band template from 0 rad/s."""
     on = {spec.model: design}
     on |= {m: models[m] for m in robust_over if m in models}
     if "hom" in robust_over and hom_polynomials is not None:
@@ -171,6 +173,9 @@ def _refuse_certified_infeasible(spec, robust_over, design, models, hom_polynomi
     if bound is not None and spec.goals.modulus_margin > bound.modulus_margin:
         key = f"{where}.goals.modulus_margin"
         raise ProblemError(infeasible_message(where, spec.goals.modulus_margin, bound), key=key)
+    conflict = zero_frequency_conflict(templates, on, where) if spec.integrator else None
+    if conflict is not None:
+        raise conflict
 
 
 def _mismatches(spec, robust_over, design, models, scenarios, G_hom, w, delay, ts, hom, hom_polynomials, where):
@@ -205,13 +210,14 @@ def _mismatches(spec, robust_over, design, models, scenarios, G_hom, w, delay, t
     return labels, deltas, tuple(plants), tuple(scenario_rows)
 
 
-def _search_data(spec, A, B, delay, ts, w, mismatches, G_hom, hom, hom_polynomials, frequencies) -> SynthesisData:
-    """The search's problem as plain arrays, the goals tightened by the grid's allowance."""
+def _search_data(spec, A, B, delay, ts, w, mismatches, G_hom, hom_models, frequencies, templates) -> SynthesisData:
+    """The search's problem as plain arrays, the goals tightened by the grid's allowance (``hom_models``: the
+    sampled HOM and its coefficients or None)."""
+    hom, hom_polynomials = hom_models
     tau = delay_target(ts, spec.goals.delay_margin)
     horizon = int(
         min(ITSE_CAP, max(100, math.ceil(6 * 4 / (min(spec.search.dampings + [1.0]) * min(frequencies) * ts))))
     )
-    sup_max_db = spec.goals.sup_max_db
     labels, deltas, plants, scenario_rows = mismatches
     return SynthesisData(
         A=A,
@@ -223,7 +229,7 @@ def _search_data(spec, A, B, delay, ts, w, mismatches, G_hom, hom, hom_polynomia
         w=w,
         modulus_margin=spec.goals.modulus_margin * (1 + GRID_ALLOWANCE),
         delay_margin=tau * (1 + GRID_ALLOWANCE),
-        sup_max=10 ** (sup_max_db / 20) / (1 + GRID_ALLOWANCE) if sup_max_db is not None else None,
+        templates=tuple(t.tightened(1 + GRID_ALLOWANCE) for t in templates),
         objective=spec.objective,
         labels=tuple(labels),
         delta=np.array(deltas) if deltas else np.zeros((0, w.size), complex),
@@ -333,7 +339,10 @@ def _infeasible(data: SynthesisData, outcomes: list[Outcome], spec: SynthesisDes
     """The goal the elastic problem's certificate names, for the candidate that violates the least."""
     blockings = [blocking_goal(data, c) for c in _spread([o.candidate for o in outcomes])]
     b = min(blockings, key=lambda x: x.violation if math.isfinite(x.violation) else math.inf)
-    goal_value = getattr(spec.goals, b.goal)
+    if b.goal.startswith("templates["):
+        goal_value, key = spec.goals.templates[int(b.goal[10:-1])].max_db, f"{b.goal}.max_db"
+    else:
+        goal_value, key = getattr(spec.goals, b.goal), b.goal
     if b.goal == "delay_margin" and goal_value is None:
         goal_value = data.sampling_time
     c = b.candidate
@@ -345,7 +354,7 @@ def _infeasible(data: SynthesisData, outcomes: list[Outcome], spec: SynthesisDes
             key=f"{where}.robust_over",
         )
     return ProblemError(
-        f"{where}.goals.{b.goal}: not found (got {goal_value:g}): no candidate of the search meets it; it binds "
+        f"{where}.goals.{key}: not found (got {goal_value:g}): no candidate of the search meets it; it binds "
         f"on {b.model} at {b.frequency:.4g} rad/s, missed by {b.violation:.3g} at the least violating candidate "
         f"(natural frequency {c.natural_frequency:.4g} rad/s, damping {c.damping:g}, auxiliary {c.auxiliary:g}, "
         f"FIR length {b.fir_length}; "
@@ -354,7 +363,7 @@ def _infeasible(data: SynthesisData, outcomes: list[Outcome], spec: SynthesisDes
             if b.certificate
             else "where the convex-concave search on each model's loop stopped, not a proof)"
         ),
-        key=f"{where}.goals.{b.goal}",
+        key=f"{where}.goals.{key}",
     )
 
 

@@ -12,6 +12,7 @@ from studio.control import polynomials as poly
 from studio.control.margins import GRID_POINTS, LoopAnalysis, analyse_loop, analyse_sampled_loop
 from studio.control.robust import RobustResult, robust_design  # noqa: F401 - the stage needs cvxpy anyway
 from studio.control.rst import RST, given, pole_placement
+from studio.control.templates import templates_of
 from studio.errors import ProblemError
 from studio.infra.engine import LOCAL, Engine
 from studio.model.rules import delay_target, goal_met
@@ -270,6 +271,13 @@ def _bezout_against(design, ctl: RST, controllers: dict[str, RST]) -> dict | Non
     return {"design": design.bezout_against, "P": target_P, "residual": float(np.max(np.abs(residual)))}
 
 
+def _search_plant(data, model: str, design_model: str):
+    """A model's plant as the synthesis searched on it: (A, B) or its sampled state space."""
+    if model == design_model:
+        return (data.A, data.B)
+    return data.plants[data.labels.index(model)]
+
+
 def _targets(spec: ControlSpec) -> dict:
     robust = [dsg for dsg in spec.designs.values() if isinstance(dsg, RobustDesign)]
     if robust:
@@ -287,19 +295,28 @@ def _synthesis_summary(
     from studio.control import search, synthesis_scores
 
     t0 = time.perf_counter()
-    goals = {
+    goals: dict[str, Any] = {
         "modulus_margin": design.goals.modulus_margin,
         "delay_margin": delay_target(ts, design.goals.delay_margin),
         "sup_max_db": design.goals.sup_max_db,
     }
+    templates = templates_of(design.goals, ts, f"control.designs.{name}")
+    goals["templates"] = [t.record() for t in templates if t.goal != "sup_max_db"]
     robust_over = search.resolved_robust_over(design, {m: None for m in margins})
     on = [design.model] + [m for m in robust_over if m not in ("uncertainty", design.model)]
-    scores = {m: synthesis_scores.goal_scores(margins[m], goals) for m in on if m in margins}
+    scores, peaks = {}, {}
+    for m in on:
+        if m in margins:
+            plant = _search_plant(result.data, m, design.model)
+            peaks[m] = synthesis_scores.template_peaks(result.controller, plant, templates, margins[m], d, ts)
+            scores[m] = synthesis_scores.goal_scores(margins[m], goals) | synthesis_scores.template_scores(
+                templates, peaks[m], margins[m].stable
+            )
     worst, met, scenario_analysis = None, None, None
     scenarios = design_scenarios(name, design, models)
     added = len(models.added.get(name, ())) if scenarios else 0
     if scenarios:
-        per, analyses = synthesis_scores.scenario_scores(result.controller, scenarios, d, ts, goals)
+        per, analyses = synthesis_scores.scenario_scores(result.controller, scenarios, d, ts, goals, templates)
         k = int(np.argmin([min(sc.values()) for sc in per]))
         met = sum(all(goal_met(v) for v in sc.values()) for sc in per)
         s, a = scenarios[k], analyses[k]
@@ -330,5 +347,10 @@ def _synthesis_summary(
             "seconds": models.scenario_seconds if scenarios else 0.0,
         },
         "bound": synthesis_scores.bound(result, len(scenarios) - added, design.confidence),
+        "template_peaks": {
+            t.goal: {m: {"peak_db": 20 * np.log10(p[t.goal][0]), "frequency": p[t.goal][1]} for m, p in peaks.items()}
+            for t in templates
+            if t.goal != "sup_max_db"
+        },
         "poles": {"natural_frequency": c.natural_frequency, "damping": c.damping, "auxiliary": c.auxiliary},
     }

@@ -134,25 +134,40 @@ class InnerProblem:
         # on the design model |Syp| = |A S/P|, |Typ| = |B R/P|, |Sup| = |A R/P|
         A_w, B_w = np.abs(fr(d.A)), np.abs(fr(d.B))
         syp, typ, sup = cones.S(A_w), cones.R(B_w), cones.R(A_w)
-        a1, a2, self.label_modulus, self.label_delay = d.envelopes()
+        a1, a2, label_modulus, label_delay = d.envelopes()
         gap = d.delay_gap()
         slack: Any = self.s if elastic else 0
-        dM, smax = d.modulus_margin, d.sup_max
-        self.constraints = {  # (goal, where) -> constraint over the grid
+        dM = d.modulus_margin
+        self.constraints = {  # (goal, where) -> constraint over the grid (or a template's band)
             ("epigraph", "S"): cones.constraints[0],
             ("epigraph", "R"): cones.constraints[1],
             ("modulus_margin", "design"): dM * syp <= 1 + slack,
             ("delay_margin", "design"): cp.multiply(gap, typ) <= 1 + slack,
         }
-        if smax is not None:
-            self.constraints[("sup_max_db", "design")] = sup / smax <= 1 + slack
+        self.bands: dict[str, np.ndarray] = {}  # a template's goal -> the grid indices of its band
+        self.envelope_labels = {"modulus_margin": label_modulus, "delay_margin": label_delay}
+        for tpl in d.templates:
+            band = self.bands[tpl.goal] = np.flatnonzero(tpl.mask(d.w))
+            if band.size:
+                own = {"Syp": syp, "Sup": sup, "Typ": typ}[tpl.function]
+                self.constraints[(tpl.goal, "design")] = own[band] / tpl.bound <= 1 + slack
         if d.exact_rows().size:
             self.constraints |= exact_constraints(d, q, cones, S_part, R_part, basis, self.around, slack)
         if d.envelope_rows().size:
             self.constraints[("modulus_margin", "models")] = dM * syp + cp.multiply(a1, typ) <= 1 + slack
             self.constraints[("delay_margin", "models")] = cp.multiply(a2, typ) <= 1 + slack
-            if smax is not None:
-                self.constraints[("sup_max_db", "models")] = sup / smax + cp.multiply(a1, typ) <= 1 + slack
+            for tpl in d.templates:
+                band = self.bands[tpl.goal]
+                if not band.size:
+                    continue
+                if tpl.function == "Typ":  # |Typ_M| <= |Typ| |1 + Delta| / (1 - |Typ Delta|)
+                    weight, self.envelope_labels[tpl.goal] = d.typ_envelope(tpl.bound)
+                    self.constraints[(tpl.goal, "models")] = cp.multiply(weight[band], typ[band]) <= 1 + slack
+                else:  # |Syp_M|, |Sup_M| <= |Syp|, |Sup| / (1 - |Typ Delta|)
+                    own, self.envelope_labels[tpl.goal] = (syp if tpl.function == "Syp" else sup), label_modulus
+                    self.constraints[(tpl.goal, "models")] = (
+                        own[band] / tpl.bound + cp.multiply(a1[band], typ[band]) <= 1 + slack
+                    )
         extra = []
         if elastic:
             objective = cp.Minimize(self.s)
@@ -316,10 +331,14 @@ def _violation(data: SynthesisData, P: np.ndarray, n: int, q: np.ndarray) -> flo
     fr = lambda p: np.abs(poly.frequency_response(p, data.w, data.sampling_time))  # noqa: E731
     syp, typ, sup = fr(data.A) * S_P, fr(data.B) * R_P, fr(data.A) * R_P  # on the design model
     a1, a2, _, _ = data.envelopes()
-    dM, smax = data.modulus_margin, data.sup_max
-    need = [dM * syp + a1 * typ, np.maximum(data.delay_gap(), a2) * typ]
-    if smax is not None:
-        need.append(sup / smax + a1 * typ)
+    need = [data.modulus_margin * syp + a1 * typ, np.maximum(data.delay_gap(), a2) * typ]
+    for t in data.templates:
+        if t.function == "Typ":
+            on_models = data.typ_envelope(t.bound)[0] * typ if data.envelope_rows().size else 0 * typ
+            value = np.maximum(typ / t.bound, on_models)
+        else:
+            value = (syp if t.function == "Syp" else sup) / t.bound + a1 * typ
+        need.append(np.where(t.mask(data.w), value, 0.0))
     return max(float(np.max(need)) - 1.0, worst_violation(data, S_part, R_part, basis, q))
 
 

@@ -7,6 +7,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from studio.control import polynomials as poly
+from studio.control.templates import Template
 from studio.plant.sampled import SampledStateSpace
 
 
@@ -32,7 +33,7 @@ class SynthesisData:
     w: np.ndarray  # the design grid, rad/s, 0 < w <= Nyquist
     modulus_margin: float
     delay_margin: float  # s
-    sup_max: float | None  # linear
+    templates: tuple[Template, ...]  # |Syp|, |Sup|, |Typ| bounds on bands (sup_max_db: the full-band Sup one)
     objective: str
     labels: tuple[str, ...]  # the mismatch models, in the rows of ``delta``
     delta: np.ndarray  # (models, points) complex: G_M/G - 1 on w
@@ -92,6 +93,15 @@ class SynthesisData:
         mag = np.abs(self.delta[rows])
         delay_term = np.abs(1 + self.delta[rows]) * self.delay_gap() + mag
         return mag.max(axis=0), delay_term.max(axis=0), rows[mag.argmax(axis=0)], rows[delay_term.argmax(axis=0)]
+
+    def typ_envelope(self, bound: float) -> tuple[np.ndarray, np.ndarray]:
+        """max over the envelope's models of |1 + Delta|/bound + |Delta| (|Typ_M| <= bound holds where |Typ|
+        times it is at most 1) and which model sets it."""
+        rows = self.envelope_rows()
+        if not rows.size:
+            return np.zeros(self.w.size), np.zeros(self.w.size, int)
+        term = np.abs(1 + self.delta[rows]) / bound + np.abs(self.delta[rows])
+        return term.max(axis=0), rows[term.argmax(axis=0)]
 
     def delay_gap(self) -> np.ndarray:
         """max over delays up to tau of |e^{-jw theta} - 1| = 2 sin(min(w tau, pi)/2)."""

@@ -4,18 +4,25 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
+from studio.control import polynomials as poly
 from studio.control.certificates import scenario_bound
 from studio.control.margins import analyse_loop
 from studio.control.rst import RST
 from studio.control.search import ScenarioPlant, SynthesisResult
+from studio.control.synthesis_data import plant_response
+from studio.control.templates import band_peak, closed_loop_function
 
 SCENARIO_GRID_POINTS = 600  # the exact check on each scenario plant (as a sweep's)
 
 
 def goal_scores(analysis, goals: dict) -> dict[str, float]:
-    """systune-style scores (achieved/required, >= 1 met) of one loop; 0 for an unstable loop."""
+    """systune-style scores (achieved/required, >= 1 met) of one loop's ΔM, Δτ and |Sup| peak; 0 for an
+    unstable loop (the band templates: :func:`template_scores`)."""
     out = {}
-    for goal, required in goals.items():
+    for goal in ("modulus_margin", "delay_margin", "sup_max_db"):
+        required = goals.get(goal)
         if required is None:
             continue
         if not analysis.stable:
@@ -29,7 +36,34 @@ def goal_scores(analysis, goals: dict) -> dict[str, float]:
     return out
 
 
-def scenario_scores(controller: RST, scenarios: tuple[ScenarioPlant, ...], delay: int, ts: float, goals: dict):
+def template_peaks(controller: RST, plant, templates, analysis, delay: int, ts: float) -> dict[str, tuple]:
+    """Each band template's (peak, frequency) on one loop (``plant``: (A, B) or a SampledStateSpace),
+    over the analysis grid refined between points; the full-band |Sup| template is ``goal_scores``'s."""
+    out: dict[str, tuple] = {}
+    if not analysis.stable:
+        return out
+    nyquist = np.pi / ts
+    for t in templates:
+        if t.goal == "sup_max_db":
+            continue
+
+        def values(w, t=t):
+            G = plant_response(plant, w, ts, delay)
+            K = poly.frequency_response(controller.R, w, ts) / poly.frequency_response(controller.S, w, ts)
+            return closed_loop_function(t.function, G, K)
+
+        out[t.goal] = band_peak(t, values, np.asarray(analysis.frequencies, float), nyquist)
+    return out
+
+
+def template_scores(templates, peaks: dict[str, tuple], stable: bool) -> dict[str, float]:
+    """bound / peak of each band template (>= 1 met), 0 for an unstable loop."""
+    return {t.goal: (float(t.bound / peaks[t.goal][0]) if stable else 0.0) for t in templates if t.goal != "sup_max_db"}
+
+
+def scenario_scores(
+    controller: RST, scenarios: tuple[ScenarioPlant, ...], delay: int, ts: float, goals: dict, templates=()
+):
     """Every scenario plant's exact loop analysis and scores: (scores per scenario, analyses)."""
     scores, analyses = [], []
     for s in scenarios:
@@ -46,7 +80,8 @@ def scenario_scores(controller: RST, scenarios: tuple[ScenarioPlant, ...], delay
             refine_peaks=False,
         )
         analyses.append(a)
-        scores.append(goal_scores(a, goals))
+        peaks = template_peaks(controller, (s.A, s.B), templates, a, delay, ts)
+        scores.append(goal_scores(a, goals) | template_scores(templates, peaks, a.stable))
     return scores, analyses
 
 

@@ -102,6 +102,9 @@ class Synthesis:
     validation: Json = field(default=None, metadata=OPTIONAL)
     certificate: Json = field(default=None, metadata=OPTIONAL)
     worst_scenario_curves: Curves | None = field(default=None, metadata=OPTIONAL)
+    template_peaks: Json = field(default=None, metadata=OPTIONAL)
+    """Each band template of ``goals.templates`` (by its goal key, ``templates[<i>]``): model -> ``{peak_db,
+    frequency}``, the loop's peak of the function over the band and where it lies (rad/s)."""
     outcome: str | None = field(default=None, metadata=OPTIONAL)
     """``met``: every goal holds on the design model, every model of ``robust_over`` and every scenario, by
     the exact analysis; ``not_found``: the search's design misses one there (its scores say which). A search
@@ -204,8 +207,10 @@ class Design:
     synthesis: Synthesis | None = field(default=None, metadata=OPTIONAL)
     """Synthesis designs: `{objective, objective_value, objective_unit, goals, robust_over, natural_frequency,
     damping, auxiliary, fir_length, Q, scores, scenarios, scenario_bound, search, seconds, grid_points,
-    worst_scenario, validation, worst_scenario_curves}`. `scores.<model>.<goal>`: achieved/required (ΔM, Δτ)
-    or required/achieved in linear units (|Sup|), ≥ 1 met, 0 for an unstable loop, on the design model, each
+    worst_scenario, validation, worst_scenario_curves, template_peaks, outcome}`. `goals`: `{modulus_margin,
+    delay_margin, sup_max_db, templates: [{goal, function, max_db, from, to}]}` (`to` null: Nyquist).
+    `scores.<model>.<goal>`: achieved/required (ΔM, Δτ) or required/achieved in linear units (|Sup|, and each
+    band template by its key `templates[<i>]`), ≥ 1 met, 0 for an unstable loop, on the design model, each
     model of `robust_over` and `worst_scenario` (the scenario with the lowest score); `scenarios`: `{count,
     critical_added, meeting_all_goals, seed, seconds}` (`count` includes the `critical_added` plants a
     certification added; `scenario_bound` counts the drawn ones only); `certificate` (with

@@ -4,11 +4,35 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import Field
+from pydantic import ConfigDict, Field, model_validator
 
 from studio.problem.poles import Tracking
-from studio.problem.types import Finite, ModelNames, Positive, Strict
+from studio.problem.types import Finite, ModelNames, NonNegative, Positive, Strict
 from studio.problem.uncertainty import MAX_SAMPLES
+
+
+class BandTemplate(Strict):
+    """An upper bound on one closed-loop function's gain over a band of frequencies."""
+
+    model_config = ConfigDict(
+        extra="forbid", strict=True, frozen=True, populate_by_name=True, defer_build=True, use_attribute_docstrings=True
+    )
+
+    function: Literal["Syp", "Sup", "Typ"]
+    """The function bounded: ``Syp`` (output sensitivity), ``Sup`` (input sensitivity: control effort, noise) or
+    ``Typ`` (complementary sensitivity)."""
+    max_db: Finite
+    """Its bound over the band, dB."""
+    low: NonNegative = Field(0.0, alias="from")
+    """The band's lower edge (key ``from``), rad/s."""
+    high: Positive | None = Field(None, alias="to")
+    """The band's upper edge (key ``to``), rad/s; null: the Nyquist frequency."""
+
+    @model_validator(mode="after")
+    def _band_not_empty(self) -> BandTemplate:
+        if self.high is not None and self.high <= self.low:
+            raise ValueError(f"the band is empty: to ({self.high:g}) must be above from ({self.low:g})")
+        return self
 
 
 class SynthesisGoals(Strict):
@@ -19,7 +43,10 @@ class SynthesisGoals(Strict):
     delay_margin: Positive | None = None
     """Hard goal: the least delay margin, s. Default: one sampling period."""
     sup_max_db: Finite | None = None
-    """Hard bound on the peak of |Sup| (actuator effort, noise), dB; null: none."""
+    """Hard bound on the peak of |Sup| (actuator effort, noise), dB, over every frequency: the full-band ``Sup``
+    template; null: none."""
+    templates: list[BandTemplate] = Field([], max_length=20)
+    """Hard bounds on |Syp|, |Sup| or |Typ| over bands of frequencies."""
 
 
 class SynthesisSearch(Strict):

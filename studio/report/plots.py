@@ -131,9 +131,14 @@ def pole_zero(poles: np.ndarray, zeros: np.ndarray) -> str:
 
 
 def discrete_pole_map(poles_by_model: dict) -> str:
-    fig, axes = figure(6.5, 3.1, ncols=len(poles_by_model))
+    """Each model's closed-loop poles and the unit circle, three panels a row."""
+    ncols = min(3, max(1, len(poles_by_model)))
+    nrows = -(-len(poles_by_model) // ncols)
+    fig, axes = figure(6.5, 3.1 * nrows, ncols=ncols, nrows=nrows)
+    for ax in axes.ravel()[len(poles_by_model) :]:
+        ax.set_visible(False)
     theta = np.linspace(0, 2 * np.pi, 400)
-    for ax, (model, poles) in zip(axes[0], poles_by_model.items()):
+    for ax, (model, poles) in zip(axes.ravel(), poles_by_model.items()):
         ax.plot(np.cos(theta), np.sin(theta), color="#888888", lw=0.8)
         outside = np.abs(poles) >= 1
         ax.plot(poles.real[~outside], poles.imag[~outside], "x", color="#1b9e77", ms=6, label="inside")
@@ -143,21 +148,37 @@ def discrete_pole_map(poles_by_model: dict) -> str:
         lim = max(1.15, float(np.max(np.abs(poles))) * 1.1 if poles.size else 1.15)
         ax.set_xlim(-lim, lim)
         ax.set_ylim(-lim, lim)
-        ax.set_title(f"closed-loop poles on the {model.upper()}")
+        ax.set_title(f"closed-loop poles on the {model.upper() if model in MODEL_STYLES else model}")
         ax.set_xlabel("Re z (–)")
         ax.set_ylabel("Im z (–)")
         ax.legend(loc="lower left", fontsize=6)
     return to_svg(fig)
 
 
-def sensitivities(curves_by_model: dict, modulus_target: float, delay_target: float) -> str:
+MODEL_STYLES = {"rom": ("#1b9e77", "-"), "hom": ("#222222", "--")}
+
+
+def model_style(model: str, i: int) -> tuple[str, str]:
+    """A model's colour and line style in the loop figures: the ROM and the HOM as always, the others by order."""
+    return MODEL_STYLES.get(model, (PALETTE[i % len(PALETTE)], "-."))
+
+
+def sensitivities(curves_by_model: dict, modulus_target: float, delay_target: float, templates=()) -> str:
+    """|Syp|, |Sup|, |Typ| of every model's loop, the ΔM and Δτ templates and each band template
+    (``templates``: records ``{function, max_db, from, to}``, ``to`` None: Nyquist)."""
     fig, axes = figure(6.5, 2.6, ncols=3)
-    names = (("syp_db", "|Syp| (dB)"), ("sup_db", "|Sup| (dB)"), ("typ_db", "|Typ| (dB)"))
-    for ax, (key, title) in zip(axes[0], names):
+    names = (("syp_db", "|Syp| (dB)", "Syp"), ("sup_db", "|Sup| (dB)", "Sup"), ("typ_db", "|Typ| (dB)", "Typ"))
+    for ax, (key, title, function) in zip(axes[0], names):
         for i, (model, c) in enumerate(curves_by_model.items()):
             w, values = decimate(np.asarray(c.w), np.asarray(getattr(c, key)), points=250)
-            ax.semilogx(w, values, color=["#1b9e77", "#222222", "#7570b3"][i % 3], label=model.upper())
+            colour, ls = model_style(model, i)
+            ax.semilogx(w, values, color=colour, ls=ls, label=model.upper() if model in MODEL_STYLES else model)
         w = decimate(np.asarray(next(iter(curves_by_model.values())).w), points=250)[0]
+        for t in templates:
+            if t["function"] == function:
+                low, high = max(t["from"], float(w[0])), t["to"] if t["to"] is not None else float(w[-1])
+                ax.semilogx([low, high], [t["max_db"]] * 2, color="#d62728", ls="-.", lw=1.2,
+                            label=f"{function} ≤ {t['max_db']:g} dB")  # fmt: skip
         if key == "syp_db":
             ax.semilogx(
                 w, np.full(w.size, -20 * np.log10(modulus_target)), "r--", lw=0.8, label=f"ΔM = {modulus_target}"
@@ -181,17 +202,19 @@ def simulation_panel(runs: dict, scenario: str, physical: bool) -> str:
         6.5, 4.6 if physical else 3.6, ncols=2, nrows=rows, sharex=True
     )  # t on every panel: labelled once per column
     axes = axes.ravel()
-    for model, style in (("rom", {"color": "#1b9e77"}), ("hom", {"color": "#222222", "ls": "--"})):
-        run = runs.get(model, {}).get(scenario)
+    for i, model in enumerate(sorted(runs, key=lambda m: (m != "rom", m != "hom"))):  # the ROM, the HOM, the family
+        run = runs[model].get(scenario)
         if run is None:
             continue
+        colour, ls = model_style(model, i)
+        style = {"color": colour, "ls": ls if model != "rom" else "-"}
         s = run.signals
         t = np.asarray(s["t"])
 
         def shown(key, t=t, s=s):  # each signal thinned on its own, keeping its own extremes
             return decimate(t, np.asarray(s[key]), points=300)
 
-        axes[0].plot(*shown("y"), label=model.upper(), **style)
+        axes[0].plot(*shown("y"), label=model.upper() if model in MODEL_STYLES else model, **style)
         axes[1 if model == "hom" else 2].plot(*shown("error"), **style)
         axes[3].step(*shown("u"), where="post", label=model.upper(), **style)
         if physical and model == "hom" and "roll_moment" in s:
@@ -201,7 +224,8 @@ def simulation_panel(runs: dict, scenario: str, physical: bool) -> str:
     ref = next((runs[m][scenario].signals for m in ("rom", "hom") if scenario in runs.get(m, {})), None)
     if ref is not None:
         axes[0].plot(ref["t_samples"], ref["y_star"], ":", color="#e7298a", lw=1, label="y* (reference model)")
-    titles = ["(a) output y", "(b) tracking error, HOM", "(c) tracking error, ROM", "(d) control u"]
+    others = ", ".join(m.upper() if m in MODEL_STYLES else m for m in runs if m != "hom") or "ROM"
+    titles = ["(a) output y", "(b) tracking error, HOM", f"(c) tracking error, {others}", "(d) control u"]
     if physical:
         titles += ["(e) roll moment (N·m), HOM", "(f) actuator extension y_a (cm), HOM"]
     units = [
@@ -320,15 +344,14 @@ def nyquist(curves_by_model: dict, modulus_target: float) -> str:
     """L(e^{jw Ts}) for 0 < w <= Nyquist (and its mirror image), the critical point and the ΔM circle."""
     fig, ax = figure(4.2, 3.6)
     ax = ax[0, 0]
-    styles = {"rom": ("#1b9e77", "-"), "hom": ("#222222", "--")}
-    for model, c in curves_by_model.items():
+    for i, (model, c) in enumerate(curves_by_model.items()):
         if c.loop_re is None:
             continue
         L = np.asarray(c.loop_re) + 1j * np.asarray(c.loop_im)
         keep = np.abs(1 + L) < 4  # near -1 is what a margin is about; the integrator's branch runs off to infinity
-        colour, ls = styles.get(model, ("#d95f02", "-."))
+        colour, ls = model_style(model, i) if not model.startswith("worst") else ("#d95f02", ":")
         shown = np.where(keep, L, np.nan)
-        ax.plot(shown.real, shown.imag, color=colour, ls=ls, label=model.upper() if model in styles else model)
+        ax.plot(shown.real, shown.imag, color=colour, ls=ls, label=model.upper() if model in MODEL_STYLES else model)
         ax.plot(shown.real, -shown.imag, color=colour, ls=ls, lw=0.5, alpha=0.5)
     margin_circle(ax, modulus_target, "r--", f"|1 + L| = ΔM = {modulus_target}")
     nyquist_frame(ax)

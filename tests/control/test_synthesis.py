@@ -262,7 +262,11 @@ def test_no_chosen_design_keeps_a_pole_slower_than_ten_times_its_settling(name, 
     "plant, goals, named",
     [
         (_tf([1.0], [1.0, 1.0, -2.0]), {"modulus_margin": 0.5, "delay_margin": 3.0}, ("delay_margin",)),
-        (_tf([1.0], [1.0, 1.0, -2.0]), {"modulus_margin": 0.5, "sup_max_db": -40.0}, ("sup_max_db",)),
+        (
+            _tf([1.0], [1.0, 1.0, -2.0]),
+            {"modulus_margin": 0.5, "templates": [{"function": "Sup", "max_db": -40.0, "from": 1.0}]},
+            ("templates[0].max_db",),
+        ),
     ],
 )
 def test_goals_no_candidate_meets_are_not_found_naming_the_goal_and_where_it_binds(plant, goals, named):
@@ -273,6 +277,17 @@ def test_goals_no_candidate_meets_are_not_found_naming_the_goal_and_where_it_bin
     assert "\n" not in message
     assert any(f"control.designs.tuned.goals.{g}: not found" in message for g in named), message
     assert "binds on" in message and "rad/s" in message and "certificate covers that candidate, not the goal" in message
+
+
+def test_a_sup_bound_below_the_inverse_dc_gain_is_infeasible_with_integral_action():
+    """1/((s + 2)(s - 1)) has DC gain -1/2, the ZOH keeps it: with S(1) = 0 every stabilising controller has
+    Sup(1) = A(1)/B(1) = -2, |Sup| = 20 log10 2 = 6.021 dB at 0 rad/s (closed form)."""
+    problem = _problem("infeasible", _tf([1.0], [1.0, 1.0, -2.0]), {"goals": {"sup_max_db": 6.0}})
+    with pytest.raises(ProblemError) as err:
+        studio.solve(problem)
+    message = str(err.value)
+    assert "control.designs.tuned.goals.sup_max_db: infeasible (got 6)" in message
+    assert f"{20 * np.log10(2):.4g} dB at 0 rad/s" in message
 
 
 def test_a_modulus_margin_the_bode_integral_rules_out_is_infeasible_for_every_controller():
@@ -485,7 +500,7 @@ def test_a_state_space_hom_without_a_coefficient_list_is_measured_on_its_state_s
         w=np.array([1.0]),
         modulus_margin=0.5,
         delay_margin=ts,
-        sup_max=None,
+        templates=(),
         objective="disturbance_rejection",
         labels=(),
         delta=np.zeros((0, 1), complex),

@@ -106,14 +106,16 @@ def _design(name: str, d, tg) -> Section:
         sub.text.append("Disk margins (skew 0, gain and phase varied at once): " + "; ".join(disks) + ".")
     if d.synthesis is not None:
         _synthesis(sub, d.synthesis)
-    poles = {m: np.asarray(v.closed_loop_poles) for m, v in d.margins.items() if m in ("rom", "hom")}
-    sub.figures.append(Figure("discrete_pole_map", (poles,), "Closed-loop poles and the unit circle"))
-    curves = {m: v for m, v in d.curves.items() if m in ("rom", "hom")}
+    poles = {m: np.asarray(v.closed_loop_poles) for m, v in d.margins.items()}
+    sub.figures.append(Figure("discrete_pole_map", (poles,), "Closed-loop poles on every model and the unit circle"))
+    curves = dict(d.curves)
+    templates = d.synthesis.goals.get("templates") or [] if d.synthesis is not None else []
     sub.figures.append(
         Figure(
             "sensitivities",
-            (curves, tg.modulus_margin, tg.delay_margin),
-            "Sensitivity functions with their templates (ΔM and Δτ)",
+            (curves, tg.modulus_margin, tg.delay_margin, templates),
+            "Sensitivity functions on every model with their templates (ΔM, Δτ"
+            + (" and the goals' bands)" if templates else ")"),
         )
     )
     loops = dict(curves)
@@ -170,7 +172,15 @@ def _synthesis(sub: Section, s) -> None:
         f"{', '.join(s.robust_over) or 'the design model only'}."
     )
     goals = [g for g in ("modulus_margin", "delay_margin", "sup_max_db") if s.goals.get(g) is not None]
-    required = {"modulus_margin": "ΔM ≥ {}", "delay_margin": "Δτ ≥ {} s", "sup_max_db": "|Sup| ≤ {} dB"}
+    required = {
+        "modulus_margin": f"ΔM ≥ {fmt(s.goals['modulus_margin'], 4)}",
+        "delay_margin": f"Δτ ≥ {fmt(s.goals['delay_margin'], 4)} s",
+        "sup_max_db": f"|Sup| ≤ {fmt(s.goals.get('sup_max_db'), 4)} dB",
+    }
+    for t in s.goals.get("templates") or []:
+        goals.append(t["goal"])
+        top = "Nyquist" if t["to"] is None else f"{fmt(t['to'], 4)}"
+        required[t["goal"]] = f"|{t['function']}| ≤ {fmt(t['max_db'], 4)} dB on [{fmt(t['from'], 4)}, {top}] rad/s"
     rows, status = [], []
     for model, scores in s.scores.items():
         met = all(goal_met(scores.get(g, 1)) for g in goals)
@@ -178,7 +188,7 @@ def _synthesis(sub: Section, s) -> None:
         status.append("pass" if met else "fail")
     sub.tables.append(
         Table(
-            ["model"] + [required[g].format(fmt(s.goals[g], 4)) for g in goals] + ["goals"],
+            ["model"] + [required[g] for g in goals] + ["goals"],
             rows,
             status,
             caption="Goal scores (achieved / required; ≥ 1 met), from each loop's own poles and margins",
