@@ -18,6 +18,8 @@ def checked_regular_file(path: Path, where: str, limit: int, missing: str = "") 
         info = os.stat(path)
     except FileNotFoundError:
         raise ProblemError(f"{where}: no such file{missing}") from None
+    except ValueError:  # a NUL byte: no file can have that name
+        raise ProblemError(f"{where}: not a file name (it holds a NUL byte)") from None
     except OSError as exc:
         raise ProblemError(
             f"{where}: cannot read: {exc.__class__.__name__}: {one_line(exc.strerror or exc, None)}"

@@ -270,6 +270,15 @@ def test_fuzz_command_line_arguments(capsys, argv, tmp_path_factory):
     assert code in (0, 1, 2) and "Traceback" not in err and "internal error" not in err
 
 
+@pytest.mark.parametrize("command", ["solve", "check"])
+def test_a_file_name_holding_a_nul_byte_is_refused_in_one_line(capsys, command):
+    """The fuzzer's find: os.stat raises ValueError, not OSError, for a NUL in a path."""
+    assert cli.main([command, "p\x00.yaml"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and "internal error" not in err
+    assert "not a file name (it holds a NUL byte)" in err and len(err.strip().splitlines()) == 1
+
+
 def test_ga_memory_budget_is_checked_before_work(tmp_path, capsys):
     text = """name: big
 plant:
