@@ -137,8 +137,13 @@ class StepSystem:
         return p, float(abs(self.c @ (Z[:, :s] @ part)))
 
     def response(self, samples: int, block: int = 1024) -> tuple[np.ndarray, np.ndarray]:
-        """y_0 ... y_{samples-1} of the unit step and the state x_samples, in blocks of ``block``
-        samples: y_{k+j} = c M^j x_k + s_j (s the step response from rest), x_{k+L} = M^L x_k + g_L."""
+        """y_0 ... y_{samples-1} of the unit step and the state x_samples.
+
+        In blocks of ``block`` samples, y_{k+j} = c M^j x_k + s_j (s the step response from rest)
+        and x_{k+L} = M^L x_k + g_L; where the rounding of those products could exceed
+        :data:`BLOCK_ACCURACY` of the response's size (a loop whose M^j grows far before it decays,
+        such as clustered poles near z = 1), the block is stepped sample by sample instead.
+        """
         n = self.M.shape[0]
         if n == 0:
             return np.full(samples, self.d), np.zeros(0)
@@ -150,17 +155,32 @@ class StepSystem:
             rows[j], s[j] = row, self.c @ g + self.d
             row, g = row @ self.M, self.M @ g + self.b
         ML = np.linalg.matrix_power(self.M, L)
+        growth = (
+            n * np.finfo(float).eps * max(float(np.abs(rows).sum(axis=1).max()), float(np.abs(ML).sum(axis=1).max()))
+        )
         y = np.empty(samples)
         x = np.zeros(n)
+        size = float(np.max(np.abs(s)))
         for start in range(0, samples, L):
             m = min(L, samples - start)
-            y[start : start + m] = (rows @ x + s)[:m]
-            if m == L:
-                x = ML @ x + g
+            if growth * float(np.max(np.abs(x))) > BLOCK_ACCURACY * max(size, 1e-300):
+                y[start : start + m], x = self._stepped(x, m)
             else:
-                for _ in range(m):
-                    x = self.M @ x + self.b
+                y[start : start + m] = (rows @ x + s)[:m]
+                x = ML @ x + g if m == L else self._stepped(x, m)[1]
+            size = max(size, float(np.max(np.abs(y[start : start + m]))))
         return y, x
+
+    def _stepped(self, x: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
+        """m samples from the state x, one step at a time, and the state after them."""
+        y = np.empty(m)
+        for j in range(m):
+            y[j] = self.c @ x + self.d
+            x = self.M @ x + self.b
+        return y, x
+
+
+BLOCK_ACCURACY = 1e-10  # the blocked products' rounding, relative to the response's largest value so far
 
 
 def settle(
