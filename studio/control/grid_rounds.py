@@ -86,7 +86,7 @@ def checked_between_points(goals: Goals, data: SynthesisData, best, on_grid):
             break
         finer = on_grid(np.unique(np.concatenate([data.w, added])))
         again = polished(finer, evaluate(finer, [best.candidate])[0])
-        if again.q is None:
+        if again.q is None or not again.meets_time_goals:
             break
         data, best = finer, again
     return data, best

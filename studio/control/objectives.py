@@ -62,3 +62,23 @@ def worst_modulus_margin(data: SynthesisData, R, S) -> float:
     G = data.design_response()
     loops = [G * K] + ([G * (1 + data.delta) * K] if data.labels else [])
     return float(min(np.min(np.abs(1 + np.atleast_2d(L))) for L in loops))
+
+
+def itse_objective(data: SynthesisData, sol, P, q):
+    """The time-weighted squared output-disturbance step response on the design model over
+    ``data.horizon`` samples, a convex quadratic of Q's coefficients ``q`` (a cvxpy variable)."""
+    import cvxpy as cp
+    import scipy.signal
+
+    N, n = data.horizon, q.shape[0]
+    HSR = poly.mul(data.H_S, data.H_R)
+    step = np.ones(N)
+    y0 = scipy.signal.lfilter(poly.mul(data.A, sol.S), P, step)
+    base = scipy.signal.lfilter(poly.shift(poly.mul(data.A, data.B, HSR), data.delay), P, step)
+    M = np.zeros((N, n))
+    for k in range(n):
+        M[k:, k] = -base[: N - k]
+    W = np.arange(1, N + 1) / N  # the time weight of the squared response (ITSE)
+    H = M.T @ (W[:, None] * M)
+    H = (H + H.T) / 2 + 1e-12 * np.trace(H) * np.eye(n)  # symmetric, and PSD to rounding
+    return cp.quad_form(q, cp.psd_wrap(H)) + 2 * (M.T @ (W * y0)) @ q

@@ -168,6 +168,7 @@ def _synthesis(summary: dict) -> model.Synthesis:
         validation=summary.get("validation"),
         certificate=summary.get("certificate"),
         template_peaks=plain(summary.get("template_peaks")) or None,
+        time_measures=plain(summary.get("time_measures")),
         worst_scenario_curves=_curves(summary["worst_analysis"]) if summary.get("worst_analysis") is not None else None,
         outcome="met" if all(goal_met(v) for sc in summary["scores"].values() for v in sc.values()) else "not_found",
     )

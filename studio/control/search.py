@@ -16,11 +16,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.bode_bound import infeasible_message, tightest
-from studio.control.certificates import blocking_goal
 from studio.control.grid_rounds import Goals, checked_between_points
 from studio.control.margins import frequency_grid
 from studio.control.rst import RST, reference_model
+from studio.control.search_outcomes import not_found_error, refuse_certified_infeasible
 from studio.control.synthesis import (
     MAXIMISED,
     OBJECTIVE_UNITS,
@@ -34,7 +33,8 @@ from studio.control.synthesis import (
     polished,
 )
 from studio.control.synthesis_data import plant_response
-from studio.control.templates import templates_of, zero_frequency_conflict
+from studio.control.templates import templates_of
+from studio.control.time_goals import time_goals_of
 from studio.errors import ProblemError
 from studio.infra.engine import LOCAL, Engine
 from studio.model.rules import delay_target
@@ -91,6 +91,7 @@ def synthesise_design(
     hom,
     hom_polynomials,
     engine: Engine = LOCAL,
+    through: str = "output",
 ) -> SynthesisResult:
     """Search P and Q for ``spec`` on the design model (A, B).
 
@@ -104,6 +105,8 @@ def synthesise_design(
         The sampled HOM (its response for ``robust_over: hom``; the objective's loop).
     hom_polynomials : (A, B) or None
         The HOM's coefficients where they are accurate (the objective's simulation is then a filter).
+    through : {"output", "plant_denominator"}
+        How the ``rejection_time`` goal's disturbance step enters.
     """
     where = f"control.designs.{name}"
     t0 = time.perf_counter()
@@ -115,7 +118,7 @@ def synthesise_design(
         )
     A, B = np.asarray(A, float), np.asarray(B, float)
     templates = templates_of(spec.goals, ts, where)
-    _refuse_certified_infeasible(spec, robust_over, (A, B), models, hom_polynomials, scenarios, delay, where, templates)
+    refuse_certified_infeasible(spec, robust_over, (A, B), models, hom_polynomials, scenarios, delay, where, templates)
     scenario_poles = _representative_poles([poly.roots_z(s.A) for s in scenarios])
     model_poles = [poly.roots_z(models[m][0]) for m in robust_over if m in models]
     poles = np.concatenate([hom.poles, poly.roots_z(A), scenario_poles, *model_poles])
@@ -131,7 +134,8 @@ def synthesise_design(
         mismatches = _mismatches(
             spec, robust_over, (A, B), models, scenarios, G_hom, w, delay, ts, hom, hom_polynomials, where
         )
-        return _search_data(spec, A, B, delay, ts, w, mismatches, G_hom, (hom, hom_polynomials), frequencies, templates)
+        data = _search_data(spec, A, B, delay, ts, w, mismatches, G_hom, (hom, hom_polynomials), frequencies, templates)
+        return replace(data, time_goals=time_goals_of(spec, ts, through, data, where))
 
     data = on_grid(w)
     try:
@@ -156,26 +160,6 @@ def synthesise_design(
         grid_points=w.size,
         search_seconds=time.perf_counter() - t0,
     )
-
-
-def _refuse_certified_infeasible(
-    spec, robust_over, design, models, hom_polynomials, scenarios, delay, where, templates
-):
-    """Exit 2 where the Bode sensitivity integral proves the modulus margin goal out of reach on a model, or integral
-    action a band template from 0 rad/s."""
-    on = {spec.model: design}
-    on |= {m: models[m] for m in robust_over if m in models}
-    if "hom" in robust_over and hom_polynomials is not None:
-        on["hom"] = hom_polynomials
-    if "uncertainty" in robust_over:
-        on |= {f"scenario {s.index}": (s.A, s.B) for s in scenarios}
-    bound = tightest(on, delay)
-    if bound is not None and spec.goals.modulus_margin > bound.modulus_margin:
-        key = f"{where}.goals.modulus_margin"
-        raise ProblemError(infeasible_message(where, spec.goals.modulus_margin, bound), key=key)
-    conflict = zero_frequency_conflict(templates, on, where) if spec.integrator else None
-    if conflict is not None:
-        raise conflict
 
 
 def _mismatches(spec, robust_over, design, models, scenarios, G_hom, w, delay, ts, hom, hom_polynomials, where):
@@ -257,7 +241,7 @@ def _searched(spec, data: SynthesisData, frequencies, engine: Engine, where: str
             return outcomes, best
     outcomes, best = _search_pass(spec, data, frequencies, engine)
     if best is None:
-        raise _infeasible(data, outcomes, spec, where)
+        raise not_found_error(data, outcomes, spec, where)
     return outcomes, best
 
 
@@ -270,7 +254,7 @@ def _search_pass(spec, data: SynthesisData, frequencies, engine: Engine) -> tupl
         for a in spec.search.auxiliary
     ]
     outcomes = _run(engine, data, candidates)
-    feasible = [o for o in outcomes if o.q is not None]
+    feasible = [o for o in outcomes if o.q is not None and o.meets_time_goals]
     if feasible and spec.search.refine:
         best = _best(feasible, spec.objective)
         more = [
@@ -281,7 +265,8 @@ def _search_pass(spec, data: SynthesisData, frequencies, engine: Engine) -> tupl
         ]
         outcomes += _run(engine, data, more)
         feasible = [o for o in outcomes if o.q is not None]
-    return outcomes, _best(feasible, spec.objective) if feasible else None
+    meeting = [o for o in feasible if o.meets_time_goals]
+    return outcomes, _best(meeting, spec.objective) if meeting else None
 
 
 def _controller(spec, data: SynthesisData, best: Outcome, B, ts: float) -> RST:
@@ -333,44 +318,6 @@ def _between(frequencies, best: float) -> list[float]:
         if 0 <= j < len(f):
             out += list(np.geomspace(best, f[j], 4)[1:3])
     return out
-
-
-def _infeasible(data: SynthesisData, outcomes: list[Outcome], spec: SynthesisDesign, where: str) -> ProblemError:
-    """The goal the elastic problem's certificate names, for the candidate that violates the least."""
-    blockings = [blocking_goal(data, c) for c in _spread([o.candidate for o in outcomes])]
-    b = min(blockings, key=lambda x: x.violation if math.isfinite(x.violation) else math.inf)
-    if b.goal.startswith("templates["):
-        goal_value, key = spec.goals.templates[int(b.goal[10:-1])].max_db, f"{b.goal}.max_db"
-    else:
-        goal_value, key = getattr(spec.goals, b.goal), b.goal
-    if b.goal == "delay_margin" and goal_value is None:
-        goal_value = data.sampling_time
-    c = b.candidate
-    if not math.isfinite(b.frequency):
-        return ProblemError(
-            f"{where}.robust_over: not found (got {spec.robust_over!r}): no candidate of the search has a "
-            "controller stabilising every model to start from (neither its central controller nor the small-gain "
-            "envelope's solution); a slower closed loop, other natural frequencies or a longer Q may have one",
-            key=f"{where}.robust_over",
-        )
-    return ProblemError(
-        f"{where}.goals.{key}: not found (got {goal_value:g}): no candidate of the search meets it; it binds "
-        f"on {b.model} at {b.frequency:.4g} rad/s, missed by {b.violation:.3g} at the least violating candidate "
-        f"(natural frequency {c.natural_frequency:.4g} rad/s, damping {c.damping:g}, auxiliary {c.auxiliary:g}, "
-        f"FIR length {b.fir_length}; "
-        + (
-            "the convex problem's certificate covers that candidate, not the goal)"
-            if b.certificate
-            else "where the convex-concave search on each model's loop stopped, not a proof)"
-        ),
-        key=f"{where}.goals.{key}",
-    )
-
-
-def _spread(candidates: list[Candidate], count: int = 6) -> list[Candidate]:
-    """A few candidates across the search (the elastic problem is solved for each)."""
-    idx = np.unique(np.linspace(0, len(candidates) - 1, min(count, len(candidates))).astype(int))
-    return [candidates[i] for i in idx]
 
 
 def _representative_poles(pole_sets: list[np.ndarray], count: int = 11) -> np.ndarray:

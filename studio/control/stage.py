@@ -13,6 +13,7 @@ from studio.control.margins import GRID_POINTS, LoopAnalysis, analyse_loop, anal
 from studio.control.robust import RobustResult, robust_design  # noqa: F401 - the stage needs cvxpy anyway
 from studio.control.rst import RST, given, pole_placement
 from studio.control.templates import templates_of
+from studio.control.time_goals import step_metrics, time_scores
 from studio.errors import ProblemError
 from studio.infra.engine import LOCAL, Engine
 from studio.model.rules import delay_target, goal_met
@@ -77,6 +78,7 @@ class Models:
     added: dict[str, tuple] = field(default_factory=dict)  # design -> critical plants its certification added
     engine: Engine = LOCAL  # where a synthesis runs its candidates
     family: dict[str, FamilyModel] = field(default_factory=dict)  # the problem's ``models``
+    disturbance_through: str = "output"  # simulation.disturbance.through: "output" or "plant_denominator"
 
 
 # a robust design refines a central one made before it; a reduced design reduces any other
@@ -222,7 +224,7 @@ def _synthesised(name: str, design: SynthesisDesign, spec: ControlSpec, plants: 
     hom_polynomials = plants.polynomials.get("hom")
     return synthesise_design(
         design, name, A, B, spec.delay, spec.sampling_time, others, scenarios, plants.hom, hom_polynomials,
-        models.engine,
+        models.engine, models.disturbance_through,
     )  # fmt: skip
 
 
@@ -304,7 +306,10 @@ def _synthesis_summary(
     goals["templates"] = [t.record() for t in templates if t.goal != "sup_max_db"]
     robust_over = search.resolved_robust_over(design, {m: None for m in margins})
     on = [design.model] + [m for m in robust_over if m not in ("uncertainty", design.model)]
-    scores, peaks = {}, {}
+    scores, peaks, measures = {}, {}, {}
+    timed = result.data.time_goals
+    if timed is not None:
+        goals |= timed.asked() | {"settling_band": timed.settling_band}
     for m in on:
         if m in margins:
             plant = _search_plant(result.data, m, design.model)
@@ -312,6 +317,11 @@ def _synthesis_summary(
             scores[m] = synthesis_scores.goal_scores(margins[m], goals) | synthesis_scores.template_scores(
                 templates, peaks[m], margins[m].stable
             )
+            if timed is not None:
+                c = result.controller
+                measured = step_metrics(c.R, c.S, c.T, plant, d, ts, timed)
+                measures[m] = {g: getattr(measured, g) for g in timed.asked()}
+                scores[m] |= time_scores(measured, timed)
     worst, met, scenario_analysis = None, None, None
     scenarios = design_scenarios(name, design, models)
     added = len(models.added.get(name, ())) if scenarios else 0
@@ -347,6 +357,7 @@ def _synthesis_summary(
             "seconds": models.scenario_seconds if scenarios else 0.0,
         },
         "bound": synthesis_scores.bound(result, len(scenarios) - added, design.confidence),
+        "time_measures": measures or None,
         "template_peaks": {
             t.goal: {m: {"peak_db": 20 * np.log10(p[t.goal][0]), "frequency": p[t.goal][1]} for m, p in peaks.items()}
             for t in templates

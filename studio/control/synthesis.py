@@ -50,10 +50,12 @@ from studio.control.model_conditions import (
     stable_on_models,
     worst_violation,
 )
-from studio.control.objectives import measure_objective, worst_modulus_margin
+from studio.control.objectives import itse_objective, measure_objective, worst_modulus_margin
 from studio.control.poles import continuous_pair_to_discrete
 from studio.control.synthesis_data import SynthesisData
+from studio.control.time_goals import time_check
 from studio.errors import ProblemError
+from studio.model.rules import goal_met
 
 OBJECTIVE_UNITS = {"disturbance_rejection": "s", "sup_peak": "dB", "modulus_margin": "", "bandwidth": "rad/s"}
 MAXIMISED = {"modulus_margin", "bandwidth"}
@@ -79,6 +81,11 @@ class Outcome:
     q: np.ndarray | None
     solver_status: str
     seconds: float
+    time_check: tuple | None = None  # (score, goal, model, achieved) of the worst time-domain goal, if any
+
+    @property
+    def meets_time_goals(self) -> bool:
+        return self.time_check is None or goal_met(self.time_check[0])
 
 
 def closed_loop_for(data: SynthesisData, c: Candidate) -> np.ndarray:
@@ -126,7 +133,6 @@ class InnerProblem:
         sol = central_controller(d, P)
         fr = lambda p: poly.frequency_response(p, d.w, d.sampling_time)  # noqa: E731
         S_part, R_part, basis = controller_parts(d, sol, n, P)
-        HSR = poly.mul(d.H_S, d.H_R)
         self.q = cp.Variable(n)
         self.s = cp.Variable() if elastic else None
         q = self.q
@@ -172,19 +178,7 @@ class InnerProblem:
         if elastic:
             objective = cp.Minimize(self.s)
         elif d.objective == "disturbance_rejection":
-            import scipy.signal
-
-            N = d.horizon
-            step = np.ones(N)
-            y0 = scipy.signal.lfilter(poly.mul(d.A, sol.S), P, step)
-            base = scipy.signal.lfilter(poly.shift(poly.mul(d.A, d.B, HSR), d.delay), P, step)
-            M = np.zeros((N, n))
-            for k in range(n):
-                M[k:, k] = -base[: N - k]
-            W = np.arange(1, N + 1) / N  # the time weight of the squared response (ITSE)
-            H = M.T @ (W[:, None] * M)
-            H = (H + H.T) / 2 + 1e-12 * np.trace(H) * np.eye(n)  # symmetric, and PSD to rounding
-            objective = cp.Minimize(cp.quad_form(q, cp.psd_wrap(H)) + 2 * (M.T @ (W * y0)) @ q)
+            objective = cp.Minimize(itse_objective(d, sol, P, q))
         else:
             t = cp.Variable()
             extra = [(syp if d.objective == "modulus_margin" else sup) <= t]
@@ -258,7 +252,8 @@ def evaluate(data: SynthesisData, candidates: list[Candidate]) -> list[Outcome]:
             worst = (
                 objective if data.objective == "modulus_margin" else worst_modulus_margin(data, R, S)
             )  # the same number
-        out.append(Outcome(c, n_ok, objective, worst, q, status, time.perf_counter() - t0))
+        check = time_check(data, P, R, S) if q is not None else None
+        out.append(Outcome(c, n_ok, objective, worst, q, status, time.perf_counter() - t0, check))
     return out
 
 
@@ -392,8 +387,9 @@ def polished(data: SynthesisData, outcome: Outcome) -> Outcome:
     R, S = controller_of(data, P, q)
     objective = measure_objective(data, R, S, P)
     better = objective > outcome.objective if data.objective in MAXIMISED else objective < outcome.objective
-    if not better:
+    check = time_check(data, P, R, S)
+    if not better or (outcome.meets_time_goals and not (check is None or goal_met(check[0]))):
         return outcome
     worst = objective if data.objective == "modulus_margin" else worst_modulus_margin(data, R, S)
     seconds = outcome.seconds + time.perf_counter() - t0
-    return Outcome(outcome.candidate, outcome.fir_length, objective, worst, q, outcome.solver_status, seconds)
+    return Outcome(outcome.candidate, outcome.fir_length, objective, worst, q, outcome.solver_status, seconds, check)

@@ -8,6 +8,7 @@ import numpy as np
 
 from studio.control import polynomials as poly
 from studio.control.templates import Template
+from studio.control.time_goals import TimeGoals
 from studio.plant.sampled import SampledStateSpace
 
 
@@ -45,6 +46,7 @@ class SynthesisData:
     conditions: str = "exact"  # named models' goals: each model's own loop ("exact") or the small-gain envelope
     plants: tuple = ()  # each mismatch model's (A, B) or SampledStateSpace, in the rows of ``delta``
     scenario_rows: tuple[bool, ...] = ()  # which rows are scenario plants (the envelope's, with exact conditions)
+    time_goals: TimeGoals | None = None  # the time-domain goals, checked on each candidate's loops
 
     @property
     def degree_of_P(self) -> int:

@@ -105,6 +105,9 @@ class Synthesis:
     template_peaks: Json = field(default=None, metadata=OPTIONAL)
     """Each band template of ``goals.templates`` (by its goal key, ``templates[<i>]``): model -> ``{peak_db,
     frequency}``, the loop's peak of the function over the band and where it lies (rad/s)."""
+    time_measures: Json = field(default=None, metadata=OPTIONAL)
+    """With time-domain goals: model -> ``{settling_time, overshoot, rejection_time}`` (each goal asked; s, a
+    fraction, s; null: not settled) on the design model and every named model of ``robust_over``."""
     outcome: str | None = field(default=None, metadata=OPTIONAL)
     """``met``: every goal holds on the design model, every model of ``robust_over`` and every scenario, by
     the exact analysis; ``not_found``: the search's design misses one there (its scores say which). A search
@@ -207,7 +210,7 @@ class Design:
     synthesis: Synthesis | None = field(default=None, metadata=OPTIONAL)
     """Synthesis designs: `{objective, objective_value, objective_unit, goals, robust_over, natural_frequency,
     damping, auxiliary, fir_length, Q, scores, scenarios, scenario_bound, search, seconds, grid_points,
-    worst_scenario, validation, worst_scenario_curves, template_peaks, outcome}`. `goals`: `{modulus_margin,
+    worst_scenario, validation, worst_scenario_curves, template_peaks, time_measures, outcome}`. `goals`: `{modulus_margin,
     delay_margin, sup_max_db, templates: [{goal, function, max_db, from, to}]}` (`to` null: Nyquist).
     `scores.<model>.<goal>`: achieved/required (ΔM, Δτ) or required/achieved in linear units (|Sup|, and each
     band template by its key `templates[<i>]`), ≥ 1 met, 0 for an unstable loop, on the design model, each

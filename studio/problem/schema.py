@@ -158,6 +158,10 @@ class DisturbanceSpec(Strict):
     """When the output disturbance step starts, s."""
     size: Finite = 0.1
     """Its size, as a fraction of the reference."""
+    through: Literal["output", "plant_denominator"] = "output"
+    """How the step enters: added to the output (``output``), or filtered by 1/A of each model first
+    (``plant_denominator``, the way an identified ARX model's noise enters); the synthesis's ``rejection_time``
+    goal uses the same path."""
 
 
 class SimulationSpec(Strict):
@@ -272,6 +276,12 @@ class Problem(Strict):
     def report_formats(self) -> tuple[str, ...]:
         """The formats a solve writes: ``report.formats``, by default :data:`REPORT_FORMATS`."""
         return tuple(self.report.formats) if self.report is not None else REPORT_FORMATS
+
+    @property
+    def disturbance_through(self) -> str:
+        """How the simulation's disturbance step enters (a synthesis's ``rejection_time`` uses the same path)."""
+        d = self.simulation.disturbance if self.simulation is not None else None
+        return d.through if d is not None else "output"
 
     @field_validator("name")
     @classmethod

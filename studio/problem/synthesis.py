@@ -47,6 +47,16 @@ class SynthesisGoals(Strict):
     template; null: none."""
     templates: list[BandTemplate] = Field([], max_length=20)
     """Hard bounds on |Syp|, |Sup| or |Typ| over bands of frequencies."""
+    settling_time: Positive | None = None
+    """The latest settling time of the reference step, s: its last exit from ±``settling_band`` of the step about
+    its final value, at the sampling instants."""
+    settling_band: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 0.1
+    """The band of ``settling_time``, a fraction of the step."""
+    overshoot: NonNegative | None = None
+    """The largest overshoot of the reference step about its final value, a fraction (0.1: 10 %)."""
+    rejection_time: Positive | None = None
+    """The latest time, s, after which a unit step disturbance's effect on the output stays within 10 % of its
+    peak about its final value; the step enters as ``simulation.disturbance.through`` says."""
 
 
 class SynthesisSearch(Strict):

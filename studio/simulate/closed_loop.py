@@ -140,11 +140,14 @@ def simulate(
     outputs: dict[str, TransferFunction] | None = None,
     substeps: int = 10,
     plant_delay: float = 0.0,
+    disturbance_filter: np.ndarray | None = None,
 ) -> Simulation:
     """Simulate the loop; ``outputs`` are further transfer functions from u to show (e.g. y_a).
 
     ``delay`` is the controller's delay in samples (``control.delay``); ``plant_delay`` a
-    continuous input delay of the plant in seconds (``plant.delay``).
+    continuous input delay of the plant in seconds (``plant.delay``); ``disturbance_filter`` the
+    plant's A (ascending q^-1): the disturbance step is filtered by 1/A at the samples and held
+    between them (an identified model's noise), else it is a step at the output.
     """
     n_samples = int(round(duration / sampling_time))
     d_plant = int(np.floor(plant_delay / sampling_time + 1e-12))
@@ -167,13 +170,21 @@ def simulate(
     Am, Bm = np.asarray(controller.Am, float), np.asarray(controller.Bm, float)
     noise = (rng.standard_normal(n_samples) * noise_std) if noise_std > 0 and rng is not None else np.zeros(n_samples)
 
+    t_k = np.arange(n_samples) * sampling_time
+    held = None
+    if disturbance is not None and disturbance_filter is not None:
+        steps = np.where(t_k >= disturbance[0] - 1e-12, disturbance[1] * reference, 0.0)
+        held = _filter(np.ones(1), np.asarray(disturbance_filter, float), steps)
+
     def dist(t):
         if disturbance is None:
             return np.zeros_like(t)
         time, size = disturbance
+        if held is not None:  # the sample's value, held until the next one
+            k = np.clip(np.floor(t / sampling_time + 1e-9).astype(int), 0, n_samples - 1)
+            return held[k]
         return np.where(t >= time - 1e-12, size * reference, 0.0)
 
-    t_k = np.arange(n_samples) * sampling_time
     r_k = np.full(n_samples, reference)
     y_star = _filter(Bm, Am, r_k)
     u_hist = np.zeros(n_samples + delay)

@@ -9,8 +9,9 @@ import numpy as np
 from studio.control import polynomials as poly
 from studio.control.loop_system import plant_matrices, rst_loop
 from studio.control.rst import RST
-from studio.control.settling import settle
+from studio.control.settling import SETTLING_BAND, Settling, settle
 from studio.control.stage import Models
+from studio.control.time_goals import disturbance_system, peak_settling
 from studio.model.simulation import Metrics as MetricsRecord
 from studio.model.simulation import SimulationRun
 from studio.problem.schema import SimulationSpec
@@ -34,9 +35,13 @@ def _runs(ctl: RST, models: Models, sim: SimulationSpec, ts: float, delay: int, 
         loop = rst_loop(ctl.R, ctl.S, ctl.T, ctl.Am, ctl.Bm, _sampled_plant(models, model, delay))
         window = int(round(sim.duration / ts))
         tracking = settle(loop.tracking(), sim.reference, ts, at_least=window)
-        rejection = None
+        rejection, denominator = None, None
+        through = sim.disturbance.through if sim.disturbance is not None else "output"
         if sim.disturbance is not None:
             rejection = settle(loop.rejection(), sim.disturbance.size * sim.reference, ts, at_least=window)
+            if through == "plant_denominator":  # within 2 % of the effect's peak: a step through 1/A is no size
+                denominator, polynomials = _denominator(models, model)
+                rejection = _through_denominator(loop, ctl, polynomials, delay, ts)
         runs = {}
         scenarios: dict[str, tuple[float, float] | None] = {"nominal": None}
         if sim.disturbance is not None:
@@ -54,11 +59,37 @@ def _runs(ctl: RST, models: Models, sim: SimulationSpec, ts: float, delay: int, 
                 delay,
                 outputs=models.outputs if model == "hom" else None,
                 plant_delay=plant_delay,
+                disturbance_filter=denominator,
             )
             m = metrics(s, disturbance[0] if disturbance else None, ts, tracking, rejection if disturbance else None)
             runs[scenario] = run_record(s, m)
         out[model] = runs
     return out
+
+
+def _through_denominator(loop, ctl: RST, polynomials, delay: int, ts: float) -> Settling:
+    """The rejection of a step through 1/A, within 2 % of its peak effect (a model without coefficients: none)."""
+    if polynomials is None:
+        reason = "a step through 1/A is settled on models with coefficients only"
+        return Settling(None, float("nan"), 0.0, 0.0, reason, np.empty(0))
+    system = disturbance_system(loop, ctl.R, ctl.S, polynomials, delay, "plant_denominator")
+    return peak_settling(system, ts, SETTLING_BAND)
+
+
+def _denominator(models: Models, model: str) -> tuple[np.ndarray, tuple | None]:
+    """The model's sampled A (ascending q^-1) and its (A, B) where it has coefficients; without them, A
+    from the sampled state matrix's eigenvalues and None."""
+    g = _sampled(models, model)
+    if g.num is not None and g.den is not None:
+        A, B = poly.plant_polynomials(g)
+        return A, (A, B)
+    return np.real(np.poly(np.linalg.eigvals(g.ss.matrices[0]))), None
+
+
+def _sampled(models: Models, model: str):
+    g = {"hom": models.hom_d, "rom": models.rom_d}[model] if model in ("hom", "rom") else models.family[model].sampled
+    assert g is not None
+    return g
 
 
 def _sampled_plant(models: Models, model: str, delay: int) -> tuple:

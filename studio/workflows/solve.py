@@ -238,12 +238,11 @@ def _control(
         outputs=outputs,
         published=published_d,
         plant_delay=plant.delay if isinstance(plant, Plant) else plant.delay * hom_d.sampling_time,
-        scenarios=scenarios,
-        scenario_seed=scenario_seed,
-        scenario_seconds=scenario_seconds,
+        scenarios=scenarios, scenario_seed=scenario_seed, scenario_seconds=scenario_seconds,
         engine=engine,
         family=family,
-    )
+        disturbance_through=problem.disturbance_through,
+    )  # fmt: skip
     if synthesis:
         say(
             f"synthesis from goals: {', '.join(synthesis)}"

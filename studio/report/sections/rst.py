@@ -177,6 +177,11 @@ def _synthesis(sub: Section, s) -> None:
         "delay_margin": f"Δτ ≥ {fmt(s.goals['delay_margin'], 4)} s",
         "sup_max_db": f"|Sup| ≤ {fmt(s.goals.get('sup_max_db'), 4)} dB",
     }
+    for g, text in (("settling_time", "settling ≤ {} s"), ("overshoot", "overshoot ≤ {}"), ("rejection_time",
+                    "rejection ≤ {} s")):  # fmt: skip
+        if s.goals.get(g) is not None:
+            goals.append(g)
+            required[g] = text.format(fmt(s.goals[g], 4))
     for t in s.goals.get("templates") or []:
         goals.append(t["goal"])
         top = "Nyquist" if t["to"] is None else f"{fmt(t['to'], 4)}"

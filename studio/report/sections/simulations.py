@@ -16,7 +16,13 @@ def simulations_section(results) -> Section:
     s.text.append(
         f"Reference step {spec.reference if spec is not None else 1.0}; output disturbance "
         + (f"of {dist.size} × reference at t = {dist.time} s" if dist else "none")
-        + "; HOM and ROM simulated as continuous plants behind a ZOH, output at 10 points per sample."
+        + (
+            ", filtered by each model's 1/A at the samples and held between them (rejection: within 2 % of its "
+            "peak effect)"
+            if dist is not None and dist.through == "plant_denominator"
+            else ""
+        )
+        + "; continuous models simulated behind a ZOH, output at 10 points per sample; discrete ones at the samples."
     )
     rows = []
     physical = results.physical is not None
