@@ -6,7 +6,9 @@
    12, 9 and 6 rad/s) with its default search, on an embedded Dask cluster: the synthesis time
    (floor <= 30 s on a 2-core machine), the outcome, and the worst modulus and delay margins
    over the three models; then the same search with ``search.conditions: envelope``.
-2. problems/antiroll_bar_synthesis.yaml (200 scenario plants): the synthesis time with the named
+2. The same family's design reduced (``type: reduced``, ``order: auto``, ``robust_over: all``,
+   keep ΔM >= 0.45 and Δτ >= 0.035 s): the orders, the time and the worst margins per model.
+3. problems/antiroll_bar_synthesis.yaml (200 scenario plants): the synthesis time with the named
    models on their own loops and the scenarios on the envelope (as shipped) against every model
    on the envelope (floor: no slower); and one inner cone program of one candidate with the 200
    scenarios in the envelope against each scenario on its own loop (why scenarios keep the
@@ -63,6 +65,30 @@ def family(workers: int) -> None:
             f"{s.natural_frequency:.3g} rad/s, damping {s.damping:g}, FIR {s.fir_length} |"
         )
     print("\nfloor: the exact synthesis <= 30 s; goals ΔM >= 0.5 and Δτ >= 0.04 s on every model\n")
+
+
+def reduced(workers: int) -> None:
+    import yaml
+
+    import studio
+
+    data = yaml.safe_load((ROOT / "problems" / "resonance_family.yaml").read_text())
+    keep = {"modulus_margin": 0.45, "delay_margin": 0.035}
+    data["control"]["designs"]["small"] = {"type": "reduced", "from": "tuned", "robust_over": "all", "keep": keep}
+    data["report"] = {"formats": []}
+    res = studio.solve(studio.parse_problem(data), workers=workers)
+    r = res.designs["small"].reduction
+    print("## The family's design reduced (keep ΔM >= 0.45, Δτ >= 0.035 s on every model)\n")
+    print(f"degree {r.full_order} -> {r.order} (meets keep: {r.meets_keep}) in {r.seconds:.1f} s; orders searched: "
+          f"{len(r.orders)}\n")  # fmt: skip
+    print("| model | ΔM full | ΔM reduced | Δτ full (s) | Δτ reduced (s) |")
+    print("|---|---:|---:|---:|---:|")
+    for model, m in res.designs["small"].margins.items():
+        f = res.designs["tuned"].margins[model]
+        print(
+            f"| {model} | {f.modulus_margin:.4f} | {m.modulus_margin:.4f} | {f.delay_margin:.4f} | {m.delay_margin:.4f} |"
+        )
+    print()
 
 
 class _Captured(Exception):
@@ -129,6 +155,7 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
     family(args.workers)
+    reduced(args.workers)
     scenarios(args.workers)
 
 
