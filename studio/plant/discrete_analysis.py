@@ -32,7 +32,7 @@ def analyse_discrete(plant: DiscretePlant) -> HomAnalysis:
     """
     A, B, C, D = plant.given
     poles = _sorted(plant.poles)
-    zeros = _sorted(transmission_zeros(A, B, C, D)) if plant.order else np.empty(0, complex)
+    zeros = _sorted(_at_origin(transmission_zeros(A, B, C, D))) if plant.order else np.empty(0, complex)
     split = plant.split
     stable = split.unstable_order == 0
     dc_gain = _dc_gain(plant) if stable else float("inf")
@@ -149,6 +149,21 @@ def _minimality(plant, poles, zeros, realisation, hsv, checks: list[Check]) -> M
 def _discrete_gramians(ss: StateSpace) -> tuple[np.ndarray, np.ndarray]:
     up, uq = gramian_factors(ss, "D")
     return up @ up.T, uq.T @ uq
+
+
+ORIGIN = 1e-10  # a zero within this of z = 0 (relative to the largest) is there: B's degree in q^-1 below A's
+
+
+def _at_origin(zeros: np.ndarray) -> np.ndarray:
+    """The zeros with those at rounding distance from z = 0 put there (AB08ND returns them as +-1e-17).
+
+    >>> _at_origin(np.array([-8.7, 2e-17, -4e-17j])).tolist()
+    [(-8.7+0j), 0j, 0j]
+    """
+    zeros = np.asarray(zeros, complex).copy()
+    if zeros.size:
+        zeros[np.abs(zeros) <= ORIGIN * max(1.0, float(np.max(np.abs(zeros))))] = 0.0
+    return zeros
 
 
 def _sorted(values: np.ndarray) -> np.ndarray:

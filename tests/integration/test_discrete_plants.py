@@ -4,6 +4,7 @@ chooses, the controller checked on the plant as given, and every bad input refus
 from __future__ import annotations
 
 import json
+from html import unescape
 
 import numpy as np
 import pytest
@@ -162,3 +163,27 @@ def test_a_mimo_discrete_system_is_refused_by_the_api():
     sys = control.ss(np.diag([0.5, 0.2]), np.eye(2), np.eye(2), np.zeros((2, 2)), 0.1)
     with pytest.raises(studio.ProblemError, match="must be SISO"):
         studio.reduce(sys, order=1)
+
+
+def test_a_delay_is_shown_as_a_delay_and_the_z_form_zeros_at_the_origin_exactly(tmp_path):
+    """A 4th-order A and B = q^-2 (b2 + b3 q^-1): one finite zero, -b3/b2 (closed form); in the z form
+    two zeros at z = 0 (A's degree 4 above B's 2 past the delay), exactly 0, not +-1e-17; the report
+    lists the finite zero, the origin's two as one row, and the delay as q^-1."""
+    A = [1.0, -1.90129, 1.84019, -1.25689, 0.609571]
+    B = [0.0, 0.0, 0.0159255, 0.139055]
+    problem = {
+        "name": "delayed",
+        "plant": {"discrete": {"sampling_time": 0.05, "A": A, "B": B}},
+        "report": {"formats": ["html"]},
+    }
+    path = tmp_path / "p.yaml"
+    path.write_text(yaml.safe_dump(problem))
+    assert cli.main(["solve", str(path), "--out", str(tmp_path / "out")]) == 0
+    hom = json.loads((tmp_path / "out" / "results.json").read_text())["hom"]
+    zeros = sorted((complex(*z) for z in hom["zeros"]), key=abs, reverse=True)
+    assert hom["delay_samples"] == 1 and len(zeros) == 3
+    assert zeros[0] == pytest.approx(-B[3] / B[2], rel=1e-9)
+    assert zeros[1:] == [0j, 0j]
+    html = unescape((tmp_path / "out" / "report.html").read_text())
+    assert "0 (× 2: A's degree in q⁻¹ above B's" in html and "Delay: q⁻¹ (1 whole sample, 0.05 s)" in html
+    assert "e-17" not in html.split("Zeros")[1][:2000]

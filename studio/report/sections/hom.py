@@ -31,7 +31,17 @@ def hom_section(results) -> Section:
     s.tables.append(
         Table(["pole", "ω_n (rad/s)", "ζ", "distance to nearest zero (rel.)"], rows, caption="Poles and modes")
     )
-    s.tables.append(Table(["zero"], [[cz(z)] for z in zeros] or [["none"]], caption="Zeros"))
+    origin = int(np.sum(zeros == 0)) if hom.sampling_time is not None else 0
+    rows = [[cz(z)] for z in zeros if hom.sampling_time is None or z != 0]
+    if origin:
+        rows.append([f"0 (× {origin}: A's degree in q⁻¹ above B's, not a dynamic)"])
+    s.tables.append(Table(["zero"], rows or [["none"]], caption="Zeros"))
+    if hom.sampling_time is not None and hom.delay_samples:
+        plural = "s" if hom.delay_samples > 1 else ""
+        s.text.append(
+            f"Delay: q⁻{_superscript(hom.delay_samples)} ({hom.delay_samples} whole sample{plural}, {fmt(hom.delay, 4)} s) in "
+            "front of the rational part; its states are not listed among the poles."
+        )
     m = hom.minimality
     s.text.append(f"Minimality: {m.verdict}")
     s.text.append(
@@ -44,3 +54,7 @@ def hom_section(results) -> Section:
     s.figures.append(Figure("bode_overlay", ({"hom": tf}, bode_grid([tf])), "Bode plot of the HOM (paper fig. 1)"))
     s.figures.append(Figure("pole_zero", (poles, zeros), "Poles and zeros of the HOM"))
     return s
+
+
+def _superscript(n: int) -> str:
+    return str(n).translate(str.maketrans("0123456789", "⁰¹²³⁴⁵⁶⁷⁸⁹"))
