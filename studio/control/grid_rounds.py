@@ -16,6 +16,10 @@ from studio.control import polynomials as poly
 from studio.control.synthesis_data import SynthesisData, plant_response
 from studio.control.templates import Template, closed_loop_function
 
+# the goals are imposed on the design grid 0.2 % tighter than asked: between grid points a
+# binding constraint dips by up to ~1e-4 (measured on the test corpus), and the exact check
+# afterwards, on every model, must find the goal met
+GRID_ALLOWANCE = 2e-3
 DENSITY = 10  # points of the check between two of the design grid's
 ROUNDS = 3  # re-solves at most
 MOST_ADDED = 60  # frequencies added per round, the deepest dips first

@@ -40,6 +40,7 @@ def _design(d: DesignResult, targets: model.Targets, simulation) -> model.Design
             Q=r.Q,
             sup_peak_db=r.sup_peak_db,
             grid_points=r.grid_points,
+            robust_over=list(r.robust_over),
         )
     synthesis = _synthesis(d.synthesis) if d.synthesis is not None else None
     return model.Design(

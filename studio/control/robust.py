@@ -4,20 +4,14 @@ Around a central (R0, S0) placing P on the design model (A, B),
 
     R = R0 + A H_S H_R Q,   S = S0 - q^-d B H_S H_R Q,   Q = q_0 + q_1 q^-1 + ... (FIR)
 
-keeps A S + q^-d B R = P for every Q, and keeps the fixed parts (the integrator). On a
-frequency grid the sensitivities are affine in q, so these are second-order-cone constraints:
-
-* modulus margin on the design model:   |Syp| <= 1/dM
-* delay margin on the design model:     |Typ| |e^{-jw tau} - 1| <= 1
-* modulus margin on the HOM:            dM |Syp| + |Typ Delta| <= 1,  Delta = G_HOM/G_ROM - 1
-  (then |1 + L_HOM| >= |1 + L| (1 - |Typ Delta|) >= dM, and |Typ Delta| < 1 keeps the HOM loop
-  stable, both models being stable)
-* delay margin on the HOM:              |Typ| (|1 + Delta| |e^{-jw tau} - 1| + |Delta|) <= 1
-  (|T_HOM| <= |Typ||1 + Delta|/(1 - |Typ Delta|))
-* optionally |Sup| <= Sup_max.
-
-The objective is the peak of |Sup| (actuator effort and noise amplification). The result is
-checked afterwards on a grid ten times denser and through the HOM's closed-loop poles.
+keeps A S + q^-d B R = P for every Q, and keeps the fixed parts (the integrator). This is the
+synthesis's inner problem for one P and one FIR length (:mod:`studio.control.synthesis`): the
+modulus and delay margins and the |Sup| bound on the design model are second-order cones on a
+frequency grid; on every model of ``robust_over`` (the HOM by default) they hold on that model's
+own closed loop, by the convex-concave procedure of :mod:`studio.control.model_conditions`
+from a controller that stabilises every model. The objective is the peak of |Sup| on the design
+model (actuator effort and noise amplification). The result is checked afterwards on a grid ten
+times denser and through each model's closed-loop poles.
 """
 
 from __future__ import annotations
@@ -25,16 +19,25 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-import cvxpy as cp
 import numpy as np
 
 from studio.control import polynomials as poly
+from studio.control.grid_rounds import GRID_ALLOWANCE, ROUNDS, Goals, missed_frequencies
 from studio.control.margins import frequency_grid
 from studio.control.rst import RST, reference_model
+from studio.control.synthesis import FEASIBLE, POLISH_ITERATIONS, InnerProblem, controller_of, solve_length
+from studio.control.synthesis_data import SynthesisData, plant_response
+from studio.control.templates import Template
 from studio.errors import NumericalError, ProblemError
 from studio.model.rules import delay_target
 from studio.plant.sampled import SampledStateSpace
 from studio.problem.schema import RobustDesign
+
+CONSTRAINT_NAMES = {
+    "modulus_margin": "modulus margin",
+    "delay_margin": "delay margin",
+    "sup_max_db": "Sup bound",
+}
 
 
 @dataclass(frozen=True)
@@ -46,6 +49,14 @@ class RobustResult:
     seconds: float
     sup_peak_db: float
     grid_points: int
+    robust_over: tuple[str, ...] = ()
+
+
+def robust_over_of(spec: RobustDesign) -> list[str]:
+    """The models the margins hold on besides the design model."""
+    if spec.robust_over is not None:
+        return list(spec.robust_over)
+    return ["hom"] if spec.hom_robustness else []
 
 
 def robust_design(
@@ -57,72 +68,33 @@ def robust_design(
     delay: int,
     sampling_time: float,
     where: str,
+    models: dict | None = None,
 ) -> RobustResult:
-    """Solve the convex Youla-Kucera problem around ``central`` (``hom``: the sampled HOM, for
-    ``hom_robustness``; its response comes from the state space, never from coefficients)."""
+    """Solve the Youla-Kucera problem around ``central``.
+
+    ``hom`` is the sampled HOM (its loop from the state space where ``models`` has no
+    coefficients for it); ``models`` maps the other names ``robust_over`` may give to (A, B) or
+    a sampled state space.
+    """
     t0 = time.perf_counter()
-    tau = delay_target(sampling_time, spec.delay_margin)
-    dM = spec.modulus_margin
-    poles_for_grid = np.concatenate([hom.poles, poly.roots_z(A), poly.roots_z(central.P)])
-    w = frequency_grid(sampling_time, poles_for_grid, points=spec.grid_points)
-    w = w[w > 0]
-    fr = lambda p: poly.frequency_response(p, w, sampling_time)  # noqa: E731
-
-    HSR = poly.mul(central.H_S, central.H_R)
-    P = fr(central.P)
-    AS0, BR0 = fr(poly.mul(A, central.S)), fr(poly.shift(poly.mul(B, central.R), delay))
-    AR0 = fr(poly.mul(A, central.R))
+    names = robust_over_of(spec)
+    plants = _plants(names, {"hom": hom} | dict(models or {}), where)
+    data = _data(central, spec, A, B, delay, sampling_time, names, plants)
     n = spec.fir_length
-    qbasis = np.exp(-1j * np.outer(w * sampling_time, np.arange(n)))  # e^{-j w Ts k}
-    ABH = fr(poly.shift(poly.mul(A, B, HSR), delay))  # q^-d A B H_S H_R
-    AAH = fr(poly.mul(A, A, HSR))
-
-    q = cp.Variable(n)
-    gamma = cp.Variable()
-
-    def affine(constant, coefficient):
-        """(re, im) of (constant + coefficient * Q(e^{-jw}))/P as cvxpy expressions."""
-        c0 = constant / P
-        c1 = (coefficient / P)[:, None] * qbasis
-        return c0.real + c1.real @ q, c0.imag + c1.imag @ q
-
-    def modulus(parts):
-        return cp.norm(cp.vstack(parts), 2, axis=0)
-
-    syp = modulus(affine(AS0, -ABH))
-    typ = modulus(affine(BR0, ABH))
-    sup = modulus(affine(-AR0, -AAH))
-    delay_gap = np.abs(np.exp(-1j * w * tau) - 1)
-    constraints = {
-        "modulus margin on the design model": syp <= 1 / dM,
-        "delay margin on the design model": cp.multiply(delay_gap, typ) <= 1,
-        "actuator effort (Sup peak)": sup <= gamma,
-    }
-    if spec.hom_robustness:
-        G_rom = fr(poly.shift(B, delay)) / fr(A)
-        G_hom = hom.frequency_response(w) * np.exp(-1j * w * sampling_time * delay)
-        Delta = G_hom / G_rom - 1
-        constraints["modulus margin on the HOM"] = dM * syp + cp.multiply(np.abs(Delta), typ) <= 1
-        constraints["delay margin on the HOM"] = cp.multiply(np.abs(1 + Delta) * delay_gap + np.abs(Delta), typ) <= 1
-    if spec.sup_max_db is not None:
-        constraints["Sup bound"] = sup <= 10 ** (spec.sup_max_db / 20)
-
-    problem = cp.Problem(cp.Minimize(gamma), list(constraints.values()))
-    try:
-        problem.solve(solver=cp.CLARABEL)
-    except cp.error.SolverError as exc:
-        raise NumericalError(f"{where}: the conic solver failed: {exc}", status="solver_error") from None
-    if problem.status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
-        culprit = _infeasible_constraint(constraints, gamma)
+    _refuse_design_model_infeasible(data, central.P, n, spec, where)
+    with np.errstate(all="ignore"):
+        status, q, _ = _solved(data, central.P, n, where)
+        if q is not None:
+            data, q = _between_points(data, central, spec, (A, B, delay, sampling_time, names, plants), q, where)
+    if q is None:
         raise ProblemError(
-            f"{where}: robust problem infeasible with Q of length {n}: the constraint that cannot be met is "
-            f"'{culprit}' (got modulus_margin={dM}, delay_margin={tau:g} s)"
+            f"{where}.robust_over: not found (got {names!r}): with Q of length {n} the convex-concave procedure on "
+            f"each model's own loop stopped without meeting the margins ({status}; modulus_margin="
+            f"{spec.modulus_margin}, delay_margin={delay_target(sampling_time, spec.delay_margin):g} s); a longer Q (fir_length) or another "
+            "central design may have one, this is not a proof",
+            key=f"{where}.robust_over",
         )
-    if problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
-        raise NumericalError(f"{where}: cvxpy status {problem.status}", status=problem.status)
-    Q = np.asarray(q.value, float)
-    R = poly.add(central.R, poly.mul(A, HSR, Q))
-    S = poly.add(central.S, -poly.shift(poly.mul(B, HSR, Q), delay))
+    R, S = controller_of(data, central.P, q)
     Am, Bm = reference_model(spec.tracking, sampling_time) if spec.tracking is not None else (central.Am, central.Bm)
     controller = RST(
         R=R,
@@ -137,27 +109,120 @@ def robust_design(
         bezout_residual=central.bezout_residual,
         condition_number=central.condition_number,
     )
+    K = poly.frequency_response(R, data.w, sampling_time) / poly.frequency_response(S, data.w, sampling_time)
+    sup = np.abs(K / (1 + data.design_response() * K))
     return RobustResult(
         controller=controller,
-        Q=Q,
-        status=problem.status,
-        solver=problem.solver_stats.solver_name,
+        Q=q,
+        status=status,
+        solver="CLARABEL",
         seconds=time.perf_counter() - t0,
-        sup_peak_db=float(20 * np.log10(float(gamma.value))),  # type: ignore[arg-type]
-        grid_points=w.size,
+        sup_peak_db=float(20 * np.log10(np.max(sup))),
+        grid_points=data.w.size,
+        robust_over=tuple(names),
     )
 
 
-def _infeasible_constraint(constraints: dict, gamma) -> str:
-    """The first constraint, in order, whose addition makes the feasibility problem infeasible."""
-    kept = []
-    for name, c in constraints.items():
-        kept.append(c)
-        trial = cp.Problem(cp.Minimize(0), kept)
-        try:
-            trial.solve(solver=cp.CLARABEL)
-        except cp.error.SolverError:
-            return name
-        if trial.status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
-            return name
-    return "the combination of all constraints"
+def _plants(names: list[str], available: dict, where: str) -> list:
+    out = []
+    for name in names:
+        if name not in available:
+            raise ProblemError(
+                f"{where}.robust_over: a robust design holds its margins on named models only: one of "
+                f"{sorted(available)} (got {name!r}; scenario plants: a synthesis design)",
+                key=f"{where}.robust_over",
+            )
+        out.append(available[name])
+    return out
+
+
+def _between_points(data: SynthesisData, central: RST, spec: RobustDesign, problem: tuple, q, where: str):
+    """The solution re-solved, a few rounds at most, with the frequencies where a margin dips between the
+    grid's points added to the grid (as a synthesis's chosen controller is)."""
+    goals = Goals(spec.modulus_margin, delay_target(problem[3], spec.delay_margin), _templates(spec))
+    for _ in range(ROUNDS):
+        added = missed_frequencies(data, *controller_of(data, central.P, q), goals)
+        if not added.size:
+            break
+        finer = _data(central, spec, *problem, w=np.unique(np.concatenate([data.w, added])))
+        _, again, _ = _solved(finer, central.P, spec.fir_length, where, start=q)
+        if again is None:
+            break
+        data, q = finer, again
+    return data, q
+
+
+def _templates(spec: RobustDesign) -> tuple[Template, ...]:
+    return (Template("sup_max_db", "Sup", float(spec.sup_max_db)),) if spec.sup_max_db is not None else ()
+
+
+def _data(central: RST, spec: RobustDesign, A, B, delay, ts, names, plants, *, w=None) -> SynthesisData:
+    """The problem as the synthesis's inner problem takes it, the margins tightened by the grid's allowance."""
+    A, B = np.asarray(A, float), np.asarray(B, float)
+    if w is None:
+        poles = [poly.roots_z(A), poly.roots_z(central.P)]
+        poles += [p.poles if isinstance(p, SampledStateSpace) else poly.roots_z(p[0]) for p in plants]
+        w = frequency_grid(ts, np.concatenate(poles), points=spec.grid_points)
+        w = w[w > 0]
+    G = plant_response((A, B), w, ts, delay)
+    deltas = [plant_response(p, w, ts, delay) / G - 1 for p in plants]
+    return SynthesisData(
+        A=A,
+        B=B,
+        delay=delay,
+        sampling_time=ts,
+        H_S=np.asarray(central.H_S, float),
+        H_R=np.asarray(central.H_R, float),
+        w=w,
+        modulus_margin=spec.modulus_margin * (1 + GRID_ALLOWANCE),
+        delay_margin=delay_target(ts, spec.delay_margin) * (1 + GRID_ALLOWANCE),
+        templates=tuple(t.tightened(1 + GRID_ALLOWANCE) for t in _templates(spec)),
+        objective="sup_peak",
+        labels=tuple(names),
+        delta=np.array(deltas) if deltas else np.zeros((0, w.size), complex),
+        hom_polynomials=(A, B),
+        hom_response=None,
+        fir_lengths=(spec.fir_length,),
+        conditions="exact",
+        plants=tuple(plants),
+        scenario_rows=tuple(False for _ in names),
+    )
+
+
+def _solved(data: SynthesisData, P, n: int, where: str, start=None):
+    import cvxpy as cp
+
+    try:
+        return solve_length(data, P, n, start, POLISH_ITERATIONS)
+    except cp.error.SolverError as exc:
+        raise NumericalError(f"{where}: the conic solver failed: {exc}", status="solver_error") from None
+
+
+def _refuse_design_model_infeasible(data: SynthesisData, P, n: int, spec: RobustDesign, where: str) -> None:
+    """The design model's own constraints alone are one convex problem: infeasible there is a proof (for
+    this FIR length), and the elastic problem's largest multiplier names the constraint."""
+    import cvxpy as cp
+
+    inner = InnerProblem(data.restricted([]), n, P, elastic=True)
+    try:
+        status = inner.solve()
+        if status == "solver_error":
+            inner.problem.solve(solver=cp.CLARABEL)  # raises the solver's own message
+    except cp.error.SolverError as exc:
+        raise NumericalError(f"{where}: the conic solver failed: {exc}", status="solver_error") from None
+    if status not in FEASIBLE or inner.s is None or inner.s.value is None:
+        raise NumericalError(f"{where}: cvxpy status {status}", status=status)
+    if float(inner.s.value) <= 1e-7:
+        return
+    goal, best = "modulus_margin", -1.0
+    for (name, place), con in inner.constraints.items():
+        if place != "design" or con.dual_value is None:
+            continue
+        dual = float(np.max(np.asarray(con.dual_value, float)))
+        if dual > best:
+            goal, best = name, dual
+    raise ProblemError(
+        f"{where}: robust problem infeasible with Q of length {n}: the constraint that cannot be met is "
+        f"'{CONSTRAINT_NAMES[goal]} on the design model' (got modulus_margin={spec.modulus_margin}, "
+        f"delay_margin={delay_target(data.sampling_time, spec.delay_margin):g} s)"
+    )

@@ -16,7 +16,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.grid_rounds import Goals, checked_between_points
+from studio.control.grid_rounds import GRID_ALLOWANCE, Goals, checked_between_points
 from studio.control.margins import frequency_grid
 from studio.control.rst import RST, reference_model
 from studio.control.search_outcomes import not_found_error, refuse_certified_infeasible
@@ -40,10 +40,6 @@ from studio.infra.engine import LOCAL, Engine
 from studio.model.rules import delay_target
 from studio.problem.schema import SynthesisDesign
 
-# the goals are imposed on the design grid 0.2 % tighter than asked: between grid points a
-# binding constraint dips by up to ~1e-4 (measured on the test corpus), and the exact check
-# afterwards, on every model, must find the goal met
-GRID_ALLOWANCE = 2e-3
 ITSE_CAP = 2000  # samples of the inner problem's disturbance step response, at most
 
 

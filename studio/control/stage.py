@@ -209,9 +209,11 @@ def _robust(name: str, design: RobustDesign, spec: ControlSpec, plants: _DesignM
     central = spec.designs[design.central]
     assert isinstance(central, PolePlacementDesign)  # the schema refuses any other central design
     A, B = plants.of(name, central.model)
+    models = {**plants.sampled, **plants.polynomials}  # each model's coefficients where they are accurate
     return robust_design(
-        controllers[design.central], design, A, B, plants.hom, spec.delay, spec.sampling_time, f"control.designs.{name}"
-    )
+        controllers[design.central], design, A, B, plants.hom, spec.delay, spec.sampling_time, f"control.designs.{name}",
+        models,
+    )  # fmt: skip
 
 
 def _synthesised(name: str, design: SynthesisDesign, spec: ControlSpec, plants: _DesignModels, models: Models):
@@ -251,7 +253,7 @@ def _margins_on_every_model(design, ctl: RST, spec: ControlSpec, plants: _Design
     tm, td, d, ts = targets["modulus_margin"], targets["delay_margin"], spec.delay, spec.sampling_time
     extra = (
         [m for m in (design.robust_over or ()) if m in plants.polynomials]
-        if isinstance(design, SynthesisDesign | ReducedDesign)
+        if isinstance(design, SynthesisDesign | ReducedDesign | RobustDesign)
         else []
     )
     margins = {}

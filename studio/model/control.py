@@ -72,6 +72,8 @@ class Robust:
     Q: Real
     sup_peak_db: float | None
     grid_points: int
+    robust_over: Json = field(default=None, metadata=OPTIONAL)
+    """The models the margins hold on besides the design model, each by its own closed loop."""
 
 
 @dataclass(frozen=True)
@@ -206,7 +208,7 @@ class Design:
     bezout_against: BezoutAgainst | None = field(default=None, metadata=OPTIONAL)
     """`{design, P, residual}` (given designs with `bezout_against`)."""
     robust: Robust | None = field(default=None, metadata=OPTIONAL)
-    """`{status, solver, seconds, Q, sup_peak_db, grid_points}` (robust designs)."""
+    """`{status, solver, seconds, Q, sup_peak_db, grid_points, robust_over}` (robust designs)."""
     synthesis: Synthesis | None = field(default=None, metadata=OPTIONAL)
     """Synthesis designs: `{objective, objective_value, objective_unit, goals, robust_over, natural_frequency,
     damping, auxiliary, fir_length, Q, scores, scenarios, scenario_bound, search, seconds, grid_points,

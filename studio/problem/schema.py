@@ -40,6 +40,7 @@ from studio.problem.types import (  # noqa: F401 - re-exported: the schema's pub
     Coefficient,
     Finite,
     Fraction,
+    ModelNames,
     NonNegative,
     Positive,
     Seed,
@@ -117,7 +118,10 @@ class RobustDesign(Strict):
     sup_max_db: Finite | None = None
     """Bound on the peak of |Sup|, dB; null: none."""
     hom_robustness: bool = True
-    """Impose the HOM-mismatch conditions (Delta = G_HOM/G_ROM - 1)."""
+    """Hold the margins on the HOM's own loop too (the default of ``robust_over``: ``[hom]``, or none)."""
+    robust_over: ModelNames | None = None
+    """The models the margins hold on besides the design model, each by its own closed loop: ``hom``, ``rom``,
+    published and family names, or ``all``. Default: the HOM if ``hom_robustness``, else none."""
     grid_points: int = Field(400, ge=20, le=20000)
     """The design frequency grid; the verification uses ten times more."""
 

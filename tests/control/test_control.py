@@ -233,11 +233,13 @@ def test_paper_mode_controller_is_unstable_on_the_hom(antiroll_models):
 
 
 def test_infeasible_robust_problem_names_the_constraint(antiroll_models):
+    """On the design model alone the problem is convex: its infeasibility is a proof and names the constraint; on
+    the HOM's own loop the search is local: where it stops it says not found, not infeasible."""
     hom, _, (Ah, Bh), (A, B) = antiroll_models
     central = pole_placement(PAPER_SPEC, A, B, 0, TS, "t")
-    with pytest.raises(ProblemError, match="infeasible.*'modulus margin on the HOM'"):
+    with pytest.raises(ProblemError, match=r"t.robust_over: not found \(got \['hom'\]\).*not a proof"):
         robust_design(
-            central, RobustDesign(type="robust", central="c", fir_length=2), A, B, zoh(hom, TS).ss, 0, TS, "t"
+            central, RobustDesign(type="robust", central="c", fir_length=1), A, B, zoh(hom, TS).ss, 0, TS, "t"
         )
     with pytest.raises(ProblemError, match="infeasible.*'modulus margin on the design model'"):
         robust_design(
