@@ -81,6 +81,14 @@ every design (the sampling instants: 2.06 -> 2.1 s; the rejection band ten times
 0.42 -> 0.8 s, 0.7 -> 1.5 s), the paper-comparison rows that quote them, and new keys
 (time constants, the slowest mode's amplitude, the integral_action checks, the metrics' notes
 and final values). Every other number agreed within the gate's tolerances.
+
+Regenerated (antiroll_bar, antiroll_bar_physical, antiroll_bar_uncertain) when robust designs
+began to hold their margins on the HOM's own closed loop instead of the small-gain envelope on
+G_HOM/G_ROM - 1: the changes, listed by the gate test, were the ``robust`` design's keys and its
+checks only (its Q and polynomials, margins, curves, simulations; the peak of |Sup| on the ROM
+-3.08 -> -3.43 dB, the HOM's modulus margin 0.619 -> 0.628 and delay margin 0.713 -> 0.396 s,
+both above their goals 0.5 and 0.1 s) and new keys (``robust_over``, ``models``,
+``simulation.disturbance.through``). Every other number agreed within the gate's tolerances.
 """
 
 import gzip
