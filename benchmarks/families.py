@@ -98,7 +98,7 @@ class _Captured(Exception):
 def _search_data(problem):
     """The synthesis's inner-problem data as the search builds it (the search itself not run)."""
     import studio
-    import studio.control.search as search
+    import studio.control.synthesis.search as search
 
     captured = {}
 
@@ -120,7 +120,7 @@ def scenarios(workers: int) -> None:
     import numpy as np
 
     import studio
-    from studio.control.synthesis import Candidate, InnerProblem, closed_loop_for
+    from studio.control.synthesis.inner import Candidate, InnerProblem, closed_loop_for
 
     problem = studio.load_problem(ROOT / "problems" / "antiroll_bar_synthesis.yaml")
     print("## 200 scenario plants (problems/antiroll_bar_synthesis.yaml)\n")

@@ -93,8 +93,8 @@ def reduce_controller(
 def _from_plant(plant, controller, order, keep, criterion, norm, delay, robust_over, fixed_R, fixed_S, points, seed):
     import control
 
-    from studio.control.reduced import reduced_design
-    from studio.control.rst import RST
+    from studio.control.design.rst import RST
+    from studio.control.reduction.reduced import reduced_design
     from studio.plant.sampled import sampled_state_space
     from studio.problem.schema import ReducedDesign
 

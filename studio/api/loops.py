@@ -127,7 +127,7 @@ def place_rst(plant_d, poles, integrator: bool = True, auxiliary=None, delay: in
     [1.0, -0.8, 0.0]
     """
     from studio.control import polynomials as poly
-    from studio.control.rst import place
+    from studio.control.design.rst import place
 
     A, B, _ = discrete_polynomials_of(plant_d)
     H_S = np.array([1.0, -1.0]) if integrator else np.ones(1)
@@ -185,8 +185,8 @@ def analyse_loop(
     """
     import control
 
-    from studio.control.margins import analyse_loop as analyse
-    from studio.control.margins import analyse_sampled_loop
+    from studio.control.analysis.margins import analyse_loop as analyse
+    from studio.control.analysis.margins import analyse_sampled_loop
     from studio.control.results import margins_record
     from studio.plant.sampled import sampled_state_space
 

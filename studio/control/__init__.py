@@ -2,15 +2,15 @@
 
 from importlib import import_module
 
-from studio.control.bezout import BezoutSolution, solve_bezout
-from studio.control.margins import LoopAnalysis, analyse_loop
-from studio.control.rst import RST, given, pole_placement
+from studio.control.analysis.margins import LoopAnalysis, analyse_loop
+from studio.control.design.bezout import BezoutSolution, solve_bezout
+from studio.control.design.rst import RST, given, pole_placement
 
 # the robust design needs cvxpy (a large import): loaded when first asked for, so that analysing
 # a loop (a sweep worker, say) does not pay for it
 _LAZY = {
-    "RobustResult": "studio.control.robust",
-    "robust_design": "studio.control.robust",
+    "RobustResult": "studio.control.design.robust",
+    "robust_design": "studio.control.design.robust",
     "ControlResult": "studio.control.stage",
     "DesignResult": "studio.control.stage",
     "Models": "studio.control.stage",

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from studio.control.margins import LoopAnalysis
+from studio.control.analysis.margins import LoopAnalysis
 from studio.control.stage import ControlResult, DesignResult
 from studio.model import control as model
 from studio.model.loop import Curves, Margins
@@ -137,8 +137,8 @@ def _curves(a: LoopAnalysis) -> Curves:
 
 
 def _synthesis(summary: dict) -> model.Synthesis:
-    from studio.control.synthesis import OBJECTIVE_UNITS
-    from studio.control.synthesis_scores import trade_off
+    from studio.control.synthesis.inner import OBJECTIVE_UNITS
+    from studio.control.synthesis.synthesis_scores import trade_off
     from studio.model.codec import finite_or_none, plain
 
     r = summary["result"]

@@ -9,11 +9,11 @@ from typing import Any
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.margins import GRID_POINTS, LoopAnalysis, analyse_loop, analyse_sampled_loop
-from studio.control.robust import RobustResult, robust_design  # noqa: F401 - the stage needs cvxpy anyway
-from studio.control.rst import RST, given, pole_placement
-from studio.control.templates import templates_of
-from studio.control.time_goals import step_metrics, time_scores
+from studio.control.analysis.margins import GRID_POINTS, LoopAnalysis, analyse_loop, analyse_sampled_loop
+from studio.control.design.robust import RobustResult, robust_design  # noqa: F401 - the stage needs cvxpy anyway
+from studio.control.design.rst import RST, given, pole_placement
+from studio.control.synthesis.templates import templates_of
+from studio.control.synthesis.time_goals import step_metrics, time_scores
 from studio.errors import ProblemError
 from studio.infra.engine import LOCAL, Engine
 from studio.model.rules import delay_target, goal_met
@@ -72,7 +72,7 @@ class Models:
     outputs: dict[str, TransferFunction] = field(default_factory=dict)  # u -> other signals (HOM)
     published: dict[str, DiscreteTransferFunction] = field(default_factory=dict)  # design-only models
     plant_delay: float = 0.0  # s, the plant's continuous input delay (in every discrete model already)
-    scenarios: tuple = ()  # ScenarioPlant (studio.control.search), drawn from the uncertainty section
+    scenarios: tuple = ()  # ScenarioPlant (studio.control.synthesis.search), drawn from the uncertainty section
     scenario_seed: int | None = None
     scenario_seconds: float = 0.0  # drawing and sampling them
     added: dict[str, tuple] = field(default_factory=dict)  # design -> critical plants its certification added
@@ -218,7 +218,7 @@ def _robust(name: str, design: RobustDesign, spec: ControlSpec, plants: _DesignM
 
 def _synthesised(name: str, design: SynthesisDesign, spec: ControlSpec, plants: _DesignModels, models: Models):
     """A design from goals, its candidates run on the models' engine."""
-    from studio.control.search import synthesise_design
+    from studio.control.synthesis.search import synthesise_design
 
     A, B = plants.of(name, design.model)
     others = {k: v for k, v in plants.polynomials.items() if k != design.model}
@@ -232,7 +232,7 @@ def _synthesised(name: str, design: SynthesisDesign, spec: ControlSpec, plants: 
 
 def _reduced(name: str, design: ReducedDesign, spec: ControlSpec, plants: _DesignModels, models: Models, controllers):
     """Another design's controller reduced (GA + IPOPT on the closed-loop match)."""
-    from studio.control.reduced import reduced_design
+    from studio.control.reduction.reduced import reduced_design
 
     scenarios = models.scenarios if "uncertainty" in (design.robust_over or ()) else ()
     return reduced_design(
@@ -296,7 +296,7 @@ def _synthesis_summary(
     name: str, design: SynthesisDesign, result, margins: dict, models: Models, d: int, ts: float
 ) -> dict:
     """The search, the chosen poles and Q, and the goals' scores on every model (exact analyses)."""
-    from studio.control import search, synthesis_scores
+    from studio.control.synthesis import search, synthesis_scores
 
     t0 = time.perf_counter()
     goals: dict[str, Any] = {

@@ -12,7 +12,7 @@ class Metrics:
     """Time-domain metrics of one simulation.
 
     ``settling_time`` and ``disturbance_rejection_time`` are measured at the sampling instants
-    against the true steady state (:mod:`studio.control.settling`): the last exit from ±2 % of the
+    against the true steady state (:mod:`studio.control.analysis.settling`): the last exit from ±2 % of the
     step that causes the response (the reference, the disturbance) about its final value, for ever
     after; None where the response has not settled, with the reason in ``settling_note`` and
     ``rejection_note``. ``overshoot`` is relative to the tracking response's final value.

@@ -20,8 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from studio.control.rst import RST
-from studio.control.settling import Settling
+from studio.control.analysis.settling import Settling
+from studio.control.design.rst import RST
 from studio.plant.discrete import DiscretePlant
 from studio.plant.realisation import modal_realisation
 from studio.plant.transfer import TransferFunction
@@ -252,7 +252,7 @@ def metrics(
     rejection: Settling | None,
 ) -> Metrics:
     """Settling and rejection against the true steady state (``tracking`` and ``rejection``: the
-    loop's own step responses, :func:`studio.control.settling.settle`), overshoot about the final
+    loop's own step responses, :func:`studio.control.analysis.settling.settle`), overshoot about the final
     value, the window's errors, the control peak and the inter-sample ripple."""
     r = sim.reference[0]
     t_end_clean = disturbance_time if disturbance_time is not None else sim.t[-1] + 1

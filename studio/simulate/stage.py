@@ -7,11 +7,11 @@ from __future__ import annotations
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.loop_system import plant_matrices, rst_loop
-from studio.control.rst import RST
-from studio.control.settling import SETTLING_BAND, Settling, settle
+from studio.control.analysis.loop_system import plant_matrices, rst_loop
+from studio.control.analysis.settling import SETTLING_BAND, Settling, settle
+from studio.control.design.rst import RST
 from studio.control.stage import Models
-from studio.control.time_goals import disturbance_system, peak_settling
+from studio.control.synthesis.time_goals import disturbance_system, peak_settling
 from studio.model.simulation import Metrics as MetricsRecord
 from studio.model.simulation import SimulationRun
 from studio.problem.schema import SimulationSpec

@@ -1,7 +1,7 @@
 """One sample of a sweep: the perturbed plant, every fixed design checked on it.
 
 Per design: the closed-loop poles, stability, the largest pole modulus, the modulus, delay,
-gain and phase margins (:func:`studio.control.margins.analyse_loop`, on a coarser grid than a
+gain and phase margins (:func:`studio.control.analysis.margins.analyse_loop`, on a coarser grid than a
 solve's), and the step and disturbance metrics of the loop on the perturbed HOM. The metrics
 come from the closed-loop transfer functions at the sampling instants (exact there for the ZOH
 model; a solve's simulation also resolves the inter-sample response):
@@ -18,10 +18,10 @@ import numpy as np
 import scipy.signal
 
 from studio.control import polynomials as poly
-from studio.control.loop_system import plant_from_polynomials, rst_loop
-from studio.control.margins import analyse_loop
-from studio.control.rst import RST
-from studio.control.settling import settle
+from studio.control.analysis.loop_system import plant_from_polynomials, rst_loop
+from studio.control.analysis.margins import analyse_loop
+from studio.control.analysis.settling import settle
+from studio.control.design.rst import RST
 from studio.model.codec import finite_or_none
 from studio.plant.build import build_plant
 from studio.plant.discretise import zoh
@@ -129,7 +129,7 @@ def analyse_sample(
 
 def step_metrics(ctl: RST, A, B, context: SweepContext, noise: np.ndarray | None = None) -> dict[str, float | None]:
     """Overshoot (% of the final value), settling time and disturbance rejection time (s, against
-    the true steady state: :func:`studio.control.settling.settle`, noise-free) and peak |u|, at the
+    the true steady state: :func:`studio.control.analysis.settling.settle`, noise-free) and peak |u|, at the
     sampling instants, of y + d (the noise n enters the
     measurement only: y + d gains -(q^-d B R/P) n, u gains -(A R/P) n)."""
     ts = context.sampling_time

@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.search import ScenarioPlant
-from studio.control.synthesis_scores import goal_scores
+from studio.control.synthesis.search import ScenarioPlant
+from studio.control.synthesis.synthesis_scores import goal_scores
 from studio.errors import ProblemError
 from studio.infra.engine import LOCAL, Engine
 from studio.model.rules import goal_met

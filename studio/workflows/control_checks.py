@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.margins import slowest_pole
-from studio.control.settling import SETTLING_BAND
+from studio.control.analysis.margins import slowest_pole
+from studio.control.analysis.settling import SETTLING_BAND
 from studio.model.check import Check
 from studio.reduction.checks import peak_check
 

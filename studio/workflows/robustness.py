@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from studio.control.margins import analyse_loop
+from studio.control.analysis.margins import analyse_loop
 from studio.infra.engine import LOCAL, Engine
 from studio.model.rules import delay_target
 from studio.model.worst_case import WorstCase

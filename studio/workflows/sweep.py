@@ -11,7 +11,7 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
-from studio.control.rst import RST
+from studio.control.design.rst import RST
 from studio.errors import ProblemError
 from studio.infra.atomic import write_atomic, write_parquet
 from studio.infra.events import SILENT, Events

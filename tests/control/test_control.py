@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 
 from studio.control import analyse_loop, solve_bezout
 from studio.control import polynomials as poly
-from studio.control.robust import robust_design
-from studio.control.rst import pole_placement
+from studio.control.design.robust import robust_design
+from studio.control.design.rst import pole_placement
 from studio.errors import ProblemError
 from studio.plant import TransferFunction, zoh
 from studio.problem import parse_problem
@@ -100,7 +100,7 @@ def test_robust_central_must_exist():
 
 
 def test_continuous_specification_maps_to_discrete_poles():
-    from studio.control.poles import continuous_pair_to_discrete
+    from studio.control.design.poles import continuous_pair_to_discrete
 
     z = continuous_pair_to_discrete(2.0, 0.7, TS)
     s = np.log(z) / TS  # closed form: s = -zeta w +- j w sqrt(1 - zeta^2)
@@ -248,7 +248,7 @@ def test_infeasible_robust_problem_names_the_constraint(antiroll_models):
 
 
 def test_notch_and_nyquist_fixed_parts_open_the_loop():
-    from studio.control.rst import fixed_parts
+    from studio.control.design.rst import fixed_parts
 
     spec = PolePlacementDesign(
         type="pole_placement", closed_loop=ClosedLoopPoles(), open_at_nyquist=True, notch_frequencies=[11.08]
@@ -296,7 +296,7 @@ def test_output_disturbance_is_size_times_reference(antiroll_models):
 def test_metrics_on_a_first_order_response():
     """y = 1 - exp(-t) sampled at 0.1 s: the tracking step's true settling is the first sample with
     exp(-t_k) <= 0.02 (closed form: ceil(10 ln 50) samples), the overshoot 0 about the final value 1."""
-    from studio.control.settling import StepSystem, settle
+    from studio.control.analysis.settling import StepSystem, settle
     from studio.simulate import Simulation, metrics
 
     t = np.linspace(0, 10, 100_001)
@@ -341,7 +341,7 @@ def test_the_margins_record_takes_every_field_of_the_loop_analysis():
     """model.Margins is built from LoopAnalysis by field name: every field of each is accounted for."""
     from dataclasses import fields
 
-    from studio.control.margins import LoopAnalysis
+    from studio.control.analysis.margins import LoopAnalysis
     from studio.control.results import JUDGED, LISTS, NOT_STORED, RENAMED
     from studio.model.control import Margins
 

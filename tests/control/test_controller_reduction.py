@@ -436,8 +436,8 @@ def test_reducing_a_reduced_design_is_refused():
 def test_the_stage_refuses_a_criterion_model_without_coefficients_and_an_unknown_model():
     """What the problem check cannot see (the HOM's coefficient list not accurate, a model missing
     from the stage): one line each, naming the key."""
-    from studio.control.reduced import reduced_design
-    from studio.control.rst import RST
+    from studio.control.design.rst import RST
+    from studio.control.reduction.reduced import reduced_design
     from studio.problem.schema import ReducedDesign
 
     A, B = sampled([1.0], [1.0, 1.0], TS)
@@ -458,8 +458,8 @@ def test_the_stage_refuses_a_criterion_model_without_coefficients_and_an_unknown
 
 
 def test_an_order_below_the_fixed_parts_is_refused():
-    from studio.control.reduced import reduced_design
-    from studio.control.rst import RST
+    from studio.control.design.rst import RST
+    from studio.control.reduction.reduced import reduced_design
     from studio.problem.schema import ReducedDesign
 
     A, B = sampled([1.0], [1.0, 1.0], TS)

@@ -13,8 +13,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from studio.control import loop_peaks
-from studio.control.margins import analyse_loop, analyse_sampled_loop
+from studio.control.analysis import loop_peaks
+from studio.control.analysis.margins import analyse_loop, analyse_sampled_loop
 from studio.plant.sampled import sampled_state_space
 from studio.reduction.checks import peak_check
 from tests.peak_reference import brent_peak
@@ -93,8 +93,8 @@ def test_a_second_method_that_finds_a_higher_peak_replaces_the_grids():
 def _sampled(R, S, A, B):
     """The SampledLoop analyse_loop builds (taken through its public result: the loop callables)."""
     from studio.control import polynomials as poly
-    from studio.control.crossings import SampledLoop
-    from studio.control.margins import frequency_grid
+    from studio.control.analysis.crossings import SampledLoop
+    from studio.control.analysis.margins import frequency_grid
 
     BR, AS = poly.shift(poly.mul(B, R), 0), poly.mul(A, S)
     P = poly.add(AS, BR)

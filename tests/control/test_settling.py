@@ -1,4 +1,4 @@
-"""Time-domain figures against the true steady state (the shared rule of studio.control.settling).
+"""Time-domain figures against the true steady state (the shared rule of studio.control.analysis.settling).
 
 References, each computed in the test by another method: closed-loop responses by
 scipy.signal.lfilter of the loop's own polynomials (A S / P, q^-d B T / P times Bm / Am) run to 20
@@ -13,9 +13,9 @@ import pytest
 import scipy.signal
 
 from studio.control import polynomials as poly
-from studio.control.loop_system import plant_from_polynomials, rst_loop
-from studio.control.margins import analyse_loop
-from studio.control.settling import SETTLING_BAND, StepSystem, last_exit, settle
+from studio.control.analysis.loop_system import plant_from_polynomials, rst_loop
+from studio.control.analysis.margins import analyse_loop
+from studio.control.analysis.settling import SETTLING_BAND, StepSystem, last_exit, settle
 
 TS = 0.1
 
@@ -33,7 +33,7 @@ def random_loop(rng, d):
     (0.3, 0.9), T = P/B(1), and a first-order reference model."""
     from types import SimpleNamespace
 
-    from studio.control.rst import place
+    from studio.control.design.rst import place
 
     A = np.array([1.0, -rng.uniform(0.8, 1.6), rng.uniform(0.2, 0.6)])
     if np.max(np.abs(np.roots(A))) >= 1:

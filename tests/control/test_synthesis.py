@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import studio
-from studio.control.certificates import scenario_bound
+from studio.control.synthesis.certificates import scenario_bound
 from studio.errors import ProblemError
 from studio.uncertainty.scenarios import SCENARIOS, VALIDATION, draw
 from tests.control.independent import check, sampled
@@ -470,8 +470,8 @@ def test_a_state_space_hom_without_a_coefficient_list_is_measured_on_its_state_s
     """A flexible structure of 15 modes (1..60 rad/s, damping 0.03) sampled at 0.01 s keeps no
     coefficient list: the objective's disturbance response runs on the closed-loop state matrix,
     and python-control's own ZOH and feedback of the 30 states give the same response and settling."""
-    from studio.control.objectives import measure_objective, rejection_system
-    from studio.control.synthesis import SynthesisData
+    from studio.control.synthesis.inner import SynthesisData
+    from studio.control.synthesis.objectives import measure_objective, rejection_system
     from studio.plant.build import build_plant
     from studio.plant.discretise import zoh
 

@@ -19,9 +19,9 @@ import yaml
 
 import studio
 from studio import cli
-from studio.control.loop_system import plant_matrices, rst_loop
-from studio.control.settling import settle
-from studio.control.time_goals import disturbance_system
+from studio.control.analysis.loop_system import plant_matrices, rst_loop
+from studio.control.analysis.settling import settle
+from studio.control.synthesis.time_goals import disturbance_system
 from tests.control.test_family_synthesis import FAMILIES, _models, _problem
 
 WIDE = {"natural_frequencies": [1.5, 3.0, 6.0, 12.0, 20.0], "dampings": [0.7, 1.0]}

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.signal
 
-from studio.control.rst import RST
+from studio.control.design.rst import RST
 from studio.plant import TransferFunction, zoh
 from studio.simulate.closed_loop import simulate
 

@@ -128,5 +128,5 @@ def test_module_at_most_400_lines(path):
 def test_the_walk_sees_function_level_and_relative_imports(tmp_path):
     src = PACKAGE / "errors.py"
     assert module_name(src) == "studio.errors"
-    assert layer_of("studio.report.model") > layer_of("studio.control.rst")
+    assert layer_of("studio.report.model") > layer_of("studio.control.design.rst")
     assert "studio.api" in imports_of(PACKAGE / "__init__.py")

@@ -74,7 +74,7 @@ def test_errors_do_not_depend_on_the_unit_of_time(k):
 @pytest.mark.parametrize("gain", [1e-9, 1.0, 1e9])
 def test_pole_placement_does_not_depend_on_the_plant_gain(gain):
     """The same design at any gain: R scales by 1/gain, S and the Sylvester condition do not change."""
-    from studio.control.bezout import solve_bezout
+    from studio.control.design.bezout import solve_bezout
 
     A, B = [1.0, -1.5, 0.7], [0.0, 0.1 * gain, 0.05 * gain]
     P = [1.0, -1.2, 0.4, -0.05]

@@ -7,9 +7,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from studio.control.reduce_baselines import baselines, free_part
-from studio.control.reduce_ipopt import refine_controller
-from studio.control.reduce_rst import PENALTY, Fitness, Structure, Task, Verdict, equation_error_start, verify
+from studio.control.reduction.reduce_baselines import baselines, free_part
+from studio.control.reduction.reduce_ipopt import refine_controller
+from studio.control.reduction.reduce_rst import PENALTY, Fitness, Structure, Task, Verdict, equation_error_start, verify
 from studio.reduction.ga import run_ga
 
 RUNNERS_UP = 8  # the GA's best individuals (feasible on the grid) checked exactly where those before them miss keep

@@ -27,8 +27,8 @@ then measures each feasible candidate's objective on the HOM (the 2 % settling o
 unit output-disturbance step, about its final value, or the -3 dB frequency of |Syp|) or on the
 grid (the worst |1 + L|).
 
-The measured objectives live in :mod:`studio.control.objectives`; the certificate of goals
-that cannot be met and the scenario bound in :mod:`studio.control.certificates`.
+The measured objectives live in :mod:`studio.control.synthesis.objectives`; the certificate of goals
+that cannot be met and the scenario bound in :mod:`studio.control.synthesis.certificates`.
 """
 
 from __future__ import annotations
@@ -42,18 +42,18 @@ from typing import Any
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.bezout import solve_bezout
-from studio.control.model_conditions import (
+from studio.control.design.bezout import solve_bezout
+from studio.control.design.poles import continuous_pair_to_discrete
+from studio.control.synthesis.model_conditions import (
     Cones,
     controller_parts,
     exact_constraints,
     stable_on_models,
     worst_violation,
 )
-from studio.control.objectives import itse_objective, measure_objective, worst_modulus_margin
-from studio.control.poles import continuous_pair_to_discrete
-from studio.control.synthesis_data import SynthesisData
-from studio.control.time_goals import time_check
+from studio.control.synthesis.objectives import itse_objective, measure_objective, worst_modulus_margin
+from studio.control.synthesis.synthesis_data import SynthesisData
+from studio.control.synthesis.time_goals import time_check
 from studio.errors import ProblemError
 from studio.model.rules import goal_met
 

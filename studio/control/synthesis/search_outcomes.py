@@ -7,10 +7,10 @@ import math
 
 import numpy as np
 
-from studio.control.bode_bound import infeasible_message, tightest
-from studio.control.certificates import blocking_goal
-from studio.control.synthesis import Candidate, Outcome, SynthesisData
-from studio.control.templates import zero_frequency_conflict
+from studio.control.synthesis.bode_bound import infeasible_message, tightest
+from studio.control.synthesis.certificates import blocking_goal
+from studio.control.synthesis.inner import Candidate, Outcome, SynthesisData
+from studio.control.synthesis.templates import zero_frequency_conflict
 from studio.errors import ProblemError
 from studio.problem.schema import SynthesisDesign
 

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.synthesis_data import SynthesisData, plant_response
-from studio.control.templates import Template, closed_loop_function
+from studio.control.synthesis.synthesis_data import SynthesisData, plant_response
+from studio.control.synthesis.templates import Template, closed_loop_function
 
 # the goals are imposed on the design grid 0.2 % tighter than asked: between grid points a
 # binding constraint dips by up to ~1e-4 (measured on the test corpus), and the exact check
@@ -78,10 +78,10 @@ def _deepest(w: np.ndarray, violation: np.ndarray, grid: np.ndarray) -> np.ndarr
 
 
 def checked_between_points(goals: Goals, data: SynthesisData, best, on_grid):
-    """``best`` (an :class:`~studio.control.synthesis.Outcome`) re-solved, a few times at most, with
+    """``best`` (an :class:`~studio.control.synthesis.inner.Outcome`) re-solved, a few times at most, with
     the frequencies where a goal dips between the grid's points added to the grid (``on_grid``
     builds the data on a grid); the data and the outcome of the last solve that met the goals."""
-    from studio.control.synthesis import closed_loop_for, controller_of, evaluate, polished
+    from studio.control.synthesis.inner import closed_loop_for, controller_of, evaluate, polished
 
     for _ in range(ROUNDS):
         R, S = controller_of(data, closed_loop_for(data, best.candidate), best.q)

@@ -4,7 +4,7 @@ S u = T y* - R (y + d), y* = (Bm/Am) r, the plant x+ = Ap x + Bp u, y = Cp x + D
 in its states). The controller is realised in observable form, so that its two inputs y* and
 y + d share one state: (A^T, C^T, B^T, D) of the companion form realises the same ratio. The
 step responses of :meth:`RstLoop.tracking` (r -> y) and :meth:`RstLoop.rejection` (d -> y + d)
-are what every time-domain figure is measured on (:mod:`studio.control.settling`).
+are what every time-domain figure is measured on (:mod:`studio.control.analysis.settling`).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.settling import StepSystem
+from studio.control.analysis.settling import StepSystem
 from studio.plant.realisation import controllable_canonical
 from studio.plant.sampled import SampledStateSpace, with_input_delay
 

@@ -1,7 +1,7 @@
 """The synthesis design of the control stage: the search, the chosen controller, its scores.
 
-:mod:`studio.control.synthesis` holds the inner cone program, :mod:`studio.control.objectives`
-the measured objectives and :mod:`studio.control.certificates` the certificate of unmet goals
+:mod:`studio.control.synthesis.inner` holds the inner cone program, :mod:`studio.control.synthesis.objectives`
+the measured objectives and :mod:`studio.control.synthesis.certificates` the certificate of unmet goals
 and the scenario bound; this module builds their data from the stage's models,
 runs the candidates (through an :class:`~studio.infra.engine.Engine`: here, or on a Dask cluster's workers),
 picks the best and scores it on every model exactly (closed-loop eigenvalues and margins).
@@ -16,11 +16,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.grid_rounds import GRID_ALLOWANCE, Goals, checked_between_points
-from studio.control.margins import frequency_grid
-from studio.control.rst import RST, reference_model
-from studio.control.search_outcomes import not_found_error, refuse_certified_infeasible
-from studio.control.synthesis import (
+from studio.control.analysis.margins import frequency_grid
+from studio.control.design.rst import RST, reference_model
+from studio.control.synthesis.grid_rounds import GRID_ALLOWANCE, Goals, checked_between_points
+from studio.control.synthesis.inner import (
     MAXIMISED,
     OBJECTIVE_UNITS,
     Candidate,
@@ -32,9 +31,10 @@ from studio.control.synthesis import (
     evaluate,
     polished,
 )
-from studio.control.synthesis_data import plant_response
-from studio.control.templates import templates_of
-from studio.control.time_goals import time_goals_of
+from studio.control.synthesis.search_outcomes import not_found_error, refuse_certified_infeasible
+from studio.control.synthesis.synthesis_data import plant_response
+from studio.control.synthesis.templates import templates_of
+from studio.control.synthesis.time_goals import time_goals_of
 from studio.errors import ProblemError
 from studio.infra.engine import LOCAL, Engine
 from studio.model.rules import delay_target

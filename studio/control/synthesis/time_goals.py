@@ -2,7 +2,7 @@
 disturbance's rejection, on each model's own loop (at the sampling instants).
 
 * settling time: the reference step's last exit from ±``settling_band`` of the step about its
-  final value (:func:`studio.control.settling.settle`, against the true steady state);
+  final value (:func:`studio.control.analysis.settling.settle`, against the true steady state);
 * overshoot: (max y - y_inf) / |y_inf|, a fraction;
 * rejection time: the last exit of a unit step disturbance's effect on y from ±10 % of its
   peak deviation about its final value. ``through: output`` adds the step to the output
@@ -20,8 +20,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.loop_system import _observable, padded, plant_matrices, rst_loop
-from studio.control.settling import Settling, StepSystem, last_exit, settle
+from studio.control.analysis.loop_system import _observable, padded, plant_matrices, rst_loop
+from studio.control.analysis.settling import Settling, StepSystem, last_exit, settle
 
 REJECTION_SHARE = 0.1  # the disturbance's effect within this share of its peak
 TAIL_BAND = 0.01  # the responses are computed until every later sample is within this of the step
@@ -150,7 +150,7 @@ def worst_time_score(R, S, T, plants: dict, delay: int, ts: float, goals: TimeGo
 
 def time_check(data, P, R, S) -> tuple | None:
     """The worst time-domain goal score on the design model and every named model, or None (no such goal);
-    ``data`` a :class:`~studio.control.synthesis_data.SynthesisData`."""
+    ``data`` a :class:`~studio.control.synthesis.synthesis_data.SynthesisData`."""
     goals = data.time_goals
     if goals is None or not goals.asked():
         return None
@@ -163,7 +163,7 @@ def time_check(data, P, R, S) -> tuple | None:
 def time_goals_of(spec, ts: float, through: str, data, where: str) -> TimeGoals | None:
     """The synthesis's time-domain goals (None: none asked); ``plant_denominator`` needs every named
     model's coefficients (exit 2 naming the key where one has none)."""
-    from studio.control.rst import reference_model
+    from studio.control.design.rst import reference_model
     from studio.errors import ProblemError
 
     g = spec.goals

@@ -27,9 +27,9 @@ from typing import Any
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.closed_loop import closed_loop_radii, polynomial_radii
-from studio.control.loop_system import padded
-from studio.control.synthesis_data import SynthesisData
+from studio.control.analysis.closed_loop import closed_loop_radii, polynomial_radii
+from studio.control.analysis.loop_system import padded
+from studio.control.synthesis.synthesis_data import SynthesisData
 
 ROTATION_FLOOR = 0.1  # Re(conj(N^k) N)/|N^k|^2 >= this: N may turn less than 84 degrees per iterate
 TINY = 1e-12

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from studio.control.synthesis import (
+from studio.control.synthesis.inner import (
     Candidate,
     InnerProblem,
     SynthesisData,

@@ -7,12 +7,12 @@ import math
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.certificates import scenario_bound
-from studio.control.margins import analyse_loop
-from studio.control.rst import RST
-from studio.control.search import ScenarioPlant, SynthesisResult
-from studio.control.synthesis_data import plant_response
-from studio.control.templates import band_peak, closed_loop_function
+from studio.control.analysis.margins import analyse_loop
+from studio.control.design.rst import RST
+from studio.control.synthesis.certificates import scenario_bound
+from studio.control.synthesis.search import ScenarioPlant, SynthesisResult
+from studio.control.synthesis.synthesis_data import plant_response
+from studio.control.synthesis.templates import band_peak, closed_loop_function
 
 SCENARIO_GRID_POINTS = 600  # the exact check on each scenario plant (as a sweep's)
 

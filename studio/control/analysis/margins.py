@@ -26,8 +26,8 @@ from typing import Any
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.closed_loop import closed_loop_poles
-from studio.control.crossings import (
+from studio.control.analysis.closed_loop import closed_loop_poles
+from studio.control.analysis.crossings import (
     SampledLoop,
     disk_margin,
     gain_margins,
@@ -36,13 +36,13 @@ from studio.control.crossings import (
     peaks,
     phase_margins,
 )
-from studio.control.loop_peaks import (
+from studio.control.analysis.loop_peaks import (
     SECOND_METHOD_ORDER,
     polynomial_second_method,
     resolved_loop_peaks,
     state_space_second_method,
 )
-from studio.control.loop_system import plant_matrices, rst_loop
+from studio.control.analysis.loop_system import plant_matrices, rst_loop
 from studio.model import rules
 from studio.plant.sampled import SampledStateSpace
 
@@ -262,7 +262,7 @@ def analyse_sampled_loop(
     """:func:`analyse_loop` on a plant given as its sampled state space (any order).
 
     The closed-loop poles are the eigenvalues of the closed-loop state matrix
-    (:func:`studio.control.closed_loop.closed_loop_poles`); the sensitivities come from the
+    (:func:`studio.control.analysis.closed_loop.closed_loop_poles`); the sensitivities come from the
     plant's block-diagonal frequency response, L = G q^-d R/S.
     """
     ts = plant.sampling_time

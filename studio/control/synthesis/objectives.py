@@ -2,7 +2,7 @@
 
 ``disturbance_rejection``: the 2 % settling time of y + d after a unit output-disturbance
 step on the HOM, about its exact final value Syp_HOM(1), for ever after (the shared rule,
-:func:`studio.control.settling.settle`); ``sup_peak``: the peak of |Sup| on the
+:func:`studio.control.analysis.settling.settle`); ``sup_peak``: the peak of |Sup| on the
 design model (dB); ``modulus_margin``: the worst |1 + L| over the design model and every
 mismatch model (grid); ``bandwidth``: the frequency where |Syp| on the HOM first reaches -3 dB.
 """
@@ -14,9 +14,9 @@ import math
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.loop_system import plant_matrices, rst_loop
-from studio.control.settling import StepSystem, settle
-from studio.control.synthesis_data import SynthesisData
+from studio.control.analysis.loop_system import plant_matrices, rst_loop
+from studio.control.analysis.settling import StepSystem, settle
+from studio.control.synthesis.synthesis_data import SynthesisData
 
 
 def measure_objective(data: SynthesisData, R, S, P) -> float:

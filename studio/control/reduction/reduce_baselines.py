@@ -19,8 +19,8 @@ import scipy.linalg
 import scipy.signal
 
 from studio.control import polynomials as poly
-from studio.control.closed_loop import controller_state_space
-from studio.control.reduce_rst import Structure, Task
+from studio.control.analysis.closed_loop import controller_state_space
+from studio.control.reduction.reduce_rst import Structure, Task
 
 DIVISION_TOLERANCE = 1e-9  # relative remainder of R / H_R below which H_R divides R
 

@@ -11,8 +11,8 @@ from dataclasses import replace
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.closed_loop import disturbance_system
-from studio.control.crossings import SampledLoop, sensitivity
+from studio.control.analysis.closed_loop import disturbance_system
+from studio.control.analysis.crossings import SampledLoop, sensitivity
 from studio.errors import NumericalError
 from studio.model.peaks import PeakResolution
 from studio.plant.peaks import ab13dd_peak, resolve_peak

@@ -5,10 +5,10 @@ Around a central (R0, S0) placing P on the design model (A, B),
     R = R0 + A H_S H_R Q,   S = S0 - q^-d B H_S H_R Q,   Q = q_0 + q_1 q^-1 + ... (FIR)
 
 keeps A S + q^-d B R = P for every Q, and keeps the fixed parts (the integrator). This is the
-synthesis's inner problem for one P and one FIR length (:mod:`studio.control.synthesis`): the
+synthesis's inner problem for one P and one FIR length (:mod:`studio.control.synthesis.inner`): the
 modulus and delay margins and the |Sup| bound on the design model are second-order cones on a
 frequency grid; on every model of ``robust_over`` (the HOM by default) they hold on that model's
-own closed loop, by the convex-concave procedure of :mod:`studio.control.model_conditions`
+own closed loop, by the convex-concave procedure of :mod:`studio.control.synthesis.model_conditions`
 from a controller that stabilises every model. The objective is the peak of |Sup| on the design
 model (actuator effort and noise amplification). The result is checked afterwards on a grid ten
 times denser and through each model's closed-loop poles.
@@ -22,12 +22,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.grid_rounds import GRID_ALLOWANCE, ROUNDS, Goals, missed_frequencies
-from studio.control.margins import frequency_grid
-from studio.control.rst import RST, reference_model
-from studio.control.synthesis import FEASIBLE, POLISH_ITERATIONS, InnerProblem, controller_of, solve_length
-from studio.control.synthesis_data import SynthesisData, plant_response
-from studio.control.templates import Template
+from studio.control.analysis.margins import frequency_grid
+from studio.control.design.rst import RST, reference_model
+from studio.control.synthesis.grid_rounds import GRID_ALLOWANCE, ROUNDS, Goals, missed_frequencies
+from studio.control.synthesis.inner import FEASIBLE, POLISH_ITERATIONS, InnerProblem, controller_of, solve_length
+from studio.control.synthesis.synthesis_data import SynthesisData, plant_response
+from studio.control.synthesis.templates import Template
 from studio.errors import NumericalError, ProblemError
 from studio.model.rules import delay_target
 from studio.plant.sampled import SampledStateSpace

@@ -7,7 +7,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from studio.control.reduce_rst import GRID_SAFETY, Structure, Task
+from studio.control.reduction.reduce_rst import GRID_SAFETY, Structure, Task
 
 _OPTIONS: dict[str, Any] = {
     "ipopt.print_level": 0,

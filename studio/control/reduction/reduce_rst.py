@@ -33,10 +33,10 @@ from functools import cached_property
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.closed_loop import closed_loop_radii, polynomial_radii
-from studio.control.loop_system import plant_matrices, rst_loop
-from studio.control.margins import LoopAnalysis, analyse_loop, analyse_sampled_loop
-from studio.control.settling import settle
+from studio.control.analysis.closed_loop import closed_loop_radii, polynomial_radii
+from studio.control.analysis.loop_system import plant_matrices, rst_loop
+from studio.control.analysis.margins import LoopAnalysis, analyse_loop, analyse_sampled_loop
+from studio.control.analysis.settling import settle
 from studio.model.rules import meets
 from studio.plant.sampled import SampledStateSpace
 from studio.problem.schema import GASettings
@@ -80,7 +80,7 @@ class LoopModel:
 
     def rejection_time(self, R, S, delay: int, sampling_time: float) -> float | None:
         """The unit output-disturbance step's settling to its final value (s), as every
-        time-domain figure is measured (:func:`studio.control.settling.settle`); None unsettled."""
+        time-domain figure is measured (:func:`studio.control.analysis.settling.settle`); None unsettled."""
         return settle(rst_loop(R, S, [0.0], [1.0], [1.0], self._plant(delay)).rejection(), 1.0, sampling_time).time
 
     def tracking_time(self, R, S, T, reference_model, delay: int, sampling_time: float) -> float | None:

@@ -7,8 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.bezout import BezoutSolution, solve_bezout
-from studio.control.poles import closed_loop_polynomial
+from studio.control.design.bezout import BezoutSolution, solve_bezout
+from studio.control.design.poles import closed_loop_polynomial
 from studio.problem.schema import GivenDesign, PolePlacementDesign, Tracking
 
 

@@ -7,8 +7,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.templates import Template
-from studio.control.time_goals import TimeGoals
+from studio.control.synthesis.templates import Template
+from studio.control.synthesis.time_goals import TimeGoals
 from studio.plant.sampled import SampledStateSpace
 
 

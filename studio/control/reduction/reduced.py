@@ -7,11 +7,11 @@ from dataclasses import replace
 import numpy as np
 
 from studio.control import polynomials as poly
-from studio.control.margins import frequency_grid, lowest_frequency
-from studio.control.reduce_baselines import free_part
-from studio.control.reduce_rst import LoopModel, Task
-from studio.control.reduce_search import ReductionOutcome, reduce_rst
-from studio.control.rst import RST
+from studio.control.analysis.margins import frequency_grid, lowest_frequency
+from studio.control.design.rst import RST
+from studio.control.reduction.reduce_baselines import free_part
+from studio.control.reduction.reduce_rst import LoopModel, Task
+from studio.control.reduction.reduce_search import ReductionOutcome, reduce_rst
 from studio.errors import ProblemError
 from studio.model.rules import delay_target
 from studio.plant.sampled import SampledStateSpace

@@ -1,0 +1,1 @@
+"""Loop analysis: margins at every crossing, peaks by two methods, closed-loop poles, step responses."""
