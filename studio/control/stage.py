@@ -328,7 +328,7 @@ def _synthesis_summary(
     scenarios = design_scenarios(name, design, models)
     added = len(models.added.get(name, ())) if scenarios else 0
     if scenarios:
-        per, analyses = synthesis_scores.scenario_scores(result.controller, scenarios, d, ts, goals, templates)
+        per, analyses = synthesis_scores.scenario_scores(result.controller, scenarios, d, ts, goals, templates, timed)
         k = int(np.argmin([min(sc.values()) for sc in per]))
         met = sum(all(goal_met(v) for v in sc.values()) for sc in per)
         s, a = scenarios[k], analyses[k]

@@ -181,3 +181,30 @@ def test_a_time_goal_no_candidate_meets_is_not_found(tmp_path, capsys):
 )
 def test_bad_time_goals_are_refused_naming_the_key(tmp_path, capsys, goals, simulation, says):
     assert says in _error(tmp_path, capsys, goals, simulation)
+
+
+def test_scenario_plants_are_scored_on_the_time_goals_too():
+    """The chosen design's worst scenario carries the time scores; each is recomputed here, by recursion, on
+    the scenario plant rebuilt from its parameters."""
+    from studio.uncertainty.scenarios import scenario_plant
+    from tests.conftest import PROBLEMS
+
+    data = yaml.safe_load((PROBLEMS / "antiroll_bar_synthesis.yaml").read_text())
+    tuned = data["control"]["designs"]["tuned"]
+    tuned |= {"scenarios": 20, "validation_samples": 0}
+    tuned["goals"] |= {"settling_time": 30.0, "overshoot": 0.5}
+    data["control"]["designs"] = {"tuned": tuned}
+    data["report"] = {"formats": []}
+    problem = studio.parse_problem(yaml.safe_dump(data))  # YAML text: studio's loader reads 6.89e6 as a number
+    d = studio.solve(problem).designs["tuned"]
+    worst = d.synthesis.worst_scenario
+    scores = d.synthesis.scores["worst_scenario"]
+    assert {"settling_time", "overshoot"} <= set(scores)
+    s = scenario_plant(problem, worst["index"], worst["parameters"])
+    y, final = _tracking(s.A, s.B, d)
+    settling = _last_exit(y, final, 0.1, 0.1)
+    assert scores["settling_time"] == pytest.approx(min(30.0 / settling, 1e6), rel=1e-9)
+    overshoot = max(0.0, (np.max(y) - final) / abs(final))  # measured to 1e-4 of the final value by studio
+    assert scores["overshoot"] >= min(0.5 / (overshoot + 1e-4), 1e6) and (scores["overshoot"] >= 1) == (
+        overshoot <= 0.5
+    )

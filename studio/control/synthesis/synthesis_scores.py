@@ -13,6 +13,7 @@ from studio.control.synthesis.certificates import scenario_bound
 from studio.control.synthesis.search import ScenarioPlant, SynthesisResult
 from studio.control.synthesis.synthesis_data import plant_response
 from studio.control.synthesis.templates import band_peak, closed_loop_function
+from studio.control.synthesis.time_goals import TimeGoals, step_metrics, time_scores
 
 SCENARIO_GRID_POINTS = 600  # the exact check on each scenario plant (as a sweep's)
 
@@ -62,9 +63,16 @@ def template_scores(templates, peaks: dict[str, tuple], stable: bool) -> dict[st
 
 
 def scenario_scores(
-    controller: RST, scenarios: tuple[ScenarioPlant, ...], delay: int, ts: float, goals: dict, templates=()
+    controller: RST,
+    scenarios: tuple[ScenarioPlant, ...],
+    delay: int,
+    ts: float,
+    goals: dict,
+    templates=(),
+    time_goals: TimeGoals | None = None,
 ):
-    """Every scenario plant's exact loop analysis and scores: (scores per scenario, analyses)."""
+    """Every scenario plant's exact loop analysis and scores (the time-domain goals' too, where asked): (scores
+    per scenario, analyses)."""
     scores, analyses = [], []
     for s in scenarios:
         a = analyse_loop(
@@ -81,7 +89,11 @@ def scenario_scores(
         )
         analyses.append(a)
         peaks = template_peaks(controller, (s.A, s.B), templates, a, delay, ts)
-        scores.append(goal_scores(a, goals) | template_scores(templates, peaks, a.stable))
+        score = goal_scores(a, goals) | template_scores(templates, peaks, a.stable)
+        if time_goals is not None:
+            metrics = step_metrics(controller.R, controller.S, controller.T, (s.A, s.B), delay, ts, time_goals)
+            score |= time_scores(metrics, time_goals)
+        scores.append(score)
     return scores, analyses
 
 

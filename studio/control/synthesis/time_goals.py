@@ -3,7 +3,8 @@ disturbance's rejection, on each model's own loop (at the sampling instants).
 
 * settling time: the reference step's last exit from ±``settling_band`` of the step about its
   final value (:func:`studio.control.analysis.settling.settle`, against the true steady state);
-* overshoot: (max y - y_inf) / |y_inf|, a fraction;
+* overshoot: (max y - y_inf) / |y_inf|, a fraction, to within 1e-4 (the response is computed until
+  no later sample can be further from y_inf);
 * rejection time: the last exit of a unit step disturbance's effect on y from ±10 % of its
   peak deviation about its final value. ``through: output`` adds the step to the output
   (y + d = Syp d); ``plant_denominator`` filters it by 1/A first, as an identified ARX model's
@@ -25,6 +26,7 @@ from studio.control.analysis.settling import Settling, StepSystem, last_exit, se
 
 REJECTION_SHARE = 0.1  # the disturbance's effect within this share of its peak
 TAIL_BAND = 0.01  # the responses are computed until every later sample is within this of the step
+OVERSHOOT_RESOLUTION = 1e-4  # of the final value: no later sample exceeds the horizon's by more than this
 TIME_GOALS = ("settling_time", "overshoot", "rejection_time")
 
 
@@ -60,7 +62,7 @@ def step_metrics(R, S, T, plant, delay: int, ts: float, goals: TimeGoals) -> Ste
     loop = rst_loop(R, S, T, goals.Am, goals.Bm, plant_matrices(plant, delay))
     settling = overshoot = rejection = None
     if "settling_time" in asked or "overshoot" in asked:
-        band = min(goals.settling_band, TAIL_BAND)
+        band = min(goals.settling_band, TAIL_BAND, OVERSHOOT_RESOLUTION if "overshoot" in asked else 1.0)
         tracked = settle(loop.tracking(), 1.0, ts, band=band)
         if tracked.reason is None:
             t = np.arange(tracked.samples.size) * ts
