@@ -94,8 +94,7 @@ def _sampled(models: Models, model: str):
 
 def _sampled_plant(models: Models, model: str, delay: int) -> tuple:
     """The model's sampled state space (its own delays, and ``delay`` more samples)."""
-    g = {"hom": models.hom_d, "rom": models.rom_d}[model] if model in ("hom", "rom") else models.family[model].sampled
-    assert g is not None
+    g = _sampled(models, model)
     return plant_matrices(g.ss if g.ss is not None else poly.plant_polynomials(g), delay)
 
 

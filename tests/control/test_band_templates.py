@@ -16,8 +16,7 @@ import scipy.optimize
 import yaml
 
 import studio
-from studio import cli
-from tests.control.test_family_synthesis import FAMILIES, _loop, _models, _p, _problem
+from tests.control.test_family_synthesis import FAMILIES, _loop, _models, _p, _problem, _refused
 
 
 def _function(function, A, B, R, S, w, ts):
@@ -112,15 +111,7 @@ def test_the_report_draws_each_template_on_its_band():
 
 
 def _error(tmp_path, capsys, templates, **goals) -> str:
-    problem = _problem("arx_fast", templates=templates, **goals)
-    path = tmp_path / "p.yaml"
-    path.write_text(yaml.safe_dump(problem))
-    assert cli.main(["solve", str(path), "--out", str(tmp_path / "out")]) == 2
-    err = capsys.readouterr().err
-    assert "Traceback" not in err
-    lines = [line for line in err.splitlines() if line.startswith("error:")]
-    assert len(lines) == 1, err
-    return lines[0]
+    return _refused(tmp_path, capsys, _problem("arx_fast", templates=templates, **goals))
 
 
 def test_integral_action_makes_a_typ_template_below_0_db_from_0_infeasible(tmp_path, capsys):

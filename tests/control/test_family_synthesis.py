@@ -225,6 +225,14 @@ def _error_line(capsys) -> str:
     return errors[0]
 
 
+def _refused(tmp_path, capsys, problem: dict) -> str:
+    """The one error line of ``studio solve`` on ``problem`` (exit 2)."""
+    path = tmp_path / "p.yaml"
+    path.write_text(yaml.safe_dump(problem))
+    assert cli.main(["solve", str(path), "--out", str(tmp_path / "out")]) == 2
+    return _error_line(capsys)
+
+
 def test_a_modulus_margin_beyond_the_bode_integral_is_infeasible(tmp_path, capsys):
     """A pole at z = e^{8 Ts} on the fast model: the mean of ln |Syp| over the circle is ln |z| for
     every stabilising controller, so none has a modulus margin above 1/|z| (computed here from the

@@ -18,11 +18,10 @@ import scipy.signal
 import yaml
 
 import studio
-from studio import cli
 from studio.control.analysis.loop_system import plant_matrices, rst_loop
 from studio.control.analysis.settling import settle
 from studio.control.synthesis.time_goals import disturbance_system
-from tests.control.test_family_synthesis import FAMILIES, _models, _problem
+from tests.control.test_family_synthesis import FAMILIES, _models, _problem, _refused
 
 WIDE = {"natural_frequencies": [1.5, 3.0, 6.0, 12.0, 20.0], "dampings": [0.7, 1.0]}
 
@@ -155,14 +154,7 @@ def _error(tmp_path, capsys, goals=None, simulation=None) -> str:
     problem = _problem("arx_fast", **(goals or {}))
     if simulation is not None:
         problem["simulation"] = simulation
-    path = tmp_path / "p.yaml"
-    path.write_text(yaml.safe_dump(problem))
-    assert cli.main(["solve", str(path), "--out", str(tmp_path / "out")]) == 2
-    err = capsys.readouterr().err
-    assert "Traceback" not in err
-    lines = [line for line in err.splitlines() if line.startswith("error:")]
-    assert len(lines) == 1, err
-    return lines[0]
+    return _refused(tmp_path, capsys, problem)
 
 
 def test_a_time_goal_no_candidate_meets_is_not_found(tmp_path, capsys):

@@ -17,7 +17,7 @@ times denser and through each model's closed-loop poles.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -26,6 +26,7 @@ from studio.control.analysis.margins import frequency_grid
 from studio.control.design.rst import RST, reference_model
 from studio.control.synthesis.grid_rounds import GRID_ALLOWANCE, ROUNDS, Goals, missed_frequencies
 from studio.control.synthesis.inner import FEASIBLE, POLISH_ITERATIONS, InnerProblem, controller_of, solve_length
+from studio.control.synthesis.objectives import measure_objective
 from studio.control.synthesis.synthesis_data import SynthesisData, plant_response
 from studio.control.synthesis.templates import Template
 from studio.errors import NumericalError, ProblemError
@@ -96,28 +97,13 @@ def robust_design(
         )
     R, S = controller_of(data, central.P, q)
     Am, Bm = reference_model(spec.tracking, sampling_time) if spec.tracking is not None else (central.Am, central.Bm)
-    controller = RST(
-        R=R,
-        S=S,
-        T=central.T,
-        P=central.P,
-        Am=Am,
-        Bm=Bm,
-        H_S=central.H_S,
-        H_R=central.H_R,
-        design_model=central.design_model,
-        bezout_residual=central.bezout_residual,
-        condition_number=central.condition_number,
-    )
-    K = poly.frequency_response(R, data.w, sampling_time) / poly.frequency_response(S, data.w, sampling_time)
-    sup = np.abs(K / (1 + data.design_response() * K))
     return RobustResult(
-        controller=controller,
+        controller=replace(central, R=R, S=S, Am=Am, Bm=Bm),
         Q=q,
         status=status,
         solver="CLARABEL",
         seconds=time.perf_counter() - t0,
-        sup_peak_db=float(20 * np.log10(np.max(sup))),
+        sup_peak_db=measure_objective(data, R, S, central.P),  # the objective: the design model's |Sup| peak, dB
         grid_points=data.w.size,
         robust_over=tuple(names),
     )

@@ -329,8 +329,7 @@ def _violation(data: SynthesisData, P: np.ndarray, n: int, q: np.ndarray) -> flo
     need = [data.modulus_margin * syp + a1 * typ, np.maximum(data.delay_gap(), a2) * typ]
     for t in data.templates:
         if t.function == "Typ":
-            on_models = data.typ_envelope(t.bound)[0] * typ if data.envelope_rows().size else 0 * typ
-            value = np.maximum(typ / t.bound, on_models)
+            value = np.maximum(typ / t.bound, data.typ_envelope(t.bound)[0] * typ)
         else:
             value = (syp if t.function == "Syp" else sup) / t.bound + a1 * typ
         need.append(np.where(t.mask(data.w), value, 0.0))

@@ -70,7 +70,7 @@ def step_metrics(R, S, T, plant, delay: int, ts: float, goals: TimeGoals) -> Ste
             if tracked.final != 0:
                 overshoot = max(0.0, float((np.max(tracked.samples) - tracked.final) / abs(tracked.final)))
     if "rejection_time" in asked:
-        rejection = _rejection_time(disturbance_system(loop, R, S, plant, delay, goals.through), ts)
+        rejection = peak_settling(disturbance_system(loop, R, S, plant, delay, goals.through), ts).time
     return StepMetrics(settling, overshoot, rejection)
 
 
@@ -117,11 +117,6 @@ def peak_settling(system: StepSystem, ts: float, share: float = REJECTION_SHARE)
 
 
 FIRST_STRETCH = 512  # samples the peak is first taken over
-
-
-def _rejection_time(system: StepSystem, ts: float) -> float | None:
-    """The last exit from ±10 % of the peak deviation about the final value (None: not settled)."""
-    return peak_settling(system, ts).time
 
 
 def time_scores(metrics: StepMetrics, goals: TimeGoals) -> dict[str, float]:
