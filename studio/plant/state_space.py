@@ -117,24 +117,28 @@ def scaled_realisation(A, B, C, D: float, gain: float = 1.0, time_scale: float =
     return A / time_scale, B / time_scale, C * gain, D * gain
 
 
-def read_model_file(path: Path, shown: str) -> dict:
-    """The arrays of a ``.mat`` or ``.npz`` model file, checked as untrusted input."""
-    where = f"{KEY}.file {shown!r}"
+MATRICES = ("A", "B", "C", "D")
+
+
+def read_model_file(path: Path, shown: str, names: tuple[str, ...] = MATRICES, key: str = KEY) -> dict:
+    """The arrays ``names`` of a ``.mat`` or ``.npz`` file (``key``: the problem key that names it),
+    checked as untrusted input."""
+    where = f"{key}.file {shown!r}"
     checked_regular_file(path, where, MAX_MODEL_BYTES, missing=f" (looked for {str(path)[:200]})")
     suffix = path.suffix.lower()
     if suffix == ".npz":
-        return _read_npz(path, where)
+        return _read_npz(path, where, names)
     if suffix == ".mat":
-        return _read_mat(path, where)
+        return _read_mat(path, where, names)
     raise ProblemError(f"{where}: must be a .mat or .npz file (got {suffix or 'no extension'!r})")
 
 
-def _read_npz(path: Path, where: str) -> dict:
+def _read_npz(path: Path, where: str, names: tuple[str, ...]) -> dict:
     if not zipfile.is_zipfile(path):
         raise ProblemError(f"{where}: not a numpy .npz archive (not a zip file)")
     try:
         with np.load(path, allow_pickle=False) as data:
-            return {k: data[k] for k in ("A", "B", "C", "D") if k in data.files}
+            return {k: data[k] for k in names if k in data.files}
     except ValueError as exc:
         if "allow_pickle" in str(exc):
             raise ProblemError(
@@ -145,7 +149,7 @@ def _read_npz(path: Path, where: str) -> dict:
         raise ProblemError(f"{where}: not a readable .npz archive: {exc.__class__.__name__}") from None
 
 
-def _read_mat(path: Path, where: str) -> dict:
+def _read_mat(path: Path, where: str, names: tuple[str, ...]) -> dict:
     import scipy.io
 
     with open(path, "rb") as handle:
@@ -153,12 +157,12 @@ def _read_mat(path: Path, where: str) -> dict:
     if b"MATLAB 7.3" in head[:116] or head[512:520] == b"\x89HDF\r\n\x1a\n":
         raise ProblemError(f"{where}: a MATLAB v7.3 (HDF5) file: save it with save(..., '-v7') or as .npz")
     try:
-        data = scipy.io.loadmat(path, variable_names=["A", "B", "C", "D"])
+        data = scipy.io.loadmat(path, variable_names=list(names))
     except NotImplementedError:
         raise ProblemError(f"{where}: a MATLAB v7.3 (HDF5) file: save it with save(..., '-v7') or as .npz") from None
     except Exception as exc:  # noqa: BLE001 - scipy raises many kinds for a file that is not a MAT file
         raise ProblemError(f"{where}: not a readable MATLAB file ({exc.__class__.__name__})") from None
-    return {k: data[k] for k in ("A", "B", "C", "D") if k in data}
+    return {k: data[k] for k in names if k in data}
 
 
 def _matrix(value, name: str, where: str, column: bool = False) -> np.ndarray:

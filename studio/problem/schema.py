@@ -47,6 +47,8 @@ from studio.problem.types import (  # noqa: F401 - re-exported: the schema's pub
     Strict,
 )
 from studio.problem.uncertainty import (  # noqa: F401
+    CoefficientDeviations,
+    CovarianceFile,
     MAX_SAMPLES,
     NormalDistribution,
     NormalParameters,
@@ -312,6 +314,22 @@ class Problem(Strict):
                 f"control.sampling_time must equal the discrete plant's sampling time {ts:g} s "
                 f"(got {self.control.sampling_time:g})"
             )
-        if self.uncertainty is not None:
-            raise ValueError("uncertainty: not supported for a discrete plant yet (give a continuous plant)")
+        if self.uncertainty is not None and self.plant.discrete is None:
+            raise ValueError(
+                "uncertainty: a discrete plant's uncertainty is on its coefficients: give it as plant.discrete "
+                "(B and A in q^-1), not as a discrete state space"
+            )
+        return self
+
+    @model_validator(mode="after")
+    def _coefficient_sets_on_discrete(self) -> Problem:
+        spec = self.uncertainty
+        if spec is None or self.plant.discrete is not None:
+            return self
+        given = [k for k in ("coefficients", "covariance", "delay") if getattr(spec, k) is not None]
+        if given:
+            raise ValueError(
+                f"uncertainty.{given[0]}: is for a discrete plant (plant.discrete); a continuous plant's "
+                "uncertainty is on its parameters"
+            )
         return self

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
+import numpy as np
 from pydantic import Discriminator, Field, Tag, field_validator, model_validator
 
 from studio.model.rules import WORST_CASE_REACH
-from studio.problem.types import Finite, Seed, Strict
+from studio.problem.types import Finite, NonNegative, Seed, Strict
 
 
 class RelativeRange(Strict):
@@ -58,6 +59,60 @@ UncertainParameter = Annotated[
     ),
 ]
 MAX_SAMPLES = 10_000_000
+MAX_COEFFICIENTS = 200  # the free coefficients of a discrete plant an uncertainty section may cover
+
+
+class CoefficientDeviations(Strict):
+    """One standard deviation per coefficient of the discrete plant's ``A`` and ``B``, in their order
+    (ascending powers of q^-1); a fixed coefficient (A's leading one, B's structural zeros) has 0."""
+
+    A: list[NonNegative] = Field(min_length=1, max_length=MAX_COEFFICIENTS + 1)
+    """Standard deviations of A's coefficients, one per coefficient of ``plant.discrete.A``."""
+    B: list[NonNegative] = Field(min_length=1, max_length=MAX_COEFFICIENTS + 1)
+    """Standard deviations of B's coefficients, one per coefficient of ``plant.discrete.B``."""
+
+
+class CovarianceFile(Strict):
+    """A covariance matrix read from a numpy ``.npz`` or MATLAB ``.mat`` file (relative to the problem
+    file's folder), under the name ``name``."""
+
+    file: Annotated[str, Field(min_length=1, max_length=4096)]
+    """The file: ``.npz`` (no pickles) or ``.mat`` (v4-v7), at most 512 MB."""
+    name: Annotated[str, Field(min_length=1, max_length=100)] = "covariance"
+    """The array's name in the file."""
+
+
+SYMMETRY_TOLERANCE = 1e-10  # |C - C^T| allowed, relative to max |C|: a matrix written with ten digits
+PSD_TOLERANCE = 1e-10  # eigenvalues down to -this times the largest are rounding, not indefiniteness
+
+
+def checked_covariance(rows, key: str) -> np.ndarray:
+    """``rows`` as a symmetric positive semi-definite matrix; ValueError naming ``key`` otherwise.
+
+    Examples
+    --------
+    >>> checked_covariance([[1.0, 0.5], [0.5, 1.0]], "covariance").shape
+    (2, 2)
+    """
+    sizes = {len(r) for r in rows} if isinstance(rows, list) else set()
+    C = np.asarray(rows, float) if isinstance(rows, np.ndarray) or len(sizes) == 1 else None
+    if C is None or C.ndim != 2 or C.shape[0] != C.shape[1]:
+        shape = C.shape if C is not None else f"rows of lengths {sorted(sizes)}"
+        raise ValueError(f"{key}: a square matrix is needed (got {shape})")
+    if not np.all(np.isfinite(C)):
+        raise ValueError(f"{key}: every entry must be finite")
+    size = float(np.max(np.abs(C))) if C.size else 0.0
+    asymmetry = float(np.max(np.abs(C - C.T))) if C.size else 0.0
+    if asymmetry > SYMMETRY_TOLERANCE * size:
+        raise ValueError(f"{key}: not symmetric (largest |C - C^T| is {asymmetry:.3g}, {asymmetry / size:.3g} of max |C|)")
+    eigenvalues = np.linalg.eigvalsh((C + C.T) / 2)
+    if eigenvalues[0] < -PSD_TOLERANCE * max(eigenvalues[-1], 0.0) or eigenvalues[-1] <= 0:
+        raise ValueError(f"{key}: not positive semi-definite (eigenvalues from {eigenvalues[0]:.6g} to "
+                         f"{eigenvalues[-1]:.6g})")
+    return (C + C.T) / 2
+
+
+Covariance = Annotated[list[list[Finite]], Field(min_length=1, max_length=MAX_COEFFICIENTS)] | CovarianceFile
 
 
 class WorstCaseSpec(Strict):
@@ -90,8 +145,20 @@ class UncertaintySpec(Strict):
     """scipy's Latin hypercube, plain Monte Carlo draws, or the full grid of stratum midpoints."""
     points: int | dict[str, Annotated[int, Field(ge=1, le=MAX_SAMPLES)]] | None = None
     """Grid points per parameter (``grid`` only, and required there)."""
-    parameters: dict[str, UncertainParameter] = Field(min_length=1, max_length=50)
-    """What varies, by name: a distribution for each."""
+    parameters: dict[str, UncertainParameter] = Field(default_factory=dict, max_length=50)
+    """What varies, by name: a distribution for each (a discrete plant's coefficients are named ``A[i]``,
+    ``B[i]``)."""
+    coefficients: CoefficientDeviations | None = None
+    """A discrete plant's coefficients, each within ``scale`` standard deviations of its value (a box)."""
+    scale: Annotated[float, Field(gt=0, le=10, allow_inf_nan=False)] = 2.0
+    """The box of ``coefficients``: each coefficient within +- scale standard deviations."""
+    covariance: Covariance | None = None
+    """The covariance of a discrete plant's free coefficients (A[1:], then B from its first to its last
+    non-zero coefficient), inline rows or ``{file, name}``: the set is the ellipsoid of ``confidence``."""
+    confidence: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 0.95
+    """The probability the ellipsoid of ``covariance`` holds (chi-square with one degree per coefficient)."""
+    delay: Annotated[list[Annotated[int, Field(ge=0, le=100)]], Field(min_length=1, max_length=101)] | None = None
+    """A discrete plant's possible delays, whole samples (``plant.discrete.delay`` takes each of them)."""
     redesign: bool = False
     """Also re-reduce and re-design every sample (the whole pipeline per sample)."""
     worst_case: WorstCaseSpec | None = None
@@ -105,6 +172,23 @@ class UncertaintySpec(Strict):
         if value is True:
             return {}
         return None if value is False else value
+
+    @model_validator(mode="after")
+    def _one_set(self) -> UncertaintySpec:
+        if not (self.parameters or self.coefficients or self.covariance is not None or self.delay):
+            raise ValueError("give parameters, or a discrete plant's coefficients, covariance or delay")
+        if self.parameters and (self.coefficients is not None or self.covariance is not None):
+            raise ValueError("give parameters or coefficients/covariance, not both")
+        if self.coefficients is not None and self.covariance is not None:
+            raise ValueError("give coefficients (a box) or covariance (an ellipsoid), not both")
+        if self.delay is not None and len(set(self.delay)) != len(self.delay):
+            raise ValueError(f"delay: each delay once (got {self.delay})")
+        if isinstance(self.covariance, list):
+            checked_covariance(self.covariance, "covariance")
+        if self.sampling == "grid" and (self.coefficients is not None or self.covariance is not None or self.delay):
+            raise ValueError("sampling: grid takes named parameters; draw coefficients, covariance or delay by "
+                             "latin_hypercube or monte_carlo")
+        return self
 
     @model_validator(mode="after")
     def _grid_points(self) -> UncertaintySpec:

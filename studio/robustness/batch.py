@@ -48,12 +48,14 @@ class Exclusion:
 
 def batchable(loop) -> bool:
     """Whether :func:`exclude_zero` covers this loop (no input delay, no integrator tail)."""
-    return not loop.sampled.delay and not loop.sampled.integrator_tail
+    return not loop.sampled.delay and not loop.sampled.integrator_tail and loop.family.sampling_time is None
 
 
 def batchable_family(family) -> bool:
     """Whether the loops over ``family`` are :func:`batchable`: no input delay, and a relative
     degree of 2 or more (no integrator tail)."""
+    if family.sampling_time is not None:
+        return False
     return not family.delay and relative_degree(family.plant_factors(family.box.nominal)) >= 2
 
 

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from flint import acb, arb
 
+from studio.robustness.discrete import DiscreteSampling, discrete_loop_at_point, discrete_loop_parts
 from studio.robustness.family import Factors
 from studio.robustness.jet import Jet, expi, hurwitz_zeta2, polynomial_on_circle, sinc
 
@@ -240,7 +241,9 @@ def point_response(sampled: SampledFamily, factors: Factors, omega: float) -> co
 
 
 def loop_at_point(sampled: SampledFamily, factors: Factors, R, S, delay: int, omega: float) -> tuple[complex, ...]:
-    """(N, S, R) of one plant at one frequency, in floating point."""
+    """(N, S, R) of one plant at one frequency, in floating point (a discrete family's times A)."""
+    if isinstance(sampled, DiscreteSampling):
+        return discrete_loop_at_point(sampled, factors, R, S, delay, omega)
     x = np.exp(-1j * omega * sampled.sampling_time * np.arange(max(len(R), len(S))))
     s_value, r_value = complex(np.dot(S, x[: len(S)])), complex(np.dot(R, x[: len(R)]))
     shift = np.exp(-1j * omega * sampled.sampling_time * delay)
@@ -328,9 +331,12 @@ def loop_values(sampled: SampledFamily, factors: Factors, R, S, delay: int, omeg
     return N_near + N_far, s_value, r_value
 
 
-def loop_parts(sampled: SampledFamily, factors: Factors, R, S, delay: int, omega):
+def loop_parts(sampled: SampledFamily | DiscreteSampling, factors: Factors, R, S, delay: int, omega):
     """(N_near, S, R, N_far): N = N_near + N_far, N_far the far aliases' share, a plain ball over
-    the cell (jets elsewhere, where the inputs are jets)."""
+    the cell (jets elsewhere, where the inputs are jets); a discrete family's times A
+    (:mod:`studio.robustness.discrete`)."""
+    if isinstance(sampled, DiscreteSampling):
+        return discrete_loop_parts(sampled, factors, R, S, delay, omega)
     near, far = sampled.parts(factors, omega)
     angle = omega * arb(sampled.sampling_time)
     s_value = polynomial_on_circle(S, angle)

@@ -19,6 +19,7 @@ from studio.plant.antiroll_bar import actuator_coefficients
 from studio.plant.state_space import state_space_matrices
 from studio.problem.schema import Problem, RelativeRange, StateSpaceSpec, UniformRange
 from studio.robustness.realisation import MAX_ORDER, enclosed_transfer_function, midpoints
+from studio.uncertainty.coefficients import coefficient_set
 from studio.uncertainty.parameters import parameter_space
 
 NORMAL_REACH = WORST_CASE_REACH
@@ -78,13 +79,17 @@ class ParameterBox:
 class PlantFamily:
     """The plant as factors of parameters: ``factors(values)`` reads every number it uses from
     ``values`` (``constants`` updated with the uncertain parameters' values), so that ball
-    arithmetic sees exact inputs; ``delay``: the continuous input delay (s), not uncertain."""
+    arithmetic sees exact inputs; ``delay``: the continuous input delay (s), not uncertain.
+    A discrete family (``sampling_time`` its period) has one factor (B, A), ascending powers of
+    q^-1, the plant's delay in B."""
 
     box: ParameterBox
     constants: dict[str, float]
     factors: Callable[[dict], Factors]
     delay: float
     reach: float | None  # the normal ranges' reach in standard deviations, if any
+    sampling_time: float | None = None  # a discrete family's sampling period, s
+    shape: str = "box"  # the set the box covers: itself, or an ellipsoid (its bounding box)
 
     def values(self, uncertain: dict, number: Callable = float) -> dict:
         """Every value ``factors`` reads, the constants converted by ``number``."""
@@ -102,6 +107,21 @@ def plant_family(
     spec = problem.uncertainty
     if spec is None:
         raise ProblemError(f"{source}: {key}: needs an uncertainty section (got none)")
+    if problem.plant.discrete is not None:
+        return _discrete_family(problem, reach, source)
+    box, has_normal = _parameter_box(problem, reach, source, key)
+    constants, factors = _factors_of(problem, source, key)
+    nominal_factors = factors({**constants, **dict(zip(box.names, box.nominal))})
+    degree = sum(len(den) - len(num) for num, den in nominal_factors)
+    if degree < 1:
+        raise ProblemError(f"{source}: {key}: the plant must be strictly proper for its ZOH (relative degree {degree})")
+    return PlantFamily(box, constants, factors, float(problem.plant.delay), reach if has_normal else None)
+
+
+def _parameter_box(problem: Problem, reach: float, source: str, key: str = "worst_case") -> tuple[ParameterBox, bool]:
+    """The box of ``uncertainty.parameters`` (and whether a normal range is in it)."""
+    spec = problem.uncertainty
+    assert spec is not None
     space = parameter_space(problem)
     names, nominal, lower, upper, limits = [], [], [], [], []
     has_normal = False
@@ -129,12 +149,35 @@ def plant_family(
         raise ProblemError(
             f"{source}: {key}: the box reaches a non-physical value (normal ranges taken as mean ± {reach:g} std)"
         )
-    constants, factors = _factors_of(problem, source, key)
-    nominal_factors = factors({**constants, **dict(zip(box.names, box.nominal))})
-    degree = sum(len(den) - len(num) for num, den in nominal_factors)
-    if degree < 1:
-        raise ProblemError(f"{source}: {key}: the plant must be strictly proper for its ZOH (relative degree {degree})")
-    return PlantFamily(box, constants, factors, float(problem.plant.delay), reach if has_normal else None)
+    return box, has_normal
+
+
+def _discrete_family(problem: Problem, reach: float, source: str) -> PlantFamily:
+    """The family of a discrete plant over its coefficients' box (or its ellipsoid's bounding box),
+    or over the ranges ``uncertainty.parameters`` gives its coefficients."""
+    spec, plant = problem.uncertainty, problem.plant.discrete
+    assert spec is not None and plant is not None
+    coefficients = coefficient_set(problem, source)
+    if coefficients is not None:
+        lower, upper = coefficients.bounds()
+        keep = [i for i, n in enumerate(coefficients.names) if n in coefficients.varying]
+        names = tuple(coefficients.names[i] for i in keep)
+        box = ParameterBox(names, coefficients.nominal[keep], lower[keep], upper[keep], ((None, None),) * len(keep))
+        has_normal, shape = False, coefficients.shape
+    else:
+        box, has_normal = _parameter_box(problem, reach, source)
+        shape = "box"
+    if not box.names:
+        raise ProblemError(f"{source}: uncertainty: no coefficient varies (every standard deviation is 0)")
+    constants = {f"A[{i}]": float(a) for i, a in enumerate(plant.A)}
+    constants.update({f"B[{i}]": float(b) for i, b in enumerate(plant.B)})
+    n_a, n_b, delay = len(plant.A), len(plant.B), plant.delay
+
+    def polynomials(values: dict) -> Factors:
+        B = [0.0] * delay + [values[f"B[{i}]"] for i in range(n_b)]
+        return [(B, [values[f"A[{i}]"] for i in range(n_a)])]
+
+    return PlantFamily(box, constants, polynomials, 0.0, reach if has_normal else None, plant.sampling_time, shape)
 
 
 def _factors_of(problem: Problem, source: str, key: str) -> tuple[dict[str, float], Callable[[dict], Factors]]:

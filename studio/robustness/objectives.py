@@ -18,6 +18,7 @@ from studio.plant.discretise import zoh
 from studio.plant.transfer import TransferFunction
 from studio.robustness.branch import Cell, LoopFamily
 from studio.robustness.delay import crossover_delay
+from studio.robustness.discrete import DiscreteSampling, discrete_polynomials
 from studio.robustness.enclosure import ball, sampled_family, tail_is_bounded
 from studio.robustness.family import ParameterBox, PlantFamily
 
@@ -41,7 +42,11 @@ def loop_of(
     family: PlantFamily, box: ParameterBox, R, S, delay: int, sampling_time: float, tail: float = TAIL_TOLERANCE
 ) -> LoopFamily:
     """The loop over every plant of ``box``, its aliasing tail bounded over the whole box (below
-    ``tail`` times the nominal plant's peak, where the aliases summed allow it)."""
+    ``tail`` times the nominal plant's peak, where the aliases summed allow it); a discrete
+    family's own, with no aliases."""
+    if family.sampling_time is not None:
+        loop = DiscreteSampling(family.sampling_time)
+        return LoopFamily(family, loop, np.asarray(R, float), np.asarray(S, float), int(delay))  # type: ignore[arg-type]
     box_factors = _box_factors(family, box)
     cover = _tail_cover(family, box, sampling_time, box_factors)
     scale = _plant_scale(family.plant_factors(box.nominal))
@@ -101,7 +106,10 @@ def relative_gap(lower: float, upper: float) -> float | None:
 
 
 def sampled_plant(family: PlantFamily, point: np.ndarray, sampling_time: float) -> tuple[np.ndarray, np.ndarray]:
-    """A and B (ascending q^-1, the plant's own delay in B) of the ZOH of the plant at ``point``."""
+    """A and B (ascending q^-1, the plant's own delay in B) of the ZOH of the plant at ``point``
+    (a discrete family's own polynomials)."""
+    if family.sampling_time is not None:
+        return discrete_polynomials(family.plant_factors(point))
     num, den = np.ones(1), np.ones(1)
     for n, d in family.plant_factors(point):
         num, den = np.polymul(num, np.asarray(n, float)), np.polymul(den, np.asarray(d, float))

@@ -6,6 +6,7 @@ from __future__ import annotations
 import heapq
 import math
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -78,8 +79,7 @@ def certified_scale(family, R, S, delay, sampling_time, reach: float, budget) ->
     t0 = time.perf_counter()
     box = family.box
     wide = box.scaled(reach)
-    loop = loop_of(PlantFamily(wide, family.constants, family.factors, family.delay, family.reach), wide, R, S,
-                   delay, sampling_time)  # fmt: skip
+    loop = loop_of(replace(family, box=wide), wide, R, S, delay, sampling_time)
     heap: list[tuple[float, int, Cell, int]] = []
     boxes = 0
 

@@ -64,9 +64,16 @@ def _increment(a, b) -> arb:
 
 def plants_stable(family: PlantFamily, box: ParameterBox, depth: int = 0) -> bool | None:
     """True if every continuous plant of ``box`` is certainly stable (each factor's denominator
-    Hurwitz over the box), None if undecided after :data:`MAX_SPLITS` levels of splitting."""
+    Hurwitz over the box), None if undecided after :data:`MAX_SPLITS` levels of splitting.
+
+    A discrete family needs no stable plant (:mod:`studio.robustness.discrete`), only a closed-loop
+    polynomial whose leading coefficient A[0] S[0] + B[0] R[0] cannot vanish: True where B[0] does
+    not vary over the box (A[0] is fixed), None where it does."""
     balls = {n: ball(float(lo), float(hi)) for n, lo, hi in zip(box.names, box.lower, box.upper)}
     factors = family.factors(family.values(balls, arb))
+    if family.sampling_time is not None:
+        (B, _), = factors
+        return True if not B or arb(B[0]).rad() == 0 else None
     verdicts = [interval_hurwitz([arb(c) if not isinstance(c, arb) else c for c in den]) for _, den in factors]
     if all(v is True for v in verdicts):
         return True

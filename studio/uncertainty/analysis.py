@@ -23,9 +23,9 @@ from studio.control.analysis.margins import analyse_loop
 from studio.control.analysis.settling import settle
 from studio.control.design.rst import RST
 from studio.model.codec import finite_or_none
-from studio.plant.build import build_plant
-from studio.plant.discretise import zoh
 from studio.problem.schema import Problem
+from studio.uncertainty.coefficients import coefficient_set
+from studio.uncertainty.sampling import drawn_names
 
 SWEEP_GRID_POINTS = 600  # margins per sample: the grid is densified around every resonance anyway
 ENVELOPE_POINTS = 200
@@ -71,7 +71,7 @@ def build_context(problem: Problem, controllers: dict[str, RST], targets: dict) 
     nyquist = np.pi / ts
     return SweepContext(
         problem=problem,
-        names=tuple(problem.uncertainty.parameters),
+        names=tuple(drawn_names(problem.uncertainty, coefficient_set(problem))),
         controllers=controllers,
         sampling_time=ts,
         delay=ctl.delay,
@@ -94,12 +94,10 @@ def analyse_sample(
 
     With measurement noise, ``rng`` (the sample's own stream) draws one realisation that every
     design sees, as :func:`studio.simulate.simulate` would draw it."""
-    from studio.uncertainty.parameters import perturbed_problem
+    from studio.uncertainty.parameters import sampled_polynomials
 
-    problem = perturbed_problem(context.problem, dict(zip(context.names, map(float, values))))
-    plant = build_plant(problem.plant)
+    A, B = sampled_polynomials(context.problem, dict(zip(context.names, map(float, values))))
     ts, d = context.sampling_time, context.delay
-    A, B = poly.plant_polynomials(zoh(plant.hom, ts, plant.delay, keep_coefficients=True, measure=False))
     n = int(round(context.duration / ts))
     noise = rng.standard_normal(n) * context.noise_std if context.noise_std > 0 and rng is not None else np.zeros(n)
     row: dict[str, Any] = {}

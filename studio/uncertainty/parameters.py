@@ -5,7 +5,10 @@
 * transfer-function plants: ``gain`` (scales num), ``time_scale`` (G(k s)), ``num[i]``, ``den[i]``;
 * zpk plants: ``gain`` and ``time_scale``;
 * state-space plants: ``gain`` and ``time_scale`` (``plant.state_space.gain``/``time_scale``,
-  nominal 1 unless the file sets them).
+  nominal 1 unless the file sets them);
+* discrete plants (``plant.discrete``): the free coefficients ``A[i]`` (i >= 1) and ``B[i]`` (B's
+  non-zero ones), unlimited (an identified coefficient's sign is an estimate, not structure), and
+  ``delay`` (whole samples) where ``uncertainty.delay`` gives its set.
 
 Gains and time scales are factors (nominal 1) and must stay positive; a coefficient may not
 change sign, since its sign is part of the plant's structure.
@@ -24,6 +27,7 @@ from studio.problem.schema import AntirollBarParameters, Problem, RelativeRange,
 
 NORMAL_REACH = 6.0  # a normal range reaches mean ± 6 std: beyond, 2e-9 per sample (recorded, never fatal)
 _COEFFICIENT = re.compile(r"^(num|den)\[(\d+)\]$")
+_DISCRETE_COEFFICIENT = re.compile(r"^(A|B)\[(\d+)\]$")
 
 
 @dataclass(frozen=True)
@@ -45,6 +49,12 @@ class UncertainParameterInfo:
 def parameter_space(problem: Problem) -> dict[str, UncertainParameterInfo]:
     """Every parameter an ``uncertainty`` block may name for this plant."""
     plant = problem.plant
+    if plant.discrete is not None:
+        from studio.uncertainty.coefficients import free_coefficients
+
+        out = {n: UncertainParameterInfo(n, v, None, False) for n, v in free_coefficients(problem)}
+        out["delay"] = UncertainParameterInfo("delay", float(plant.discrete.delay), 0.0, False)
+        return out
     if plant.physical is not None:
         values = plant.physical.parameters
         out = {}
@@ -87,8 +97,12 @@ def check_uncertainty(problem: Problem, source: str) -> None:
             f"{source}: uncertainty: needs control.designs to analyse on the perturbed plants (got none)"
         )
     space = parameter_space(problem)
+    if problem.plant.discrete is not None:
+        _check_discrete(problem, source)
     for name, dist in spec.parameters.items():
         key = f"{source}: uncertainty.parameters.{name}"
+        if name == "delay" and problem.plant.discrete is not None:
+            raise ProblemError(f"{key}: a discrete plant's delay takes whole samples: give uncertainty.delay: [d1, d2, ...]")
         if name not in space:
             known = ", ".join(list(space)[:8]) + (", ..." if len(space) > 8 else "")
             raise ProblemError(f"{key}: unknown parameter for this plant (known: {known}) (got {name!r})")
@@ -105,6 +119,20 @@ def check_uncertainty(problem: Problem, source: str) -> None:
             raise ProblemError(
                 f"{key}: the range {what} reaches {low:.6g}, but {name} must be {bound} (got {_shown(dist)})"
             )
+
+
+def _check_discrete(problem: Problem, source: str) -> None:
+    """The coefficient set fits the plant, and every delay of ``uncertainty.delay`` is supported."""
+    from studio.uncertainty.coefficients import coefficient_set
+
+    coefficient_set(problem, source)
+    spec, control = problem.uncertainty, problem.control
+    assert spec is not None and control is not None
+    if spec.delay is not None and max(spec.delay) + control.delay > 100:
+        raise ProblemError(
+            f"{source}: uncertainty.delay: {max(spec.delay)} samples with control.delay {control.delay}, above the 100 "
+            f"supported (got {spec.delay})"
+        )
 
 
 def _reach(dist, info: UncertainParameterInfo) -> tuple[float | None, float, str]:
@@ -133,6 +161,8 @@ def perturbed_problem(problem: Problem, values: dict[str, float]) -> Problem:
         if not space[name].allows(v):
             raise ProblemError(f"uncertainty.parameters.{name}: drawn value {v:.6g} is non-physical")
     plant = problem.plant
+    if plant.discrete is not None:
+        return _perturbed_discrete(problem, values)
     if plant.physical is not None:
         params = plant.physical.parameters.model_copy(update={k: float(v) for k, v in values.items()})
         return problem.model_copy(
@@ -167,3 +197,39 @@ def perturbed_problem(problem: Problem, values: dict[str, float]) -> Problem:
     coefficients["num"] = [ci * gain for ci in coefficients["num"]]
     perturbed = tf.model_copy(update=coefficients)
     return problem.model_copy(update={"plant": plant.model_copy(update={"transfer_function": perturbed})})
+
+
+def _perturbed_discrete(problem: Problem, values: dict[str, float]) -> Problem:
+    """The discrete plant with the coefficients ``A[i]``, ``B[i]`` and the ``delay`` of ``values``."""
+    spec = problem.plant.discrete
+    assert spec is not None
+    update: dict = {"A": list(spec.A), "B": list(spec.B)}
+    for name, v in values.items():
+        m = _DISCRETE_COEFFICIENT.match(name)
+        if m:
+            update[m.group(1)][int(m.group(2))] = float(v)
+        elif name == "delay":
+            update["delay"] = int(round(v))
+    plant = problem.plant.model_copy(update={"discrete": spec.model_copy(update=update)})
+    return problem.model_copy(update={"plant": plant})
+
+
+def sampled_polynomials(problem: Problem, values: dict[str, float]) -> tuple[np.ndarray, np.ndarray]:
+    """A (monic) and B in ascending powers of q^-1, the plant's delay in B, of the plant at
+    ``values``: a discrete plant's own polynomials, a continuous plant's ZOH at
+    ``control.sampling_time``. ProblemError where the values are not physical."""
+    from studio.control import polynomials as poly
+    from studio.plant.build import build_plant
+    from studio.plant.discretise import zoh
+
+    perturbed = perturbed_problem(problem, values)
+    spec = perturbed.plant.discrete
+    if spec is not None:
+        A = np.asarray(spec.A, float)
+        B = np.concatenate([np.zeros(spec.delay), np.asarray(spec.B, float)])
+        return A / A[0], B / A[0]
+    assert problem.control is not None
+    plant = build_plant(perturbed.plant)
+    return poly.plant_polynomials(
+        zoh(plant.hom, problem.control.sampling_time, plant.delay, keep_coefficients=True, measure=False)
+    )

@@ -10,16 +10,22 @@ from __future__ import annotations
 import numpy as np
 
 from studio.problem.schema import RelativeRange, UncertaintySpec, UniformRange
+from studio.uncertainty.coefficients import CoefficientSet
 from studio.uncertainty.parameters import UncertainParameterInfo
 
 
-def draw_samples(spec: UncertaintySpec, space: dict[str, UncertainParameterInfo]) -> tuple[list[str], np.ndarray]:
-    """Parameter names and their values, one row per sample (``spec.sample_count`` rows).
+def draw_samples(
+    spec: UncertaintySpec, space: dict[str, UncertainParameterInfo], coefficients: CoefficientSet | None = None
+) -> tuple[list[str], np.ndarray]:
+    """Parameter names and their values, one row per sample (``spec.sample_count`` rows): the
+    named parameters, the ``coefficients`` set's (uniform in its box or ellipsoid) and the delay
+    (uniform over ``spec.delay``), in that order (:func:`drawn_names`).
 
     Examples
     --------
     >>> from studio.problem.schema import UncertaintySpec
-    >>> from studio.uncertainty.parameters import UncertainParameterInfo
+    >>> from studio.uncertainty.coefficients import CoefficientSet
+from studio.uncertainty.parameters import UncertainParameterInfo
     >>> spec = UncertaintySpec(samples=4, seed=1, parameters={"gain": {"uniform": [1.0, 2.0]}})
     >>> names, values = draw_samples(spec, {"gain": UncertainParameterInfo("gain", 1.0, 0.0, True)})
     >>> names, values.shape, bool(np.all((values >= 1) & (values <= 2)))
@@ -30,18 +36,29 @@ def draw_samples(spec: UncertaintySpec, space: dict[str, UncertainParameterInfo]
     names = list(spec.parameters)
     rng = np.random.default_rng(spec.seed)
     n, p = spec.sample_count, len(names)
+    dims = p + (coefficients.unit_dimensions if coefficients is not None else 0) + (spec.delay is not None)
     if spec.sampling == "latin_hypercube":
-        unit = scipy.stats.qmc.LatinHypercube(d=p, rng=rng).random(n)
+        unit = scipy.stats.qmc.LatinHypercube(d=dims, rng=rng).random(n)
     elif spec.sampling == "monte_carlo":
-        unit = rng.random((n, p))
+        unit = rng.random((n, dims))
     else:
         counts = [int(spec.points[k] if isinstance(spec.points, dict) else spec.points or 1) for k in names]
         axes = [(np.arange(c) + 0.5) / c for c in counts]
         unit = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, p)
-    values = np.empty((n, p))
-    for j, name in enumerate(names):
-        values[:, j] = _inverse(spec.parameters[name], space[name].nominal, unit[:, j])
-    return names, values
+    columns = [_inverse(spec.parameters[name], space[name].nominal, unit[:, j]) for j, name in enumerate(names)]
+    if coefficients is not None:
+        drawn = coefficients.draw(unit[:, p : p + coefficients.unit_dimensions])
+        columns += list(drawn.T)
+    if spec.delay is not None:
+        choices = np.asarray(sorted(spec.delay), float)
+        columns.append(choices[np.minimum((unit[:, -1] * choices.size).astype(int), choices.size - 1)])
+    return drawn_names(spec, coefficients), np.stack(columns, axis=1) if columns else np.empty((n, 0))
+
+
+def drawn_names(spec: UncertaintySpec, coefficients: CoefficientSet | None = None) -> list[str]:
+    """The names of :func:`draw_samples`' columns."""
+    names = list(spec.parameters) + (list(coefficients.names) if coefficients is not None else [])
+    return names + (["delay"] if spec.delay is not None else [])
 
 
 def _inverse(dist, nominal: float, u: np.ndarray) -> np.ndarray:

@@ -13,16 +13,14 @@ from typing import Any
 
 import numpy as np
 
-from studio.control import polynomials as poly
 from studio.control.synthesis.search import ScenarioPlant
 from studio.control.synthesis.synthesis_scores import goal_scores
 from studio.errors import ProblemError
 from studio.infra.engine import LOCAL, Engine
 from studio.model.rules import goal_met
-from studio.plant.build import build_plant
-from studio.plant.discretise import zoh
 from studio.problem.schema import Problem
-from studio.uncertainty.parameters import parameter_space, perturbed_problem
+from studio.uncertainty.parameters import parameter_space, sampled_polynomials
+from studio.uncertainty.coefficients import coefficient_set
 from studio.uncertainty.sampling import draw_samples
 
 SCENARIOS, VALIDATION = 1, 2
@@ -40,7 +38,7 @@ def draw(problem: Problem, count: int, purpose: int) -> tuple[int, list[str], np
     seed = derived_seed(spec.seed, purpose)
     sampling = "latin_hypercube" if spec.sampling == "grid" else spec.sampling
     own = spec.model_copy(update={"samples": int(count), "seed": seed, "sampling": sampling, "points": None})
-    names, values = draw_samples(own, parameter_space(problem))
+    names, values = draw_samples(own, parameter_space(problem), coefficient_set(problem))
     return seed, names, values
 
 
@@ -59,11 +57,7 @@ def scenario_plants(problem: Problem, count: int) -> tuple[int, tuple[ScenarioPl
 def scenario_plant(problem: Problem, index: int, parameters: dict, frequency: float | None = None) -> ScenarioPlant:
     """The plant at ``parameters`` (name -> value), ZOH-sampled at the control sampling time;
     ProblemError where those values are not physical."""
-    assert problem.control is not None
-    plant = build_plant(perturbed_problem(problem, parameters).plant)
-    A, B = poly.plant_polynomials(
-        zoh(plant.hom, problem.control.sampling_time, plant.delay, keep_coefficients=True, measure=False)
-    )
+    A, B = sampled_polynomials(problem, parameters)
     return ScenarioPlant(index=index, parameters=dict(parameters), A=A, B=B, frequency=frequency)
 
 

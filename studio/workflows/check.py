@@ -13,20 +13,27 @@ from studio.plant.build import Plant, build_discrete_plant, build_plant
 from studio.plant.discrete import DiscretePlant
 from studio.plant.discrete_analysis import analyse_discrete
 from studio.problem.family import model_names
-from studio.problem.schema import Problem
+from studio.problem.schema import CovarianceFile, Problem
 from studio.uncertainty.parameters import check_uncertainty
 
 
 def with_absolute_model_file(problem: Problem, source: str = "<problem>") -> Problem:
-    """The problem with a relative ``plant.state_space.file`` made absolute (from the problem
+    """The problem with a relative ``plant.state_space.file`` (and ``uncertainty.covariance.file``) made absolute (from the problem
     file's folder, ``source``, or the working folder), so that the perturbed plants of an
     uncertainty section, built anywhere, read the same file."""
+    folder = model_folder(source) or Path.cwd()
     spec = problem.plant.state_space
-    if spec is None or spec.file is None or Path(spec.file).is_absolute():
-        return problem
-    resolved = str(((model_folder(source) or Path.cwd()) / spec.file).resolve())
-    plant = problem.plant.model_copy(update={"state_space": spec.model_copy(update={"file": resolved})})
-    return problem.model_copy(update={"plant": plant})
+    if spec is not None and spec.file is not None and not Path(spec.file).is_absolute():
+        resolved = str((folder / spec.file).resolve())
+        plant = problem.plant.model_copy(update={"state_space": spec.model_copy(update={"file": resolved})})
+        problem = problem.model_copy(update={"plant": plant})
+    covariance = problem.uncertainty.covariance if problem.uncertainty is not None else None
+    if isinstance(covariance, CovarianceFile) and not Path(covariance.file).is_absolute():
+        absolute = covariance.model_copy(update={"file": str((folder / covariance.file).resolve())})
+        problem = problem.model_copy(
+            update={"uncertainty": problem.uncertainty.model_copy(update={"covariance": absolute})}
+        )
+    return problem
 
 
 def model_folder(source: str) -> Path | None:

@@ -18,7 +18,7 @@ from studio.infra.events import SILENT, Events
 from studio.infra.output import OutputFolder
 from studio.problem.schema import MAX_SAMPLES, Problem
 from studio.results import ResultsRecord
-from studio.workflows.check import prepare_plant, with_absolute_model_file
+from studio.workflows.check import prepare_discrete_plant, prepare_plant, with_absolute_model_file
 from studio.workflows.solve import solve
 from studio.workflows.sweep_folder import SWEEP_DIR, SweepData
 from studio.workflows.write import with_timings, write_folder
@@ -71,17 +71,19 @@ def run_campaign(
     ``events.samples(done, total, failed)`` reports the sweep's progress. The sweep runs on an
     embedded cluster of ``workers`` (None: one per core), the one at ``scheduler``, or ``client``.
     """
-    from studio.control import polynomials as poly
-    from studio.plant.discretise import zoh
     from studio.uncertainty.analysis import build_context, loop_curves
     from studio.uncertainty.engine import PartsFolder, engine, fingerprint, run_sweep
-    from studio.uncertainty.parameters import parameter_space
+    from studio.uncertainty.parameters import parameter_space, sampled_polynomials
+    from studio.uncertainty.coefficients import coefficient_set
     from studio.uncertainty.sampling import draw_samples
     from studio.uncertainty.summary import summarise
 
     say = events.say
     problem = with_absolute_model_file(problem, source)
-    plant, _ = prepare_plant(problem, source)  # the uncertainty block is checked against the plant here
+    if problem.plant.sampling_time is not None:  # the uncertainty block is checked against the plant here
+        prepare_discrete_plant(problem, source)
+    else:
+        prepare_plant(problem, source)
     folder = OutputFolder(out)
     try:
         # the engine first: a scheduler that cannot be reached fails before any work, and an
@@ -96,7 +98,7 @@ def run_campaign(
             )  # checked by with_samples, prepare_plant
             context = build_context(problem, controllers, asdict(results.control.targets))
             spec = problem.uncertainty
-            names, values = draw_samples(spec, parameter_space(problem))
+            names, values = draw_samples(spec, parameter_space(problem), coefficient_set(problem, source))
             say(
                 f"sweeping {values.shape[0]} samples ({spec.sampling}) of {', '.join(names)} over designs {', '.join(controllers)}"
             )
@@ -113,9 +115,7 @@ def run_campaign(
                 resolve=solve,
             )
             seconds = time.perf_counter() - t0
-        A, B = poly.plant_polynomials(
-            zoh(plant.hom, context.sampling_time, plant.delay, keep_coefficients=True, measure=False)
-        )
+        A, B = sampled_polynomials(problem, {})
         nominal = {
             n: loop_curves(k, A, B, context.delay, context.sampling_time, context.frequencies)
             for n, k in controllers.items()

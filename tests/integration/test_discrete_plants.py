@@ -90,10 +90,10 @@ BAD = {
         None,
         r"reduction.criterion: l1 sums the impulse-response sequence until its slowest pole \(\|z\| = 0.9999999\)",
     ),
-    "uncertainty": (
-        {"discrete": {"sampling_time": 0.1, "B": [0, 1], "A": [1, -0.5]}},
+    "uncertainty on a discrete state space": (
+        {"state_space": {"A": [[0.5]], "B": [[1]], "C": [[1]], "sampling_time": 0.1}},
         {"uncertainty": {"samples": 10, "parameters": {"gain": {"relative": 0.1}}}},
-        r"uncertainty: not supported for a discrete plant",
+        r"uncertainty: a discrete plant's uncertainty is on its coefficients: give it as plant.discrete",
     ),
 }
 
