@@ -47,9 +47,9 @@ from studio.problem.types import (  # noqa: F401 - re-exported: the schema's pub
     Strict,
 )
 from studio.problem.uncertainty import (  # noqa: F401
+    MAX_SAMPLES,
     CoefficientDeviations,
     CovarianceFile,
-    MAX_SAMPLES,
     NormalDistribution,
     NormalParameters,
     RelativeRange,

@@ -104,11 +104,14 @@ def checked_covariance(rows, key: str) -> np.ndarray:
     size = float(np.max(np.abs(C))) if C.size else 0.0
     asymmetry = float(np.max(np.abs(C - C.T))) if C.size else 0.0
     if asymmetry > SYMMETRY_TOLERANCE * size:
-        raise ValueError(f"{key}: not symmetric (largest |C - C^T| is {asymmetry:.3g}, {asymmetry / size:.3g} of max |C|)")
+        raise ValueError(
+            f"{key}: not symmetric (largest |C - C^T| is {asymmetry:.3g}, {asymmetry / size:.3g} of max |C|)"
+        )
     eigenvalues = np.linalg.eigvalsh((C + C.T) / 2)
     if eigenvalues[0] < -PSD_TOLERANCE * max(eigenvalues[-1], 0.0) or eigenvalues[-1] <= 0:
-        raise ValueError(f"{key}: not positive semi-definite (eigenvalues from {eigenvalues[0]:.6g} to "
-                         f"{eigenvalues[-1]:.6g})")
+        raise ValueError(
+            f"{key}: not positive semi-definite (eigenvalues from {eigenvalues[0]:.6g} to {eigenvalues[-1]:.6g})"
+        )
     return (C + C.T) / 2
 
 
@@ -186,8 +189,10 @@ class UncertaintySpec(Strict):
         if isinstance(self.covariance, list):
             checked_covariance(self.covariance, "covariance")
         if self.sampling == "grid" and (self.coefficients is not None or self.covariance is not None or self.delay):
-            raise ValueError("sampling: grid takes named parameters; draw coefficients, covariance or delay by "
-                             "latin_hypercube or monte_carlo")
+            raise ValueError(
+                "sampling: grid takes named parameters; draw coefficients, covariance or delay by "
+                "latin_hypercube or monte_carlo"
+            )
         return self
 
     @model_validator(mode="after")

@@ -227,16 +227,19 @@ def polish(loop: LoopFamily, objective: Objective | None, best, box: ParameterBo
     origin = np.append(box.lower, frequency_range[0])
     bounds = [(0.0, 1.0)] * span.size
 
-    def f(x):
+    def point(x):
         y = origin + np.clip(x, 0.0, 1.0) * span
-        out = objective(*loop.at(y[:-1], float(y[-1])))
+        return loop.family.box.into(y[:-1]), float(y[-1])  # an ellipsoid's plants only
+
+    def f(x):
+        out = objective(*loop.at(*point(x)))
         return out if math.isfinite(out) else 1e300
 
     x0 = (np.append(theta, w) - origin) / span
     result = scipy.optimize.minimize(f, x0, method="Powell", bounds=bounds, options={"xtol": 1e-6, "maxfev": 400})
     if result.fun < value:
-        y = origin + np.clip(result.x, 0.0, 1.0) * span
-        return float(result.fun), y[:-1], float(y[-1])
+        at, frequency = point(result.x)
+        return float(result.fun), at, frequency
     return best
 
 
@@ -258,11 +261,17 @@ def _centre_value(objective: Objective) -> Attain:
 
 
 def _examine(loop: LoopFamily, cell: Cell, bounds: Bounds, attain: Attain, best):
-    """The cell's lower bound; the best attained value updated with the cell's."""
+    """The cell's lower bound; the best attained value updated with the cell's (at its centre, or
+    for an ellipsoid's ball at the centre drawn into the ball; a cell outside the ball is
+    discarded: no plant of the set is in it)."""
+    box = loop.family.box
+    if not box.holds(cell.lower, cell.upper):
+        return math.inf, best
     low, _ = bounds(loop.enclose(cell))
-    value, w = attain(loop, cell)
+    theta = box.into(cell.centre[0])
+    value, w = attain(loop, Cell(theta, theta, cell.w_lower, cell.w_upper))
     if value < best[0]:
-        best = (value, cell.centre[0], w)
+        best = (value, theta, w)
     return low, best
 
 

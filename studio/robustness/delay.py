@@ -83,19 +83,21 @@ def _phase_margin_lower(rl: float, rh: float, il: float, ih: float) -> float:
 
 
 def _loop_gain(enclosure: LoopEnclosure) -> tuple[arb, arb, list]:
-    """Bounds of |L| over the cell and L's enclosures (L = (1 + L) - 1 from the return
-    difference's own forms; where S may vanish, |N - S|/|S| from the parts, which only bounds |L|)."""
+    """Bounds of |L| over the cell and L's enclosures: the tighter of L = (1 + L) - 1 from the
+    return difference's own forms and |N - S|/|S| from the parts (which only bounds |L|, and
+    is the tighter near a zero of S, where the ratio's forms widen as 1/S²)."""
     forms = [e - 1 for e in enclosure.return_difference]
-    if forms:
-        low = max((f.abs_lower() for f in forms), key=float)
-        high = min((f.abs_upper() for f in forms), key=float)
-        return low, high, forms
     x_low = max(((n - s).abs_lower() for n in enclosure.N for s in enclosure.S), key=float)
     x_high = min(((n - s).abs_upper() for n in enclosure.N for s in enclosure.S), key=float)
     s_low = max((s.abs_lower() for s in enclosure.S), key=float)
     s_high = min((s.abs_upper() for s in enclosure.S), key=float)
-    high = x_high / s_low if s_low > 0 else arb("inf")
-    return x_low / s_high, high, []
+    low, high = x_low / s_high, x_high / s_low if s_low > 0 else arb("inf")
+    for f in forms:
+        if f.abs_lower() > low:
+            low = f.abs_lower()
+        if f.abs_upper() < high:
+            high = f.abs_upper()
+    return low, high, forms
 
 
 def crossover_delay(at, w_lower: float, w_upper: float) -> tuple[float, float]:

@@ -48,7 +48,7 @@ def coefficients_on_circle(coefficients, angle):
 
 def discrete_loop_parts(sampling: DiscreteSampling, factors, R, S, delay: int, omega):
     """(N̂, Ŝ, R̂, 0): the loop's quantities times A over the cell (jets where the inputs are)."""
-    (B, A), = factors
+    ((B, A),) = factors
     angle = omega * arb(sampling.sampling_time)
     a = coefficients_on_circle(A, angle)
     b = coefficients_on_circle(B, angle)
@@ -61,7 +61,7 @@ def discrete_loop_parts(sampling: DiscreteSampling, factors, R, S, delay: int, o
 
 def discrete_loop_at_point(sampling: DiscreteSampling, factors, R, S, delay: int, omega: float) -> tuple:
     """(N̂, Ŝ, R̂) of one plant (float coefficients) at one frequency, in floating point."""
-    (B, A), = factors
+    ((B, A),) = factors
     q = np.exp(-1j * omega * sampling.sampling_time)
     value = lambda c: complex(np.polyval(np.asarray(c, float)[::-1], q))  # noqa: E731
     a, s_value, r_value = value(A), value(S), value(R)
@@ -70,7 +70,7 @@ def discrete_loop_at_point(sampling: DiscreteSampling, factors, R, S, delay: int
 
 def discrete_polynomials(factors) -> tuple[np.ndarray, np.ndarray]:
     """A (monic) and B in ascending powers of q^-1 (the plant's delay in B) from float factors."""
-    (B, A), = factors
+    ((B, A),) = factors
     A, B = np.asarray(A, float), np.asarray(B, float)
     return A / A[0], B / A[0]
 
@@ -78,7 +78,7 @@ def discrete_polynomials(factors) -> tuple[np.ndarray, np.ndarray]:
 def leading_coefficient_excludes_zero(factors, S, R, delay: int) -> bool:
     """Whether P's leading coefficient A[0] S[0] (+ B[0] R[0] without delay) excludes 0 over the
     box (``factors``: its balls), so that P keeps its degree in z on every plant."""
-    (B, A), = factors
+    ((B, A),) = factors
     lead = arb(A[0]) * float(S[0])
     if not delay and B and len(R):
         lead = lead + arb(B[0]) * float(R[0])

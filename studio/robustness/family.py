@@ -8,7 +8,7 @@ a ``uniform`` range its two ends, a ``normal`` range mean ± ``reach`` standard 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from types import SimpleNamespace
 
 import numpy as np
@@ -19,7 +19,7 @@ from studio.plant.antiroll_bar import actuator_coefficients
 from studio.plant.state_space import state_space_matrices
 from studio.problem.schema import Problem, RelativeRange, StateSpaceSpec, UniformRange
 from studio.robustness.realisation import MAX_ORDER, enclosed_transfer_function, midpoints
-from studio.uncertainty.coefficients import coefficient_set
+from studio.uncertainty.coefficients import CoefficientSet, coefficient_set
 from studio.uncertainty.parameters import parameter_space
 
 NORMAL_REACH = WORST_CASE_REACH
@@ -28,20 +28,43 @@ Factors = list[tuple[list, list]]  # (num, den) per factor, descending powers of
 
 
 @dataclass(frozen=True)
+class Ellipsoid:
+    """An ellipsoid origin + axes·u, |u| <= 1, of the parameters ``names``: a box's coordinates
+    are then u (the ellipsoid's principal axes, scaled to its radius)."""
+
+    names: tuple[str, ...]
+    origin: np.ndarray
+    axes: np.ndarray  # (parameters, axes): the columns are the principal semi-axes
+
+    def named(self, u: np.ndarray) -> dict[str, float]:
+        return dict(zip(self.names, map(float, self.origin + self.axes @ np.asarray(u, float))))
+
+    def coordinates(self, parameters: dict) -> np.ndarray:
+        """u of the named parameters (least squares: exact for a point of the ellipsoid's span)."""
+        theta = np.array([parameters[n] for n in self.names]) - self.origin
+        return np.linalg.lstsq(self.axes, theta, rcond=None)[0]
+
+
+@dataclass(frozen=True)
 class ParameterBox:
-    """The uncertain parameters' names, nominal point and ranges; ``limits`` are physical (open)."""
+    """The uncertain parameters' names, nominal point and ranges; ``limits`` are physical (open).
+
+    With an ``ellipsoid``, the set is the ball |u - nominal| <= the half-width (the same in every
+    dimension) that the box bounds, u the ellipsoid's coordinates: a search discards the cells
+    outside it and attains values at its points only."""
 
     names: tuple[str, ...]
     nominal: np.ndarray
     lower: np.ndarray
     upper: np.ndarray
     limits: tuple[tuple[float | None, float | None], ...]
+    ellipsoid: Ellipsoid | None = None
 
     def scaled(self, k: float) -> ParameterBox:
         """The box scaled by ``k`` about its nominal point (clipped to nothing: check ``physical``)."""
         lo = self.nominal - k * (self.nominal - self.lower)
         hi = self.nominal + k * (self.upper - self.nominal)
-        return ParameterBox(self.names, self.nominal, lo, hi, self.limits)
+        return replace(self, lower=lo, upper=hi)
 
     def halves(self) -> tuple[ParameterBox, ParameterBox]:
         """The box cut in two across its widest range (relative to the nominal values)."""
@@ -49,10 +72,44 @@ class ParameterBox:
         mid = (self.lower[dim] + self.upper[dim]) / 2
         upper, lower = self.upper.copy(), self.lower.copy()
         upper[dim], lower[dim] = mid, mid
-        return (
-            ParameterBox(self.names, self.nominal, self.lower, upper, self.limits),
-            ParameterBox(self.names, self.nominal, lower, self.upper, self.limits),
-        )
+        return replace(self, upper=upper), replace(self, lower=lower)
+
+    def reached(self, lower: np.ndarray, upper: np.ndarray) -> float:
+        """The least k for which k·set (about the nominal point) meets the cell [lower, upper]: the
+        box's largest relative reach, or the ball's distance to the cell."""
+        up, down = self.upper - self.nominal, self.nominal - self.lower
+        reach = np.zeros(lower.size)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            above, below = lower > self.nominal, upper < self.nominal
+            reach[above] = (lower[above] - self.nominal[above]) / up[above]
+            reach[below] = (self.nominal[below] - upper[below]) / down[below]
+        if not reach.size:
+            return 0.0
+        return float(np.linalg.norm(reach)) if self.ellipsoid is not None else float(reach.max())
+
+    def holds(self, lower: np.ndarray, upper: np.ndarray) -> bool:
+        """Whether the cell meets the set (the box itself, or its ball)."""
+        return self.ellipsoid is None or self.reached(lower, upper) <= 1 + 1e-12
+
+    def into(self, point: np.ndarray) -> np.ndarray:
+        """The point, or for a ball a point outside it drawn radially onto its sphere."""
+        if self.ellipsoid is None:
+            return point
+        half = np.where(self.upper > self.nominal, self.upper - self.nominal, 1.0)
+        radius = float(np.linalg.norm((point - self.nominal) / half))
+        return point if radius <= 1 else self.nominal + (point - self.nominal) / (radius * (1 + 1e-15))
+
+    def named(self, point: np.ndarray) -> dict[str, float]:
+        """The plant's parameters by name (an ellipsoid's coordinates turned into its parameters)."""
+        if self.ellipsoid is not None:
+            return self.ellipsoid.named(point)
+        return {n: float(v) for n, v in zip(self.names, point)}
+
+    def point_of(self, parameters: dict) -> np.ndarray:
+        """The box's coordinates of the named parameters (the inverse of :meth:`named`)."""
+        if self.ellipsoid is not None:
+            return self.ellipsoid.coordinates(parameters)
+        return np.array([parameters[n] for n in self.names], float)
 
     @property
     def physical(self) -> bool:
@@ -90,6 +147,7 @@ class PlantFamily:
     reach: float | None  # the normal ranges' reach in standard deviations, if any
     sampling_time: float | None = None  # a discrete family's sampling period, s
     shape: str = "box"  # the set the box covers: itself, or an ellipsoid (its bounding box)
+    fixed: dict[str, float] = field(default_factory=dict)  # parameters outside the box, one value ({"delay": d})
 
     def values(self, uncertain: dict, number: Callable = float) -> dict:
         """Every value ``factors`` reads, the constants converted by ``number``."""
@@ -116,6 +174,24 @@ def plant_family(
     if degree < 1:
         raise ProblemError(f"{source}: {key}: the plant must be strictly proper for its ZOH (relative degree {degree})")
     return PlantFamily(box, constants, factors, float(problem.plant.delay), reach if has_normal else None)
+
+
+def plant_families(
+    problem: Problem, reach: float = NORMAL_REACH, source: str = "problem", key: str = "worst_case"
+) -> tuple[PlantFamily, ...]:
+    """The families of :func:`plant_family`, one per delay of ``uncertainty.delay`` (each with
+    ``fixed = {"delay": d}``), or the one family."""
+    from studio.uncertainty.parameters import perturbed_problem
+
+    spec = problem.uncertainty
+    delays = spec.delay if spec is not None and spec.delay is not None else None
+    if delays is None:
+        return (plant_family(problem, reach, source, key),)
+    out = []
+    for d in sorted(delays):
+        family = plant_family(perturbed_problem(problem, {"delay": float(d)}), reach, source, key)
+        out.append(replace(family, fixed={"delay": float(d)}))
+    return tuple(out)
 
 
 def _parameter_box(problem: Problem, reach: float, source: str, key: str = "worst_case") -> tuple[ParameterBox, bool]:
@@ -158,6 +234,8 @@ def _discrete_family(problem: Problem, reach: float, source: str) -> PlantFamily
     spec, plant = problem.uncertainty, problem.plant.discrete
     assert spec is not None and plant is not None
     coefficients = coefficient_set(problem, source)
+    if coefficients is not None and coefficients.factor is not None:
+        return _ellipsoid_family(problem, coefficients)
     if coefficients is not None:
         lower, upper = coefficients.bounds()
         keep = [i for i, n in enumerate(coefficients.names) if n in coefficients.varying]
@@ -167,7 +245,7 @@ def _discrete_family(problem: Problem, reach: float, source: str) -> PlantFamily
     else:
         box, has_normal = _parameter_box(problem, reach, source)
         shape = "box"
-    if not box.names:
+    if not box.names and not spec.delay:
         raise ProblemError(f"{source}: uncertainty: no coefficient varies (every standard deviation is 0)")
     constants = {f"A[{i}]": float(a) for i, a in enumerate(plant.A)}
     constants.update({f"B[{i}]": float(b) for i, b in enumerate(plant.B)})
@@ -178,6 +256,41 @@ def _discrete_family(problem: Problem, reach: float, source: str) -> PlantFamily
         return [(B, [values[f"A[{i}]"] for i in range(n_a)])]
 
     return PlantFamily(box, constants, polynomials, 0.0, reach if has_normal else None, plant.sampling_time, shape)
+
+
+def _ellipsoid_family(problem: Problem, coefficients: CoefficientSet) -> PlantFamily:
+    """The family over the ellipsoid of a covariance, in its coordinates u (θ = θ0 + L u, |u| <= 1):
+    the box [-1, 1]^r of its r principal axes of non-zero length, searched on its ball."""
+    plant = problem.plant.discrete
+    assert plant is not None and coefficients.factor is not None
+    lengths = np.linalg.norm(coefficients.factor, axis=0)
+    axes = coefficients.factor[:, lengths > 1e-14 * max(float(lengths.max()), 1e-300)]
+    rank = axes.shape[1]
+    names = tuple(f"axis[{j + 1}]" for j in range(rank))
+    ellipsoid = Ellipsoid(coefficients.names, coefficients.nominal, axes)
+    box = ParameterBox(names, np.zeros(rank), -np.ones(rank), np.ones(rank), ((None, None),) * rank, ellipsoid)
+    constants = {f"A[{i}]": float(a) for i, a in enumerate(plant.A)}
+    constants.update({f"B[{i}]": float(b) for i, b in enumerate(plant.B)})
+    where = {n: i for i, n in enumerate(coefficients.names)}
+    n_a, n_b, delay = len(plant.A), len(plant.B), plant.delay
+    origin = [float(x) for x in coefficients.nominal]
+    columns = [[float(x) for x in row] for row in axes]
+
+    def coefficient(values: dict, name: str):
+        i = where.get(name)
+        if i is None:
+            return values[name]
+        out = origin[i]
+        for j, weight in enumerate(columns[i]):
+            if weight:
+                out = values[names[j]] * weight + out
+        return out
+
+    def polynomials(values: dict) -> Factors:
+        B = [0.0] * delay + [coefficient(values, f"B[{i}]") for i in range(n_b)]
+        return [(B, [coefficient(values, f"A[{i}]") for i in range(n_a)])]
+
+    return PlantFamily(box, constants, polynomials, 0.0, None, plant.sampling_time, "ellipsoid")
 
 
 def _factors_of(problem: Problem, source: str, key: str) -> tuple[dict[str, float], Callable[[dict], Factors]]:

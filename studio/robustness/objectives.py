@@ -98,7 +98,7 @@ def negative_sup_at(N: complex, S: complex, R: complex) -> float:
 
 
 def critical_at(box: ParameterBox, parameters: np.ndarray, frequency: float | None) -> Critical:
-    return Critical({n: float(v) for n, v in zip(box.names, parameters)}, frequency)
+    return Critical(box.named(parameters), frequency)
 
 
 def relative_gap(lower: float, upper: float) -> float | None:
@@ -124,6 +124,11 @@ def crossover(loop: LoopFamily, cell: Cell) -> tuple[float, float]:
 
 
 def vertices(box: ParameterBox) -> list[np.ndarray]:
+    """The box's vertices (none above 6 dimensions); a ball's axis ends."""
+    if box.ellipsoid is not None:
+        ends = [box.nominal + sign * (box.upper - box.nominal) * np.eye(box.nominal.size)[i] for i in
+                range(box.nominal.size) for sign in (1.0, -1.0)]  # fmt: skip
+        return ends
     if box.lower.size > 6:
         return []
     grids = np.meshgrid(*[[lo, hi] for lo, hi in zip(box.lower, box.upper)], indexing="ij")

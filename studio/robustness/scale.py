@@ -14,7 +14,7 @@ from studio.control import polynomials as poly
 from studio.model.worst_case import Critical, WorstBound
 from studio.robustness import batch
 from studio.robustness.branch import FREQUENCY_CELLS, Cell
-from studio.robustness.family import ParameterBox, PlantFamily
+from studio.robustness.family import ParameterBox
 from studio.robustness.objectives import (
     Budget,
     critical_at,
@@ -155,13 +155,8 @@ def radial_split(
 
 
 def scale_reached(cell: Cell, box) -> float:
-    """The least k for which k·box (about its nominal point) meets the cell's parameters."""
-    up, down = box.upper - box.nominal, box.nominal - box.lower
-    reach = np.zeros(cell.lower.size)
-    above, below = cell.lower > box.nominal, cell.upper < box.nominal
-    reach[above] = (cell.lower[above] - box.nominal[above]) / up[above]
-    reach[below] = (box.nominal[below] - cell.upper[below]) / down[below]
-    return float(reach.max()) if reach.size else 0.0
+    """The least k for which k·box (about its nominal point; an ellipsoid's k·ball) meets the cell's parameters."""
+    return box.reached(cell.lower, cell.upper)
 
 
 def _open_loop_stable_scale(family, k: float) -> float:

@@ -72,7 +72,7 @@ def plants_stable(family: PlantFamily, box: ParameterBox, depth: int = 0) -> boo
     balls = {n: ball(float(lo), float(hi)) for n, lo, hi in zip(box.names, box.lower, box.upper)}
     factors = family.factors(family.values(balls, arb))
     if family.sampling_time is not None:
-        (B, _), = factors
+        ((B, _),) = factors
         return True if not B or arb(B[0]).rad() == 0 else None
     verdicts = [interval_hurwitz([arb(c) if not isinstance(c, arb) else c for c in den]) for _, den in factors]
     if all(v is True for v in verdicts):

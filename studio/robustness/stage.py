@@ -75,7 +75,9 @@ def worst_case(
     plants = plants_stable(family, box)
     winding = winding_number(loop, box.nominal, math.pi / sampling_time)
     if plants is not True and family.sampling_time is not None:
-        notes.append("B[0] varies over the box: the closed-loop polynomial's degree could drop, no stability is certified")
+        notes.append(
+            "B[0] varies over the box: the closed-loop polynomial's degree could drop, no stability is certified"
+        )
     elif plants is not True:
         notes.append("the continuous plants could not be proved stable over the whole box (Kharitonov)")
     if winding != 0:

@@ -30,13 +30,15 @@ def with_views(family: PlantFamily, R, S, delay: int, sampling_time: float, case
     if critical is None or case.modulus_margin.upper is None:
         return case
     loop = _SampledLoop(family, np.asarray(R, float), np.asarray(S, float), int(delay), sampling_time)
-    point = np.array([critical.parameters[n] for n in family.box.names])
+    point = family.box.point_of(critical.parameters)
     loop.add_frequency(critical.frequency)
     nyquist = CriticalNyquist(loop.frequency, loop.response(family.box.nominal)[0], loop.response(point)[0])
+    if not family.box.names:
+        return replace(case, nyquist=nyquist)
     margin_map = _margin_map(loop, point)
     notes = case.notes
     lower = case.modulus_margin.lower
-    least = float(np.min(margin_map.modulus_margin))
+    least = float(np.nanmin(margin_map.modulus_margin))
     if lower is not None and least < lower * (1 - 1e-6):
         notes += (f"CHECK FAILED: a plant of the ΔM map has ΔM = {least:.6g}, below the certified bound {lower:.6g}",)
     return replace(case, nyquist=nyquist, margin_map=margin_map, notes=notes)
@@ -64,6 +66,9 @@ class _SampledLoop:
         return value(B) * value(self.R) / (value(A) * value(self.S)), stable
 
     def modulus_margin(self, point: np.ndarray) -> float:
+        """ΔM of the plant at ``point`` (NaN for a point outside an ellipsoid's ball: not a plant of the set)."""
+        if not self.family.box.holds(point, point):
+            return math.nan
         L, stable = self.response(point)
         return float(np.min(np.abs(1 + L))) if stable else 0.0
 
@@ -74,7 +79,7 @@ def _margin_map(loop: _SampledLoop, critical: np.ndarray) -> MarginMap:
     for i, name in enumerate(box.names):
         along = np.linspace(box.lower[i], box.upper[i], INFLUENCE_POINTS)
         spread = [loop.modulus_margin(_moved(critical, i, v)) for v in along]
-        influence[name] = float(max(spread) - min(spread))
+        influence[name] = float(np.nanmax(spread) - np.nanmin(spread)) if np.any(np.isfinite(spread)) else 0.0
     ranked = sorted(range(len(box.names)), key=lambda i: -influence[box.names[i]])[:2]
     fixed = {n: float(critical[i]) for i, n in enumerate(box.names) if i not in ranked}
     points = {

@@ -102,7 +102,9 @@ def check_uncertainty(problem: Problem, source: str) -> None:
     for name, dist in spec.parameters.items():
         key = f"{source}: uncertainty.parameters.{name}"
         if name == "delay" and problem.plant.discrete is not None:
-            raise ProblemError(f"{key}: a discrete plant's delay takes whole samples: give uncertainty.delay: [d1, d2, ...]")
+            raise ProblemError(
+                f"{key}: a discrete plant's delay takes whole samples: give uncertainty.delay: [d1, d2, ...]"
+            )
         if name not in space:
             known = ", ".join(list(space)[:8]) + (", ..." if len(space) > 8 else "")
             raise ProblemError(f"{key}: unknown parameter for this plant (known: {known}) (got {name!r})")

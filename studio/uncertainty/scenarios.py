@@ -19,8 +19,8 @@ from studio.errors import ProblemError
 from studio.infra.engine import LOCAL, Engine
 from studio.model.rules import goal_met
 from studio.problem.schema import Problem
-from studio.uncertainty.parameters import parameter_space, sampled_polynomials
 from studio.uncertainty.coefficients import coefficient_set
+from studio.uncertainty.parameters import parameter_space, sampled_polynomials
 from studio.uncertainty.sampling import draw_samples
 
 SCENARIOS, VALIDATION = 1, 2

@@ -21,10 +21,9 @@ from studio.errors import ProblemError
 from studio.infra.engine import LOCAL, Engine
 from studio.model.worst_case import WorstCase
 from studio.problem.schema import Problem, SynthesisDesign
-from studio.robustness.family import PlantFamily, plant_family
+from studio.robustness.delay_set import family_of, violations_over, worst_case_over
+from studio.robustness.family import PlantFamily, plant_families
 from studio.robustness.objectives import Budget
-from studio.robustness.stage import goal_violations, worst_case
-from studio.robustness.views import with_views
 from studio.uncertainty.scenarios import scenario_plant
 from studio.workflows.robustness import plant_margins
 
@@ -44,10 +43,10 @@ def certify_syntheses(
     """``control`` with each synthesis design over ``uncertainty`` certified (or re-searched),
     its worst case and its ``synthesis.certificate`` filled in."""
     assert problem.control is not None
-    family = plant_family(problem, reach, source)
+    families = plant_families(problem, reach, source)
     for name, design in problem.control.designs.items():
         if isinstance(design, SynthesisDesign) and "uncertainty" in (design.robust_over or ()):
-            control = _certified(problem, family, control, models, name, design, budget, say, engine)
+            control = _certified(problem, families, control, models, name, design, budget, say, engine)
     return control
 
 
@@ -84,7 +83,8 @@ def _miss(goal: str, required: float, certified, attained, critical) -> dict:
     }
 
 
-def _certified(problem, family: PlantFamily, control, models, name, design, budget, say, engine: Engine):
+def _certified(problem, families: tuple[PlantFamily, ...], control, models, name, design, budget, say,
+               engine: Engine):  # fmt: skip
     """One design's rounds of worst case and re-search."""
     assert problem.control is not None
     spec = problem.control
@@ -94,14 +94,14 @@ def _certified(problem, family: PlantFamily, control, models, name, design, budg
     searches = 1
 
     def whole(R, S) -> WorstCase:
-        return worst_case(family, R, S, spec.delay, spec.sampling_time, budget, plant_margins(problem, family, R, S),
-                          engine)  # fmt: skip
+        analyses = lambda f: plant_margins(problem, f, R, S)  # noqa: E731
+        return worst_case_over(families, R, S, spec.delay, spec.sampling_time, budget, analyses, engine)
 
     while case is None:
         d = control.designs[name]
         R, S, goals = d.controller.R, d.controller.S, d.synthesis["goals"]
         # a round with a search left is screened first: a failing one needs no whole worst case
-        found = goal_violations(family, R, S, spec.delay, spec.sampling_time, goals, budget) if (
+        found = violations_over(families, R, S, spec.delay, spec.sampling_time, goals, budget) if (
             len(rounds) < design.certify_rounds) else []  # fmt: skip
         if found:
             misses = [_miss(goal, goals[goal], None, value, critical) for goal, value, critical in found]
@@ -112,7 +112,7 @@ def _certified(problem, family: PlantFamily, control, models, name, design, budg
             rounds.append(_round(case, misses, len(added)))
             if not misses or len(rounds) > design.certify_rounds:
                 break
-        stuck = _tightened(problem, family, spec, control, models, name, misses, added, rounds[-1], say)
+        stuck = _tightened(problem, families, spec, control, models, name, misses, added, rounds[-1], say)
         if stuck is None:  # nothing to tighten: the kept design's worst case closes the rounds
             if case is None:
                 case, note = whole(R, S), rounds[-1]["note"]
@@ -129,16 +129,15 @@ def _certified(problem, family: PlantFamily, control, models, name, design, budg
         "searches": searches,
         "statement": _statement(misses, d.synthesis["goals"], searches) + _note(rounds[-1]),
     }
-    assert case is not None  # the rounds end on a whole worst case
-    case = with_views(family, d.controller.R, d.controller.S, spec.delay, spec.sampling_time, case)
+    assert case is not None  # the rounds end on a whole worst case (with the views of its controller)
     redone = replace(d, synthesis={**d.synthesis, "certificate": certificate}, worst_case=case)
     return replace(control, designs={**control.designs, name: redone})
 
 
-def _tightened(problem, family, spec, control, models, name, misses, added, last: dict, say):
+def _tightened(problem, families, spec, control, models, name, misses, added, last: dict, say):
     """(control, models, added) after a search with the misses' critical plants added, or None
     (with ``last["note"]`` saying why) where there is none to add or that search fails."""
-    new = _critical_plants(problem, family, misses, added, models)
+    new = _critical_plants(problem, families, misses, added, models)
     if not new:
         last["note"] = "no new critical plant inside the box to add: the search cannot be tightened"
         return None
@@ -173,19 +172,19 @@ def _screened(misses: list[dict], added: int) -> dict:
     return {"critical_added": added, "screened": True, "misses": misses}
 
 
-def _critical_plants(problem, family: PlantFamily, misses: list[dict], added: list, models: Models) -> list:
+def _critical_plants(problem, families, misses: list[dict], added: list, models: Models) -> list:
     """The sampled plants of the misses' critical parameters inside the box, each once."""
-    box = family.box
     start = 1 + max([s.index for s in models.scenarios] + [s.index for s in added], default=-1)
     out: list = []
     for miss in misses:
         c = miss["critical"]
         if c is None:
             continue
-        point = np.array([c["parameters"][n] for n in box.names])
-        if np.any(point < box.lower) or np.any(point > box.upper):
+        box = family_of(families, c["parameters"]).box
+        point = box.point_of(c["parameters"])
+        if np.any(point < box.lower) or np.any(point > box.upper) or not box.holds(point, point):
             continue  # a destabilising plant outside the box: not a plant the design must hold on
-        if any(_same(point, s, box.names) for s in [*added, *out]):
+        if any(_same(c["parameters"], s) for s in [*added, *out]):
             continue
         frequency = c["frequency"] if c["frequency"] is not None and math.isfinite(c["frequency"]) else None
         try:
@@ -195,8 +194,11 @@ def _critical_plants(problem, family: PlantFamily, misses: list[dict], added: li
     return out
 
 
-def _same(point: np.ndarray, plant, names) -> bool:
-    other = np.array([plant.parameters[n] for n in names])
+def _same(parameters: dict, plant) -> bool:
+    if set(parameters) != set(plant.parameters):
+        return False
+    point = np.array([parameters[n] for n in plant.parameters])
+    other = np.array(list(plant.parameters.values()))
     return bool(np.all(np.abs(point - other) <= SAME_PLANT * np.maximum(np.abs(other), 1.0)))
 
 

@@ -27,12 +27,11 @@ def with_absolute_model_file(problem: Problem, source: str = "<problem>") -> Pro
         resolved = str((folder / spec.file).resolve())
         plant = problem.plant.model_copy(update={"state_space": spec.model_copy(update={"file": resolved})})
         problem = problem.model_copy(update={"plant": plant})
-    covariance = problem.uncertainty.covariance if problem.uncertainty is not None else None
-    if isinstance(covariance, CovarianceFile) and not Path(covariance.file).is_absolute():
+    section = problem.uncertainty
+    covariance = section.covariance if section is not None else None
+    if section is not None and isinstance(covariance, CovarianceFile) and not Path(covariance.file).is_absolute():
         absolute = covariance.model_copy(update={"file": str((folder / covariance.file).resolve())})
-        problem = problem.model_copy(
-            update={"uncertainty": problem.uncertainty.model_copy(update={"covariance": absolute})}
-        )
+        problem = problem.model_copy(update={"uncertainty": section.model_copy(update={"covariance": absolute})})
     return problem
 
 

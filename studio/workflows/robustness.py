@@ -9,10 +9,9 @@ from studio.infra.engine import LOCAL, Engine
 from studio.model.rules import delay_target
 from studio.model.worst_case import WorstCase
 from studio.problem.schema import Problem
-from studio.robustness.family import NORMAL_REACH, PlantFamily, plant_family
+from studio.robustness.delay_set import worst_case_over
+from studio.robustness.family import NORMAL_REACH, PlantFamily, plant_families
 from studio.robustness.objectives import DEFAULT_BUDGET, Budget
-from studio.robustness.stage import worst_case
-from studio.robustness.views import with_views
 from studio.uncertainty.analysis import SWEEP_GRID_POINTS
 from studio.uncertainty.scenarios import scenario_plant
 from studio.workflows.check import with_absolute_model_file
@@ -29,12 +28,12 @@ def design_worst_cases(
     """Per design (name -> (R, S)), its worst case over the problem's uncertainty box."""
     problem = with_absolute_model_file(problem, source)
     assert problem.control is not None  # a problem with designs
-    family = plant_family(problem, reach, source)
+    families = plant_families(problem, reach, source)
     ts, d = problem.control.sampling_time, problem.control.delay
     out = {}
     for name, (R, S) in controllers.items():
-        analyse = plant_margins(problem, family, R, S)
-        out[name] = with_views(family, R, S, d, ts, worst_case(family, R, S, d, ts, budget, analyse, engine))
+        analyses = lambda f, R=R, S=S: plant_margins(problem, f, R, S)  # noqa: E731
+        out[name] = worst_case_over(families, R, S, d, ts, budget, analyses, engine)
     return out
 
 
@@ -44,7 +43,7 @@ def plant_margins(problem: Problem, family: PlantFamily, R, S):
     ts, d = problem.control.sampling_time, problem.control.delay
 
     def analyse(point: np.ndarray) -> dict:
-        plant = scenario_plant(problem, 0, dict(zip(family.box.names, map(float, point))))
+        plant = scenario_plant(problem, 0, {**family.box.named(point), **family.fixed})
         a = analyse_loop(
             R, S, plant.A, plant.B, d, ts, 0.5, delay_target(ts, None), SWEEP_GRID_POINTS, second_methods=False
         )

@@ -72,9 +72,9 @@ def run_campaign(
     embedded cluster of ``workers`` (None: one per core), the one at ``scheduler``, or ``client``.
     """
     from studio.uncertainty.analysis import build_context, loop_curves
+    from studio.uncertainty.coefficients import coefficient_set
     from studio.uncertainty.engine import PartsFolder, engine, fingerprint, run_sweep
     from studio.uncertainty.parameters import parameter_space, sampled_polynomials
-    from studio.uncertainty.coefficients import coefficient_set
     from studio.uncertainty.sampling import draw_samples
     from studio.uncertainty.summary import summarise
 
