@@ -48,14 +48,14 @@ class Exclusion:
 
 def batchable(loop) -> bool:
     """Whether :func:`exclude_zero` covers this loop (no input delay, no integrator tail)."""
-    return not loop.sampled.delay and not loop.sampled.integrator_tail and loop.family.sampling_time is None
+    return not loop.sampled.delay and not loop.sampled.integrator_tail
 
 
 def batchable_family(family) -> bool:
     """Whether the loops over ``family`` are :func:`batchable`: no input delay, and a relative
     degree of 2 or more (no integrator tail)."""
     if family.sampling_time is not None:
-        return False
+        return True
     return not family.delay and relative_degree(family.plant_factors(family.box.nominal)) >= 2
 
 
@@ -67,17 +67,22 @@ def exclude_zero(loop, lower: np.ndarray, upper: np.ndarray, w_lower: np.ndarray
     with np.errstate(all="ignore"):
         theta, w = (lower + upper) / 2, (w_lower + w_upper) / 2
         radii = np.vstack([up(np.maximum(upper - theta, theta - lower)).T, up(np.maximum(w_upper - w, w - w_lower))])
-        q_centre = _centre_q(w, loop.sampled.sampling_time)
-        jets = [Jet.variable(lower[:, i], upper[:, i], i, count) for i in range(count - 1)]
-        omega = Jet.variable(w_lower, w_upper, count - 1, count)
-        cell_q = _cell_q(q_centre, radii[-1], loop.sampled.sampling_time, count)
-        base_cell, base_centre = _base_weight(w_lower, w_upper, w, loop.sampled.sampling_time, count)
         T = loop.sampled.sampling_time
+        q_centre = _centre_q(w, T)
+        jets = [Jet.variable(lower[:, i], upper[:, i], i, count) for i in range(count - 1)]
         circle = [_on_circle(c, q_centre, radii[-1], T, count) for c in (loop.S, loop.R)]
-        n_near, s_cell, far = _loop(loop, jets, omega, cell_q, base_cell, circle)
         points = [Interval(theta[:, i], theta[:, i]) for i in range(count - 1)]
         centre_circle = [_on_circle(c, q_centre) for c in (loop.S, loop.R)]
-        n_centre, s_centre, _ = _loop(loop, points, Interval(w, w), q_centre, base_centre, centre_circle, far=False)
+        if loop.family.sampling_time is not None:
+            n_near, s_cell = _discrete_loop(loop, jets, circle, q_centre, radii[-1], count)
+            n_centre, s_centre = _discrete_loop(loop, points, centre_circle, q_centre)
+            far = Interval(0.0, 0.0)
+        else:
+            omega = Jet.variable(w_lower, w_upper, count - 1, count)
+            cell_q = _cell_q(q_centre, radii[-1], T, count)
+            base_cell, base_centre = _base_weight(w_lower, w_upper, w, T, count)
+            n_near, s_cell, far = _loop(loop, jets, omega, cell_q, base_cell, circle)
+            n_centre, s_centre, _ = _loop(loop, points, Interval(w, w), q_centre, base_centre, centre_circle, far=False)
         naive, centred = n_near.value + far, _centred(n_centre, n_near.gradient, radii) + far
         n_low = np.maximum(naive.abs_lower(), centred.abs_lower())
         s_form = s_centre + _row(s_cell.gradient, count - 1).times_radius(radii[-1])
@@ -201,6 +206,38 @@ def _loop(loop, parameters: list, omega, q, base, circle: list, far: bool = True
     n_near = s_value + shift * near * r_value
     share = rest * value_of(shift) * value_of(r_value) if far else None
     return n_near, s_value, share
+
+
+def _discrete_loop(loop, parameters: list, circle: list, q_centre: Interval, radius=None, count: int = 0):
+    """(N̂, Ŝ) = (A S + q^-d B R, A S) of a discrete family over the cells (jets where ``radius``
+    is given) or at their centres (:mod:`studio.robustness.discrete`)."""
+    family = loop.family
+    ((B, A),) = family.factors(family.values(dict(zip(family.box.names, parameters)), Interval.of))
+    T = loop.sampled.sampling_time
+    a = _uncertain_on_circle(A, q_centre, radius, T, count)
+    b = _uncertain_on_circle([0.0] * int(loop.delay) + list(B), q_centre, radius, T, count)
+    s_value, r_value = circle
+    a_s = a * s_value
+    return a_s + b * r_value, a_s
+
+
+def _uncertain_on_circle(coefficients, q_centre: Interval, radius, sampling_time: float, count: int):
+    """Σ c_i q^i (ascending powers of q^-1) with uncertain coefficients (jets or intervals in the
+    parameters): each power enclosed apart as in :func:`_on_circle`, a jet in ω over the cells."""
+    out, power = None, Interval(1.0, 1.0)
+    for i, c in enumerate(coefficients):
+        if i:
+            power = power * q_centre
+        if isinstance(c, (int, float)) and c == 0:
+            continue
+        if radius is None:
+            term = c * power if isinstance(c, Jet) else Interval.of(c) * power
+        else:
+            at = power * _wobble(up(radius * (i * sampling_time)))
+            slope = at * Interval(0.0, 0.0, -i * sampling_time, -i * sampling_time)
+            term = Jet(at, _frequency_gradient(slope, count, np.size(radius))) * c
+        out = term if out is None else out + term
+    return out if out is not None else Interval(0.0, 0.0)
 
 
 def _alias(factors, nu):

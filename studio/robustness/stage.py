@@ -5,8 +5,8 @@ winding number), then branch and bound on the modulus margin (whose positive low
 also the zero exclusion that makes the whole box stable) and on the peak of |Sup|; then on the
 stability margin (the box scaled about its nominal point, by branch and bound on the
 widest scaled box, :mod:`studio.robustness.scale`) and on the delay margin (the least PM/ω over every plant's gain
-crossovers). They run as two independent chains on the engine's workers, each one whole (the
-modulus margin, then the stability margin, which starts from it; the delay margin, then |Sup|),
+crossovers). They run as three independent tasks on the engine's workers, each one whole (the
+modulus margin, then the stability margin, which starts from it; the delay margin; |Sup|),
 so the answer is the same for any number of workers.
 """
 
@@ -64,8 +64,8 @@ def worst_case(
     ``analyse`` (optional) gives studio's own margins of one plant (keys ``stable``,
     ``modulus_margin``, ``delay_margin``, ``delay_margin_frequency``): attained values from the
     box's vertices and the critical plants, and a check that none is below a certified bound.
-    ``engine`` runs the two chains of searches on its workers (ΔM, then the stability margin;
-    Δτ, then |Sup|).
+    ``engine`` runs the three tasks of searches on its workers (ΔM, then the stability margin;
+    Δτ; |Sup|).
     """
     t0 = time.perf_counter()
     box = family.box
@@ -89,8 +89,12 @@ def worst_case(
 
     loop_args = (family, R, S, int(delay), sampling_time, budget)
     start = _least_delay(analyse, [box.nominal, *vertices(box)]) if analyse is not None else None
-    (modulus, (scale, scale_boxes)), (delay_search, sup) = engine.starmap(
-        searches, [("modulus", *loop_args, plants is True), ("delay", *loop_args, start)]
+    chains = DISCRETE_CHAINS if family.sampling_time is not None else CHAINS
+    found: dict = {}
+    for part in engine.starmap(searches, [(chain, *loop_args, plants is True, start) for chain in chains]):
+        found.update(part)
+    modulus, (scale, scale_boxes), delay_search, sup = (
+        found[k] for k in ("modulus", "stability_margin", "delay", "sup")
     )
     stable = plants is True and modulus.lower > 0
     if analyse is not None:
@@ -110,19 +114,28 @@ def worst_case(
     )
 
 
-def searches(first: str, family: PlantFamily, R, S, delay: int, sampling_time: float, budget: Budget,
-             given) -> tuple:  # fmt: skip
-    """One chain of searches on one worker: the modulus margin, then the stability margin from it
-    (``given``: the plants proved stable over the box); or the delay margin (``given``: its
-    start), then the peak of |Sup|. With every search but |Sup|'s batched, the stability margin
-    is the longest (the certified synthesis design's: 53 s of 83), so it shares its worker with
-    the shortest."""
-    if first == "modulus":
-        modulus = search("modulus", family, R, S, delay, sampling_time, budget, None)
-        stable = bool(given) and modulus.lower > 0
-        return modulus, search("stability_margin", family, R, S, delay, sampling_time, budget, (stable, modulus))
-    return (search(first, family, R, S, delay, sampling_time, budget, given),
-            search("sup", family, R, S, delay, sampling_time, budget, None))  # fmt: skip
+# Two chains, one per worker, balanced by measurement. With every search but |Sup|'s batched, a
+# continuous family's stability margin is the longest (the certified synthesis design's: 53 s of
+# 83), so it shares its worker with the shortest; a discrete family's |Sup| is (24 s of 31 on the
+# identified servo's box, the stability margin under 1 s), so it follows ΔM and the stability margin.
+CHAINS = (("modulus", "stability_margin"), ("delay", "sup"))
+DISCRETE_CHAINS = (("modulus", "stability_margin", "sup"), ("delay",))
+
+
+def searches(chain: tuple[str, ...], family: PlantFamily, R, S, delay: int, sampling_time: float, budget: Budget,
+             plants_stable: bool, start) -> dict:  # fmt: skip
+    """One chain of searches on one worker, in order, by kind: the stability margin starts from the
+    modulus margin (and ``plants_stable``, the plants proved stable over the box), the delay
+    margin from ``start``."""
+    out: dict = {}
+    for kind in chain:
+        given = None
+        if kind == "stability_margin":
+            given = (plants_stable and out["modulus"].lower > 0, out["modulus"])
+        elif kind == "delay":
+            given = start
+        out[kind] = search(kind, family, R, S, delay, sampling_time, budget, given)
+    return out
 
 
 def search(kind: str, family: PlantFamily, R, S, delay: int, sampling_time: float, budget: Budget, given):
