@@ -1,9 +1,10 @@
-"""Worst-case benchmark (issue 25): certified bounds over the uncertainty box, per design.
+"""Worst-case benchmark: certified bounds over the uncertainty set, per design.
 
     python benchmarks/worst_case.py [--tolerance 0.01] [--samples 10000] [--problems antiroll_bar_uncertain ...]
                                     [--designs tuned ...] [--workers 2]
 
-For each shipped uncertain problem: one solve (no report), then every design's worst case over
+For each shipped uncertain problem (the identified servo's: a ±2σ box of an identified 4th-order
+discrete model's coefficients): one solve (no report), then every design's worst case over
 the box (modulus margin, |Sup| peak, stability margin, delay margin) with its time and gap, and beside it the
 least modulus and delay margins of a Latin-hypercube sample of the same box (studio's own loop analysis of
 each plant): no sample may go below a certified bound, and the attained bound is at or below the
@@ -23,23 +24,31 @@ from pathlib import Path
 import numpy as np
 
 import studio
-from studio.robustness.family import plant_family
+from studio.control.analysis.margins import analyse_loop
+from studio.model.rules import delay_target
 from studio.robustness.objectives import Budget
-from studio.robustness.stage import worst_case
+from studio.uncertainty.coefficients import coefficient_set
 from studio.uncertainty.engine import engine
 from studio.uncertainty.parameters import parameter_space
 from studio.uncertainty.sampling import draw_samples
-from studio.workflows.robustness import plant_margins
+from studio.uncertainty.scenarios import scenario_plant
+from studio.workflows.robustness import design_worst_cases
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def sampled_minimum(problem, family, R, S, samples: int) -> tuple[float | None, float | None, int]:
-    """The least modulus and delay margins over ``samples`` LHS plants of the box, and how many
-    were unstable."""
+def sampled_minimum(problem, R, S, samples: int) -> tuple[float | None, float | None, int]:
+    """The least modulus and delay margins over ``samples`` LHS plants of the set (a box, an
+    ellipsoid, each delay), and how many were unstable."""
     spec = problem.uncertainty.model_copy(update={"samples": samples, "sampling": "latin_hypercube"})
-    _, values = draw_samples(spec, parameter_space(problem))
-    analyse = plant_margins(problem, family, R, S)
+    names, values = draw_samples(spec, parameter_space(problem), coefficient_set(problem))
+    ts, d = problem.control.sampling_time, problem.control.delay
+
+    def analyse(row) -> dict:
+        plant = scenario_plant(problem, 0, dict(zip(names, map(float, row))))
+        a = analyse_loop(R, S, plant.A, plant.B, d, ts, 0.5, delay_target(ts, None), 600, second_methods=False)
+        return {"stable": bool(a.stable), "modulus_margin": a.modulus_margin, "delay_margin": a.delay_margin}
+
     margins = [analyse(v) for v in values]
     stable = [m["modulus_margin"] for m in margins if m["stable"] and m["modulus_margin"] is not None]
     delays = [m["delay_margin"] for m in margins if m["stable"] and m["delay_margin"] is not None]
@@ -52,7 +61,8 @@ def main() -> None:
     parser.add_argument("--max-boxes", type=int, default=40_000)
     parser.add_argument("--max-seconds", type=float, default=600.0)
     parser.add_argument("--samples", type=int, default=10_000)
-    parser.add_argument("--problems", nargs="*", default=["antiroll_bar_uncertain", "antiroll_bar_synthesis"])
+    parser.add_argument("--problems", nargs="*",
+                        default=["antiroll_bar_uncertain", "antiroll_bar_synthesis", "identified_servo"])  # fmt: skip
     parser.add_argument("--designs", nargs="*", default=None, help="only these designs (default: all)")
     parser.add_argument("--workers", type=int, default=2, help="Dask workers for the searches (1: in this process)")
     parser.add_argument("--certify", action="store_true", help="only the syntheses' certification rounds")
@@ -73,18 +83,17 @@ def table(args, e) -> None:
     print("| --- " * 14 + "|")
     for name in args.problems:
         problem = studio.load_problem(ROOT / "problems" / f"{name}.yaml")
-        results = studio.solve(problem)
-        family = plant_family(problem)
-        ts, d = problem.control.sampling_time, problem.control.delay
+        results = studio.solve(problem.model_copy(update={"uncertainty": problem.uncertainty.model_copy(
+            update={"worst_case": None})}))  # fmt: skip
         for design, record in results.control.designs.items():
             if args.designs and design not in args.designs:
                 continue
             R, S = np.asarray(record.R), np.asarray(record.S)
             t0 = time.perf_counter()
-            w = worst_case(family, R, S, d, ts, Budget(args.tolerance, args.max_boxes, args.max_seconds),
-                           plant_margins(problem, family, R, S), e)  # fmt: skip
+            budget = Budget(args.tolerance, args.max_boxes, args.max_seconds)
+            w = design_worst_cases(problem, {design: (R, S)}, budget, engine=e)[design]
             seconds = time.perf_counter() - t0
-            low, least_delay, unstable = sampled_minimum(problem, family, R, S, args.samples)
+            low, least_delay, unstable = sampled_minimum(problem, R, S, args.samples)
             m, k, sup, tau = w.modulus_margin, w.stability_margin, w.sup_peak_db, w.delay_margin
             fmt = lambda x: "–" if x is None else f"{x:.4g}"  # noqa: E731
             print(f"| {name} | {design} | {w.stable_over_box} | {fmt(m.lower)} | {fmt(m.upper)} | "

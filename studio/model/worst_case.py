@@ -81,3 +81,4 @@ class WorstCase:
     notes: tuple[str, ...] = ()
     nyquist: CriticalNyquist | None = field(default=None, metadata=OPTIONAL)
     margin_map: MarginMap | None = field(default=None, metadata=OPTIONAL)
+    covers: str | None = field(default=None, metadata=OPTIONAL)  # the set the bounds hold over, in words

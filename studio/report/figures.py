@@ -202,6 +202,8 @@ def figure(width: float = 6.5, height: float = 2.6, ncols: int = 1, nrows: int =
     """
     layout = (width, height, ncols, nrows, tuple(sorted(kw.items())))
     fig = _SPARE.pop(layout, None)
+    if fig is not None and len(fig.axes) != nrows * ncols:  # a colorbar added an axes: not the same layout
+        fig = None
     if fig is not None:
         _empty(fig)
         return fig, np.asarray(fig.axes, dtype=object).reshape(nrows, ncols)

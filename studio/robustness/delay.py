@@ -43,6 +43,11 @@ def delay_bounds(enclosure: LoopEnclosure) -> tuple[float, float]:
             pm_low = pm.lower()
         if pm.upper() < pm_high:
             pm_high = pm.upper()
+    distance = enclosure.modulus_margin()[0]  # |1 + L| >= this on the cell: at |L| = 1, |1 + L| = 2 sin(PM/2)
+    if distance > 0:
+        from_distance = (2 * (arb(min(distance, 2.0)) / 2).asin()).lower()
+        if from_distance > pm_low:
+            pm_low = from_distance
     if w_upper <= 0:
         return (math.inf, math.inf) if pm_low > 0 else (0.0, math.inf)
     lower = max(below(pm_low / arb(w_upper)), 0.0)
@@ -61,7 +66,10 @@ def batched_delay_lower(e: Exclusion, w_lower: np.ndarray, w_upper: np.ndarray) 
             low = np.fmax(low, np.nan_to_num(f.abs_lower(), nan=0.0))
             high = np.fmin(high, np.nan_to_num(f.abs_upper(), nan=np.inf))
         crossing = (low <= 1) & (high >= 1)
-        pm_low = np.zeros(low.size)
+        # |1 + L| >= modulus_low on the cell, and at |L| = 1 |1 + L| = 2 sin(PM/2): PM >= 2 asin(modulus_low/2)
+        # (numpy's arcsin is within an ulp or two: a relative 1e-12 below covers it)
+        distance = np.minimum(np.nan_to_num(e.modulus_low, nan=0.0), 2.0)
+        pm_low = np.maximum(down(2 * np.arcsin(distance / 2) * (1 - 1e-12)), 0.0)
         for n in np.flatnonzero(crossing):
             for f in forms:
                 pm_low[n] = max(pm_low[n], _phase_margin_lower(f.rl[n], f.rh[n], f.il[n], f.ih[n]))

@@ -80,6 +80,23 @@ class CoefficientSet:
         return np.sum(u * u, axis=0) <= 1 + slack
 
 
+def described_set(problem: Problem) -> str:
+    """The uncertainty set in words, as a worst case's ``covers`` says it."""
+    spec = problem.uncertainty
+    assert spec is not None
+    cset = coefficient_set(problem)
+    if cset is None:
+        what = f"the box of {', '.join(spec.parameters)}" if spec.parameters else "the plant's coefficients"
+    elif cset.factor is None:
+        what = f"the box of {', '.join(cset.varying)}, each within {spec.scale:g} standard deviations"
+    else:
+        what = (f"the ellipsoid of {100 * spec.confidence:g} % confidence of the covariance of "
+                f"{', '.join(cset.names)} (searched on its principal axes)")  # fmt: skip
+    if spec.delay:
+        what += f", at each delay of {sorted(spec.delay)} samples"
+    return what
+
+
 def free_coefficients(problem: Problem) -> list[tuple[str, float]]:
     """(name, value) of the discrete plant's free coefficients: A[1:], then B's non-zero ones."""
     spec = problem.plant.discrete

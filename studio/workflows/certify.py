@@ -24,6 +24,7 @@ from studio.problem.schema import Problem, SynthesisDesign
 from studio.robustness.delay_set import family_of, violations_over, worst_case_over
 from studio.robustness.family import PlantFamily, plant_families
 from studio.robustness.objectives import Budget
+from studio.uncertainty.coefficients import described_set
 from studio.uncertainty.scenarios import scenario_plant
 from studio.workflows.robustness import plant_margins
 
@@ -95,7 +96,8 @@ def _certified(problem, families: tuple[PlantFamily, ...], control, models, name
 
     def whole(R, S) -> WorstCase:
         analyses = lambda f: plant_margins(problem, f, R, S)  # noqa: E731
-        return worst_case_over(families, R, S, spec.delay, spec.sampling_time, budget, analyses, engine)
+        case = worst_case_over(families, R, S, spec.delay, spec.sampling_time, budget, analyses, engine)
+        return replace(case, covers=described_set(problem))
 
     while case is None:
         d = control.designs[name]

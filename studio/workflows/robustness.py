@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from studio.control.analysis.margins import analyse_loop
@@ -13,6 +15,7 @@ from studio.robustness.delay_set import worst_case_over
 from studio.robustness.family import NORMAL_REACH, PlantFamily, plant_families
 from studio.robustness.objectives import DEFAULT_BUDGET, Budget
 from studio.uncertainty.analysis import SWEEP_GRID_POINTS
+from studio.uncertainty.coefficients import described_set
 from studio.uncertainty.scenarios import scenario_plant
 from studio.workflows.check import with_absolute_model_file
 
@@ -29,11 +32,12 @@ def design_worst_cases(
     problem = with_absolute_model_file(problem, source)
     assert problem.control is not None  # a problem with designs
     families = plant_families(problem, reach, source)
+    covers = described_set(problem)
     ts, d = problem.control.sampling_time, problem.control.delay
     out = {}
     for name, (R, S) in controllers.items():
         analyses = lambda f, R=R, S=S: plant_margins(problem, f, R, S)  # noqa: E731
-        out[name] = worst_case_over(families, R, S, d, ts, budget, analyses, engine)
+        out[name] = replace(worst_case_over(families, R, S, d, ts, budget, analyses, engine), covers=covers)
     return out
 
 

@@ -13,11 +13,14 @@ def worst_case_section(results) -> Section | None:
         return None
     s = Section("worst_case", "Worst case over the uncertainty box")
     s.text.append(
-        "Over every plant of the box (not sampled): the certified side of each bound comes from enclosures of the "
-        "sampled loop's frequency response in ball arithmetic (a margin's lower bound, a peak's upper bound); the other "
+        "Over every plant of the set (not sampled): the certified side of each bound comes from enclosures of the "
+        "sampled loop's frequency response (a discrete plant's own) in ball arithmetic (a margin's lower bound, a peak's upper bound); the other "
         "side is attained by the critical plant, whose parameters rebuild it. The delay margin's lower bound is the least "
         "PM/ω over every gain crossover of the box, enclosed the same way."
     )
+    covers = next((w.covers for w in designs.values() if w.covers), None)
+    if covers:
+        s.text.append(f"The set: {covers}.")
     rows, status = [], []
     for name, w in designs.items():
         m, k, sup, tau = w.modulus_margin, w.stability_margin, w.sup_peak_db, w.delay_margin
