@@ -146,7 +146,6 @@ class PlantFamily:
     delay: float
     reach: float | None  # the normal ranges' reach in standard deviations, if any
     sampling_time: float | None = None  # a discrete family's sampling period, s
-    shape: str = "box"  # the set the box covers: itself, or an ellipsoid (its bounding box)
     fixed: dict[str, float] = field(default_factory=dict)  # parameters outside the box, one value ({"delay": d})
 
     def values(self, uncertain: dict, number: Callable = float) -> dict:
@@ -229,8 +228,8 @@ def _parameter_box(problem: Problem, reach: float, source: str, key: str = "wors
 
 
 def _discrete_family(problem: Problem, reach: float, source: str) -> PlantFamily:
-    """The family of a discrete plant over its coefficients' box (or its ellipsoid's bounding box),
-    or over the ranges ``uncertainty.parameters`` gives its coefficients."""
+    """The family of a discrete plant over its coefficients' box, its covariance's ellipsoid
+    (:func:`_ellipsoid_family`), or the ranges ``uncertainty.parameters`` gives its coefficients."""
     spec, plant = problem.uncertainty, problem.plant.discrete
     assert spec is not None and plant is not None
     coefficients = coefficient_set(problem, source)
@@ -241,10 +240,9 @@ def _discrete_family(problem: Problem, reach: float, source: str) -> PlantFamily
         keep = [i for i, n in enumerate(coefficients.names) if n in coefficients.varying]
         names = tuple(coefficients.names[i] for i in keep)
         box = ParameterBox(names, coefficients.nominal[keep], lower[keep], upper[keep], ((None, None),) * len(keep))
-        has_normal, shape = False, coefficients.shape
+        has_normal = False
     else:
         box, has_normal = _parameter_box(problem, reach, source)
-        shape = "box"
     if not box.names and not spec.delay:
         raise ProblemError(f"{source}: uncertainty: no coefficient varies (every standard deviation is 0)")
     constants = {f"A[{i}]": float(a) for i, a in enumerate(plant.A)}
@@ -255,7 +253,7 @@ def _discrete_family(problem: Problem, reach: float, source: str) -> PlantFamily
         B = [0.0] * delay + [values[f"B[{i}]"] for i in range(n_b)]
         return [(B, [values[f"A[{i}]"] for i in range(n_a)])]
 
-    return PlantFamily(box, constants, polynomials, 0.0, reach if has_normal else None, plant.sampling_time, shape)
+    return PlantFamily(box, constants, polynomials, 0.0, reach if has_normal else None, plant.sampling_time)
 
 
 def _ellipsoid_family(problem: Problem, coefficients: CoefficientSet) -> PlantFamily:
@@ -290,7 +288,7 @@ def _ellipsoid_family(problem: Problem, coefficients: CoefficientSet) -> PlantFa
         B = [0.0] * delay + [coefficient(values, f"B[{i}]") for i in range(n_b)]
         return [(B, [coefficient(values, f"A[{i}]") for i in range(n_a)])]
 
-    return PlantFamily(box, constants, polynomials, 0.0, None, plant.sampling_time, "ellipsoid")
+    return PlantFamily(box, constants, polynomials, 0.0, None, plant.sampling_time)
 
 
 def _factors_of(problem: Problem, source: str, key: str) -> tuple[dict[str, float], Callable[[dict], Factors]]:

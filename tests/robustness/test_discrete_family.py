@@ -40,8 +40,15 @@ FAMILIES = {
     ),
     "ARX with a delay": ([1.0, -0.7], [0.0, 0.5, 0.3], 2, 0.1, [0.0, 0.02], [0.0, 0.02, 0.02], [0.6, 0.6]),
     "integrating": ([1.0, -1.5, 0.5], [0.0, 0.1, 0.05], 0, 0.1, [0.0, 0.01, 0.01], [0.0, 0.004, 0.003], [0.7, 0.7]),
-    "non-minimum-phase B": ([1.0, -1.2, 0.5], [0.0, 0.1, 0.25], 0, 0.1, [0.0, 0.01, 0.01], [0.0, 0.003, 0.006],
-                            [0.8, 0.8]),  # fmt: skip
+    "non-minimum-phase B": (
+        [1.0, -1.2, 0.5],
+        [0.0, 0.1, 0.25],
+        0,
+        0.1,
+        [0.0, 0.01, 0.01],
+        [0.0, 0.003, 0.006],
+        [0.8, 0.8],
+    ),  # fmt: skip
 }
 
 
@@ -257,3 +264,40 @@ def test_each_delay_of_the_set_is_its_own_family():
     assert together.modulus_margin.upper == alone[worst].modulus_margin.upper
     assert together.modulus_margin.critical.parameters["delay"] == worst
     assert together.sup_peak_db.upper == max(c.sup_peak_db.upper for c in alone.values())
+
+
+def test_a_synthesis_is_certified_over_an_identified_models_box():
+    """``robust_over: [uncertainty]`` on a discrete plant (the ZOH of 1/(s + 1)², its B
+    coefficients within ±40 %): designed on one scenario, certified over the box after its
+    rounds; 10,000 plants drawn in the box (numpy's roots and a 2000-point grid) all meet the goals'
+    ΔM and are stable."""
+    import scipy.signal
+
+    from tests.control.test_synthesis import SEARCH, TS
+
+    num, den, _ = scipy.signal.cont2discrete(([1.0], [1.0, 2.0, 1.0]), TS, method="zoh")
+    A = list(den / den[0])
+    B = [0.0, *np.trim_zeros(np.ravel(num), "f") / den[0]]
+    goals = {"modulus_margin": 0.6, "delay_margin": 0.2}
+    problem = studio.parse_problem({
+        "name": "certified",
+        "plant": {"discrete": {"sampling_time": TS, "A": A, "B": B}},
+        "report": {"formats": []},
+        "control": {"sampling_time": TS, "designs": {"tuned": {
+            "type": "synthesis", "model": "hom", "search": SEARCH, "robust_over": ["hom", "uncertainty"],
+            "scenarios": 1, "validation_samples": 0, "goals": goals}}},
+        "uncertainty": {"samples": 10, "seed": 3, "coefficients": {"A": [0.0] * len(A), "B": [0.0, *(0.2 * abs(b) for b in B[1:])]},
+                        "scale": 2, "worst_case": {"max_boxes": 4000, "tolerance": 0.02}},
+    })  # fmt: skip
+    d = studio.solve(problem, workers=1).control.designs["tuned"]
+    c = d.synthesis.certificate
+    assert c["certified"] is True, c["statement"]
+    w = d.worst_case
+    assert w.stable_over_box and w.modulus_margin.lower >= goals["modulus_margin"]
+    assert w.delay_margin.lower is None or w.delay_margin.lower >= goals["delay_margin"]
+    FAMILIES["certified"] = (A, B[: len(B)], 0, TS, [0.0] * len(A), [0.0, *(0.2 * abs(b) for b in B[1:])], [])
+    try:
+        least, _, stable = sampled_extremes("certified", problem, np.asarray(d.R), np.asarray(d.S))
+    finally:
+        del FAMILIES["certified"]
+    assert stable and least >= goals["modulus_margin"]

@@ -16,7 +16,10 @@ from tests.control.test_family_synthesis import _refused
 BASE = {
     "name": "c",
     "plant": {"discrete": {"sampling_time": 0.1, "A": [1.0, -1.2, 0.5], "B": [0.0, 0.1, 0.25]}},
-    "control": {"sampling_time": 0.1, "designs": {"x": {"type": "given", "model": "hom", "R": [0.8, -0.5], "S": [1.0, -1.0]}}},
+    "control": {
+        "sampling_time": 0.1,
+        "designs": {"x": {"type": "given", "model": "hom", "R": [0.8, -0.5], "S": [1.0, -1.0]}},
+    },
     "uncertainty": {"samples": 20, "coefficients": {"A": [0.0, 0.01, 0.01], "B": [0.0, 0.003, 0.006]}},
 }
 
@@ -59,7 +62,10 @@ BAD = {
         {"covariance": [r[:3] for r in SQUARE[:3]]},
         r"uncertainty.covariance: 3x3, but the plant has 4 free coefficients \(A\[1\], A\[2\], B\[1\], B\[2\]\)",
     ),
-    "covariance not square": ({"covariance": [[1e-4, 0.0], [0.0]]}, r"uncertainty: covariance: a square matrix is needed \(got rows of lengths \[1, 2\]\)"),
+    "covariance not square": (
+        {"covariance": [[1e-4, 0.0], [0.0]]},
+        r"uncertainty: covariance: a square matrix is needed \(got rows of lengths \[1, 2\]\)",
+    ),
     "box and ellipsoid": (
         {"coefficients": {"A": [0.0, 0.01, 0.01], "B": [0.0, 0.003, 0.006]}, "covariance": SQUARE},
         r"uncertainty: .*give coefficients \(a box\) or covariance \(an ellipsoid\), not both",
@@ -76,7 +82,10 @@ BAD = {
         {"parameters": {"delay": {"uniform": [1.0, 2.0]}}},
         r"uncertainty.parameters.delay: a discrete plant's delay takes whole samples",
     ),
-    "delay beyond 100": ({"delay": [1, 101]}, r"uncertainty.delay\[1\]: Input should be less than or equal to 100 \(got 101\)"),
+    "delay beyond 100": (
+        {"delay": [1, 101]},
+        r"uncertainty.delay\[1\]: Input should be less than or equal to 100 \(got 101\)",
+    ),
     "nothing varies": (
         {"coefficients": {"A": [0.0, 0.0, 0.0], "B": [0.0, 0.0, 0.0]}, "worst_case": True},
         r"uncertainty: no coefficient varies \(every standard deviation is 0\)",
