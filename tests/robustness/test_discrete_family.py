@@ -86,6 +86,13 @@ def loop_values(A, B, R, S, w, ts):
     return np.abs(P) / np.abs(a * s), np.abs(a * r) / np.abs(P)
 
 
+def paired_margin(A, B, R, S, w, ts):
+    """|1 + L| of plant i (row i of A and B) at frequency w[i]."""
+    value = lambda c: np.sum(np.atleast_2d(c) * np.exp(-1j * np.outer(w * ts, np.arange(np.shape(c)[-1]))), axis=1)  # noqa: E731
+    a, b, s, r = value(A), value(B), value(S), value(R)
+    return np.abs(a * s + b * r) / np.abs(a * s)
+
+
 def plants(name: str, values: np.ndarray, names):
     """A and B rows (B with its leading delay) of the drawn plants."""
     A, B, delay, *_ = FAMILIES[name]
@@ -119,7 +126,7 @@ def test_enclosures_hold_every_sampled_plant_and_frequency(name):
         points = rng.uniform(cell.lower, cell.upper, (300, cell.lower.size))
         w = rng.uniform(cell.w_lower, cell.w_upper, 300)
         As, Bs = plants(name, points, box.names)
-        margin = np.array([loop_values(As[[i]], Bs[[i]], ctl.R, ctl.S, w[[i]], ts)[0][0, 0] for i in range(300)])
+        margin = paired_margin(As, Bs, ctl.R, ctl.S, w, ts)
         assert np.all(margin >= low * (1 - 1e-12)) and np.all(margin <= high * (1 + 1e-12)), (name, k)
         assert np.all(margin >= batched.modulus_low[k] * (1 - 1e-12)), (name, k)
 
