@@ -70,9 +70,8 @@ def minimise_delay(loop: LoopFamily, box: ParameterBox, tolerance: float, max_bo
 def _minimise(loop: LoopFamily, box: ParameterBox, lower: Lower, attain: Attain, pointwise: Pointwise | None,
               tolerance: float, max_boxes: int, max_seconds: float, frequency_range: tuple[float, float],
               start) -> Minimum:  # fmt: skip
-    """The batched branch and bound; ``pointwise`` (an objective defined at every point, its
-    bounds and which shares split a cell): polish the best point on it and take its enclosure's
-    upper end as the attained value. An ellipsoid's cells outside its ball are discarded and
+    """The batched branch and bound; ``pointwise`` (an objective defined at every point, and its
+    bounds): polish the best point on it and take its enclosure's upper end as the attained value. An ellipsoid's cells outside its ball are discarded and
     its values attained inside it only."""
     t0 = time.perf_counter()
     heap: list[tuple[float, int, Cell, int]] = []

@@ -177,3 +177,27 @@ def test_a_sweep_over_the_covariance_file_draws_inside_its_ellipsoid(tmp_path, c
     assert np.all(gain >= np.asarray(plant["min"]) - 1e-9) and np.all(gain <= np.asarray(plant["max"]) + 1e-9)
     assert np.allclose(gain.min(axis=0), plant["min"], atol=1e-9)
     assert "|Sup| (dB)" in (tmp_path / "out" / "report.html").read_text()
+
+
+def test_the_identified_servo_is_its_scripts_fit():
+    """problems/models/identified_servo.npz is what make_identified_servo.py computes (simulation
+    and least squares), and problems/identified_servo.yaml gives its estimate to 6 significant
+    digits and its standard deviations to 3; the estimate is the servo's own ZOH coefficients
+    (scipy's cont2discrete) within 4 standard deviations each."""
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    spec = importlib.util.spec_from_file_location("make", root / "problems" / "models" / "make_identified_servo.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    theta, covariance = module.identify()
+    with np.load(root / "problems" / "models" / "identified_servo.npz", allow_pickle=False) as data:
+        np.testing.assert_allclose(data["theta"], theta, rtol=1e-12)
+        np.testing.assert_allclose(data["covariance"], covariance, rtol=1e-9)
+    problem = yaml.safe_load((root / "problems" / "identified_servo.yaml").read_text())
+    plant, sigma = problem["plant"]["discrete"], problem["uncertainty"]["coefficients"]
+    np.testing.assert_allclose(plant["A"][1:] + plant["B"][1:], theta, rtol=5e-6)
+    np.testing.assert_allclose(sigma["A"][1:] + sigma["B"][1:], np.sqrt(np.diag(covariance)), rtol=5e-3)
+    A, B = module.servo()
+    assert np.all(np.abs(theta - np.concatenate([A[1:], B[1:]])) <= 4 * np.sqrt(np.diag(covariance)))
