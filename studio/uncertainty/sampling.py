@@ -18,18 +18,17 @@ def draw_samples(
     spec: UncertaintySpec, space: dict[str, UncertainParameterInfo], coefficients: CoefficientSet | None = None
 ) -> tuple[list[str], np.ndarray]:
     """Parameter names and their values, one row per sample (``spec.sample_count`` rows): the
-        named parameters, the ``coefficients`` set's (uniform in its box or ellipsoid) and the delay
-        (uniform over ``spec.delay``), in that order (:func:`drawn_names`).
+    named parameters, the ``coefficients`` set's (uniform in its box or ellipsoid) and the delay
+    (uniform over ``spec.delay``), in that order (:func:`drawn_names`).
 
-        Examples
-        --------
-        >>> from studio.problem.schema import UncertaintySpec
-        >>> from studio.uncertainty.coefficients import CoefficientSet
-    from studio.uncertainty.parameters import UncertainParameterInfo
-        >>> spec = UncertaintySpec(samples=4, seed=1, parameters={"gain": {"uniform": [1.0, 2.0]}})
-        >>> names, values = draw_samples(spec, {"gain": UncertainParameterInfo("gain", 1.0, 0.0, True)})
-        >>> names, values.shape, bool(np.all((values >= 1) & (values <= 2)))
-        (['gain'], (4, 1), True)
+    Examples
+    --------
+    >>> from studio.problem.schema import UncertaintySpec
+    >>> from studio.uncertainty.parameters import UncertainParameterInfo
+    >>> spec = UncertaintySpec(samples=4, seed=1, parameters={"gain": {"uniform": [1.0, 2.0]}})
+    >>> names, values = draw_samples(spec, {"gain": UncertainParameterInfo("gain", 1.0, 0.0, True)})
+    >>> names, values.shape, bool(np.all((values >= 1) & (values <= 2)))
+    (['gain'], (4, 1), True)
     """
     import scipy.stats  # here, not at import: sweep workers only need :func:`sample_stream`
 
