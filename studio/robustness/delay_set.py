@@ -39,7 +39,6 @@ def worst_over(cases: list[WorstCase]) -> WorstCase:
     """The worst case over the union of the families whose worst cases are ``cases``."""
     if len(cases) == 1:
         return cases[0]
-    margin_source = min(cases, key=lambda c: _key(c.modulus_margin.upper))
     notes = tuple(dict.fromkeys(n for c in cases for n in c.notes))
     return WorstCase(
         stability_margin=_least(cases, "stability_margin"),
@@ -53,9 +52,7 @@ def worst_over(cases: list[WorstCase]) -> WorstCase:
         reached=all(c.reached for c in cases),
         normal_reach=cases[0].normal_reach,
         notes=notes,
-        nyquist=margin_source.nyquist,
-        margin_map=margin_source.margin_map,
-    )
+    )  # the views are drawn afterwards, on the family of the modulus margin's critical plant (views_over)
 
 
 def _key(value: float | None, missing: float = math.inf) -> float:

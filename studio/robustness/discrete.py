@@ -11,7 +11,7 @@ closed-loop characteristic polynomial P itself, so its winding number about 0 ov
 is minus its roots outside (the loop is stable iff it is 0, whatever A's roots), and N̂ ≠ 0 on
 the whole box × circle proves every loop of the box stable, provided that P's leading
 coefficient (A[0] S[0], plus B[0] R[0] without delay) stays away from 0: no root leaves through
-infinity (:func:`leading_coefficient_excludes_zero`).
+infinity (:func:`studio.robustness.stability.plants_stable`).
 """
 
 from __future__ import annotations
@@ -73,13 +73,3 @@ def discrete_polynomials(factors) -> tuple[np.ndarray, np.ndarray]:
     ((B, A),) = factors
     A, B = np.asarray(A, float), np.asarray(B, float)
     return A / A[0], B / A[0]
-
-
-def leading_coefficient_excludes_zero(factors, S, R, delay: int) -> bool:
-    """Whether P's leading coefficient A[0] S[0] (+ B[0] R[0] without delay) excludes 0 over the
-    box (``factors``: its balls), so that P keeps its degree in z on every plant."""
-    ((B, A),) = factors
-    lead = arb(A[0]) * float(S[0])
-    if not delay and B and len(R):
-        lead = lead + arb(B[0]) * float(R[0])
-    return not lead.contains(0)

@@ -245,15 +245,22 @@ def _discrete_family(problem: Problem, reach: float, source: str) -> PlantFamily
         box, has_normal = _parameter_box(problem, reach, source)
     if not box.names and not spec.delay:
         raise ProblemError(f"{source}: uncertainty: no coefficient varies (every standard deviation is 0)")
+    constants, polynomials = _discrete_factors(plant, lambda values, name: values[name])
+    return PlantFamily(box, constants, polynomials, 0.0, reach if has_normal else None, plant.sampling_time)
+
+
+def _discrete_factors(plant, coefficient: Callable) -> tuple[dict[str, float], Callable[[dict], Factors]]:
+    """Every coefficient of the discrete plant as a constant, and its one factor (B with its delay,
+    A), each coefficient read by ``coefficient(values, name)``."""
     constants = {f"A[{i}]": float(a) for i, a in enumerate(plant.A)}
     constants.update({f"B[{i}]": float(b) for i, b in enumerate(plant.B)})
     n_a, n_b, delay = len(plant.A), len(plant.B), plant.delay
 
     def polynomials(values: dict) -> Factors:
-        B = [0.0] * delay + [values[f"B[{i}]"] for i in range(n_b)]
-        return [(B, [values[f"A[{i}]"] for i in range(n_a)])]
+        B = [0.0] * delay + [coefficient(values, f"B[{i}]") for i in range(n_b)]
+        return [(B, [coefficient(values, f"A[{i}]") for i in range(n_a)])]
 
-    return PlantFamily(box, constants, polynomials, 0.0, reach if has_normal else None, plant.sampling_time)
+    return constants, polynomials
 
 
 def _ellipsoid_family(problem: Problem, coefficients: CoefficientSet) -> PlantFamily:
@@ -267,10 +274,7 @@ def _ellipsoid_family(problem: Problem, coefficients: CoefficientSet) -> PlantFa
     names = tuple(f"axis[{j + 1}]" for j in range(rank))
     ellipsoid = Ellipsoid(coefficients.names, coefficients.nominal, axes)
     box = ParameterBox(names, np.zeros(rank), -np.ones(rank), np.ones(rank), ((None, None),) * rank, ellipsoid)
-    constants = {f"A[{i}]": float(a) for i, a in enumerate(plant.A)}
-    constants.update({f"B[{i}]": float(b) for i, b in enumerate(plant.B)})
     where = {n: i for i, n in enumerate(coefficients.names)}
-    n_a, n_b, delay = len(plant.A), len(plant.B), plant.delay
     origin = [float(x) for x in coefficients.nominal]
     columns = [[float(x) for x in row] for row in axes]
 
@@ -284,10 +288,7 @@ def _ellipsoid_family(problem: Problem, coefficients: CoefficientSet) -> PlantFa
                 out = values[names[j]] * weight + out
         return out
 
-    def polynomials(values: dict) -> Factors:
-        B = [0.0] * delay + [coefficient(values, f"B[{i}]") for i in range(n_b)]
-        return [(B, [coefficient(values, f"A[{i}]") for i in range(n_a)])]
-
+    constants, polynomials = _discrete_factors(plant, coefficient)
     return PlantFamily(box, constants, polynomials, 0.0, None, plant.sampling_time)
 
 

@@ -18,7 +18,6 @@ import heapq
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -29,17 +28,6 @@ from studio.robustness.family import ParameterBox
 from studio.robustness.objectives import crossover, modulus_at, modulus_bounds
 
 BATCH = 256  # cells split together
-
-
-@dataclass(frozen=True)
-class Pointwise:
-    """An objective defined at every point: its value from (N, S, R) and its bounds on a cell."""
-
-    objective: Callable
-    bounds: Callable
-
-
-MODULUS = Pointwise(modulus_at, modulus_bounds)
 
 Lower = Callable[[Exclusion, np.ndarray, np.ndarray], np.ndarray]  # (enclosure, w_lower, w_upper) -> bounds
 Attain = Callable[[LoopFamily, Cell], tuple[float, float]]  # a cell -> (attained value, its frequency)
@@ -54,8 +42,8 @@ def minimise_modulus(loop: LoopFamily, box: ParameterBox, tolerance: float, max_
         theta, w = cell.centre
         return modulus_at(*loop.at(theta, w)), w
 
-    return _minimise(loop, box, lambda e, lo, hi: e.modulus_low, attain, MODULUS, tolerance, max_boxes,
-                     max_seconds, frequency_range, None)  # fmt: skip
+    return _minimise(loop, box, lambda e, lo, hi: e.modulus_low, attain, True, tolerance, max_boxes, max_seconds,
+                     frequency_range, None)  # fmt: skip
 
 
 def minimise_delay(loop: LoopFamily, box: ParameterBox, tolerance: float, max_boxes: int, max_seconds: float,
@@ -63,15 +51,14 @@ def minimise_delay(loop: LoopFamily, box: ParameterBox, tolerance: float, max_bo
     """The delay margin's certified lower bound (the least PM/ω over every plant's gain
     crossovers; +∞ where no plant has one) and the attained value with its plant and crossover;
     ``start``: a known (value, plant, ω)."""
-    return _minimise(loop, box, batched_delay_lower, crossover, None, tolerance, max_boxes, max_seconds,
+    return _minimise(loop, box, batched_delay_lower, crossover, False, tolerance, max_boxes, max_seconds,
                      frequency_range, start)  # fmt: skip
 
 
-def _minimise(loop: LoopFamily, box: ParameterBox, lower: Lower, attain: Attain, pointwise: Pointwise | None,
-              tolerance: float, max_boxes: int, max_seconds: float, frequency_range: tuple[float, float],
-              start) -> Minimum:  # fmt: skip
-    """The batched branch and bound; ``pointwise`` (an objective defined at every point, and its
-    bounds): polish the best point on it and take its enclosure's upper end as the attained value. An ellipsoid's cells outside its ball are discarded and
+def _minimise(loop: LoopFamily, box: ParameterBox, lower: Lower, attain: Attain, modulus: bool, tolerance: float,
+              max_boxes: int, max_seconds: float, frequency_range: tuple[float, float], start) -> Minimum:  # fmt: skip
+    """The batched branch and bound; ``modulus``: polish the best point on the modulus margin
+    and take its enclosure's upper end as the attained value. An ellipsoid's cells outside its ball are discarded and
     its values attained inside it only."""
     t0 = time.perf_counter()
     heap: list[tuple[float, int, Cell, int]] = []
@@ -101,8 +88,8 @@ def _minimise(loop: LoopFamily, box: ParameterBox, lower: Lower, attain: Attain,
         return not math.isfinite(best[0]) or best[0] - low > tolerance * abs(best[0])
 
     examine([Cell(box.lower.copy(), box.upper.copy(), float(a), float(b)) for a, b in zip(edges[:-1], edges[1:])])
-    if pointwise is not None:
-        best = polish(loop, pointwise.objective, best, box, frequency_range)
+    if modulus:
+        best = polish(loop, modulus_at, best, box, frequency_range)
     polished, reached = boxes, False
     while heap:
         if not open_(heap[0][0]):
@@ -110,15 +97,15 @@ def _minimise(loop: LoopFamily, box: ParameterBox, lower: Lower, attain: Attain,
             break
         if boxes >= max_boxes or time.perf_counter() - t0 > max_seconds:
             break
-        if pointwise is not None and boxes - polished >= POLISH_EVERY:
-            best, polished = polish(loop, pointwise.objective, best, box, frequency_range), boxes
+        if modulus and boxes - polished >= POLISH_EVERY:
+            best, polished = polish(loop, modulus_at, best, box, frequency_range), boxes
         popped: list[tuple[float, int, Cell, int]] = []
         while heap and open_(heap[0][0]) and len(popped) < BATCH:
             popped.append(heapq.heappop(heap))
         examine([child for _, _, cell, dim in popped for child in cell.split(dim)])
-    if pointwise is not None:
+    if modulus:
         if not reached:
-            best = polish(loop, pointwise.objective, best, box, frequency_range)
-        best = enclosed_value(loop, pointwise.bounds, best)
+            best = polish(loop, modulus_at, best, box, frequency_range)
+        best = enclosed_value(loop, modulus_bounds, best)
     low = min(heap[0][0] if heap else best[0], best[0])
     return Minimum(low, best[0], best[1], best[2], boxes, reached or not heap, time.perf_counter() - t0)

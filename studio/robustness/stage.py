@@ -123,15 +123,15 @@ DISCRETE_CHAINS = (("modulus", "stability_margin", "sup"), ("delay",))
 
 
 def searches(chain: tuple[str, ...], family: PlantFamily, R, S, delay: int, sampling_time: float, budget: Budget,
-             plants_stable: bool, start) -> dict:  # fmt: skip
+             proved: bool, start) -> dict:  # fmt: skip
     """One chain of searches on one worker, in order, by kind: the stability margin starts from the
-    modulus margin (and ``plants_stable``, the plants proved stable over the box), the delay
-    margin from ``start``."""
+    modulus margin (and ``proved``: the plants proved stable over the box), the delay margin from
+    ``start``."""
     out: dict = {}
     for kind in chain:
         given = None
         if kind == "stability_margin":
-            given = (plants_stable and out["modulus"].lower > 0, out["modulus"])
+            given = (proved and out["modulus"].lower > 0, out["modulus"])
         elif kind == "delay":
             given = start
         out[kind] = search(kind, family, R, S, delay, sampling_time, budget, given)

@@ -38,7 +38,6 @@ class CoefficientSet:
     nominal: np.ndarray
     half: np.ndarray
     factor: np.ndarray | None = None
-    confidence: float | None = None
 
     @property
     def shape(self) -> str:
@@ -129,7 +128,7 @@ def coefficient_set(problem: Problem, source: str = "problem") -> CoefficientSet
     chi2 = float(scipy.stats.chi2.ppf(spec.confidence, len(names)))
     eigenvalues, vectors = np.linalg.eigh(C)
     factor = vectors * np.sqrt(np.maximum(eigenvalues, 0.0) * chi2)
-    return CoefficientSet(names, nominal, np.sqrt(np.maximum(np.diag(C), 0.0) * chi2), factor, spec.confidence)
+    return CoefficientSet(names, nominal, np.sqrt(np.maximum(np.diag(C), 0.0) * chi2), factor)
 
 
 def _deviations(problem: Problem, source: str) -> np.ndarray:
